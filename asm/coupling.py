@@ -1,0 +1,121 @@
+"""The force coupling term of associative skill memories (Girgin and Ugur, eqs. 5-6).
+
+``zeta = K1 J^T K2 (F - F_des)`` maps the wrench error at the sensor into the joint space of a
+DMP, where it is added to the right-hand side of the transformation system
+``tau * dz/dt = alpha_z (beta_z (g - y) - z) + f(x) + zeta`` (seed 002 eq. 6).
+
+Sign convention: ``F`` is the wrench the environment exerts on the end effector (what a wrist
+force/torque sensor measures once the weight of the tool is removed), expressed in the frame
+of the rows of ``J``. With positive-definite gains the term therefore yields to an unexpected
+contact force and pushes towards an expected one that is missing.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["ForceCoupling"]
+
+
+def _gain(value: ArrayLike, n: int | None, name: str) -> NDArray[np.float64] | float:
+    a = np.asarray(value, dtype=np.float64)
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: expected finite gains, got {value!r}")
+    if a.ndim == 0:
+        if a < 0:
+            raise ValueError(f"{name}: expected a non-negative gain, got {float(a)}")
+        return float(a)
+    if a.ndim == 1:
+        if np.any(a < 0):
+            raise ValueError(f"{name}: expected non-negative diagonal gains, got {a}")
+        a = np.diag(a)
+    if a.ndim != 2 or a.shape[0] != a.shape[1]:
+        raise ValueError(f"{name}: expected a scalar, a diagonal (n,) or a square (n, n) matrix")
+    if n is not None and a.shape[0] != n:
+        raise ValueError(f"{name}: expected size {n}, got {a.shape[0]}")
+    sym = 0.5 * (a + a.T)
+    if np.linalg.eigvalsh(sym).min() < -1e-12:
+        raise ValueError(f"{name}: expected a positive semi-definite gain matrix")
+    return a
+
+
+class ForceCoupling:
+    """Joint-space coupling term ``zeta = K1 J^T K2 (F - F_des)``.
+
+    Parameters
+    ----------
+    K1 : float, array of shape (n_joints,) or (n_joints, n_joints), default=10.0
+        Joint-space gain (seed 002 uses ``10 I``). A scalar means ``K1 * I``.
+    K2 : float, array of shape (m,) or (m, m), default=1.0
+        Task-space gain on the wrench error (seed 002 uses ``I``). ``m`` is the number of
+        selected wrench channels.
+    channels : sequence of int, optional
+        Rows of the wrench (and of ``J``) used, e.g. ``(0, 1, 5)`` to drop Fz, Mx and My as in
+        seed 002 §III-C. Default: all rows of ``J``.
+
+    Notes
+    -----
+    The call is the control-loop fast path: shapes are checked once per distinct shape, not
+    per call.
+    """
+
+    def __init__(
+        self,
+        K1: ArrayLike = 10.0,
+        K2: ArrayLike = 1.0,
+        channels: ArrayLike | None = None,
+    ) -> None:
+        self.K1 = _gain(K1, None, "K1")
+        self.channels = None if channels is None else np.asarray(channels, dtype=int).ravel()
+        m = None if self.channels is None else self.channels.size
+        self.K2 = _gain(K2, m, "K2")
+
+    def error(self, F: ArrayLike, F_des: ArrayLike, n_rows: int) -> NDArray[np.float64]:
+        """Wrench error ``F - F_des`` restricted to the selected channels.
+
+        ``F`` and ``F_des`` may hold either all ``n_rows`` channels or only the selected ones.
+        """
+        F = np.asarray(F, dtype=np.float64)
+        F_des = np.asarray(F_des, dtype=np.float64)
+        if self.channels is not None:
+            if F.shape[0] == n_rows:
+                F = F[self.channels]
+            if F_des.shape[0] == n_rows:
+                F_des = F_des[self.channels]
+        return F - F_des
+
+    def __call__(self, J: ArrayLike, F: ArrayLike, F_des: ArrayLike) -> NDArray[np.float64]:
+        """Evaluate the coupling term.
+
+        Parameters
+        ----------
+        J : array of shape (n_rows, n_joints)
+            Jacobian of the sensor frame (rows: the wrench channels, e.g. 6 for
+            ``(vx, vy, vz, wx, wy, wz)``; columns: joints).
+        F : array of shape (n_rows,) or (m,)
+            Measured wrench on the end effector (N, N·m).
+        F_des : array of shape (n_rows,) or (m,)
+            Expected wrench from the sensory model (N, N·m).
+
+        Returns
+        -------
+        ndarray of shape (n_joints,)
+            ``zeta``, in the units of the DMP's ``tau * dz/dt`` (rad/s² · s² = rad for a
+            joint-space DMP).
+        """
+        J = np.asarray(J, dtype=np.float64)
+        if J.ndim != 2:
+            raise ValueError(f"J: expected a 2-D Jacobian (n_rows, n_joints), got shape {J.shape}")
+        e = self.error(F, F_des, J.shape[0])
+        Js = J if self.channels is None else J[self.channels]
+        if e.shape != (Js.shape[0],):
+            raise ValueError(
+                f"F, F_des: expected {Js.shape[0]} selected channels, got error of shape {e.shape}"
+            )
+        w = self.K2 * e if isinstance(self.K2, float) else self.K2 @ e
+        z = Js.T @ w
+        return self.K1 * z if isinstance(self.K1, float) else self.K1 @ z
+
+    def __repr__(self) -> str:
+        return f"ForceCoupling(K1={self.K1!r}, K2={self.K2!r}, channels={self.channels!r})"

@@ -1,0 +1,171 @@
+"""Fault detection and safety limits shared by every simulated environment.
+
+MuJoCo does not raise on instability: a NaN control prints one warning and carries on, and a
+bad acceleration silently resets the state. :class:`PhysicsGuard` compares MuJoCo's warning
+counters before and after each step and checks the state for non-finite values;
+:class:`SafetyLimits` implements the protective stops of a real robot controller (force and
+torque thresholds, joint position and speed limits, a workspace box).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["PhysicsGuard", "SafetyLimits", "SafetyStop", "SimulationFault"]
+
+
+class SimulationFault(RuntimeError):
+    """The physics became invalid (MuJoCo warning, NaN/inf state, blow-up)."""
+
+    def __init__(self, reason: str, time: float | None = None) -> None:
+        self.reason = reason
+        self.time = time
+        where = "" if time is None else f" at t = {time:.4f} s"
+        super().__init__(f"simulation fault{where}: {reason}")
+
+
+class SafetyStop(RuntimeError):
+    """A safety limit was violated; the robot performed a protective stop."""
+
+    def __init__(self, reason: str, time: float | None = None) -> None:
+        self.reason = reason
+        self.time = time
+        where = "" if time is None else f" at t = {time:.4f} s"
+        super().__init__(f"protective stop{where}: {reason}")
+
+
+class PhysicsGuard:
+    """Detect MuJoCo instabilities after each step.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+    data : mujoco.MjData
+    max_abs_qvel : float, default=1e3
+        Any generalised velocity above this (rad/s or m/s) counts as a blow-up.
+    disable_autoreset : bool, default=True
+        Turn off MuJoCo's silent reset to ``qpos0`` on a bad acceleration, so a fault is
+        reported instead of hidden.
+    """
+
+    def __init__(
+        self, model, data, *, max_abs_qvel: float = 1e3, disable_autoreset: bool = True
+    ) -> None:
+        import mujoco
+
+        self._mujoco = mujoco
+        self.model = model
+        self.data = data
+        self.max_abs_qvel = float(max_abs_qvel)
+        if disable_autoreset:
+            model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+        self._names = [mujoco.mjtWarning(i).name for i in range(int(mujoco.mjtWarning.mjNWARNING))]
+        self._counts = self._read()
+
+    def _read(self) -> NDArray[np.int64]:
+        return np.array([w.number for w in self.data.warning], dtype=np.int64)
+
+    def reset(self) -> None:
+        """Re-read the warning counters (call after ``mj_resetData``)."""
+        self._counts = self._read()
+
+    def check(self) -> None:
+        """Raise :class:`SimulationFault` if a warning fired or the state is invalid."""
+        counts = self._read()
+        fired = np.flatnonzero(counts > self._counts)
+        self._counts = counts
+        t = float(self.data.time)
+        if fired.size:
+            names = ", ".join(self._names[i] for i in fired)
+            raise SimulationFault(f"MuJoCo warning(s) {names}", t)
+        d = self.data
+        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            raise SimulationFault("non-finite joint position or velocity", t)
+        if d.qvel.size and np.max(np.abs(d.qvel)) > self.max_abs_qvel:
+            raise SimulationFault(
+                f"joint velocity {np.max(np.abs(d.qvel)):.3g} exceeds {self.max_abs_qvel:g} "
+                "(physics blow-up)",
+                t,
+            )
+
+
+@dataclass
+class SafetyLimits:
+    """Protective-stop thresholds of a simulated robot.
+
+    Parameters
+    ----------
+    max_force : float
+        Largest admissible force magnitude at the wrist (N).
+    max_torque : float
+        Largest admissible torque magnitude at the wrist (N·m).
+    joint_lower, joint_upper : array of shape (n_joints,), optional
+        Joint position limits (rad).
+    max_joint_speed : array of shape (n_joints,), optional
+        Joint speed limits (rad/s).
+    workspace_lower, workspace_upper : array of shape (3,), optional
+        Axis-aligned box the tool centre point must stay in (m, world frame).
+    """
+
+    max_force: float = np.inf
+    max_torque: float = np.inf
+    joint_lower: NDArray[np.float64] | None = None
+    joint_upper: NDArray[np.float64] | None = None
+    max_joint_speed: NDArray[np.float64] | None = None
+    workspace_lower: NDArray[np.float64] | None = None
+    workspace_upper: NDArray[np.float64] | None = None
+    joint_names: list[str] = field(default_factory=list)
+
+    def violation(
+        self,
+        wrench: ArrayLike | None = None,
+        q: ArrayLike | None = None,
+        qd: ArrayLike | None = None,
+        tcp: ArrayLike | None = None,
+    ) -> str | None:
+        """Return a description of the first violated limit, or ``None``."""
+        if wrench is not None:
+            w = np.asarray(wrench, dtype=np.float64)
+            f = float(np.linalg.norm(w[:3]))
+            if f > self.max_force:
+                return f"force {f:.1f} N exceeds the limit {self.max_force:.1f} N"
+            if w.shape[0] >= 6:
+                m = float(np.linalg.norm(w[3:6]))
+                if m > self.max_torque:
+                    return f"torque {m:.2f} N·m exceeds the limit {self.max_torque:.2f} N·m"
+        if q is not None and self.joint_lower is not None and self.joint_upper is not None:
+            q = np.asarray(q, dtype=np.float64)
+            bad = np.flatnonzero((q < self.joint_lower) | (q > self.joint_upper))
+            if bad.size:
+                i = int(bad[0])
+                name = self.joint_names[i] if i < len(self.joint_names) else f"joint {i}"
+                return (
+                    f"{name} position {q[i]:.4f} rad outside "
+                    f"[{self.joint_lower[i]:.4f}, {self.joint_upper[i]:.4f}] rad"
+                )
+        if qd is not None and self.max_joint_speed is not None:
+            qd = np.asarray(qd, dtype=np.float64)
+            bad = np.flatnonzero(np.abs(qd) > self.max_joint_speed)
+            if bad.size:
+                i = int(bad[0])
+                name = self.joint_names[i] if i < len(self.joint_names) else f"joint {i}"
+                lim = self.max_joint_speed[i]
+                return f"{name} speed {abs(qd[i]):.3f} rad/s exceeds {lim:.3f} rad/s"
+        if (
+            tcp is not None
+            and self.workspace_lower is not None
+            and self.workspace_upper is not None
+        ):
+            p = np.asarray(tcp, dtype=np.float64)
+            if np.any(p < self.workspace_lower) or np.any(p > self.workspace_upper):
+                return f"tool centre point {np.round(p, 4).tolist()} m left the workspace box"
+        return None
+
+    def check(self, time: float | None = None, **state: ArrayLike) -> None:
+        """Raise :class:`SafetyStop` if :meth:`violation` finds a violated limit."""
+        reason = self.violation(**state)
+        if reason is not None:
+            raise SafetyStop(reason, time)

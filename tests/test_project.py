@@ -1,0 +1,48 @@
+"""Project-level contracts: layering, README and CI in step."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _readme_commands() -> list[str]:
+    text = (ROOT / "README.md").read_text()
+    block = re.search(r"```bash\n(.*?)```", text, re.S)
+    assert block, "README must start with a bash block of two commands"
+    return [line for line in block.group(1).splitlines() if line.strip()]
+
+
+def test_readme_starts_with_two_commands():
+    cmds = _readme_commands()
+    assert len(cmds) == 2
+    assert "pip install" in cmds[0] and "asm demo" in cmds[0]
+    assert "pip install" in cmds[1] and "pytest" in cmds[1]
+
+
+def test_ci_runs_the_readme_test_command_verbatim():
+    ci = (ROOT / ".ci" / "run").read_text().splitlines()
+    assert _readme_commands()[1] in ci
+
+
+def test_core_package_does_not_import_simulators():
+    code = (
+        "import sys, asm\n"
+        "for name in asm.__all__:\n"
+        "    try:\n"
+        "        getattr(asm, name)\n"
+        "    except (ImportError, AttributeError):\n"
+        "        pass\n"
+        "bad = [m for m in ('sim', 'mujoco', 'pymunk') if m in sys.modules]\n"
+        "assert not bad, bad\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+
+
+def test_asm_sources_never_mention_simulator_imports():
+    for path in (ROOT / "asm").rglob("*.py"):
+        src = path.read_text()
+        for mod in ("sim", "mujoco", "pymunk"):
+            assert not re.search(rf"^\s*(import|from)\s+{mod}\b", src, re.M), (path, mod)
