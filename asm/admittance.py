@@ -1,0 +1,380 @@
+"""Force/torque error feedback and the admittance law of seed 000 §III-C (eqs. 14-15).
+
+Kramberger et al. adapt a generalized Cartesian trajectory while it is executed, following
+Abu-Dakka et al. (2015): the difference between the generalized (expected) and the measured
+force and torque, rotated by the current tool orientation ``q``,
+
+.. math::
+
+    (0, e_p) = q * (0, F_{gen} - F_{mes}) * \\bar q, \\qquad
+    (0, e_q) = q * (0, M_{gen} - M_{mes}) * \\bar q,             (14), (15)
+
+drives an admittance law whose output -- a position offset and an orientation offset -- is
+added to the DMP's desired pose. Rotating a vector by a unit quaternion is the same as
+multiplying it by the rotation matrix ``R(q)``, so ``e_p = R(q) (F_gen - F_mes)``: the wrench
+measured in the tool frame is brought into the (world) frame in which the offsets are added.
+
+The admittance law here is, per Cartesian axis ``i`` (three translational, three rotational),
+
+.. math::
+
+    m_i \\ddot{\\delta}_i + d_i \\dot{\\delta}_i + k_i \\delta_i = \\sigma e_i,
+
+with the sign ``sigma`` fixed by the sensor convention (see :class:`AdmittanceAdapter`). With
+``m_i = 0`` it is a damper-spring (first order, time constant ``d_i / k_i``), with ``k_i = 0``
+a pure damper (the offset integrates the error, as a velocity-resolved admittance does). The
+law is discretised exactly under a zero-order hold of the error over each control period, so
+a step response is exact at the sample instants whatever the control rate (1 kHz LWR-4 or
+50 Hz UR5).
+
+The orientation offset is the rotation vector ``delta_rot`` (rad, world frame); the command is
+``q_cmd = exp(delta_rot / 2) * q_dmp``, a unit quaternion by construction.
+
+Quaternions are (w, x, y, z) unit quaternions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import expm
+
+__all__ = [
+    "AdmittanceAdapter",
+    "apply_offsets",
+    "quat_exp",
+    "quat_multiply",
+    "quat_to_matrix",
+    "tool_error",
+]
+
+
+# --------------------------------------------------------------------------------------------
+# quaternion helpers (w, x, y, z)
+# --------------------------------------------------------------------------------------------
+def quat_multiply(a: ArrayLike, b: ArrayLike) -> NDArray[np.float64]:
+    """Hamilton product ``a * b`` of quaternions (w, x, y, z)."""
+    aw, ax, ay, az = np.asarray(a, dtype=np.float64)
+    bw, bx, by, bz = np.asarray(b, dtype=np.float64)
+    return np.array(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ]
+    )
+
+
+def quat_exp(rotvec: ArrayLike) -> NDArray[np.float64]:
+    """Unit quaternion of the rotation by the rotation vector ``rotvec`` (rad).
+
+    ``quat_exp(r) = (cos(|r|/2), sin(|r|/2) r/|r|)``; this is ``exp(r / 2)`` in the
+    quaternion-logarithm convention of Cartesian DMPs.
+    """
+    r = np.asarray(rotvec, dtype=np.float64)
+    angle = float(np.linalg.norm(r))
+    if angle < 1e-12:
+        q = np.array([1.0, 0.5 * r[0], 0.5 * r[1], 0.5 * r[2]])
+        return q / np.linalg.norm(q)
+    axis = r / angle
+    return np.concatenate([[np.cos(0.5 * angle)], np.sin(0.5 * angle) * axis])
+
+
+def quat_to_matrix(q: ArrayLike) -> NDArray[np.float64]:
+    """Rotation matrix of the unit quaternion ``q`` (w, x, y, z)."""
+    w, x, y, z = np.asarray(q, dtype=np.float64)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def _rotation(R: ArrayLike) -> NDArray[np.float64]:
+    """Accept a rotation matrix (3, 3) or a unit quaternion (4,) and return the matrix."""
+    a = np.asarray(R, dtype=np.float64)
+    if a.shape == (4,):
+        n = float(np.linalg.norm(a))
+        if not np.isfinite(n) or abs(n - 1.0) > 1e-6:
+            raise ValueError(f"R: expected a unit quaternion (w, x, y, z), got norm {n}")
+        return quat_to_matrix(a)
+    if a.shape != (3, 3) or not np.all(np.isfinite(a)):
+        raise ValueError(
+            f"R: expected a finite rotation matrix (3, 3) or a unit quaternion (4,), "
+            f"got shape {a.shape}"
+        )
+    return a
+
+
+def tool_error(
+    wrench_gen: ArrayLike, wrench_mes: ArrayLike, q: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Eqs. 14-15: the generalized-minus-measured wrench rotated by the tool orientation.
+
+    Parameters
+    ----------
+    wrench_gen : array of shape (6,)
+        Generalized (expected) force and torque in the tool frame (N, N·m).
+    wrench_mes : array of shape (6,)
+        Measured force and torque in the tool frame (N, N·m).
+    q : array of shape (4,)
+        Current tool orientation, unit quaternion (w, x, y, z), tool frame -> world frame.
+
+    Returns
+    -------
+    e_p, e_q : ndarray of shape (3,)
+        ``q * (0, F_gen - F_mes) * conj(q)`` and the same for the torque (world frame).
+    """
+    g = np.asarray(wrench_gen, dtype=np.float64)
+    m = np.asarray(wrench_mes, dtype=np.float64)
+    if g.shape != (6,) or m.shape != (6,):
+        raise ValueError(
+            f"wrench_gen, wrench_mes: expected shape (6,), got {g.shape} and {m.shape}"
+        )
+    qa = np.asarray(q, dtype=np.float64)
+    if qa.shape != (4,):
+        raise ValueError(f"q: expected a unit quaternion of shape (4,), got {qa.shape}")
+    qc = qa * np.array([1.0, -1.0, -1.0, -1.0])
+    d = g - m
+    ep = quat_multiply(quat_multiply(qa, np.concatenate([[0.0], d[:3]])), qc)[1:]
+    eq = quat_multiply(quat_multiply(qa, np.concatenate([[0.0], d[3:]])), qc)[1:]
+    return ep, eq
+
+
+def apply_offsets(pose: ArrayLike, dp: ArrayLike, drot: ArrayLike) -> NDArray[np.float64]:
+    """Add a position offset and a world-frame rotation-vector offset to a pose.
+
+    Parameters
+    ----------
+    pose : array of shape (7,)
+        ``[x, y, z, qw, qx, qy, qz]`` (m, unit quaternion).
+    dp : array of shape (3,)
+        Position offset (m, world frame).
+    drot : array of shape (3,)
+        Orientation offset as a rotation vector (rad, world frame).
+
+    Returns
+    -------
+    ndarray of shape (7,)
+        ``[p + dp, quat_exp(drot) * q]`` with the quaternion renormalised.
+    """
+    pose = np.asarray(pose, dtype=np.float64)
+    q = quat_multiply(quat_exp(drot), pose[3:7])
+    q /= np.linalg.norm(q)
+    return np.concatenate([pose[:3] + np.asarray(dp, dtype=np.float64), q])
+
+
+def _axis_gains(value: ArrayLike, name: str) -> NDArray[np.float64]:
+    a = np.asarray(value, dtype=np.float64)
+    if a.ndim == 0:
+        a = np.full(3, float(a))
+    if a.shape != (3,) or not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise ValueError(
+            f"{name}: expected a non-negative scalar or 3 per-axis gains, got {value!r}"
+        )
+    return a
+
+
+class AdmittanceAdapter:
+    """Admittance law turning the rotated wrench error into pose offsets (seed 000 §III-C).
+
+    Per axis ``m ddelta + d ddelta/dt + k delta = sigma e`` for the three translational axes
+    (error ``e_p`` in N, offset in m) and the three rotational axes (error ``e_q`` in N·m,
+    offset a rotation vector in rad), all in the frame the offsets are added in (the world
+    frame of the DMP).
+
+    Parameters
+    ----------
+    stiffness : float or array of shape (3,), default=2000.0
+        Translational spring ``k`` (N/m). ``0`` makes a pure damper (the offset integrates the
+        error). The steady-state offset under a constant error ``e`` is ``sigma e / k``.
+    damping : float or array of shape (3,), default=200.0
+        Translational damper ``d`` (N·s/m). With ``mass = 0`` the time constant is ``d / k``
+        (here 0.1 s).
+    mass : float or array of shape (3,), default=0.0
+        Translational virtual mass ``m`` (kg). ``0`` gives a first-order damper-spring.
+    rot_stiffness : float or array of shape (3,), default=20.0
+        Rotational spring (N·m/rad).
+    rot_damping : float or array of shape (3,), default=2.0
+        Rotational damper (N·m·s/rad).
+    rot_mass : float or array of shape (3,), default=0.0
+        Rotational virtual inertia (kg·m²).
+    wrench_on : {"tool", "environment"}, default="tool"
+        What the measured wrench describes. Seed 000 writes ``e = F_gen - F_mes`` for a robot
+        whose force estimate is the wrench the *tool applies to the environment*; then the
+        offset follows ``e`` (``sigma = +1``). The simulated sensors of :mod:`sim` report the
+        wrench the *environment exerts on the tool* (the negative), so the offset must follow
+        ``-e`` (``sigma = -1``, the default) to yield to an unexpected contact force.
+    max_offset : float, default=0.02
+        Bound on the translational offset norm (m) and, times ``10`` (i.e. in rad per 0.1 m),
+        on the rotation angle (rad). The offset is a physical command, so beyond the bound it
+        is saturated; every saturated period is counted in :attr:`n_saturated_`, which the
+        execution reports (nothing is clipped silently).
+
+    Attributes
+    ----------
+    offset_ : ndarray of shape (6,)
+        Current offsets ``[dp (m), drot (rad)]``.
+    velocity_ : ndarray of shape (6,)
+        Their time derivatives (m/s, rad/s).
+    n_saturated_ : int
+        Control periods in which the offset was saturated at ``max_offset``.
+
+    Notes
+    -----
+    Exact zero-order-hold discretisation: for each axis the state ``(delta, ddelta)`` (or
+    ``delta`` alone when the mass is 0) advances by ``x+ = Ad x + Bd e`` with
+    ``[Ad Bd; 0 I] = expm([A B; 0 0] dt)``; the matrices are cached per ``dt``.
+    """
+
+    def __init__(
+        self,
+        stiffness: ArrayLike = 2000.0,
+        damping: ArrayLike = 200.0,
+        mass: ArrayLike = 0.0,
+        rot_stiffness: ArrayLike = 20.0,
+        rot_damping: ArrayLike = 2.0,
+        rot_mass: ArrayLike = 0.0,
+        *,
+        wrench_on: str = "tool",
+        max_offset: float = 0.02,
+    ) -> None:
+        k = np.concatenate(
+            [_axis_gains(stiffness, "stiffness"), _axis_gains(rot_stiffness, "rot_stiffness")]
+        )
+        d = np.concatenate(
+            [_axis_gains(damping, "damping"), _axis_gains(rot_damping, "rot_damping")]
+        )
+        m = np.concatenate([_axis_gains(mass, "mass"), _axis_gains(rot_mass, "rot_mass")])
+        for i in range(6):
+            if m[i] == 0.0 and d[i] == 0.0:
+                raise ValueError(
+                    "damping: expected a positive damping on every axis with zero mass "
+                    f"(axis {i} has mass 0 and damping 0)"
+                )
+        if wrench_on not in ("tool", "environment"):
+            raise ValueError(f"wrench_on: expected 'tool' or 'environment', got {wrench_on!r}")
+        if not (np.isfinite(max_offset) and max_offset > 0):
+            raise ValueError(f"max_offset: expected a positive length in m, got {max_offset!r}")
+        self.k, self.d, self.m = k, d, m
+        self.wrench_on = wrench_on
+        self.sign = -1.0 if wrench_on == "tool" else 1.0
+        self.max_offset = float(max_offset)
+        self._cache: dict[float, tuple[NDArray, NDArray]] = {}
+        self.reset()
+
+    # ---------------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Zero the offsets and their velocities."""
+        self.offset_ = np.zeros(6)
+        self.velocity_ = np.zeros(6)
+        self.n_saturated_ = 0
+
+    def time_constant(self) -> NDArray[np.float64]:
+        """First-order time constants ``d / k`` (s) per axis (inf where ``k = 0``)."""
+        with np.errstate(divide="ignore"):
+            return np.where(self.k > 0, self.d / np.where(self.k > 0, self.k, 1.0), np.inf)
+
+    def _discrete(self, dt: float) -> tuple[NDArray, NDArray]:
+        got = self._cache.get(dt)
+        if got is not None:
+            return got
+        Ad = np.zeros((6, 2, 2))
+        Bd = np.zeros((6, 2))
+        for i in range(6):
+            m, d, k = self.m[i], self.d[i], self.k[i]
+            if m > 0:
+                M = np.zeros((3, 3))
+                M[0, 1] = 1.0
+                M[1, 0] = -k / m
+                M[1, 1] = -d / m
+                M[1, 2] = 1.0 / m
+                E = expm(M * dt)
+                Ad[i] = E[:2, :2]
+                Bd[i] = E[:2, 2]
+            else:
+                # first order: d x' = -k x + e; x' is reported as the finite difference
+                a = -k / d
+                if k > 0:
+                    ead = np.exp(a * dt)
+                    b = (ead - 1.0) / a / d
+                else:
+                    ead = 1.0
+                    b = dt / d
+                Ad[i, 0, 0] = ead
+                Bd[i, 0] = b
+        self._cache[dt] = (Ad, Bd)
+        return Ad, Bd
+
+    def step(
+        self, dt: float, e_force: ArrayLike, e_torque: ArrayLike, R: ArrayLike | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Advance the admittance law by one control period.
+
+        Parameters
+        ----------
+        dt : float
+            Control period (s), positive.
+        e_force, e_torque : array of shape (3,)
+            ``F_gen - F_mes`` and ``M_gen - M_mes`` in the sensor (tool) frame (N, N·m).
+        R : array of shape (3, 3) or (4,), optional
+            Tool orientation (rotation matrix or unit quaternion w, x, y, z) mapping tool-frame
+            vectors into the frame the offsets are added in: eqs. 14-15. ``None`` means the
+            errors are already expressed in that frame.
+
+        Returns
+        -------
+        dp : ndarray of shape (3,)
+            Position offset (m).
+        drot : ndarray of shape (3,)
+            Orientation offset as a rotation vector (rad); ``quat_exp(drot)`` is the unit
+            quaternion to left-multiply the DMP's orientation with.
+        """
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt: expected a positive control period in s, got {dt!r}")
+        ef = np.asarray(e_force, dtype=np.float64)
+        et = np.asarray(e_torque, dtype=np.float64)
+        if ef.shape != (3,) or et.shape != (3,):
+            raise ValueError(
+                f"e_force, e_torque: expected shape (3,), got {ef.shape} and {et.shape}"
+            )
+        if not (np.all(np.isfinite(ef)) and np.all(np.isfinite(et))):
+            raise ValueError("e_force, e_torque: expected finite errors")
+        if R is not None:
+            Rm = _rotation(R)
+            ef = Rm @ ef
+            et = Rm @ et
+        e = self.sign * np.concatenate([ef, et])
+        Ad, Bd = self._discrete(float(dt))
+        x = self.offset_
+        v = self.velocity_
+        new_x = np.empty(6)
+        new_v = np.empty(6)
+        for i in range(6):
+            if self.m[i] > 0:
+                new_x[i] = Ad[i, 0, 0] * x[i] + Ad[i, 0, 1] * v[i] + Bd[i, 0] * e[i]
+                new_v[i] = Ad[i, 1, 0] * x[i] + Ad[i, 1, 1] * v[i] + Bd[i, 1] * e[i]
+            else:
+                new_x[i] = Ad[i, 0, 0] * x[i] + Bd[i, 0] * e[i]
+                new_v[i] = (new_x[i] - x[i]) / dt
+        # saturation (a physical command bound), counted, never silent
+        for sl, bound in ((slice(0, 3), self.max_offset), (slice(3, 6), 10.0 * self.max_offset)):
+            n = float(np.linalg.norm(new_x[sl]))
+            if n > bound:
+                new_x[sl] *= bound / n
+                new_v[sl] = 0.0
+                self.n_saturated_ += 1
+        self.offset_ = new_x
+        self.velocity_ = new_v
+        return new_x[:3].copy(), new_x[3:].copy()
+
+    def __repr__(self) -> str:
+        return (
+            f"AdmittanceAdapter(stiffness={self.k[:3].tolist()}, damping={self.d[:3].tolist()}, "
+            f"mass={self.m[:3].tolist()}, rot_stiffness={self.k[3:].tolist()}, "
+            f"rot_damping={self.d[3:].tolist()}, rot_mass={self.m[3:].tolist()}, "
+            f"wrench_on={self.wrench_on!r})"
+        )

@@ -1,0 +1,239 @@
+"""The learned feed-forward term: iterative learning of pose offsets over the phase.
+
+Abu-Dakka et al. (2015), used by Kramberger et al. (seed 000 §III-C), learn from the on-line
+error feedback a feed-forward term for the task at the query being executed: the offsets the
+admittance law had to produce in one execution are encoded over the movement's progress and
+added, from the start, to the next execution at the same query. The measured forces then come
+closer to the expected ones, the admittance law has less to correct and phase stopping slows
+the movement less: error and execution time shrink from one execution to the next.
+
+Encoding: the offsets ``delta(s)`` (n_dims channels, e.g. 3 position offsets in m and 3
+rotation-vector offsets in rad) are represented by normalised Gaussian radial basis functions
+of the progress ``s`` in ``[0, 1]`` (a partition of unity, so a constant offset is represented
+exactly):
+
+.. math::
+
+    \\phi_j(s) = \\frac{\\psi_j(s)}{\\sum_l \\psi_l(s)}, \\quad
+    \\psi_j(s) = \\exp(-h (s - c_j)^2), \\quad ff(s) = \\Phi(s) W.
+
+Update after execution ``k`` with the residual offsets ``a_k(s)`` that the feedback had to add on
+top of the feed-forward:
+
+.. math::
+
+    W_{k+1} = (1 - \\lambda) W_k + \\gamma\\, \\mathrm{encode}(a_k),
+
+``gamma`` the learning gain, ``lambda`` the forgetting factor, ``encode`` a (lightly
+regularised) least-squares fit of the RBF weights to the samples ``(s_t, a_k(s_t))``.
+
+On a repeated linear plant whose feedback leaves the residual ``a_k = c (d - ff_k)`` (``c`` in
+``(0, 1]`` the fraction of the remaining correction the feedback achieves, ``d`` the offset the
+task needs, inside the RBF span) the weights converge geometrically,
+``W_k - W* = (1 - lambda - gamma c)^k (W_0 - W*)``, to ``W* = gamma c W_d / (lambda + gamma c)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["IterativeOffsetLearner"]
+
+
+class IterativeOffsetLearner:
+    """Feed-forward pose offsets learned over the phase from repeated executions.
+
+    Parameters
+    ----------
+    n_basis : int, default=25
+        Number of radial basis functions over the progress ``s`` in ``[0, 1]``.
+    gain : float, default=1.0
+        Learning gain ``gamma`` (dimensionless), in ``(0, 2)`` for a stable update on a plant
+        whose feedback removes the whole residual.
+    forgetting : float, default=0.0
+        Forgetting factor ``lambda`` in ``[0, 1)``: the share of the learned weights dropped at
+        every update (robustness to noise and to a changing plant).
+    n_dims : int, default=6
+        Number of offset channels (``[dp (m), drot (rad)]`` by default).
+    width : float, default=1.0
+        Basis width relative to the centre spacing: ``h = 1 / (2 (width * spacing)^2)``.
+    ridge : float, default=1e-6
+        Tikhonov regularisation of the least-squares encoding, relative to the mean diagonal
+        of ``Phi^T Phi`` (keeps bases that the samples barely touch at zero).
+
+    Attributes
+    ----------
+    weights_ : ndarray of shape (n_basis, n_dims)
+        The learned feed-forward weights ``W`` (units of the offsets).
+    n_updates_ : int
+        Executions learned from so far.
+    history_ : list of dict
+        Per update: ``rms_residual`` (RMS of the residual offsets learned from) and
+        ``rms_feedforward`` (RMS of the feed-forward after the update, over a uniform grid).
+    """
+
+    def __init__(
+        self,
+        n_basis: int = 25,
+        gain: float = 1.0,
+        forgetting: float = 0.0,
+        n_dims: int = 6,
+        width: float = 1.0,
+        ridge: float = 1e-6,
+    ) -> None:
+        if int(n_basis) != n_basis or n_basis < 2:
+            raise ValueError(f"n_basis: expected an integer >= 2, got {n_basis!r}")
+        if not (np.isfinite(gain) and 0 < gain < 2):
+            raise ValueError(f"gain: expected a learning gain in (0, 2), got {gain!r}")
+        if not (np.isfinite(forgetting) and 0 <= forgetting < 1):
+            raise ValueError(f"forgetting: expected a factor in [0, 1), got {forgetting!r}")
+        if int(n_dims) != n_dims or n_dims < 1:
+            raise ValueError(f"n_dims: expected a positive integer, got {n_dims!r}")
+        if not (np.isfinite(width) and width > 0):
+            raise ValueError(f"width: expected a positive relative width, got {width!r}")
+        if not (np.isfinite(ridge) and ridge >= 0):
+            raise ValueError(f"ridge: expected a non-negative regularisation, got {ridge!r}")
+        self.n_basis = int(n_basis)
+        self.gain = float(gain)
+        self.forgetting = float(forgetting)
+        self.n_dims = int(n_dims)
+        self.width = float(width)
+        self.ridge = float(ridge)
+        self.centers_ = np.linspace(0.0, 1.0, self.n_basis)
+        spacing = 1.0 / (self.n_basis - 1)
+        self.h_ = 1.0 / (2.0 * (self.width * spacing) ** 2)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget everything learned (zero feed-forward)."""
+        self.weights_ = np.zeros((self.n_basis, self.n_dims))
+        self.n_updates_ = 0
+        self.history_: list[dict] = []
+
+    # ---------------------------------------------------------------------------------------
+    def basis(self, s: ArrayLike) -> NDArray[np.float64]:
+        """Normalised basis ``Phi(s)``, shape ``(n_samples, n_basis)`` (rows sum to 1)."""
+        s = np.atleast_1d(np.asarray(s, dtype=np.float64))
+        psi = np.exp(-self.h_ * (s[:, None] - self.centers_[None, :]) ** 2)
+        return psi / psi.sum(axis=1, keepdims=True)
+
+    def _check(self, s: ArrayLike, offsets: ArrayLike) -> tuple[NDArray, NDArray]:
+        s = np.asarray(s, dtype=np.float64)
+        off = np.asarray(offsets, dtype=np.float64)
+        if s.ndim != 1 or s.size < 2:
+            raise ValueError(
+                f"s: expected a 1-D array of at least 2 progress values, got {s.shape}"
+            )
+        if not np.all(np.isfinite(s)) or s.min() < 0 or s.max() > 1:
+            raise ValueError("s: expected finite progress values in [0, 1]")
+        if off.ndim == 1 and self.n_dims == 1:
+            off = off[:, None]
+        if off.shape != (s.size, self.n_dims):
+            raise ValueError(
+                f"offsets: expected shape ({s.size}, {self.n_dims}) (one row per progress "
+                f"value), got {off.shape}"
+            )
+        if not np.all(np.isfinite(off)):
+            raise ValueError("offsets: expected finite values")
+        return s, off
+
+    def encode(self, s: ArrayLike, offsets: ArrayLike) -> NDArray[np.float64]:
+        """Least-squares RBF weights of offsets sampled at progress ``s``.
+
+        Parameters
+        ----------
+        s : array of shape (n_samples,)
+            Progress values in ``[0, 1]``.
+        offsets : array of shape (n_samples, n_dims)
+            Offsets at those progress values.
+
+        Returns
+        -------
+        ndarray of shape (n_basis, n_dims)
+        """
+        s, off = self._check(s, offsets)
+        P = self.basis(s)
+        G = P.T @ P
+        lam = self.ridge * float(np.trace(G)) / self.n_basis
+        return np.linalg.solve(G + lam * np.eye(self.n_basis), P.T @ off)
+
+    def update(self, s: ArrayLike, offsets: ArrayLike) -> IterativeOffsetLearner:
+        """Learn from one execution: ``W <- (1 - lambda) W + gamma encode(offsets)``.
+
+        Parameters
+        ----------
+        s : array of shape (n_samples,)
+            Progress of the execution at each control period, in ``[0, 1]``.
+        offsets : array of shape (n_samples, n_dims)
+            The residual offsets the on-line feedback added on top of the feed-forward.
+
+        Returns
+        -------
+        self
+        """
+        s, off = self._check(s, offsets)
+        self.weights_ = (1.0 - self.forgetting) * self.weights_ + self.gain * self.encode(s, off)
+        self.n_updates_ += 1
+        grid = self(np.linspace(0.0, 1.0, 201))
+        self.history_.append(
+            {
+                "rms_residual": float(np.sqrt(np.mean(off**2))),
+                "rms_feedforward": float(np.sqrt(np.mean(grid**2))),
+            }
+        )
+        return self
+
+    def __call__(self, s: ArrayLike) -> NDArray[np.float64]:
+        """Feed-forward offsets at progress ``s``.
+
+        A scalar ``s`` gives shape ``(n_dims,)`` (the control-loop fast path, no validation);
+        an array gives ``(n_samples, n_dims)``.
+        """
+        if np.ndim(s) == 0:
+            psi = np.exp(-self.h_ * (float(s) - self.centers_) ** 2)
+            return (psi / psi.sum()) @ self.weights_
+        return self.basis(s) @ self.weights_
+
+    # persistence protocol (asm.persistence)
+    def _get_state(self) -> tuple[dict[str, np.ndarray], dict]:
+        meta = {
+            "n_basis": self.n_basis,
+            "gain": self.gain,
+            "forgetting": self.forgetting,
+            "n_dims": self.n_dims,
+            "width": self.width,
+            "ridge": self.ridge,
+            "n_updates": self.n_updates_,
+        }
+        return {"weights": self.weights_}, meta
+
+    @classmethod
+    def _from_state(cls, arrays: dict[str, np.ndarray], meta: dict) -> IterativeOffsetLearner:
+        try:
+            obj = cls(
+                n_basis=meta["n_basis"],
+                gain=meta["gain"],
+                forgetting=meta["forgetting"],
+                n_dims=meta["n_dims"],
+                width=meta["width"],
+                ridge=meta["ridge"],
+            )
+            w = np.asarray(arrays["weights"], dtype=np.float64)
+            n_updates = int(meta["n_updates"])
+        except KeyError as exc:
+            raise ValueError(f"IterativeOffsetLearner state: missing entry {exc}") from None
+        if w.shape != (obj.n_basis, obj.n_dims) or not np.all(np.isfinite(w)):
+            raise ValueError(
+                f"IterativeOffsetLearner state: weights must be finite of shape "
+                f"({obj.n_basis}, {obj.n_dims}), got {w.shape}"
+            )
+        obj.weights_ = w
+        obj.n_updates_ = n_updates
+        return obj
+
+    def __repr__(self) -> str:
+        return (
+            f"IterativeOffsetLearner(n_basis={self.n_basis}, gain={self.gain}, "
+            f"forgetting={self.forgetting}, n_dims={self.n_dims})"
+        )
