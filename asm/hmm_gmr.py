@@ -1,0 +1,661 @@
+"""HMM-GMR sensory model (seed 002, Girgin & Ugur, §II-C/D and §III-C).
+
+The joint sequences ``(s, wrench)`` of the recordings are modelled by a hidden Markov model
+with Gaussian emissions (``hmmlearn.hmm.GaussianHMM``, default 10 states with full
+covariances), fitted by Baum–Welch with one sequence per recording. The expected wrench at a
+progress value ``s`` is then read off by Gaussian mixture regression with ``s`` as input
+(eqs. 7–9) over the HMM states, see :mod:`asm.gmr`.
+
+Choices made here (the paper does not state them):
+
+- **Mixture weights.** The GMR weights ``pi_i`` are the normalised expected state occupancies
+  ``sum_t gamma_t(i) / T`` of the final E-step over all training samples (``weights_``). They
+  are the same statistics the final means were computed from.
+- **Initialisation in time order.** The pooled samples, sorted by ``s``, are cut into
+  ``n_states`` equal-count segments (equal time segments for uniformly sampled recordings);
+  state ``i`` starts at the mean and covariance of segment ``i``. The transition matrix starts
+  left-to-right (self-transition ``1 - 1/d_i`` with ``d_i`` the expected number of samples per
+  recording in segment ``i``, the rest mostly to ``i + 1`` and a little to every later state);
+  backward transitions start at zero and therefore stay zero, so the states are visited in
+  index order. The start distribution follows where the recordings begin. No randomness is
+  involved; ``random_state`` is kept for API symmetry and passed to hmmlearn.
+- **Regularisation in every M-step.** ``reg_covar * I`` is added to every state covariance
+  after each M-step (in standardised units, see below); hmmlearn's own ``min_covar`` acts only
+  at initialisation, and its ``covars_prior`` adds a constant to *every* matrix entry, so it
+  is switched off. A state whose occupancy vanishes keeps its previous parameters.
+- **Honest convergence.** ``converged_`` is true only if the last log-likelihood change was
+  smaller than ``tol`` in absolute value, within ``n_iter`` iterations (hmmlearn also reports
+  convergence when the cap is hit or the likelihood falls). Otherwise a
+  :class:`~sklearn.exceptions.ConvergenceWarning` is issued.
+- **Standardisation.** EM runs on ``(z - mean) / std`` per column (a constant column keeps
+  scale 1), which makes ``reg_covar`` and ``tol`` meaningful across units. After fitting, the
+  HMM parameters are mapped back, so ``hmm_`` (and every prediction) is in the original units:
+  ``hmm_.means_[:, 0]`` is the progress, ``hmm_.means_[:, 1:]`` the channels.
+- **Task parameters.** Columns of ``X`` before the last (task parameters) are ignored by this
+  model except that they delimit recordings (table contract, :mod:`asm.table`).
+"""
+
+from __future__ import annotations
+
+import logging
+import warnings
+from typing import Any
+
+import numpy as np
+from hmmlearn.base import BaseHMM, ConvergenceMonitor
+from hmmlearn.hmm import GaussianHMM
+from numpy.typing import ArrayLike, NDArray
+from scipy import linalg
+from sklearn.base import BaseEstimator, RegressorMixin
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from asm.gmr import ScalarInputGMR
+from asm.persistence import require_array
+from asm.table import check_table, recording_bounds
+
+__all__ = ["HMMGMRRegressor"]
+
+_COVARIANCE_TYPES = ("full", "diag", "tied")
+# occupancy below which a state counts as unused in an M-step (in expected samples)
+_DEAD_OCCUPANCY = 1e-6
+
+
+class _HonestMonitor(ConvergenceMonitor):
+    """Converged only when the last log-likelihood change is below ``tol`` in size."""
+
+    def report(self, log_prob: float) -> None:
+        # hmmlearn's report logs a warning on every decrease; we judge convergence ourselves
+        self.history.append(log_prob)
+        self.iter += 1
+
+    @property
+    def converged(self) -> bool:
+        return len(self.history) >= 2 and abs(self.history[-1] - self.history[-2]) < self.tol
+
+
+class _RegularizedGaussianHMM(GaussianHMM):
+    """``GaussianHMM`` whose M-step adds ``reg_covar * I`` to every state covariance.
+
+    Means and covariances are re-estimated here (not by hmmlearn) so that a state with
+    vanishing occupancy keeps its previous parameters instead of becoming ``0 / 0``; the start
+    and transition probabilities use hmmlearn's update. The expected state occupancies of the
+    last E-step are kept in ``occupancy_``.
+    """
+
+    def __init__(
+        self,
+        n_components: int = 1,
+        covariance_type: str = "full",
+        reg_covar: float = 1e-6,
+        n_iter: int = 100,
+        tol: float = 1e-2,
+        random_state: Any = None,
+    ) -> None:
+        super().__init__(
+            n_components=n_components,
+            covariance_type=covariance_type,
+            min_covar=reg_covar,
+            covars_prior=0.0,
+            covars_weight=1.0,
+            means_prior=0.0,
+            means_weight=0.0,
+            n_iter=n_iter,
+            tol=tol,
+            random_state=random_state,
+            params="stmc",
+            init_params="",
+            implementation="log",
+        )
+        self.reg_covar = reg_covar
+        self.monitor_ = _HonestMonitor(tol, n_iter, False)
+
+    def _accumulate_sufficient_statistics(
+        self, stats, X, lattice, posteriors, fwdlattice, bwdlattice
+    ):
+        if self.covariance_type not in ("full", "tied"):
+            return super()._accumulate_sufficient_statistics(
+                stats, X, lattice, posteriors, fwdlattice, bwdlattice
+            )
+        # same statistics as hmmlearn, with the (n_states, d, d) outer-product sum done by
+        # one batched matrix product instead of an unoptimised three-operand einsum
+        BaseHMM._accumulate_sufficient_statistics(
+            self, stats, X, lattice, posteriors, fwdlattice, bwdlattice
+        )
+        stats["post"] += posteriors.sum(axis=0)
+        stats["obs"] += posteriors.T @ X
+        weighted = posteriors.T[:, :, None] * X[None, :, :]  # (k, T, d)
+        stats["obs*obs.T"] += np.matmul(np.swapaxes(weighted, 1, 2), X)
+
+    def _do_mstep(self, stats):
+        BaseHMM._do_mstep(self, stats)  # start and transition probabilities
+        post = stats["post"]
+        alive = post > _DEAD_OCCUPANCY
+        d = self.n_features
+        eye = np.eye(d)
+        reg = self.reg_covar
+        means = np.array(self.means_, copy=True)
+        means[alive] = stats["obs"][alive] / post[alive, None]
+        ct = self.covariance_type
+        cov = np.array(self._covars_, copy=True)
+        if ct == "full":
+            second = stats["obs*obs.T"][alive] / post[alive, None, None]
+            c = second - means[alive, :, None] * means[alive, None, :]
+            cov[alive] = 0.5 * (c + np.swapaxes(c, 1, 2)) + reg * eye
+        elif ct == "tied":
+            if alive.any():
+                c = stats["obs*obs.T"].sum(axis=0) - np.einsum("k,ki,kj->ij", post, means, means)
+                c /= post.sum()
+                cov = 0.5 * (c + c.T) + reg * eye
+        else:
+            var = stats["obs**2"][alive] / post[alive, None] - means[alive] ** 2
+            cov[alive] = np.maximum(var, 0.0) + reg
+        self.means_ = means
+        self._covars_ = cov
+        # a state never left nor entered has a zero transition row; keep it a distribution
+        rows = self.transmat_.sum(axis=1)
+        if np.any(rows == 0):
+            dead = np.flatnonzero(rows == 0)
+            self.transmat_[dead, dead] = 1.0
+        self.occupancy_ = post.copy()
+
+
+class _CaptureLog(logging.Filter):
+    """Swallow hmmlearn log records during a fit (we report problems ourselves)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.records: list[logging.LogRecord] = []
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        self.records.append(record)
+        return False
+
+
+class HMMGMRRegressor(RegressorMixin, BaseEstimator):
+    """Hidden Markov model + Gaussian mixture regression over the progress ``s``.
+
+    Seed 002 §II-C/D: a Gaussian HMM on the joint ``(s, wrench)`` sequences, fitted by
+    Baum–Welch (one sequence per recording), reproduced by GMR with ``s`` as input
+    (eqs. 7–9). See the module docstring for the initialisation, regularisation,
+    convergence and weighting choices.
+
+    Parameters
+    ----------
+    n_states : int, default=10
+        Number of hidden states (the paper uses 10).
+    covariance_type : {"full", "diag", "tied"}, default="full"
+        Shape of the state covariances. With ``"diag"`` the states carry no correlation
+        between ``s`` and the channels, so the GMR output is a smooth blend of state means
+        without per-state slopes. (hmmlearn's ``"spherical"`` is not offered: one variance
+        for progress and forces in different units has no meaning.)
+    n_iter : int, default=100
+        Maximum number of Baum–Welch iterations.
+    tol : float, default=1e-2
+        Convergence threshold on the change of the total log-likelihood of the standardised
+        data (nats).
+    reg_covar : float, default=1e-6
+        Added to the diagonal of every state covariance after every M-step, in standardised
+        units (each column divided by its standard deviation). Must be positive.
+    random_state : int, RandomState instance or None, default=None
+        Passed to hmmlearn (the initialisation itself is deterministic).
+
+    Attributes
+    ----------
+    hmm_ : hmmlearn.hmm.GaussianHMM
+        The fitted HMM in original units; feature 0 is ``s``, features 1.. the channels.
+    weights_ : ndarray of shape (n_states,)
+        GMR mixture weights: normalised expected state occupancies of the final E-step.
+    gmr_ : asm.gmr.ScalarInputGMR
+        The precomputed regression (what :meth:`profile` returns).
+    converged_ : bool
+        Whether the last log-likelihood change was below ``tol`` within ``n_iter`` iterations.
+    n_iter_ : int
+        Number of EM iterations performed.
+    log_likelihood_history_ : ndarray of shape (n_iter_,)
+        Total log-likelihood of the standardised training data before each M-step.
+    n_features_in_ : int
+        Number of columns of ``X`` seen in fit (task parameters + 1).
+    n_outputs_ : int
+        Number of channels.
+    n_recordings_ : int
+        Number of recordings (sequences) found in the training table.
+
+    Notes
+    -----
+    ``predict(X, return_std=True)`` returns the conditional standard deviation of the GMR
+    mixture (law of total variance: within-state conditional variance plus the spread of the
+    state regressions). ``profile(params)`` returns ``gmr_``: ``p(s)`` is the mean,
+    ``p.std(s)``, ``p.cov(s)`` and ``p.mean_std(s)`` the uncertainty.
+    """
+
+    def __init__(
+        self,
+        n_states: int = 10,
+        covariance_type: str = "full",
+        n_iter: int = 100,
+        tol: float = 1e-2,
+        reg_covar: float = 1e-6,
+        random_state: Any = None,
+    ) -> None:
+        self.n_states = n_states
+        self.covariance_type = covariance_type
+        self.n_iter = n_iter
+        self.tol = tol
+        self.reg_covar = reg_covar
+        self.random_state = random_state
+
+    # ------------------------------------------------------------------ fitting
+    def fit(self, X: ArrayLike, y: ArrayLike) -> HMMGMRRegressor:
+        """Fit the HMM by Baum–Welch and build the GMR.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_params + 1)
+            Task parameters (only used to delimit recordings), then progress ``s`` in
+            ``[0, 1]`` as the last column. Rows of one recording are contiguous.
+        y : array-like of shape (n_samples, n_channels) or (n_samples,)
+            Channels (e.g. the wrench, N and N m).
+
+        Returns
+        -------
+        self
+        """
+        self._check_params()
+        X_arr, y_arr, y_1d = _validate_fit(self, X, y, min_features=1)
+        bounds = recording_bounds(X_arr)
+        lengths = np.array([b - a for a, b in bounds])
+        self._fit_sequences(X_arr[:, -1], y_arr, lengths)
+        self._y_1d = y_1d
+        return self
+
+    def _check_params(self) -> None:
+        n = self.n_states
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+            raise ValueError(f"n_states: expected an integer >= 1, got {n!r}")
+        if self.covariance_type not in _COVARIANCE_TYPES:
+            raise ValueError(
+                f"covariance_type: expected one of {_COVARIANCE_TYPES}, got "
+                f"{self.covariance_type!r}"
+            )
+        it = self.n_iter
+        if isinstance(it, bool) or not isinstance(it, int | np.integer) or it < 1:
+            raise ValueError(f"n_iter: expected an integer >= 1, got {it!r}")
+        if not _is_real(self.tol) or not np.isfinite(self.tol) or self.tol < 0:
+            raise ValueError(f"tol: expected a finite number >= 0, got {self.tol!r}")
+        if not _is_real(self.reg_covar) or not np.isfinite(self.reg_covar) or self.reg_covar <= 0:
+            raise ValueError(f"reg_covar: expected a finite number > 0, got {self.reg_covar!r}")
+
+    def _fit_sequences(
+        self, s: NDArray[np.float64], y: NDArray[np.float64], lengths: NDArray[np.int_]
+    ) -> None:
+        """Fit on validated progress ``s`` (n,), channels ``y`` (n, c) and sequence lengths."""
+        self._check_params()
+        n_states = int(self.n_states)
+        Z = np.column_stack([s, y])
+        n, d = Z.shape
+        if n < n_states:
+            raise ValueError(
+                f"n_states: {n_states} states need at least {n_states} samples, got {n}"
+            )
+        offset = Z.mean(axis=0)
+        scale = Z.std(axis=0)
+        constant = scale <= 1e-12 * np.maximum(1.0, np.abs(offset))
+        scale[constant] = 1.0
+        if constant[0]:
+            warnings.warn(
+                "X[:, -1] (progress s) takes a single value; the model cannot depend on s",
+                UserWarning,
+                stacklevel=3,
+            )
+        for j in np.flatnonzero(constant[1:]):
+            warnings.warn(
+                f"y[:, {j}] is constant ({offset[j + 1]:.6g}); its prediction is that "
+                f"constant and its std reflects only reg_covar",
+                UserWarning,
+                stacklevel=3,
+            )
+        Zs = (Z - offset) / scale
+        n_distinct = np.unique(Zs, axis=0).shape[0]
+        if n_distinct < n_states:
+            warnings.warn(
+                f"n_states={n_states} exceeds the {n_distinct} distinct samples; several "
+                f"states will coincide (consider fewer states)",
+                UserWarning,
+                stacklevel=3,
+            )
+
+        hmm = _RegularizedGaussianHMM(
+            n_components=n_states,
+            covariance_type=self.covariance_type,
+            reg_covar=float(self.reg_covar),
+            n_iter=int(self.n_iter),
+            tol=float(self.tol),
+            random_state=self.random_state,
+        )
+        _init_time_ordered(hmm, Zs, lengths, float(self.reg_covar))
+        log = logging.getLogger("hmmlearn.base")
+        capture = _CaptureLog()
+        log.addFilter(capture)
+        try:
+            with np.errstate(divide="ignore", under="ignore"):
+                hmm.fit(Zs, lengths)
+        except (ValueError, linalg.LinAlgError) as exc:
+            raise ValueError(
+                f"fit: Baum–Welch failed ({exc}); increase reg_covar or reduce n_states"
+            ) from exc
+        finally:
+            log.removeFilter(capture)
+
+        history = np.asarray(hmm.monitor_.history, dtype=np.float64)
+        params_ok = all(np.all(np.isfinite(a)) for a in (hmm.means_, hmm._covars_, hmm.transmat_))
+        if not params_ok or not np.all(np.isfinite(history)):
+            raise ValueError(
+                "fit: Baum–Welch produced non-finite parameters; increase reg_covar or "
+                "reduce n_states"
+            )
+        occupancy = np.asarray(getattr(hmm, "occupancy_", np.ones(n_states)), dtype=np.float64)
+        weights = occupancy / occupancy.sum()
+
+        # back to original units: z = offset + scale * z_std
+        covs_std = hmm.covars_
+        means = hmm.means_ * scale + offset
+        covs = covs_std * scale[None, :, None] * scale[None, None, :]
+        for i in range(n_states):
+            try:
+                linalg.cholesky(covs_std[i], lower=True)
+            except linalg.LinAlgError as exc:  # pragma: no cover - reg_covar prevents it
+                raise ValueError(
+                    f"fit: state {i} has a singular covariance; increase reg_covar"
+                ) from exc
+        self.hmm_ = _build_hmm(
+            hmm.startprob_, hmm.transmat_, means, covs, self.covariance_type, hmm
+        )
+        self.weights_ = weights
+        self.n_iter_ = int(hmm.monitor_.iter)
+        self.log_likelihood_history_ = history
+        self.converged_ = bool(hmm.monitor_.converged)
+        self.n_outputs_ = d - 1
+        self.n_recordings_ = len(lengths)
+        self.gmr_ = ScalarInputGMR(weights, means, covs, in_idx=0)
+        if not self.converged_:
+            last = f"{history[-1] - history[-2]:.3g}" if history.size >= 2 else "n/a"
+            warnings.warn(
+                f"HMMGMRRegressor: Baum–Welch did not converge within n_iter={self.n_iter} "
+                f"iterations (last log-likelihood change {last}, tol={self.tol}); increase "
+                f"n_iter or tol",
+                ConvergenceWarning,
+                stacklevel=3,
+            )
+
+    # ------------------------------------------------------------------ prediction
+    def predict(
+        self, X: ArrayLike, return_std: bool = False
+    ) -> NDArray[np.float64] | tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Expected channels (eq. 8) at the rows of ``X``.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_params + 1)
+            Task parameters (ignored), then progress ``s`` in ``[0, 1]``.
+        return_std : bool, default=False
+            Also return the conditional standard deviation of every channel.
+
+        Returns
+        -------
+        y_mean : ndarray of shape (n_samples, n_channels) (or (n_samples,) if fit on 1-D y)
+        y_std : ndarray of the same shape
+            Only when ``return_std`` is true.
+        """
+        check_is_fitted(self, "gmr_")
+        X_arr = _validate_predict(self, X, min_features=1)
+        s = X_arr[:, -1]
+        if return_std:
+            mean, std = self.gmr_.mean_std(s)
+            return self._shape(mean), self._shape(std)
+        return self._shape(self.gmr_(s))
+
+    def predict_cov(self, X: ArrayLike) -> NDArray[np.float64]:
+        """Conditional covariance ``(n_samples, n_channels, n_channels)`` at the rows of X."""
+        check_is_fitted(self, "gmr_")
+        X_arr = _validate_predict(self, X, min_features=1)
+        return self.gmr_.cov(X_arr[:, -1])
+
+    def _shape(self, a: NDArray[np.float64]) -> NDArray[np.float64]:
+        return a[:, 0] if getattr(self, "_y_1d", False) else a
+
+    def profile(self, params: ArrayLike | None = None, *, return_std: bool = False) -> Any:
+        """Fast callable ``p(s)`` for the control loop (no validation per call).
+
+        Parameters
+        ----------
+        params : array-like of shape (n_params,) or None
+            Task parameters. This model does not depend on them; they are only checked for
+            the right length (``None`` or empty is accepted when the table has none).
+        return_std : bool, default=False
+            Return ``p.mean_std`` instead, a callable giving ``(mean, std)``.
+
+        Returns
+        -------
+        asm.gmr.ScalarInputGMR or callable
+            ``p(s)``: float -> (n_channels,), array (m,) -> (m, n_channels); also ``p.std``,
+            ``p.cov`` and ``p.mean_std``.
+        """
+        check_is_fitted(self, "gmr_")
+        _check_profile_params(params, self.n_features_in_ - 1)
+        return self.gmr_.mean_std if return_std else self.gmr_
+
+    def score_samples_hmm(self, X: ArrayLike, y: ArrayLike) -> float:
+        """Log-likelihood of a table under ``hmm_`` (original units), one sequence per
+        recording."""
+        check_is_fitted(self, "gmr_")
+        X_arr, y_arr = check_table(X, y, n_features=self.n_features_in_)
+        lengths = [b - a for a, b in recording_bounds(X_arr)]
+        return float(self.hmm_.score(np.column_stack([X_arr[:, -1], y_arr]), lengths))
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.target_tags.multi_output = True
+        tags.target_tags.single_output = True
+        return tags
+
+    # ------------------------------------------------------------------ persistence
+    def _get_state(self) -> tuple[dict[str, np.ndarray], dict]:
+        check_is_fitted(self, "gmr_")
+        arrays = {
+            "startprob": np.asarray(self.hmm_.startprob_),
+            "transmat": np.asarray(self.hmm_.transmat_),
+            "means": np.asarray(self.hmm_.means_),
+            "covars": np.asarray(self.hmm_.covars_),
+            "weights": self.weights_,
+            "log_likelihood_history": self.log_likelihood_history_,
+        }
+        meta = {
+            "params": _json_params(self.get_params()),
+            "n_features_in": int(self.n_features_in_),
+            "n_iter": int(self.n_iter_),
+            "converged": bool(self.converged_),
+            "n_recordings": int(self.n_recordings_),
+            "y_1d": bool(getattr(self, "_y_1d", False)),
+        }
+        return arrays, meta
+
+    @classmethod
+    def _from_state(cls, arrays: dict[str, np.ndarray], meta: dict) -> HMMGMRRegressor:
+        try:
+            est = cls(**meta["params"])
+            est._check_params()
+            n_features_in = int(meta["n_features_in"])
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"path: malformed HMMGMRRegressor metadata: {exc}") from exc
+        startprob = require_array(arrays, "startprob", ndim=1).astype(np.float64)
+        k = startprob.shape[0]
+        transmat = require_array(arrays, "transmat", ndim=2).astype(np.float64)
+        means = require_array(arrays, "means", ndim=2).astype(np.float64)
+        covars = require_array(arrays, "covars", ndim=3).astype(np.float64)
+        weights = require_array(arrays, "weights", ndim=1).astype(np.float64)
+        history = require_array(arrays, "log_likelihood_history", ndim=1).astype(np.float64)
+        d = means.shape[1]
+        if (
+            k != est.n_states
+            or transmat.shape != (k, k)
+            or means.shape[0] != k
+            or covars.shape != (k, d, d)
+            or weights.shape != (k,)
+            or d < 2
+            or n_features_in < 1
+        ):
+            raise ValueError("path: HMMGMRRegressor arrays have inconsistent shapes")
+        if np.any(weights < 0) or not np.isclose(weights.sum(), 1.0):
+            raise ValueError("path: HMMGMRRegressor weights must be a distribution")
+        try:
+            est.gmr_ = ScalarInputGMR(weights, means, covars, in_idx=0)
+            est.hmm_ = _build_hmm(startprob, transmat, means, covars, est.covariance_type)
+        except ValueError as exc:
+            raise ValueError(f"path: invalid HMMGMRRegressor state: {exc}") from exc
+        est.weights_ = weights
+        est.log_likelihood_history_ = history
+        est.n_features_in_ = n_features_in
+        est.n_iter_ = int(meta.get("n_iter", history.size))
+        est.converged_ = bool(meta.get("converged", False))
+        est.n_outputs_ = d - 1
+        est.n_recordings_ = int(meta.get("n_recordings", 0))
+        est._y_1d = bool(meta.get("y_1d", False))
+        return est
+
+
+# ---------------------------------------------------------------------- helpers
+def _validate_fit(
+    est: BaseEstimator, X: ArrayLike, y: ArrayLike, *, min_features: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64], bool]:
+    """scikit-learn's validation (standard messages, ``n_features_in_``), then the table
+    contract of :mod:`asm.table` (progress in ``[0, 1]``)."""
+    X_arr, y_arr = validate_data(
+        est,
+        X,
+        y,
+        reset=True,
+        multi_output=True,
+        y_numeric=True,
+        dtype=np.float64,
+        ensure_min_samples=2,
+        ensure_min_features=min_features,
+    )
+    y_1d = np.ndim(y_arr) == 1
+    X_arr, y_arr = check_table(X_arr, y_arr, min_features=min_features)
+    return X_arr, y_arr, y_1d
+
+
+def _validate_predict(est: BaseEstimator, X: ArrayLike, *, min_features: int) -> NDArray:
+    X_arr = validate_data(est, X, reset=False, dtype=np.float64)
+    X_arr, _ = check_table(X_arr, n_features=est.n_features_in_, min_features=min_features)
+    return X_arr
+
+
+def _is_real(v: Any) -> bool:
+    return not isinstance(v, bool) and isinstance(v, int | float | np.integer | np.floating)
+
+
+def _json_params(params: dict) -> dict:
+    out = {}
+    for k, v in params.items():
+        if isinstance(v, np.integer):
+            v = int(v)
+        elif isinstance(v, np.floating):
+            v = float(v)
+        elif not (v is None or isinstance(v, int | float | str | bool)):
+            v = None  # e.g. a RandomState instance: not persisted
+        out[k] = v
+    return out
+
+
+def _check_profile_params(params: ArrayLike | None, n_params: int) -> NDArray[np.float64]:
+    if params is None:
+        p = np.zeros(0)
+    else:
+        p = np.atleast_1d(np.asarray(params, dtype=np.float64)).ravel()
+    if p.size != n_params:
+        raise ValueError(f"params: expected {n_params} task parameter(s), got {p.size}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError("params: expected finite values, got NaN or inf")
+    return p
+
+
+def _init_time_ordered(
+    hmm: _RegularizedGaussianHMM, Zs: NDArray[np.float64], lengths: NDArray[np.int_], reg: float
+) -> None:
+    """Set start, transition, means and covariances of ``hmm`` in time order (see module)."""
+    k = hmm.n_components
+    n, d = Zs.shape
+    order = np.argsort(Zs[:, 0], kind="stable")
+    segments = np.array_split(order, k)
+    label = np.empty(n, dtype=int)
+    for i, seg in enumerate(segments):
+        label[seg] = i
+    global_cov = np.cov(Zs, rowvar=False).reshape(d, d)
+    means = np.empty((k, d))
+    covs = np.empty((k, d, d))
+    for i, seg in enumerate(segments):
+        z = Zs[seg]
+        means[i] = z.mean(axis=0)
+        c = np.cov(z, rowvar=False).reshape(d, d) if len(seg) > 1 else global_cov
+        covs[i] = 0.5 * (c + c.T) + reg * np.eye(d)
+    starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+    eps = 1e-3
+    startprob = np.bincount(label[starts], minlength=k).astype(np.float64) + eps
+    startprob /= startprob.sum()
+    n_rec = max(len(lengths), 1)
+    transmat = np.zeros((k, k))
+    for i in range(k):
+        dur = max(len(segments[i]) / n_rec, 1.0)
+        stay = 1.0 - 1.0 / dur if i < k - 1 else 1.0
+        transmat[i, i] = max(stay, 0.5) if i < k - 1 else 1.0
+        if i < k - 1:
+            transmat[i, i + 1 :] = eps / (k - i - 1)
+            transmat[i, i + 1] += 1.0 - transmat[i, i] - eps
+    transmat /= transmat.sum(axis=1, keepdims=True)
+    hmm.n_features = d
+    hmm.startprob_ = startprob
+    hmm.transmat_ = transmat
+    hmm.means_ = means
+    hmm.covars_ = _to_type(covs, hmm.covariance_type)
+
+
+def _to_type(covs: NDArray[np.float64], covariance_type: str) -> NDArray[np.float64]:
+    """Full (k, d, d) covariances -> hmmlearn's storage for ``covariance_type``."""
+    if covariance_type == "full":
+        return covs
+    if covariance_type == "tied":
+        return covs.mean(axis=0)
+    return np.einsum("kii->ki", covs)
+
+
+def _build_hmm(
+    startprob: NDArray[np.float64],
+    transmat: NDArray[np.float64],
+    means: NDArray[np.float64],
+    covs: NDArray[np.float64],
+    covariance_type: str,
+    fitted: _RegularizedGaussianHMM | None = None,
+) -> _RegularizedGaussianHMM:
+    """A fitted HMM with the given parameters (full ``covs`` of shape (k, d, d))."""
+    k, d = means.shape
+    if fitted is not None:
+        hmm = fitted
+    else:
+        hmm = _RegularizedGaussianHMM(n_components=k, covariance_type=covariance_type)
+    if not (np.all(startprob >= 0) and np.isclose(startprob.sum(), 1.0)):
+        raise ValueError("startprob must be a distribution")
+    if not (np.all(transmat >= 0) and np.allclose(transmat.sum(axis=1), 1.0)):
+        raise ValueError("transmat rows must be distributions")
+    for i in range(k):
+        try:
+            linalg.cholesky(covs[i], lower=True)
+        except linalg.LinAlgError as exc:
+            raise ValueError(f"covariance of state {i} is not positive definite") from exc
+    hmm.n_features = d
+    hmm.startprob_ = np.array(startprob, dtype=np.float64)
+    hmm.transmat_ = np.array(transmat, dtype=np.float64)
+    hmm.means_ = np.array(means, dtype=np.float64)
+    hmm.covars_ = _to_type(np.array(covs, dtype=np.float64), covariance_type)
+    return hmm

@@ -1,0 +1,383 @@
+"""Interpolated HMM-GMR sensory model (seed 002, Girgin & Ugur, §II-E and §III-G).
+
+One :class:`~asm.hmm_gmr.HMMGMRRegressor` is fitted per known task condition (each distinct
+row of task parameters in the table; at least two). For a new condition the GMR *outputs* of
+neighbouring conditions are combined by distance, as the paper does for the wrist angle
+(models at 0.7 and 0.2 rad, prediction at 0.45 rad); the HMM states themselves are not
+interpolated because they are not temporally aligned across models (§II-E).
+
+Interpolation weights ``w_i`` for a query ``p``:
+
+- **one task parameter**: linear interpolation between the two bracketing conditions,
+  ``w = (1 - lam, lam)`` with ``lam = (p - c_lo) / (c_hi - c_lo)``;
+- **several task parameters**: inverse-distance weighting ``w_i ∝ d_i^-power`` over the
+  ``n_neighbors`` nearest conditions (default ``n_params + 1``), with distances measured after
+  dividing each parameter by its range over the known conditions;
+- **at a known condition** the weight of that condition is exactly 1 (predictions equal its
+  sub-model's);
+- **outside the known range** (1-D: beyond the smallest or largest condition; several
+  parameters: outside the per-parameter bounding box) ``outside="error"`` raises a
+  ``ValueError``, ``outside="clamp"`` moves the query onto the range first (1-D: the
+  nearest end condition is used as is). There is no extrapolation.
+
+The mean is ``sum_i w_i E_i[y | s]``. The covariance is interpolated with the same weights,
+``sum_i w_i Cov_i[y | s]`` (a convex combination, hence positive definite), and the standard
+deviation is the square root of its diagonal, ``sqrt(sum_i w_i Var_i[y | s])``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from sklearn.base import BaseEstimator, RegressorMixin
+from sklearn.utils.validation import check_is_fitted
+
+from asm.gmr import ScalarInputGMR
+from asm.hmm_gmr import (
+    HMMGMRRegressor,
+    _is_real,
+    _json_params,
+    _validate_fit,
+    _validate_predict,
+)
+from asm.persistence import nest_state, require_array, unnest_state
+from asm.table import recording_bounds
+
+__all__ = ["InterpolatedGMRRegressor", "InterpolatedProfile"]
+
+_OUTSIDE = ("error", "clamp")
+
+
+class InterpolatedProfile:
+    """``p(s) = sum_i w_i p_i(s)`` for fixed interpolation weights (no validation per call).
+
+    Parameters
+    ----------
+    profiles : list of asm.gmr.ScalarInputGMR
+        Profiles of the contributing conditions.
+    weights : array-like of shape (len(profiles),)
+        Non-negative weights summing to 1.
+
+    Notes
+    -----
+    ``p(s)``: float -> (n_channels,), array (m,) -> (m, n_channels). ``p.std(s)``,
+    ``p.cov(s)`` and ``p.mean_std(s)`` give the interpolated uncertainty (covariances
+    combined with the same weights).
+    """
+
+    def __init__(self, profiles: list[ScalarInputGMR], weights: ArrayLike) -> None:
+        self.profiles = list(profiles)
+        self.weights = np.asarray(weights, dtype=np.float64)
+
+    def __call__(self, s: float | ArrayLike) -> NDArray[np.float64]:
+        out = self.weights[0] * self.profiles[0](s)
+        for w, p in zip(self.weights[1:], self.profiles[1:], strict=True):
+            out = out + w * p(s)
+        return out
+
+    def mean_std(self, s: float | ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        mean = 0.0
+        var = 0.0
+        for w, p in zip(self.weights, self.profiles, strict=True):
+            m, sd = p.mean_std(s)
+            mean = mean + w * m
+            var = var + w * sd**2
+        return mean, np.sqrt(var)
+
+    def std(self, s: float | ArrayLike) -> NDArray[np.float64]:
+        return self.mean_std(s)[1]
+
+    def cov(self, s: float | ArrayLike) -> NDArray[np.float64]:
+        out = 0.0
+        for w, p in zip(self.weights, self.profiles, strict=True):
+            out = out + w * p.cov(s)
+        return out
+
+
+class InterpolatedGMRRegressor(RegressorMixin, BaseEstimator):
+    """One HMM-GMR per known task condition, interpolated by distance for new conditions.
+
+    Seed 002 §II-E / §III-G. See the module docstring for the interpolation rule.
+
+    Parameters
+    ----------
+    n_states, covariance_type, n_iter, tol, reg_covar, random_state
+        Passed to every :class:`~asm.hmm_gmr.HMMGMRRegressor` sub-model.
+    outside : {"error", "clamp"}, default="error"
+        What to do with task parameters outside the range of the known conditions.
+    n_neighbors : int or None, default=None
+        Several task parameters only: number of nearest conditions in the inverse-distance
+        weighting (default ``min(n_conditions, n_params + 1)``).
+    power : float, default=2.0
+        Several task parameters only: exponent of the inverse-distance weights.
+
+    Attributes
+    ----------
+    models_ : list of HMMGMRRegressor
+        Sub-models, one per condition, in the order of ``conditions_``.
+    conditions_ : ndarray of shape (n_conditions, n_params)
+        Distinct task parameters seen in fit, sorted (lexicographically).
+    param_scale_ : ndarray of shape (n_params,)
+        Range of each parameter over the conditions (1 where it does not vary); distances
+        for several parameters are measured in these units.
+    n_features_in_ : int
+    n_outputs_ : int
+    """
+
+    def __init__(
+        self,
+        n_states: int = 10,
+        covariance_type: str = "full",
+        n_iter: int = 100,
+        tol: float = 1e-2,
+        reg_covar: float = 1e-6,
+        random_state: Any = None,
+        outside: str = "error",
+        n_neighbors: int | None = None,
+        power: float = 2.0,
+    ) -> None:
+        self.n_states = n_states
+        self.covariance_type = covariance_type
+        self.n_iter = n_iter
+        self.tol = tol
+        self.reg_covar = reg_covar
+        self.random_state = random_state
+        self.outside = outside
+        self.n_neighbors = n_neighbors
+        self.power = power
+
+    def _sub_estimator(self) -> HMMGMRRegressor:
+        return HMMGMRRegressor(
+            n_states=self.n_states,
+            covariance_type=self.covariance_type,
+            n_iter=self.n_iter,
+            tol=self.tol,
+            reg_covar=self.reg_covar,
+            random_state=self.random_state,
+        )
+
+    def _check_params(self) -> None:
+        self._sub_estimator()._check_params()
+        if self.outside not in _OUTSIDE:
+            raise ValueError(f"outside: expected one of {_OUTSIDE}, got {self.outside!r}")
+        k = self.n_neighbors
+        if k is not None and (isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 1):
+            raise ValueError(f"n_neighbors: expected None or an integer >= 1, got {k!r}")
+        if not _is_real(self.power) or not np.isfinite(self.power) or self.power <= 0:
+            raise ValueError(f"power: expected a finite number > 0, got {self.power!r}")
+
+    def fit(self, X: ArrayLike, y: ArrayLike) -> InterpolatedGMRRegressor:
+        """Fit one HMM-GMR per distinct row of task parameters.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_params + 1)
+            Task parameters (at least one column), then progress ``s`` in ``[0, 1]``.
+        y : array-like of shape (n_samples, n_channels) or (n_samples,)
+
+        Returns
+        -------
+        self
+        """
+        self._check_params()
+        X_arr, y_arr, y_1d = _validate_fit(self, X, y, min_features=2)
+        bounds = recording_bounds(X_arr)
+        params = X_arr[:, :-1]
+        rec_params = np.array([params[a] for a, _ in bounds])
+        conditions, rec_label = np.unique(rec_params, axis=0, return_inverse=True)
+        rec_label = np.asarray(rec_label).ravel()
+        if conditions.shape[0] < 2:
+            raise ValueError(
+                f"X: expected recordings at >= 2 distinct task conditions, got "
+                f"{conditions.shape[0]}"
+            )
+        models = []
+        for c in range(conditions.shape[0]):
+            recs = [bounds[i] for i in np.flatnonzero(rec_label == c)]
+            rows = np.concatenate([np.arange(a, b) for a, b in recs])
+            lengths = np.array([b - a for a, b in recs])
+            sub = self._sub_estimator()
+            sub._fit_sequences(X_arr[rows, -1], y_arr[rows], lengths)
+            sub.n_features_in_ = X_arr.shape[1]
+            sub._y_1d = y_1d
+            models.append(sub)
+        scale = np.ptp(conditions, axis=0)
+        scale[scale <= 0] = 1.0
+        self.models_ = models
+        self.conditions_ = conditions
+        self.param_scale_ = scale
+        self.n_outputs_ = y_arr.shape[1]
+        self._y_1d = y_1d
+        return self
+
+    # ------------------------------------------------------------------ interpolation
+    def interpolation_weights(self, params: ArrayLike) -> tuple[NDArray[np.int_], NDArray]:
+        """Sub-models and weights used for the task parameters ``params``.
+
+        Parameters
+        ----------
+        params : array-like of shape (n_params,)
+
+        Returns
+        -------
+        index : ndarray of int
+            Indices into ``models_``.
+        weights : ndarray of float
+            Non-negative weights summing to 1.
+        """
+        check_is_fitted(self, "models_")
+        n_params = self.conditions_.shape[1]
+        p = np.atleast_1d(np.asarray(params, dtype=np.float64)).ravel()
+        if p.size != n_params:
+            raise ValueError(f"params: expected {n_params} task parameter(s), got {p.size}")
+        if not np.all(np.isfinite(p)):
+            raise ValueError("params: expected finite values, got NaN or inf")
+        return self._weights(p)
+
+    def _weights(self, p: NDArray[np.float64]) -> tuple[NDArray[np.int_], NDArray]:
+        C = self.conditions_
+        lo, hi = C.min(axis=0), C.max(axis=0)
+        if np.any(p < lo) or np.any(p > hi):
+            if self.outside == "error":
+                raise ValueError(
+                    f"params: {p.tolist()} lies outside the known conditions (per parameter "
+                    f"from {lo.tolist()} to {hi.tolist()}); pass outside='clamp' to use the "
+                    f"nearest end of the range"
+                )
+            p = np.clip(p, lo, hi)
+        exact = np.flatnonzero(np.all(C == p, axis=1))
+        if exact.size:
+            return exact[:1], np.ones(1)
+        if C.shape[1] == 1:
+            c = C[:, 0]  # sorted by np.unique
+            j = int(np.searchsorted(c, p[0]) - 1)
+            lam = (p[0] - c[j]) / (c[j + 1] - c[j])
+            return np.array([j, j + 1]), np.array([1.0 - lam, lam])
+        d = np.linalg.norm((C - p) / self.param_scale_, axis=1)
+        k = self.n_neighbors or C.shape[1] + 1
+        k = min(int(k), C.shape[0])
+        idx = np.argsort(d, kind="stable")[:k]
+        w = d[idx] ** (-float(self.power))
+        return idx, w / w.sum()
+
+    def profile(self, params: ArrayLike, *, return_std: bool = False) -> Any:
+        """Fast callable ``p(s)`` for fixed task parameters (no validation per call).
+
+        Parameters
+        ----------
+        params : array-like of shape (n_params,)
+        return_std : bool, default=False
+            Return ``p.mean_std`` instead (a callable giving ``(mean, std)``).
+
+        Returns
+        -------
+        asm.gmr.ScalarInputGMR or InterpolatedProfile
+            At a known condition, that sub-model's profile; otherwise the weighted
+            combination. Both offer ``p(s)``, ``p.std``, ``p.cov``, ``p.mean_std``.
+        """
+        idx, w = self.interpolation_weights(params)
+        if idx.size == 1:
+            prof = self.models_[int(idx[0])].gmr_
+        else:
+            prof = InterpolatedProfile([self.models_[int(i)].gmr_ for i in idx], w)
+        return prof.mean_std if return_std else prof
+
+    def predict(
+        self, X: ArrayLike, return_std: bool = False
+    ) -> NDArray[np.float64] | tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Interpolated expected channels at the rows of ``X``.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_params + 1)
+            Task parameters, then progress ``s`` in ``[0, 1]``.
+        return_std : bool, default=False
+            Also return the interpolated standard deviation.
+
+        Returns
+        -------
+        y_mean : ndarray of shape (n_samples, n_channels) (or (n_samples,) if fit on 1-D y)
+        y_std : ndarray of the same shape, only when ``return_std`` is true.
+        """
+        check_is_fitted(self, "models_")
+        X_arr = _validate_predict(self, X, min_features=2)
+        uniq, inv = np.unique(X_arr[:, :-1], axis=0, return_inverse=True)
+        inv = np.asarray(inv).ravel()
+        n = X_arr.shape[0]
+        mean = np.zeros((n, self.n_outputs_))
+        var = np.zeros((n, self.n_outputs_))
+        for u in range(uniq.shape[0]):
+            rows = np.flatnonzero(inv == u)
+            idx, w = self._weights(uniq[u])
+            s = X_arr[rows, -1]
+            for i, wi in zip(idx, w, strict=True):
+                g = self.models_[int(i)].gmr_
+                if return_std:
+                    m, sd = g.mean_std(s)
+                    var[rows] += wi * sd**2
+                else:
+                    m = g(s)
+                mean[rows] += wi * m
+        if return_std:
+            return self._shape(mean), self._shape(np.sqrt(var))
+        return self._shape(mean)
+
+    def _shape(self, a: NDArray[np.float64]) -> NDArray[np.float64]:
+        return a[:, 0] if getattr(self, "_y_1d", False) else a
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.target_tags.multi_output = True
+        tags.target_tags.single_output = True
+        return tags
+
+    # ------------------------------------------------------------------ persistence
+    def _get_state(self) -> tuple[dict[str, np.ndarray], dict]:
+        check_is_fitted(self, "models_")
+        arrays: dict[str, np.ndarray] = {"conditions": self.conditions_}
+        sub_meta = []
+        for i, m in enumerate(self.models_):
+            a, meta = m._get_state()
+            arrays.update(nest_state(f"model{i}", a))
+            sub_meta.append(meta)
+        meta = {
+            "params": _json_params(self.get_params()),
+            "n_features_in": int(self.n_features_in_),
+            "n_outputs": int(self.n_outputs_),
+            "y_1d": bool(getattr(self, "_y_1d", False)),
+            "models": sub_meta,
+        }
+        return arrays, meta
+
+    @classmethod
+    def _from_state(cls, arrays: dict[str, np.ndarray], meta: dict) -> InterpolatedGMRRegressor:
+        try:
+            est = cls(**meta["params"])
+            est._check_params()
+            sub_meta = list(meta["models"])
+            n_features_in = int(meta["n_features_in"])
+            n_outputs = int(meta["n_outputs"])
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"path: malformed InterpolatedGMRRegressor metadata: {exc}") from exc
+        conditions = require_array(arrays, "conditions", ndim=2).astype(np.float64)
+        if conditions.shape[0] != len(sub_meta) or conditions.shape[0] < 2:
+            raise ValueError("path: InterpolatedGMRRegressor needs one model per condition")
+        if conditions.shape[1] != n_features_in - 1:
+            raise ValueError("path: InterpolatedGMRRegressor conditions have the wrong width")
+        models = [
+            HMMGMRRegressor._from_state(unnest_state(f"model{i}", arrays), m)
+            for i, m in enumerate(sub_meta)
+        ]
+        if any(m.n_outputs_ != n_outputs for m in models):
+            raise ValueError("path: InterpolatedGMRRegressor sub-models disagree on channels")
+        scale = np.ptp(conditions, axis=0)
+        scale[scale <= 0] = 1.0
+        est.models_ = models
+        est.conditions_ = conditions
+        est.param_scale_ = scale
+        est.n_features_in_ = n_features_in
+        est.n_outputs_ = n_outputs
+        est._y_1d = bool(meta.get("y_1d", False))
+        return est
