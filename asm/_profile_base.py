@@ -1,0 +1,169 @@
+"""Shared plumbing of the profile regressors (LWR-RBF and the baselines).
+
+Not public: validation of the estimator table (:mod:`asm.table`), the scikit-learn
+bookkeeping (``n_features_in_``, feature names), ``predict`` by evaluating one profile per
+distinct task-parameter row, ``profile(params)`` with its argument check, and the common part
+of the persistence state.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from sklearn.base import BaseEstimator, RegressorMixin
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from asm.persistence import require_array
+from asm.table import check_table, recording_bounds
+
+ProfileFn = Callable[[Any], NDArray[np.float64]]
+
+
+class ProfileRegressorBase(RegressorMixin, BaseEstimator):
+    """Base of the table regressors that answer a query with a profile over progress ``s``."""
+
+    # ------------------------------------------------------------------ fitting helpers
+    def _validate_fit_table(
+        self, X: ArrayLike, y: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], list[tuple[int, int]]]:
+        if y is None:
+            raise ValueError(f"y: {type(self).__name__} requires y (the sensor channels)")
+        Xa, ya = check_table(X, y)
+        # scikit-learn bookkeeping (n_features_in_, feature_names_in_); cannot fail after
+        # check_table, which is stricter.
+        validate_data(self, X, y, reset=True, multi_output=True, y_numeric=True)
+        self.y_ndim_ = 1 if np.ndim(y) == 1 else 2
+        bounds = recording_bounds(Xa)
+        self.n_params_ = Xa.shape[1] - 1
+        self.n_channels_ = ya.shape[1]
+        self.n_recordings_ = len(bounds)
+        return Xa, ya, bounds
+
+    # ------------------------------------------------------------------ prediction
+    def predict(self, X: ArrayLike) -> NDArray[np.float64]:
+        """Expected channels at the rows of a table.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_params + 1)
+            Task parameters, then progress ``s`` in ``[0, 1]`` last.
+
+        Returns
+        -------
+        ndarray of shape (n_samples, n_channels), or (n_samples,) when fitted on a 1-D ``y``
+            Expected sensor values (the units of ``y``).
+        """
+        check_is_fitted(self)
+        validate_data(self, X, reset=False, ensure_all_finite=False)
+        Xa, _ = check_table(X, n_features=self.n_features_in_)
+        params = Xa[:, :-1]
+        s = Xa[:, -1]
+        out = np.empty((Xa.shape[0], self.n_channels_))
+        if self.n_params_ == 0:
+            out[:] = self._make_profile(np.zeros(0))(s)
+        else:
+            uniq, inverse = np.unique(params, axis=0, return_inverse=True)
+            inverse = inverse.reshape(-1)
+            for k in range(uniq.shape[0]):
+                rows = np.flatnonzero(inverse == k)
+                out[rows] = self._make_profile(uniq[k])(s[rows])
+        return out[:, 0] if self.y_ndim_ == 1 else out
+
+    def profile(self, params: ArrayLike = ()) -> ProfileFn:
+        """Fast callable ``p(s)`` for fixed task parameters (for the control loop).
+
+        Parameters
+        ----------
+        params : array-like of shape (n_params,)
+            Task parameters (e.g. ``[depth]`` in metres). Empty when the model was fitted
+            without task parameters.
+
+        Returns
+        -------
+        callable
+            ``p(s)``: for a scalar ``s`` an array of shape ``(n_channels,)``, for an array of
+            shape ``(m,)`` one of shape ``(m, n_channels)``. ``s`` is progress in ``[0, 1]``;
+            it is **not** validated per call (speed); values outside ``[0, 1]`` give the
+            model's extrapolation.
+        """
+        check_is_fitted(self)
+        return self._make_profile(self._check_params(params))
+
+    def _check_params(self, params: ArrayLike) -> NDArray[np.float64]:
+        h = np.asarray(params, dtype=np.float64).reshape(-1)
+        if h.shape[0] != self.n_params_:
+            raise ValueError(
+                f"params: expected {self.n_params_} task parameter(s) as seen in fit, "
+                f"got {h.shape[0]}"
+            )
+        if not np.all(np.isfinite(h)):
+            raise ValueError("params: expected finite task parameters, got NaN or inf")
+        return h
+
+    def _make_profile(self, h: NDArray[np.float64]) -> ProfileFn:  # pragma: no cover
+        raise NotImplementedError
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.target_tags.multi_output = True
+        tags.target_tags.single_output = True
+        return tags
+
+    # ------------------------------------------------------------------ persistence
+    def _base_state(self) -> tuple[dict[str, np.ndarray], dict]:
+        check_is_fitted(self)
+        params = {}
+        for k, v in self.get_params(deep=False).items():
+            params[k] = v.tolist() if isinstance(v, np.ndarray) else v
+        json.dumps(params)  # hyper-parameters must be plain data
+        meta = {
+            "params": params,
+            "n_features_in_": int(self.n_features_in_),
+            "y_ndim_": int(self.y_ndim_),
+            "n_channels_": int(self.n_channels_),
+            "n_recordings_": int(self.n_recordings_),
+        }
+        arrays: dict[str, np.ndarray] = {}
+        if hasattr(self, "feature_names_in_"):
+            meta["feature_names_in_"] = [str(n) for n in self.feature_names_in_]
+        return arrays, meta
+
+    @classmethod
+    def _base_from_state(cls, meta: dict) -> ProfileRegressorBase:
+        if not isinstance(meta, dict) or "params" not in meta:
+            raise ValueError(f"path: {cls.__name__} state lacks its hyper-parameters")
+        try:
+            est = cls(**meta["params"])
+        except TypeError as exc:
+            raise ValueError(f"path: invalid {cls.__name__} hyper-parameters: {exc}") from exc
+        for key in ("n_features_in_", "y_ndim_", "n_channels_", "n_recordings_"):
+            v = meta.get(key)
+            if not isinstance(v, int) or v < 1:
+                raise ValueError(f"path: {cls.__name__} state has invalid {key!r}: {v!r}")
+        if meta["y_ndim_"] not in (1, 2):
+            raise ValueError(f"path: invalid y_ndim_ {meta['y_ndim_']!r}")
+        est.n_features_in_ = meta["n_features_in_"]
+        est.n_params_ = est.n_features_in_ - 1
+        est.y_ndim_ = meta["y_ndim_"]
+        est.n_channels_ = meta["n_channels_"]
+        est.n_recordings_ = meta["n_recordings_"]
+        if "feature_names_in_" in meta:
+            names = meta["feature_names_in_"]
+            if not isinstance(names, list) or len(names) != est.n_features_in_:
+                raise ValueError("path: feature_names_in_ does not match n_features_in_")
+            est.feature_names_in_ = np.asarray(names, dtype=object)
+        return est
+
+
+def require_shape(
+    arrays: dict[str, np.ndarray], name: str, shape: tuple[int, ...]
+) -> NDArray[np.float64]:
+    """Fetch a finite float array of an exact shape from loaded state, or raise."""
+    a = require_array(arrays, name, ndim=len(shape)).astype(np.float64)
+    if a.shape != shape:
+        raise ValueError(f"path: array {name!r} has shape {a.shape}; expected {shape}")
+    return a

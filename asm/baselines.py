@@ -1,0 +1,275 @@
+"""Baseline sensory models without generalization over task parameters.
+
+- :class:`NearestDemoRegressor`: the baseline of seed 000 (Kramberger et al. 2016, §IV): the
+  force/torque profile of the recording whose task parameters are nearest to the query,
+  mapped onto the progress axis (piecewise-linear interpolation of its samples over ``s``).
+- :class:`StoredProfileRegressor`: one stored profile, as in Pastor et al.'s original
+  associative skill memories (IROS 2011): the mean of the recordings' profiles over progress,
+  the same for every query (task parameters are ignored).
+
+Both follow the table contract of :mod:`asm.table` and offer the fast ``profile(params)``.
+"""
+
+from __future__ import annotations
+
+import bisect
+import numbers
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from sklearn.utils.validation import check_is_fitted
+
+from asm._profile_base import ProfileFn, ProfileRegressorBase, require_shape
+from asm.kernels import scaled_distance
+from asm.persistence import require_array
+
+__all__ = ["NearestDemoRegressor", "StoredProfileRegressor", "piecewise_linear_profile"]
+
+
+def piecewise_linear_profile(s_knots: NDArray[np.float64], y: NDArray[np.float64]) -> ProfileFn:
+    """Fast piecewise-linear interpolant of samples over progress.
+
+    Parameters
+    ----------
+    s_knots : ndarray of shape (T,)
+        Non-decreasing progress values (repeated values allowed: the later sample wins).
+    y : ndarray of shape (T, n_channels)
+        Values at the knots.
+
+    Returns
+    -------
+    callable
+        ``p(s)``: scalar -> ``(n_channels,)``, array ``(m,)`` -> ``(m, n_channels)``; the end
+        values are held outside ``[s_knots[0], s_knots[-1]]``. No validation per call.
+    """
+    s_knots = np.asarray(s_knots, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    if s_knots.shape[0] == 1:
+        const = y[0].copy()
+
+        def p_const(s: Any) -> NDArray[np.float64]:
+            if isinstance(s, float | int):
+                return const.copy()
+            return np.broadcast_to(const, (*np.shape(s), const.shape[0])).copy()
+
+        return p_const
+    ds = np.diff(s_knots)
+    dy = np.diff(y, axis=0)
+    slope = np.zeros_like(dy)
+    nz = ds > 0
+    slope[nz] = dy[nz] / ds[nz, None]
+    base = y[:-1]
+    s0 = s_knots[:-1]
+    knots = s_knots.tolist()
+    lo, hi = knots[0], knots[-1]
+    n_seg = ds.shape[0]
+    last = y[-1].copy()
+    bisect_right = bisect.bisect_right
+    searchsorted = np.searchsorted
+    clip = np.clip
+
+    def p(s: Any) -> NDArray[np.float64]:
+        if isinstance(s, float | int):
+            if s >= hi:
+                return last.copy()
+            if s < lo:
+                s = lo
+            i = bisect_right(knots, s) - 1
+            return base[i] + (s - knots[i]) * slope[i]
+        s = clip(np.asarray(s, dtype=np.float64), lo, hi)
+        i = clip(searchsorted(s_knots, s, side="right") - 1, 0, n_seg - 1)
+        out = base[i] + (s - s0[i])[..., None] * slope[i]
+        out[s >= hi] = last
+        return out
+
+    return p
+
+
+class NearestDemoRegressor(ProfileRegressorBase):
+    """The nearest recording's wrench profile (seed 000's baseline).
+
+    Parameters
+    ----------
+    param_scale : None, float or array-like of shape (n_params,), default=None
+        Divisor of each task parameter's offset in the distance (units of that parameter);
+        ``None`` means 1 (plain Euclidean distance in the data's units).
+
+    Attributes
+    ----------
+    supports_ : ndarray of shape (n_recordings, n_params)
+        Task parameters of the recordings.
+    s_ : ndarray of shape (n_samples,)
+        Progress of all samples, recordings concatenated.
+    y_ : ndarray of shape (n_samples, n_channels)
+        Channels of all samples.
+    offsets_ : ndarray of shape (n_recordings + 1,)
+        Row ranges of the recordings in ``s_`` / ``y_``.
+
+    Notes
+    -----
+    Between its samples a recording is interpolated linearly over ``s``; outside its first
+    and last progress value its end values are held. Ties in distance go to the recording
+    that comes first in the table.
+    """
+
+    def __init__(self, param_scale: Any = None) -> None:
+        self.param_scale = param_scale
+
+    def _scale(self, p: int) -> NDArray[np.float64]:
+        if self.param_scale is None:
+            return np.ones(p)
+        try:
+            sc = np.asarray(self.param_scale, dtype=np.float64)
+        except (TypeError, ValueError):
+            sc = np.array(np.nan)
+        if sc.ndim > 1 or (sc.ndim == 1 and sc.shape[0] != p) or not np.all(sc > 0):
+            raise ValueError(
+                f"param_scale: expected None, a positive number or {p} positive numbers, "
+                f"got {self.param_scale!r}"
+            )
+        return np.broadcast_to(sc, (p,)).astype(np.float64)
+
+    def fit(self, X: ArrayLike, y: ArrayLike) -> NearestDemoRegressor:
+        """Store the recordings.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_params + 1)
+            Task parameters, then progress ``s`` last (see :mod:`asm.table`).
+        y : array-like of shape (n_samples, n_channels) or (n_samples,)
+
+        Returns
+        -------
+        self
+        """
+        if self.param_scale is not None:
+            self._scale(np.shape(X)[1] - 1 if np.ndim(X) == 2 else 0)
+        Xa, ya, bounds = self._validate_fit_table(X, y)
+        self.scale_ = self._scale(self.n_params_)
+        self.supports_ = np.array([Xa[a, :-1] for a, _ in bounds]).reshape(
+            len(bounds), self.n_params_
+        )
+        self.s_ = Xa[:, -1].copy()
+        self.y_ = ya.copy()
+        self.offsets_ = np.array([a for a, _ in bounds] + [Xa.shape[0]], dtype=np.int64)
+        return self
+
+    def nearest(self, params: ArrayLike) -> int:
+        """Index of the recording nearest to ``params`` (ties: first in table order)."""
+        check_is_fitted(self)
+        return self._nearest(self._check_params(params))
+
+    def _nearest(self, h: NDArray[np.float64]) -> int:
+        if self.n_params_ == 0:
+            return 0
+        return int(np.argmin(scaled_distance(h, self.supports_, self.scale_)))
+
+    def _make_profile(self, h: NDArray[np.float64]) -> ProfileFn:
+        i = self._nearest(h)
+        a, b = int(self.offsets_[i]), int(self.offsets_[i + 1])
+        return piecewise_linear_profile(self.s_[a:b], self.y_[a:b])
+
+    def _get_state(self) -> tuple[dict[str, np.ndarray], dict]:
+        arrays, meta = self._base_state()
+        arrays.update(
+            supports_=self.supports_,
+            s_=self.s_,
+            y_=self.y_,
+            offsets_=self.offsets_,
+            scale_=self.scale_,
+        )
+        return arrays, meta
+
+    @classmethod
+    def _from_state(cls, arrays: dict[str, np.ndarray], meta: dict) -> NearestDemoRegressor:
+        est = cls._base_from_state(meta)
+        n_rec, p, C = est.n_recordings_, est.n_params_, est.n_channels_
+        est.supports_ = require_shape(arrays, "supports_", (n_rec, p))
+        offsets = require_array(arrays, "offsets_", ndim=1)
+        if (
+            offsets.shape != (n_rec + 1,)
+            or not np.issubdtype(offsets.dtype, np.integer)
+            or offsets[0] != 0
+            or np.any(np.diff(offsets) < 1)
+        ):
+            raise ValueError("path: offsets_ must be increasing integers starting at 0")
+        n = int(offsets[-1])
+        est.offsets_ = offsets.astype(np.int64)
+        est.s_ = require_shape(arrays, "s_", (n,))
+        est.y_ = require_shape(arrays, "y_", (n, C))
+        est.scale_ = require_shape(arrays, "scale_", (p,))
+        if np.any(est.s_ < 0) or np.any(est.s_ > 1):
+            raise ValueError("path: s_ must lie in [0, 1]")
+        if np.any(est.scale_ <= 0):
+            raise ValueError("path: scale_ must be positive")
+        return est
+
+
+class StoredProfileRegressor(ProfileRegressorBase):
+    """One stored profile for every query (Pastor et al.'s associative skill memories).
+
+    Each recording is interpolated linearly onto a common progress grid of ``n_grid``
+    points (end values held outside its range) and the recordings are averaged. Task
+    parameters are accepted (the table contract) but ignored.
+
+    Parameters
+    ----------
+    n_grid : int, default=201
+        Number of grid points over ``s`` in ``[0, 1]``.
+
+    Attributes
+    ----------
+    grid_ : ndarray of shape (n_grid,)
+        Progress grid.
+    profile_ : ndarray of shape (n_grid, n_channels)
+        The stored (mean) profile on the grid.
+    """
+
+    def __init__(self, n_grid: int = 201) -> None:
+        self.n_grid = n_grid
+
+    def fit(self, X: ArrayLike, y: ArrayLike) -> StoredProfileRegressor:
+        """Average the recordings' profiles over progress.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_params + 1)
+            Task parameters (ignored), then progress ``s`` last.
+        y : array-like of shape (n_samples, n_channels) or (n_samples,)
+
+        Returns
+        -------
+        self
+        """
+        if (
+            not isinstance(self.n_grid, numbers.Integral)
+            or isinstance(self.n_grid, bool)
+            or self.n_grid < 2
+        ):
+            raise ValueError(f"n_grid: expected an integer >= 2, got {self.n_grid!r}")
+        Xa, ya, bounds = self._validate_fit_table(X, y)
+        grid = np.linspace(0.0, 1.0, int(self.n_grid))
+        acc = np.zeros((grid.shape[0], ya.shape[1]))
+        for a, b in bounds:
+            acc += piecewise_linear_profile(Xa[a:b, -1], ya[a:b])(grid)
+        self.grid_ = grid
+        self.profile_ = acc / len(bounds)
+        return self
+
+    def _make_profile(self, h: NDArray[np.float64]) -> ProfileFn:
+        return piecewise_linear_profile(self.grid_, self.profile_)
+
+    def _get_state(self) -> tuple[dict[str, np.ndarray], dict]:
+        arrays, meta = self._base_state()
+        arrays["profile_"] = self.profile_
+        return arrays, meta
+
+    @classmethod
+    def _from_state(cls, arrays: dict[str, np.ndarray], meta: dict) -> StoredProfileRegressor:
+        est = cls._base_from_state(meta)
+        if not isinstance(est.n_grid, int) or est.n_grid < 2:
+            raise ValueError(f"path: invalid n_grid {est.n_grid!r}")
+        est.profile_ = require_shape(arrays, "profile_", (est.n_grid, est.n_channels_))
+        est.grid_ = np.linspace(0.0, 1.0, est.n_grid)
+        return est

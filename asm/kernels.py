@@ -1,0 +1,226 @@
+"""Locally weighted regression over task parameters: the tricube kernel and its weights.
+
+Seed 000 (Kramberger et al. 2016) generalizes both the DMP parameters (eq. 6, after Ude et al.
+2010) and the force/torque RBF weights (eqs. 7 and 12) to a new query ``h`` by locally
+weighted regression (LWR) with the tricube kernel of eq. 13,
+
+.. math:: K(d) = (1 - |d|^3)^3 \\quad \\text{if } |d| < 1, \\quad 0 \\text{ otherwise},
+
+where ``d`` is the distance of the query to a stored example divided by the bandwidth. With
+several task parameters the distance is the Euclidean norm of the per-parameter offsets, each
+divided by its own bandwidth (a *scaled distance*), so parameters in different units (metres,
+radians) can be mixed.
+
+Because the local model is linear in the stored outputs, the LWR prediction at a query is a
+fixed linear combination ``sum_i l_i y_i`` of the stored outputs ``y_i`` (the *equivalent
+kernel*). :func:`lwr_weights` returns these ``l_i``; the callers apply them to whatever they
+store (RBF weight matrices, DMP parameter vectors), which makes one query cost a few
+microseconds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "OUT_OF_RANGE_MODES",
+    "auto_bandwidth",
+    "lwr_weights",
+    "scaled_distance",
+    "tricube",
+]
+
+#: Accepted values of the ``out_of_range`` option of the LWR models.
+OUT_OF_RANGE_MODES = ("raise", "nearest")
+
+# Smallest admissible variance of the scaled offsets (dimensionless, offsets lie in (-1, 1))
+# below which a direction counts as unsupported and the local model is constant along it.
+_RANK_TOL = 1e-10
+
+
+def tricube(d: ArrayLike) -> NDArray[np.float64]:
+    """Tricube kernel of seed 000 eq. 13.
+
+    Parameters
+    ----------
+    d : array-like
+        Distances already divided by the bandwidth (dimensionless). The sign is ignored.
+
+    Returns
+    -------
+    ndarray
+        ``(1 - |d|^3)^3`` where ``|d| < 1`` and exactly ``0`` elsewhere, same shape as ``d``.
+        Finite support, continuous first and second derivatives.
+    """
+    a = np.abs(np.asarray(d, dtype=np.float64))
+    u = 1.0 - a * a * a
+    np.maximum(u, 0.0, out=u)
+    return u * u * u
+
+
+def scaled_distance(query: ArrayLike, supports: ArrayLike, scale: ArrayLike) -> NDArray[np.float64]:
+    """Euclidean distance of a query to stored task parameters, per-parameter scaled.
+
+    Parameters
+    ----------
+    query : array-like of shape (n_params,)
+        Task parameters of the query (e.g. a hole depth in metres).
+    supports : array-like of shape (n_supports, n_params)
+        Task parameters of the stored examples.
+    scale : float or array-like of shape (n_params,)
+        Positive divisor of each parameter's offset (in that parameter's units); ``inf``
+        makes a parameter irrelevant.
+
+    Returns
+    -------
+    ndarray of shape (n_supports,)
+        ``sqrt(sum_j ((query_j - supports_ij) / scale_j)^2)``; zeros when ``n_params == 0``.
+
+    Raises
+    ------
+    ValueError
+        If shapes disagree or ``scale`` is not positive.
+    """
+    q = np.asarray(query, dtype=np.float64).reshape(-1)
+    S = np.asarray(supports, dtype=np.float64)
+    if S.ndim != 2:
+        raise ValueError(f"supports: expected a 2-D array (n_supports, n_params), got {S.shape}")
+    if q.shape[0] != S.shape[1]:
+        raise ValueError(f"query: expected {S.shape[1]} task parameter(s), got {q.shape[0]}")
+    sc = np.broadcast_to(np.asarray(scale, dtype=np.float64), (S.shape[1],))
+    if np.any(~(sc > 0)):
+        raise ValueError(f"scale: expected positive values, got {sc}")
+    if S.shape[1] == 0:
+        return np.zeros(S.shape[0])
+    D = (S - q) / sc
+    return np.sqrt(np.einsum("ij,ij->i", D, D))
+
+
+def auto_bandwidth(supports: NDArray[np.float64], factor: float = 1.5) -> NDArray[np.float64]:
+    """Default bandwidth per task parameter: ``factor`` times the widest gap between supports.
+
+    With ``factor > 1`` every query inside the range of the stored parameters has both of
+    its bracketing neighbours (along each parameter) inside the kernel's support, which the
+    locally linear model needs.
+
+    Parameters
+    ----------
+    supports : ndarray of shape (n_supports, n_params)
+        Stored task parameters.
+    factor : float, default=1.5
+        Multiple of the widest gap between neighbouring distinct values.
+
+    Returns
+    -------
+    ndarray of shape (n_params,)
+        Bandwidth in the units of each parameter; ``inf`` for a parameter with a single
+        distinct value (the kernel then ignores it).
+    """
+    out = np.empty(supports.shape[1])
+    for j in range(supports.shape[1]):
+        u = np.unique(supports[:, j])
+        out[j] = factor * float(np.max(np.diff(u))) if u.size > 1 else np.inf
+    return out
+
+
+def lwr_weights(
+    query: NDArray[np.float64],
+    supports: NDArray[np.float64],
+    bandwidth: NDArray[np.float64],
+    *,
+    degree: int = 1,
+    out_of_range: str = "raise",
+) -> NDArray[np.float64]:
+    """Equivalent-kernel weights of tricube locally weighted regression at one query.
+
+    The local model is fitted by kernel-weighted least squares over the stored examples,
+
+    .. math:: \\min_{a, B} \\sum_i K(d_i) \\| a + B (h_i - h) - y_i \\|^2,
+              \\quad d_i = \\|(h_i - h) / b\\|,
+
+    (``degree=1``: locally linear, as Ude et al. 2010 and seed 000 eq. 6; ``degree=0``: locally
+    constant, ``B = 0``) and its value ``a`` at the query is ``sum_i l_i y_i``. This function
+    returns ``l``. Directions of the parameter space in which the active examples do not vary
+    (e.g. one active example, or several at the same parameters) get a zero slope, so the
+    model is constant along them (minimum-norm solution, no ``LinAlgError``).
+
+    Parameters
+    ----------
+    query : ndarray of shape (n_params,)
+        Task parameters of the query.
+    supports : ndarray of shape (n_supports, n_params)
+        Task parameters of the stored examples.
+    bandwidth : ndarray of shape (n_params,)
+        Kernel radius per parameter, in that parameter's units (``inf``: ignored).
+    degree : {0, 1}, default=1
+        Degree of the local polynomial.
+    out_of_range : {"raise", "nearest"}, default="raise"
+        What to do when every kernel weight is zero (the query is farther than one bandwidth
+        from all examples): raise a ``ValueError``, or return the nearest example (weights
+        split equally among examples at the same smallest distance).
+
+    Returns
+    -------
+    ndarray of shape (n_supports,)
+        Weights summing to 1 (they may be negative for ``degree=1``: extrapolation).
+
+    Raises
+    ------
+    ValueError
+        If all kernel weights vanish and ``out_of_range="raise"``.
+    """
+    n_params = supports.shape[1]
+    if n_params == 0:
+        n = supports.shape[0]
+        return np.full(n, 1.0 / n)
+    D = (supports - query) / bandwidth  # scaled offsets, (n, p)
+    if n_params == 1:
+        D1 = D[:, 0]
+        a = np.abs(D1)
+    else:
+        a = np.sqrt(np.einsum("ij,ij->i", D, D))
+    u = 1.0 - a * a * a
+    np.maximum(u, 0.0, out=u)
+    K = u * u * u
+    total = K.sum()
+    if not total > 0.0:
+        return _out_of_range(a, query, supports, bandwidth, out_of_range)
+    w = K / total
+    if degree == 0:
+        return w
+    if n_params == 1:
+        dbar = float(w @ D1)
+        Dc = D1 - dbar
+        S = float(w @ (Dc * Dc))
+        if S <= _RANK_TOL:
+            return w
+        return w * (1.0 - Dc * (dbar / S))
+    dbar = w @ D
+    Dc = D - dbar
+    S = (Dc * w[:, None]).T @ Dc
+    evals, evecs = np.linalg.eigh(S)
+    keep = evals > _RANK_TOL
+    if not np.any(keep):
+        return w
+    coef = evecs[:, keep] @ ((evecs[:, keep].T @ dbar) / evals[keep])
+    return w * (1.0 - Dc @ coef)
+
+
+def _out_of_range(
+    dist: NDArray[np.float64],
+    query: NDArray[np.float64],
+    supports: NDArray[np.float64],
+    bandwidth: NDArray[np.float64],
+    mode: str,
+) -> NDArray[np.float64]:
+    if mode == "nearest":
+        nearest = dist <= dist.min() * (1.0 + 1e-12)
+        return nearest / nearest.sum()
+    i = int(np.argmin(dist))
+    raise ValueError(
+        f"params: the query {np.asarray(query).tolist()} is outside the kernel support of every "
+        f"stored example (nearest {supports[i].tolist()} lies {dist[i]:.4g} bandwidths away, "
+        f"bandwidth {np.asarray(bandwidth).tolist()}); widen bandwidth or set "
+        f"out_of_range='nearest'"
+    )

@@ -1,0 +1,525 @@
+"""LWR-RBF sensory model: force/torque profiles generalized over task parameters.
+
+Seed 000 (Kramberger et al. 2016), §III-B, eqs. 4–13. Each recording's wrench profile is
+encoded as a normalised radial-basis-function expansion over the DMP phase
+``x = exp(-alpha_x s)`` (``s = t / tau`` the progress), multiplied by the phase (eqs. 4–5),
+
+.. math:: F(x) = \\frac{\\sum_k v_k \\Psi_k(x)}{\\sum_k \\Psi_k(x)} x, \\qquad
+          \\Psi_k(x) = \\exp(-h_k (x - c_k)^2),
+
+with weights from the Moore–Penrose pseudo-inverse of the recording's system matrix
+(eqs. 8–11, ``v_i = X_i^+ f_i``). The weights for a new query ``h`` come from the tricube-
+weighted least squares of eq. 12 with the kernel of eq. 13 (:mod:`asm.kernels`).
+
+Two solvers are offered for eq. 12:
+
+``solver="weights"`` (default, fast)
+    Writing ``X_i v - f_i = X_i (v - v_i) + r_i`` (``r_i`` the encoding residual, orthogonal
+    to the columns of ``X_i``), the objective of eq. 12 is
+    ``sum_i K_i (v - v_i)^T X_i^T X_i (v - v_i) + const``. When the recordings sample the
+    progress axis alike (``X_i^T X_i`` equal up to a common factor, e.g. after resampling
+    onto a common progress grid), its minimiser is the kernel-weighted combination of the
+    per-recording weights ``v_i``. This solver uses that form, each recording counting
+    equally whatever its number of samples, and extends it, as the paper's "locally weighted
+    regression" (Atkeson et al. 1997; Ude et al. 2010) does, to a model *linear* in the task
+    parameters (``degree=1``). A query then costs a few microseconds: the weights are a fixed
+    linear combination of the stored ``v_i`` (:func:`asm.kernels.lwr_weights`).
+``solver="profile"``
+    Eq. 12 literally: the kernel-weighted sum of squared profile errors over all samples of
+    all recordings (``degree=0``), or its locally linear extension (``degree=1``:
+    ``v(h') = a + B (h' - h)``), solved from precomputed Gram matrices ``X_i^T X_i`` and
+    ``X_i^T f_i``. Slower (a ``(n_basis (1 + n_params))``-sized solve per query); equals
+    ``"weights"`` when the recordings share one progress grid.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import warnings
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from sklearn.utils.validation import check_is_fitted
+
+from asm._profile_base import ProfileFn, ProfileRegressorBase, require_shape
+from asm.kernels import OUT_OF_RANGE_MODES, auto_bandwidth, lwr_weights
+
+__all__ = [
+    "LWRRBFRegressor",
+    "RBFEncodingWarning",
+    "encode_profile",
+    "phase_rbf_basis",
+    "phase_rbf_design",
+    "rbf_profile",
+]
+
+
+_EXP_FLOOR = -700.0
+
+
+class RBFEncodingWarning(UserWarning):
+    """A recording does not determine all RBF weights (too few or badly spread samples)."""
+
+
+def phase_rbf_basis(n_basis: int, alpha_x: float) -> tuple[NDArray[np.float64], NDArray]:
+    """Centres and widths of the phase RBFs (seed 000 eq. 20), centres evenly spaced in time.
+
+    Parameters
+    ----------
+    n_basis : int
+        Number of basis functions ``N``.
+    alpha_x : float
+        Decay constant of the canonical system ``tau dx/dt = -alpha_x x``.
+
+    Returns
+    -------
+    centres : ndarray of shape (n_basis,)
+        ``c_k = exp(-alpha_x k / (N - 1))`` (phase units; ``c = 1`` when ``N = 1``).
+    widths : ndarray of shape (n_basis,)
+        ``h_k = 1 / (c_{k+1} - c_k)^2`` (the last repeats the previous gap); ``1`` when
+        ``N = 1``.
+    """
+    if n_basis == 1:
+        return np.ones(1), np.ones(1)
+    centres = np.exp(-alpha_x * np.linspace(0.0, 1.0, n_basis))
+    gaps = np.diff(centres)
+    widths = np.append(1.0 / gaps**2, 1.0 / gaps[-1] ** 2)
+    return centres, widths
+
+
+def phase_rbf_design(
+    s: ArrayLike, centres: NDArray[np.float64], widths: NDArray[np.float64], alpha_x: float
+) -> NDArray[np.float64]:
+    """System matrix of seed 000 eq. 9 at progress values ``s``.
+
+    Parameters
+    ----------
+    s : array-like of shape (T,)
+        Progress ``t / tau``; the phase is ``x = exp(-alpha_x s)``.
+    centres, widths : ndarray of shape (n_basis,)
+        From :func:`phase_rbf_basis`.
+    alpha_x : float
+        Canonical-system decay constant.
+
+    Returns
+    -------
+    ndarray of shape (T, n_basis)
+        Row ``j``: ``Psi_k(x_j) x_j / sum_l Psi_l(x_j)``.
+    """
+    x = np.exp(-alpha_x * np.asarray(s, dtype=np.float64).reshape(-1))
+    d = x[:, None] - centres
+    P = np.exp(np.maximum(-widths * (d * d), _EXP_FLOOR))
+    return P * (x / P.sum(axis=1))[:, None]
+
+
+def encode_profile(
+    s: ArrayLike,
+    f: ArrayLike,
+    centres: NDArray[np.float64],
+    widths: NDArray[np.float64],
+    alpha_x: float,
+    *,
+    rcond: float = 1e-8,
+) -> tuple[NDArray[np.float64], int, NDArray[np.float64]]:
+    """RBF weights of one recording by the pseudo-inverse (seed 000 eq. 11).
+
+    Parameters
+    ----------
+    s : array-like of shape (T,)
+        Progress values of the recording.
+    f : array-like of shape (T, n_channels)
+        The recorded channels (e.g. the wrench).
+    centres, widths : ndarray of shape (n_basis,)
+        Basis from :func:`phase_rbf_basis`.
+    alpha_x : float
+        Canonical-system decay constant.
+    rcond : float, default=1e-8
+        Singular values below ``rcond`` times the largest are treated as zero (the
+        minimum-norm solution for basis functions the recording does not excite).
+
+    Returns
+    -------
+    weights : ndarray of shape (n_basis, n_channels)
+    rank : int
+        Numerical rank of the system matrix (``< n_basis``: some weights are not determined
+        by the data and were set by the minimum-norm rule).
+    rmse : ndarray of shape (n_channels,)
+        Root-mean-square encoding error per channel (units of ``f``).
+    """
+    Phi = phase_rbf_design(s, centres, widths, alpha_x)
+    F = np.asarray(f, dtype=np.float64)
+    V, _, rank, _ = np.linalg.lstsq(Phi, F, rcond=rcond)
+    resid = Phi @ V - F
+    return V, int(rank), np.sqrt(np.mean(resid * resid, axis=0))
+
+
+def rbf_profile(
+    weights: NDArray[np.float64],
+    centres: NDArray[np.float64],
+    widths: NDArray[np.float64],
+    alpha_x: float,
+) -> ProfileFn:
+    """Fast evaluator of eq. 4 for fixed RBF weights.
+
+    Parameters
+    ----------
+    weights : ndarray of shape (n_basis, n_channels)
+    centres, widths : ndarray of shape (n_basis,)
+    alpha_x : float
+
+    Returns
+    -------
+    callable
+        ``p(s)``: scalar ``s`` -> ``(n_channels,)``, array ``(m,)`` -> ``(m, n_channels)``.
+        No validation per call.
+    """
+    n_ch = weights.shape[1]
+    # one matrix product gives numerator and denominator of eq. 4
+    VA = np.ascontiguousarray(np.column_stack([weights, np.ones(weights.shape[0])]))
+    c = np.ascontiguousarray(centres, dtype=np.float64)
+    nh = np.ascontiguousarray(-widths, dtype=np.float64)
+    # -h (x - c)^2 = [x^2, x, 1] @ Q: the exponents of many s values by one matrix product
+    Q = np.ascontiguousarray(np.vstack([-widths, 2.0 * widths * centres, -widths * centres**2]))
+    nalpha = -float(alpha_x)
+    m_exp = math.exp
+    np_exp = np.exp
+    np_max = np.maximum
+    asarray = np.asarray
+
+    def p(s: Any) -> NDArray[np.float64]:
+        if isinstance(s, float | int):
+            x = m_exp(nalpha * s)
+            d = c - x
+            out = np_exp(nh * (d * d)) @ VA
+            return out[:n_ch] * (x / out[n_ch])
+        s = asarray(s, dtype=np.float64)
+        x = np_exp(nalpha * s)
+        Z = np.empty((*x.shape, 3))
+        Z[..., 0] = x * x
+        Z[..., 1] = x
+        Z[..., 2] = 1.0
+        E = Z @ Q
+        # exp of very negative numbers hits the slow subnormal path; exp(-700) ~ 1e-304 is
+        # already negligible against the nearest basis function
+        np_max(E, _EXP_FLOOR, out=E)
+        np_exp(E, out=E)
+        out = E @ VA
+        return out[..., :n_ch] * (x[..., None] / out[..., n_ch:])
+
+    return p
+
+
+class LWRRBFRegressor(ProfileRegressorBase):
+    """Wrench profiles over progress, generalized over task parameters (seed 000 eqs. 4–13).
+
+    Parameters
+    ----------
+    n_basis : int, default=50
+        Number of phase RBFs ``N`` per channel (eqs. 4–5).
+    bandwidth : "auto", float or array-like of shape (n_params,), default="auto"
+        Radius of the tricube kernel (eq. 13) in the units of each task parameter (e.g.
+        metres for a hole depth); the distance of several parameters is the Euclidean norm
+        of the offsets each divided by its bandwidth. ``"auto"``: 1.5 times the widest gap
+        between neighbouring distinct values of each parameter in the training data, so
+        every query inside the data's range has its two bracketing neighbours in the kernel.
+    degree : {0, 1}, default=1
+        Local model in the task parameters: 1 = locally linear (reproduces a wrench that
+        is linear in the parameters exactly), 0 = locally constant (kernel-weighted mean).
+    alpha_x : float, default=2.0
+        Decay of the DMP phase ``x = exp(-alpha_x s)`` over which the RBFs are placed
+        (use the movement DMP's value so both share the phase, as in the paper).
+    solver : {"weights", "profile"}, default="weights"
+        How eq. 12 is solved; see the module docstring.
+    out_of_range : {"raise", "nearest"}, default="raise"
+        A query farther than one bandwidth from every recording has all kernel weights
+        zero: ``"raise"`` gives a ``ValueError``; ``"nearest"`` uses the nearest recording's
+        weights (recordings at the same distance averaged). Never NaN.
+    rcond : float, default=1e-8
+        Relative singular-value cut-off of the pseudo-inverse (eq. 11).
+
+    Attributes
+    ----------
+    supports_ : ndarray of shape (n_recordings, n_params)
+        Task parameters of the training recordings.
+    weights_ : ndarray of shape (n_recordings, n_basis, n_channels)
+        RBF weights ``v_i`` of each recording (eq. 11).
+    encoding_rmse_ : ndarray of shape (n_recordings, n_channels)
+        RMS error of each recording's RBF encoding (units of ``y``).
+    bandwidth_ : ndarray of shape (n_params,)
+        Kernel radius used per parameter (``inf``: the parameter had a single value).
+    centres_, widths_ : ndarray of shape (n_basis,)
+        Phase RBF centres and widths.
+    n_features_in_, n_params_, n_channels_, n_recordings_ : int
+
+    Notes
+    -----
+    Warnings (:class:`RBFEncodingWarning`) are given when a recording has fewer samples than
+    basis functions or leaves some basis functions unexcited (the minimum-norm weights are
+    then used: zero contribution there), and when the data hold a single task condition
+    (no generalization possible: every query gets that condition's profile).
+    """
+
+    def __init__(
+        self,
+        n_basis: int = 50,
+        bandwidth: Any = "auto",
+        degree: int = 1,
+        alpha_x: float = 2.0,
+        solver: str = "weights",
+        out_of_range: str = "raise",
+        rcond: float = 1e-8,
+    ) -> None:
+        self.n_basis = n_basis
+        self.bandwidth = bandwidth
+        self.degree = degree
+        self.alpha_x = alpha_x
+        self.solver = solver
+        self.out_of_range = out_of_range
+        self.rcond = rcond
+
+    # ------------------------------------------------------------------ validation
+    def _check_hyper(self) -> None:
+        if (
+            not isinstance(self.n_basis, numbers.Integral)
+            or isinstance(self.n_basis, bool)
+            or self.n_basis < 1
+        ):
+            raise ValueError(f"n_basis: expected an integer >= 1, got {self.n_basis!r}")
+        if self.degree not in (0, 1) or isinstance(self.degree, bool):
+            raise ValueError(f"degree: expected 0 or 1, got {self.degree!r}")
+        if not _positive_finite(self.alpha_x):
+            raise ValueError(f"alpha_x: expected a positive finite number, got {self.alpha_x!r}")
+        if self.solver not in ("weights", "profile"):
+            raise ValueError(f"solver: expected 'weights' or 'profile', got {self.solver!r}")
+        if self.out_of_range not in OUT_OF_RANGE_MODES:
+            raise ValueError(
+                f"out_of_range: expected one of {OUT_OF_RANGE_MODES}, got {self.out_of_range!r}"
+            )
+        if not _positive_finite(self.rcond) or self.rcond >= 1:
+            raise ValueError(f"rcond: expected a number in (0, 1), got {self.rcond!r}")
+
+    def _resolve_bandwidth(self, supports: NDArray[np.float64]) -> NDArray[np.float64]:
+        p = supports.shape[1]
+        if isinstance(self.bandwidth, str):
+            if self.bandwidth != "auto":
+                raise ValueError(
+                    f"bandwidth: expected 'auto', a positive number or {p} positive numbers, "
+                    f"got {self.bandwidth!r}"
+                )
+            return auto_bandwidth(supports)
+        try:
+            b = np.asarray(self.bandwidth, dtype=np.float64)
+        except (TypeError, ValueError):
+            b = np.array([np.nan])
+        if b.ndim > 1 or (b.ndim == 1 and b.shape[0] != p) or not np.all(b > 0):
+            raise ValueError(
+                f"bandwidth: expected 'auto', a positive number or {p} positive numbers "
+                f"(one per task parameter), got {self.bandwidth!r}"
+            )
+        if np.any(np.isnan(b)):
+            raise ValueError(f"bandwidth: expected positive numbers, got {self.bandwidth!r}")
+        return np.broadcast_to(b, (p,)).astype(np.float64)
+
+    # ------------------------------------------------------------------ fit
+    def fit(self, X: ArrayLike, y: ArrayLike) -> LWRRBFRegressor:
+        """Encode every recording of the table as RBF weights (eqs. 8–11).
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_params + 1)
+            Task parameters, then progress ``s`` in ``[0, 1]`` last; recordings contiguous
+            (see :mod:`asm.table`).
+        y : array-like of shape (n_samples, n_channels) or (n_samples,)
+            The wrench (N, N m) or any sensor channels.
+
+        Returns
+        -------
+        self
+        """
+        self._check_hyper()
+        Xa, ya, bounds = self._validate_fit_table(X, y)
+        centres, widths = phase_rbf_basis(int(self.n_basis), float(self.alpha_x))
+        n_rec, N, C = len(bounds), int(self.n_basis), ya.shape[1]
+        supports = np.empty((n_rec, self.n_params_))
+        weights = np.empty((n_rec, N, C))
+        rmse = np.empty((n_rec, C))
+        gram = np.empty((n_rec, N, N)) if self.solver == "profile" else None
+        rhs = np.empty((n_rec, N, C)) if self.solver == "profile" else None
+        for i, (a, b) in enumerate(bounds):
+            supports[i] = Xa[a, :-1]
+            s = Xa[a:b, -1]
+            weights[i], rank, rmse[i] = encode_profile(
+                s, ya[a:b], centres, widths, float(self.alpha_x), rcond=float(self.rcond)
+            )
+            if rank < N:
+                warnings.warn(
+                    f"recording {i} (rows {a}..{b - 1}, s in [{s.min():.3g}, {s.max():.3g}]) "
+                    f"determines only {rank} of n_basis={N} RBF weights (too few samples or "
+                    f"progress not covered); the rest use the minimum-norm solution",
+                    RBFEncodingWarning,
+                    stacklevel=2,
+                )
+            if gram is not None:
+                Phi = phase_rbf_design(s, centres, widths, float(self.alpha_x))
+                gram[i] = Phi.T @ Phi
+                rhs[i] = Phi.T @ ya[a:b]
+        if self.n_params_ > 0 and np.unique(supports, axis=0).shape[0] == 1:
+            warnings.warn(
+                "X: the data hold a single task condition; the model cannot generalize and "
+                "returns that condition's profile for every query within the bandwidth",
+                RBFEncodingWarning,
+                stacklevel=2,
+            )
+        self.bandwidth_ = self._resolve_bandwidth(supports)
+        self.supports_ = supports
+        self.weights_ = weights
+        self.encoding_rmse_ = rmse
+        self.centres_ = centres
+        self.widths_ = widths
+        if gram is not None:
+            self.gram_ = gram
+            self.rhs_ = rhs
+        self._flat_weights = weights.reshape(n_rec, N * C)
+        return self
+
+    # ------------------------------------------------------------------ generalization
+    def kernel_weights(self, params: ArrayLike) -> NDArray[np.float64]:
+        """Equivalent-kernel weights ``l_i`` of the recordings at a query (solver "weights").
+
+        Parameters
+        ----------
+        params : array-like of shape (n_params,)
+
+        Returns
+        -------
+        ndarray of shape (n_recordings,)
+            The generalized RBF weights are ``sum_i l_i weights_[i]``.
+        """
+        check_is_fitted(self)
+        h = self._check_params(params)
+        return lwr_weights(
+            h, self.supports_, self.bandwidth_, degree=self.degree, out_of_range=self.out_of_range
+        )
+
+    def generalize(self, params: ArrayLike) -> NDArray[np.float64]:
+        """RBF weights for a new query (seed 000 eqs. 7 and 12).
+
+        Parameters
+        ----------
+        params : array-like of shape (n_params,)
+            Task parameters of the query (units of the training data).
+
+        Returns
+        -------
+        ndarray of shape (n_basis, n_channels)
+
+        Raises
+        ------
+        ValueError
+            If the query has the wrong size, is not finite, or lies outside every kernel
+            with ``out_of_range="raise"``.
+        """
+        check_is_fitted(self)
+        return self._generalize(self._check_params(params))
+
+    def _generalize(self, h: NDArray[np.float64]) -> NDArray[np.float64]:
+        if self.solver == "profile":
+            return self._generalize_profile(h)
+        flat = getattr(self, "_flat_weights", None)
+        if flat is None:
+            flat = self._flat_weights = self.weights_.reshape(self.weights_.shape[0], -1)
+        lw = lwr_weights(
+            h, self.supports_, self.bandwidth_, degree=self.degree, out_of_range=self.out_of_range
+        )
+        return (lw @ flat).reshape(self.weights_.shape[1:])
+
+    def _generalize_profile(self, h: NDArray[np.float64]) -> NDArray[np.float64]:
+        p = self.n_params_
+        if p:
+            D = (self.supports_ - h) / self.bandwidth_
+            dist = np.sqrt(np.einsum("ij,ij->i", D, D))
+            u = np.maximum(1.0 - dist**3, 0.0)
+            K = u**3
+        else:
+            D = np.zeros((self.supports_.shape[0], 0))
+            dist = np.zeros(self.supports_.shape[0])
+            K = np.ones(self.supports_.shape[0])
+        if not K.sum() > 0:
+            # reuse the error / nearest logic of the kernel module
+            lw = lwr_weights(
+                h, self.supports_, self.bandwidth_, degree=0, out_of_range=self.out_of_range
+            )
+            K = lw
+        active = K > 0
+        K, D = K[active], D[active]
+        A, R = self.gram_[active], self.rhs_[active]
+        N, C = self.weights_.shape[1:]
+        if self.degree == 0 or p == 0:
+            M = np.einsum("i,ijk->jk", K, A)
+            r = np.einsum("i,ijk->jk", K, R)
+            return _min_norm_solve(M, r)
+        # locally linear in h, centred at the kernel-weighted mean offset:
+        # v(h') = a + sum_j B_j (d_j - dbar_j); prediction at the query (d = 0)
+        w = K / K.sum()
+        dbar = w @ D
+        Z = np.column_stack([np.ones(D.shape[0]), D - dbar])  # (n, 1 + p)
+        q = Z.shape[1]
+        M = np.einsum("i,ia,ib,ijk->ajbk", K, Z, Z, A).reshape(q * N, q * N)
+        r = np.einsum("i,ia,ijc->ajc", K, Z, R).reshape(q * N, C)
+        sol = _min_norm_solve(M, r).reshape(q, N, C)
+        return sol[0] - np.einsum("j,jnc->nc", dbar, sol[1:])
+
+    def _make_profile(self, h: NDArray[np.float64]) -> ProfileFn:
+        return rbf_profile(self._generalize(h), self.centres_, self.widths_, float(self.alpha_x))
+
+    # ------------------------------------------------------------------ persistence
+    def _get_state(self) -> tuple[dict[str, np.ndarray], dict]:
+        arrays, meta = self._base_state()
+        arrays["supports_"] = self.supports_
+        arrays["weights_"] = self.weights_
+        arrays["encoding_rmse_"] = self.encoding_rmse_
+        arrays["bandwidth_finite"] = np.where(np.isinf(self.bandwidth_), 1.0, self.bandwidth_)
+        arrays["bandwidth_isinf"] = np.isinf(self.bandwidth_)
+        if self.solver == "profile":
+            arrays["gram_"] = self.gram_
+            arrays["rhs_"] = self.rhs_
+        return arrays, meta
+
+    @classmethod
+    def _from_state(cls, arrays: dict[str, np.ndarray], meta: dict) -> LWRRBFRegressor:
+        est = cls._base_from_state(meta)
+        est._check_hyper()
+        n_rec, p, C, N = est.n_recordings_, est.n_params_, est.n_channels_, int(est.n_basis)
+        est.supports_ = require_shape(arrays, "supports_", (n_rec, p))
+        est.weights_ = require_shape(arrays, "weights_", (n_rec, N, C))
+        est.encoding_rmse_ = require_shape(arrays, "encoding_rmse_", (n_rec, C))
+        bw = require_shape(arrays, "bandwidth_finite", (p,))
+        isinf = require_shape(arrays, "bandwidth_isinf", (p,)).astype(bool)
+        if np.any(bw <= 0):
+            raise ValueError("path: bandwidth must be positive")
+        est.bandwidth_ = np.where(isinf, np.inf, bw)
+        if est.solver == "profile":
+            est.gram_ = require_shape(arrays, "gram_", (n_rec, N, N))
+            est.rhs_ = require_shape(arrays, "rhs_", (n_rec, N, C))
+        est.centres_, est.widths_ = phase_rbf_basis(N, float(est.alpha_x))
+        est._flat_weights = est.weights_.reshape(n_rec, N * C)
+        return est
+
+
+def _min_norm_solve(M: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Solve the symmetric positive semi-definite system ``M v = r`` (minimum norm)."""
+    evals, evecs = np.linalg.eigh(M)
+    keep = evals > evals.max() * 1e-12 if evals.max() > 0 else np.zeros_like(evals, bool)
+    V = evecs[:, keep]
+    return V @ ((V.T @ r) / evals[keep][:, None])
+
+
+def _positive_finite(v: Any) -> bool:
+    return (
+        isinstance(v, numbers.Real)
+        and not isinstance(v, bool)
+        and math.isfinite(float(v))
+        and float(v) > 0
+    )
