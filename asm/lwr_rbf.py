@@ -57,13 +57,16 @@ __all__ = [
 
 
 _EXP_FLOOR = -700.0
+_LN100 = math.log(100.0)
 
 
 class RBFEncodingWarning(UserWarning):
     """A recording does not determine all RBF weights (too few or badly spread samples)."""
 
 
-def phase_rbf_basis(n_basis: int, alpha_x: float) -> tuple[NDArray[np.float64], NDArray]:
+def phase_rbf_basis(
+    n_basis: int, alpha_x: float, overlap: float = 0.5
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Centres and widths of the phase RBFs (seed 000 eq. 20), centres evenly spaced in time.
 
     Parameters
@@ -72,20 +75,23 @@ def phase_rbf_basis(n_basis: int, alpha_x: float) -> tuple[NDArray[np.float64], 
         Number of basis functions ``N``.
     alpha_x : float
         Decay constant of the canonical system ``tau dx/dt = -alpha_x x``.
+    overlap : float, default=0.5
+        Value of each basis function at the neighbouring centre, in ``(0, 1)`` (the
+        convention of :class:`asm.DMP`).
 
     Returns
     -------
     centres : ndarray of shape (n_basis,)
         ``c_k = exp(-alpha_x k / (N - 1))`` (phase units; ``c = 1`` when ``N = 1``).
     widths : ndarray of shape (n_basis,)
-        ``h_k = 1 / (c_{k+1} - c_k)^2`` (the last repeats the previous gap); ``1`` when
-        ``N = 1``.
+        ``h_k = -ln(overlap) / (c_{k+1} - c_k)^2`` (the last repeats the previous one);
+        ``1`` when ``N = 1``.
     """
     if n_basis == 1:
         return np.ones(1), np.ones(1)
     centres = np.exp(-alpha_x * np.linspace(0.0, 1.0, n_basis))
     gaps = np.diff(centres)
-    widths = np.append(1.0 / gaps**2, 1.0 / gaps[-1] ** 2)
+    widths = np.append(-math.log(overlap) / gaps**2, -math.log(overlap) / gaps[-1] ** 2)
     return centres, widths
 
 
@@ -227,9 +233,12 @@ class LWRRBFRegressor(ProfileRegressorBase):
     degree : {0, 1}, default=1
         Local model in the task parameters: 1 = locally linear (reproduces a wrench that
         is linear in the parameters exactly), 0 = locally constant (kernel-weighted mean).
-    alpha_x : float, default=2.0
-        Decay of the DMP phase ``x = exp(-alpha_x s)`` over which the RBFs are placed
-        (use the movement DMP's value so both share the phase, as in the paper).
+    alpha_x : float, default=ln(100)
+        Decay of the DMP phase ``x = exp(-alpha_x s)`` over which the RBFs are placed; the
+        default is :class:`asm.DMP`'s, so wrench model and movement share the phase as in
+        the paper.
+    overlap : float, default=0.5
+        Value of each RBF at its neighbour's centre (:func:`phase_rbf_basis`).
     solver : {"weights", "profile"}, default="weights"
         How eq. 12 is solved; see the module docstring.
     out_of_range : {"raise", "nearest"}, default="raise"
@@ -266,7 +275,8 @@ class LWRRBFRegressor(ProfileRegressorBase):
         n_basis: int = 50,
         bandwidth: Any = "auto",
         degree: int = 1,
-        alpha_x: float = 2.0,
+        alpha_x: float = _LN100,
+        overlap: float = 0.5,
         solver: str = "weights",
         out_of_range: str = "raise",
         rcond: float = 1e-8,
@@ -275,6 +285,7 @@ class LWRRBFRegressor(ProfileRegressorBase):
         self.bandwidth = bandwidth
         self.degree = degree
         self.alpha_x = alpha_x
+        self.overlap = overlap
         self.solver = solver
         self.out_of_range = out_of_range
         self.rcond = rcond
@@ -291,6 +302,8 @@ class LWRRBFRegressor(ProfileRegressorBase):
             raise ValueError(f"degree: expected 0 or 1, got {self.degree!r}")
         if not _positive_finite(self.alpha_x):
             raise ValueError(f"alpha_x: expected a positive finite number, got {self.alpha_x!r}")
+        if not _positive_finite(self.overlap) or self.overlap >= 1:
+            raise ValueError(f"overlap: expected a number in (0, 1), got {self.overlap!r}")
         if self.solver not in ("weights", "profile"):
             raise ValueError(f"solver: expected 'weights' or 'profile', got {self.solver!r}")
         if self.out_of_range not in OUT_OF_RANGE_MODES:
@@ -340,7 +353,9 @@ class LWRRBFRegressor(ProfileRegressorBase):
         """
         self._check_hyper()
         Xa, ya, bounds = self._validate_fit_table(X, y)
-        centres, widths = phase_rbf_basis(int(self.n_basis), float(self.alpha_x))
+        centres, widths = phase_rbf_basis(
+            int(self.n_basis), float(self.alpha_x), float(self.overlap)
+        )
         n_rec, N, C = len(bounds), int(self.n_basis), ya.shape[1]
         supports = np.empty((n_rec, self.n_params_))
         weights = np.empty((n_rec, N, C))
@@ -503,7 +518,7 @@ class LWRRBFRegressor(ProfileRegressorBase):
         if est.solver == "profile":
             est.gram_ = require_shape(arrays, "gram_", (n_rec, N, N))
             est.rhs_ = require_shape(arrays, "rhs_", (n_rec, N, C))
-        est.centres_, est.widths_ = phase_rbf_basis(N, float(est.alpha_x))
+        est.centres_, est.widths_ = phase_rbf_basis(N, float(est.alpha_x), float(est.overlap))
         est._flat_weights = est.weights_.reshape(n_rec, N * C)
         return est
 

@@ -1,0 +1,188 @@
+"""Evaluation protocol of seed 000 and cross-validation over held-out task conditions.
+
+Seed 000 (Kramberger et al. 2016, §IV) records the library at hole depths
+16 + [0, -2, ..., -12] cm and evaluates the generalized skill at the six depths in between,
+16 + [-1, -3, ..., -11] cm. :data:`PAPER_LIBRARY_DEPTHS` and :data:`PAPER_EVALUATION_DEPTHS`
+hold them in metres.
+
+Since the estimator table (:mod:`asm.table`) carries the task parameters in its first
+columns, scikit-learn's splitters need only the groups: ``condition_groups(X)`` (the depth)
+with ``LeaveOneGroupOut`` holds out one depth at a time::
+
+    cross_val_score(LWRRBFRegressor(), X, y, groups=condition_groups(X),
+                    cv=LeaveOneGroupOut(), scoring="neg_root_mean_squared_error")
+
+:class:`HeldOutConditions` reproduces the paper's split (train on the library depths, test
+on the evaluation depths) as a scikit-learn splitter, and :func:`held_out_rmse` scores a model
+per held-out condition.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from sklearn.base import clone
+from sklearn.model_selection import BaseCrossValidator, LeaveOneGroupOut
+
+from asm.table import check_table
+
+__all__ = [
+    "PAPER_EVALUATION_DEPTHS",
+    "PAPER_LIBRARY_DEPTHS",
+    "HeldOutConditions",
+    "condition_groups",
+    "held_out_rmse",
+]
+
+#: Library depths of seed 000 in metres: 0.16 + [0, -0.02, ..., -0.12].
+PAPER_LIBRARY_DEPTHS: NDArray[np.float64] = np.round(0.16 - 0.02 * np.arange(7), 10)
+#: Evaluation depths of seed 000 in metres: 0.16 + [-0.01, -0.03, ..., -0.11].
+PAPER_EVALUATION_DEPTHS: NDArray[np.float64] = np.round(0.15 - 0.02 * np.arange(6), 10)
+
+PAPER_LIBRARY_DEPTHS.setflags(write=False)
+PAPER_EVALUATION_DEPTHS.setflags(write=False)
+
+
+def condition_groups(X: ArrayLike, columns: int | list[int] = 0) -> NDArray[Any]:
+    """Group labels of a table's rows by their task condition (for ``LeaveOneGroupOut``).
+
+    Parameters
+    ----------
+    X : array-like of shape (n_samples, n_params + 1)
+        Estimator table (task parameters, then progress ``s``).
+    columns : int or list of int, default=0
+        Task-parameter column(s) that define a condition.
+
+    Returns
+    -------
+    ndarray of shape (n_samples,)
+        For one column, that column's values; for several, an integer label per distinct
+        combination.
+    """
+    Xa, _ = check_table(X, min_features=2)
+    cols = [columns] if isinstance(columns, int | np.integer) else list(columns)
+    n_params = Xa.shape[1] - 1
+    if not cols or any(not (0 <= int(c) < n_params) for c in cols):
+        raise ValueError(
+            f"columns: expected task-parameter column(s) in [0, {n_params}), got {columns!r}"
+        )
+    if len(cols) == 1:
+        return Xa[:, int(cols[0])].copy()
+    _, labels = np.unique(Xa[:, cols], axis=0, return_inverse=True)
+    return labels.reshape(-1)
+
+
+class HeldOutConditions(BaseCrossValidator):
+    """One split: train on the rows at ``train_values``, test on those at ``test_values``.
+
+    With the defaults this is seed 000's protocol: library at 16 + [0, -2, ..., -12] cm,
+    evaluation at 16 + [-1, -3, ..., -11] cm (values in metres, first task parameter).
+
+    Parameters
+    ----------
+    train_values : array-like, default=PAPER_LIBRARY_DEPTHS
+        Condition values whose rows form the training set.
+    test_values : array-like, default=PAPER_EVALUATION_DEPTHS
+        Condition values whose rows form the test set.
+    column : int, default=0
+        Task-parameter column compared with the values (when ``groups`` is not given).
+    atol : float, default=1e-9
+        Tolerance of the comparison (units of the parameter).
+
+    Notes
+    -----
+    ``split(X, y, groups)`` compares ``groups`` when given, else ``X[:, column]``. Rows at
+    neither kind of value are left out. A value that matches no row raises ``ValueError``.
+    """
+
+    def __init__(
+        self,
+        train_values: ArrayLike = PAPER_LIBRARY_DEPTHS,
+        test_values: ArrayLike = PAPER_EVALUATION_DEPTHS,
+        column: int = 0,
+        atol: float = 1e-9,
+    ) -> None:
+        self.train_values = train_values
+        self.test_values = test_values
+        self.column = column
+        self.atol = atol
+
+    def get_n_splits(self, X: Any = None, y: Any = None, groups: Any = None) -> int:
+        return 1
+
+    def _iter_test_masks(self, X: Any = None, y: Any = None, groups: Any = None):
+        raise NotImplementedError  # split is overridden
+
+    def split(
+        self, X: ArrayLike, y: Any = None, groups: ArrayLike | None = None
+    ) -> Iterator[tuple[NDArray[np.intp], NDArray[np.intp]]]:
+        """Yield the single ``(train_indices, test_indices)`` pair."""
+        if groups is None:
+            Xa = np.asarray(X, dtype=np.float64)
+            if Xa.ndim != 2 or not 0 <= self.column < Xa.shape[1] - 1:
+                raise ValueError(
+                    f"column: expected a task-parameter column of X, got {self.column!r}"
+                )
+            g = Xa[:, self.column]
+        else:
+            g = np.asarray(groups, dtype=np.float64).reshape(-1)
+        train = self._match(g, self.train_values, "train_values")
+        test = self._match(g, self.test_values, "test_values")
+        if np.any(train & test):
+            raise ValueError("train_values, test_values: a value is in both sets")
+        yield np.flatnonzero(train), np.flatnonzero(test)
+
+    def _match(self, g: NDArray, values: ArrayLike, name: str) -> NDArray[np.bool_]:
+        vals = np.asarray(values, dtype=np.float64).reshape(-1)
+        if vals.size == 0:
+            raise ValueError(f"{name}: expected at least one value")
+        hit = np.abs(g[:, None] - vals[None, :]) <= self.atol
+        missing = vals[~hit.any(axis=0)]
+        if missing.size:
+            raise ValueError(f"{name}: no rows at {missing.tolist()}")
+        return hit.any(axis=1)
+
+
+def held_out_rmse(
+    model: Any,
+    X: ArrayLike,
+    y: ArrayLike,
+    *,
+    groups: ArrayLike | None = None,
+    cv: Any = None,
+) -> dict[float, float]:
+    """Root-mean-square error of a model on each held-out condition.
+
+    Parameters
+    ----------
+    model : estimator
+        Unfitted regressor (cloned for every split).
+    X : array-like of shape (n_samples, n_params + 1)
+        Estimator table.
+    y : array-like of shape (n_samples, n_channels)
+        Wrench.
+    groups : array-like of shape (n_samples,), optional
+        Condition of each row; default :func:`condition_groups` of ``X``.
+    cv : splitter, optional
+        Default ``LeaveOneGroupOut()``; :class:`HeldOutConditions` for the paper's split.
+
+    Returns
+    -------
+    dict of float to float
+        Held-out condition value -> RMSE over its rows and all channels (units of ``y``).
+    """
+    Xa, ya = check_table(X, y)
+    g = condition_groups(Xa) if groups is None else np.asarray(groups).reshape(-1)
+    cv = LeaveOneGroupOut() if cv is None else cv
+    out: dict[float, float] = {}
+    for train, test in cv.split(Xa, ya, g):
+        est = clone(model).fit(Xa[train], ya[train])
+        pred = np.asarray(est.predict(Xa[test])).reshape(len(test), -1)
+        for value in np.unique(g[test]):
+            rows = g[test] == value
+            err = pred[rows] - ya[test][rows]
+            out[float(value)] = float(np.sqrt(np.mean(err * err)))
+    return out
