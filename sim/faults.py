@@ -66,7 +66,8 @@ class PhysicsGuard:
         self._counts = self._read()
 
     def _read(self) -> NDArray[np.int64]:
-        return np.array([w.number for w in self.data.warning], dtype=np.int64)
+        # vectorised read (a per-item list comprehension cost ~250 µs per call)
+        return np.array(self.data.warning.number, dtype=np.int64)
 
     def reset(self) -> None:
         """Re-read the warning counters (call after ``mj_resetData``)."""
