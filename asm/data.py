@@ -25,7 +25,9 @@ Progress
     0 to exactly 1.
 Quaternions
     (w, x, y, z). Each must have unit norm to within :data:`QUATERNION_NORM_TOL` (absolute
-    deviation of the norm from 1); they are stored as given, not renormalised. ``q`` and
+    deviation of the norm from 1, e.g. rounding in a CSV file); within it, a quaternion is
+    renormalised (a change of at most that tolerance), so downstream code gets exact unit
+    quaternions. Anything further off is refused, never silently fixed. ``q`` and
     ``-q`` are the same orientation, so sign flips along the sequence are removed on
     construction: ``q[k]`` is negated whenever ``dot(q[k], q[k-1]) < 0`` (after the earlier
     samples were made continuous). This changes no orientation and loses no data; it makes
@@ -67,7 +69,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from asm import persistence
+from asm import persistence, quaternion
 from asm.table import check_table, recording_bounds, stack_table
 
 __all__ = [
@@ -96,54 +98,7 @@ _CSV_MAGIC = "# asm-demonstration "
 
 
 # --------------------------------------------------------------------------- quaternions
-# Small private helpers, (w, x, y, z) order, vectorised over leading axes.
-
-
-def _qmul(a: NDArray, b: NDArray) -> NDArray:
-    aw, ax, ay, az = np.moveaxis(a, -1, 0)
-    bw, bx, by, bz = np.moveaxis(b, -1, 0)
-    return np.stack(
-        [
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ],
-        axis=-1,
-    )
-
-
-def _qconj(q: NDArray) -> NDArray:
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
-
-
-def _qlog(q: NDArray) -> NDArray:
-    """Logarithm of (near-)unit quaternions: ``theta/2 * axis``, shape ``(..., 3)``."""
-    w = q[..., 0]
-    u = q[..., 1:]
-    nu = np.linalg.norm(u, axis=-1)
-    half = np.arctan2(nu, w)  # in [0, pi]; robust for |q| != 1 exactly
-    with np.errstate(invalid="ignore", divide="ignore"):
-        scale = np.where(nu > 1e-300, half / np.where(nu > 1e-300, nu, 1.0), 0.0)
-    # below ~1e-8 rad the ratio half/nu equals 1/w to machine precision
-    return u * scale[..., None]
-
-
-def _qexp(v: NDArray) -> NDArray:
-    """Exponential of pure quaternions ``v`` (shape ``(..., 3)``) -> unit quaternions."""
-    n = np.linalg.norm(v, axis=-1)
-    sinc = np.where(n > 1e-12, np.sin(n) / np.where(n > 1e-12, n, 1.0), 1.0 - n * n / 6.0)
-    return np.concatenate([np.cos(n)[..., None], v * sinc[..., None]], axis=-1)
-
-
-def _make_continuous(q: NDArray) -> NDArray:
-    """Flip signs so that consecutive quaternions have a non-negative dot product."""
-    if q.shape[0] < 2:
-        return q.copy()
-    dots = np.einsum("ij,ij->i", q[1:], q[:-1])
-    flips = np.concatenate([[False], dots < 0.0])
-    sign = np.where(np.cumsum(flips) % 2 == 1, -1.0, 1.0)
-    return q * sign[:, None]
+# Products, logarithms and sign continuity come from asm.quaternion; slerp lives here.
 
 
 def _slerp(q0: NDArray, q1: NDArray, u: NDArray) -> NDArray:
@@ -178,20 +133,6 @@ def _first_derivative(f: NDArray, t: NDArray) -> NDArray:
     return np.gradient(f, t, axis=0, edge_order=2)
 
 
-def _combine_interval_rates(rates: NDArray, h: NDArray) -> NDArray:
-    """Rates on the ``T - 1`` intervals -> values at the ``T`` samples (second order)."""
-    T = h.shape[0] + 1
-    if T == 2:
-        return np.repeat(rates, 2, axis=0)
-    out = np.empty((T, rates.shape[1]))
-    hl, hr = h[:-1, None], h[1:, None]
-    out[1:-1] = (hl * rates[1:] + hr * rates[:-1]) / (hl + hr)
-    # ends: linear extrapolation of the interval rates (located at interval midpoints)
-    out[0] = rates[0] - h[0] * (rates[1] - rates[0]) / (h[0] + h[1])
-    out[-1] = rates[-1] + h[-1] * (rates[-1] - rates[-2]) / (h[-1] + h[-2])
-    return out
-
-
 def _second_derivative(f: NDArray, t: NDArray) -> NDArray:
     T = t.shape[0]
     if T == 2 or f.shape[1] == 0:
@@ -210,10 +151,11 @@ def _second_derivative(f: NDArray, t: NDArray) -> NDArray:
 
 
 def _angular_velocity(q: NDArray, t: NDArray) -> NDArray:
-    h = np.diff(t)
-    rel = _qmul(q[1:], _qconj(q[:-1]))
-    rates = 2.0 * _qlog(rel) / h[:, None]
-    return _combine_interval_rates(rates, h)
+    if t.shape[0] == 2:
+        rel = quaternion.qmul(q[1:], quaternion.qconj(q[:-1]))
+        rate = 2.0 * quaternion.qlog(rel, shortest=True) / (t[1] - t[0])
+        return np.repeat(rate, 2, axis=0)
+    return quaternion.angular_velocity(t, q)
 
 
 # --------------------------------------------------------------------------- validation
@@ -265,7 +207,8 @@ def _check_rows(a: Any, name: str, T: int, width: int | None, what: str) -> NDAr
     return arr
 
 
-def _check_quaternions(q: NDArray, name: str) -> None:
+def _check_quaternions(q: NDArray, name: str) -> NDArray:
+    """Unit norm within the tolerance; rows off by more than 1e-15 are renormalised."""
     norms = np.linalg.norm(q, axis=1)
     dev = np.abs(norms - 1.0)
     if np.any(dev > QUATERNION_NORM_TOL):
@@ -274,6 +217,10 @@ def _check_quaternions(q: NDArray, name: str) -> None:
             f"{name}: orientation quaternions (w, x, y, z) must have unit norm (tolerance "
             f"{QUATERNION_NORM_TOL:g}); row {k} has norm {norms[k]!r}"
         )
+    fix = dev > 1e-15  # already-normalised rows stay bit-identical (save/load is exact)
+    q = q.copy()
+    q[fix] /= norms[fix, None]
+    return q
 
 
 def _check_params(params: Any) -> dict[str, float]:
@@ -359,9 +306,9 @@ class Demonstration:
     motion : array-like of shape (T, n) or (T, 7), or None
         Joint angles in radians (``kind="joint"``; a 1-D array is one joint) or the pose
         ``[x, y, z, qw, qx, qy, qz]`` (``kind="cartesian"``; metres and a (w, x, y, z) unit
-        quaternion, norm within :data:`QUATERNION_NORM_TOL`). ``None`` means no motion was
-        recorded (a force-only recording, e.g. rebuilt from an estimator table): it is stored
-        as a ``(T, 0)`` joint-space array.
+        quaternion, norm within :data:`QUATERNION_NORM_TOL`, renormalised). ``None`` means
+        no motion was recorded (a force-only recording, e.g. rebuilt from an estimator
+        table): it is stored as a ``(T, 0)`` joint-space array.
     wrench : array-like of shape (T, 6) or (T, c), optional
         ``[Fx, Fy, Fz, Mx, My, Mz]`` in N and N·m, or ``c`` channels named by
         ``channel_names``. ``None`` when no sensor was recorded.
@@ -421,8 +368,7 @@ class Demonstration:
             motion = _check_rows(motion, "motion", T, None, "of joint angles (T, n) in rad")
         else:
             motion = _check_rows(motion, "motion", T, 7, "[x, y, z, qw, qx, qy, qz]")
-            _check_quaternions(motion[:, 3:], "motion")
-            motion[:, 3:] = _make_continuous(motion[:, 3:])
+            motion[:, 3:] = quaternion.make_continuous(_check_quaternions(motion[:, 3:], "motion"))
         dof = 6 if kind == "cartesian" else motion.shape[1]
         if velocities is not None:
             velocities = _readonly(

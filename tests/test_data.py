@@ -15,6 +15,7 @@ from asm.data import (
     Demonstration,
     DemonstrationLibrary,
 )
+from asm.quaternion import qmul
 from asm.table import check_table, recording_bounds
 
 # ----------------------------------------------------------------------------- helpers
@@ -27,9 +28,7 @@ def _axis_angle_quats(omega: np.ndarray, t: np.ndarray, q0=None) -> np.ndarray:
     half = 0.5 * rate * t
     q = np.column_stack([np.cos(half), np.sin(half)[:, None] * axis])
     if q0 is not None:
-        from asm.data import _qmul
-
-        q = _qmul(q, np.broadcast_to(q0, q.shape))
+        q = qmul(q, np.broadcast_to(q0, q.shape))
     return q
 
 
@@ -257,7 +256,10 @@ def test_cartesian_bad_input():
     ok = pose.copy()
     ok[2, 3] = 1.0 + 0.5 * QUATERNION_NORM_TOL  # within the documented tolerance
     d = Demonstration(t, ok, kind="cartesian")
-    assert d.quaternions[2, 0] == ok[2, 3]  # stored as given, not renormalised
+    # renormalised within the tolerance (a change below it), others bit-identical
+    np.testing.assert_allclose(np.linalg.norm(d.quaternions, axis=1), 1.0, atol=1e-15)
+    assert abs(d.quaternions[2, 0] - ok[2, 3]) <= QUATERNION_NORM_TOL
+    np.testing.assert_array_equal(d.quaternions[[0, 1, 3, 4]], ok[[0, 1, 3, 4], 3:])
     with pytest.raises(ValueError, match="velocities: expected 6 columns"):
         Demonstration(t, pose, kind="cartesian", velocities=np.zeros((5, 3)))
     with pytest.raises(ValueError, match="motion: a cartesian recording"):
