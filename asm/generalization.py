@@ -1,0 +1,359 @@
+"""Movement generalization: DMP parameters for a new task condition (seed 000 eq. 6).
+
+Seed 000 (Kramberger et al. 2016) generalizes the movement of a skill with the function
+``G_p: h -> [w^T, tau, g^T]^T`` of eq. 6, built as in Ude et al. (2010): locally weighted
+regression over the library's DMP parameter vectors with the tricube kernel of eq. 13. Each
+entry of the vector is regressed separately, which with a shared kernel is one set of
+equivalent-kernel weights ``l_i(h)`` applied to all of them (:func:`asm.kernels.lwr_weights`).
+Generalization does not preserve the quaternion norm, so the goal (and start) orientations are
+renormalised afterwards; before regressing, every library quaternion is put into the
+hemisphere of the first recording's (``q`` and ``-q`` are the same orientation, but their
+average is not).
+
+The start of the movement, which the paper's vector does not include, is generalized with
+the same weights, so :meth:`MovementGeneralizer.generalize` returns a ready-to-run DMP.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from sklearn.base import BaseEstimator, clone
+from sklearn.utils.validation import check_is_fitted
+
+from asm.kernels import OUT_OF_RANGE_MODES, auto_bandwidth, lwr_weights
+from asm.persistence import nest_state, require_array, unnest_state
+
+__all__ = ["MovementGeneralizer"]
+
+
+def _is_library(obj: Any) -> bool:
+    return hasattr(obj, "params_array") and hasattr(obj, "demos") and hasattr(obj, "kind")
+
+
+class MovementGeneralizer(BaseEstimator):
+    """Locally weighted regression of DMP parameter vectors over task parameters (eq. 6).
+
+    Parameters
+    ----------
+    bandwidth : "auto", float or array-like of shape (n_params,), default="auto"
+        Radius of the tricube kernel in the units of each task parameter (e.g. metres);
+        ``"auto"``: 1.5 times the widest gap between neighbouring distinct values (see
+        :func:`asm.kernels.auto_bandwidth`).
+    degree : {0, 1}, default=1
+        Locally linear (1, as Ude et al. 2010) or locally constant (0) regression.
+    out_of_range : {"raise", "nearest"}, default="raise"
+        A query outside every kernel: ``ValueError``, or the nearest recording's DMP.
+    dmp : DMP or CartesianDMP, optional
+        Unfitted template used when fitting from a library (cloned per recording). Default:
+        ``asm.CartesianDMP()`` for a Cartesian library, ``asm.DMP()`` for a joint-space one.
+
+    Attributes
+    ----------
+    supports_ : ndarray of shape (n_recordings, n_params)
+        Task parameters of the library.
+    vectors_ : ndarray of shape (n_recordings, vector_size)
+        ``[weights.ravel(), tau, goal]`` of each DMP (quaternions sign-aligned).
+    starts_ : ndarray of shape (n_recordings, pose_size)
+        Start of each DMP (quaternions sign-aligned).
+    bandwidth_ : ndarray of shape (n_params,)
+        Kernel radius per parameter (``inf``: a parameter with a single value).
+    dmps_ : list of DMP
+        The library's fitted DMPs (the first is the template of the generalized ones).
+    cartesian_ : bool
+        Whether the DMPs are Cartesian (pose ``[x, y, z, qw, qx, qy, qz]``).
+    n_params_ : int
+    """
+
+    def __init__(
+        self,
+        bandwidth: Any = "auto",
+        degree: int = 1,
+        out_of_range: str = "raise",
+        dmp: Any = None,
+    ) -> None:
+        self.bandwidth = bandwidth
+        self.degree = degree
+        self.out_of_range = out_of_range
+        self.dmp = dmp
+
+    # ------------------------------------------------------------------ fit
+    def fit(self, dmps: Any, params: ArrayLike | None = None) -> MovementGeneralizer:
+        """Store the library's DMP parameter vectors.
+
+        Parameters
+        ----------
+        dmps : sequence of fitted DMP / CartesianDMP, or DemonstrationLibrary
+            Fitted movement primitives of one class and hyper-parameters, or a library of
+            recordings (joint or Cartesian), whose DMPs are fitted here (``self.dmp``).
+        params : array-like of shape (n_recordings, n_params) or (n_recordings,), optional
+            Task parameters of each DMP (e.g. depths in metres). Required with DMPs; taken
+            from the library (``params_array()``) otherwise.
+
+        Returns
+        -------
+        self
+        """
+        if self.degree not in (0, 1) or isinstance(self.degree, bool):
+            raise ValueError(f"degree: expected 0 or 1, got {self.degree!r}")
+        if self.out_of_range not in OUT_OF_RANGE_MODES:
+            raise ValueError(
+                f"out_of_range: expected one of {OUT_OF_RANGE_MODES}, got {self.out_of_range!r}"
+            )
+        if _is_library(dmps):
+            if params is not None:
+                raise ValueError("params: taken from the library; do not pass them as well")
+            fitted = self._fit_library(dmps)
+            P = np.asarray(dmps.params_array(), dtype=np.float64)
+        else:
+            if params is None:
+                raise ValueError("params: the task parameters of each DMP are required")
+            if isinstance(dmps, str | bytes) or not isinstance(dmps, Sequence):
+                raise ValueError(
+                    f"dmps: expected a sequence of fitted DMPs or a DemonstrationLibrary, got "
+                    f"{type(dmps).__name__}"
+                )
+            fitted = list(dmps)
+            P = np.asarray(params, dtype=np.float64)
+        if len(fitted) == 0:
+            raise ValueError("dmps: expected at least one DMP, got none")
+        if P.ndim == 1:
+            P = P[:, None]
+        if P.ndim != 2 or P.shape[0] != len(fitted):
+            raise ValueError(
+                f"params: expected shape ({len(fitted)}, n_params), one row per DMP, got "
+                f"{np.shape(params) if params is not None else P.shape}"
+            )
+        if not np.all(np.isfinite(P)):
+            raise ValueError("params: expected finite task parameters, got NaN or inf")
+        first = fitted[0]
+        for i, d in enumerate(fitted):
+            if not (hasattr(d, "to_vector") and hasattr(d, "from_vector")):
+                raise ValueError(f"dmps[{i}]: expected a DMP or CartesianDMP, got {type(d)!r}")
+            try:
+                check_is_fitted(d, "weights_")
+            except Exception as exc:
+                raise ValueError(f"dmps[{i}]: the DMP is not fitted") from exc
+            if type(d) is not type(first) or d.get_params() != first.get_params():
+                raise ValueError(
+                    f"dmps[{i}]: all DMPs must be of one class with the same hyper-parameters "
+                    f"(got {type(d).__name__} {d.get_params()} vs {type(first).__name__} "
+                    f"{first.get_params()})"
+                )
+            if d.vector_size_ != first.vector_size_ or d.start_.shape != first.start_.shape:
+                raise ValueError(
+                    f"dmps[{i}]: parameter vector of size {d.vector_size_}, expected "
+                    f"{first.vector_size_} (same number of dimensions)"
+                )
+        V = np.array([d.to_vector() for d in fitted], dtype=np.float64)
+        S = np.array([d.start_ for d in fitted], dtype=np.float64)
+        if not (np.all(np.isfinite(V)) and np.all(np.isfinite(S))):
+            raise ValueError("dmps: a DMP holds NaN or inf parameters")
+        cartesian = S.shape[1] == 7 and first.weights_.shape[1] == 6
+        if cartesian:
+            ref = V[0, -4:]
+            V[:, -4:] *= np.where(V[:, -4:] @ ref < 0, -1.0, 1.0)[:, None]
+            S[:, 3:] *= np.where(S[:, 3:] @ S[0, 3:] < 0, -1.0, 1.0)[:, None]
+        self.bandwidth_ = self._resolve_bandwidth(P)
+        self.supports_ = P
+        self.vectors_ = V
+        self.starts_ = S
+        self.dmps_ = fitted
+        self.cartesian_ = bool(cartesian)
+        self.n_params_ = P.shape[1]
+        return self
+
+    def _fit_library(self, library: Any) -> list[Any]:
+        asm_dmp = importlib.import_module("asm.dmp")
+        if self.dmp is not None:
+            template = self.dmp
+        elif library.kind == "cartesian":
+            template = asm_dmp.CartesianDMP()
+        else:
+            template = asm_dmp.DMP()
+        out = []
+        for i, demo in enumerate(library.demos):
+            try:
+                out.append(clone(template).fit(demo.t, demo.motion))
+            except ValueError as exc:
+                raise ValueError(f"dmps: fitting the DMP of recording {i} failed: {exc}") from exc
+        return out
+
+    def _resolve_bandwidth(self, supports: NDArray[np.float64]) -> NDArray[np.float64]:
+        p = supports.shape[1]
+        if isinstance(self.bandwidth, str):
+            if self.bandwidth != "auto":
+                raise ValueError(
+                    f"bandwidth: expected 'auto' or positive numbers, got {self.bandwidth!r}"
+                )
+            return auto_bandwidth(supports)
+        try:
+            b = np.asarray(self.bandwidth, dtype=np.float64)
+        except (TypeError, ValueError):
+            b = np.array(np.nan)
+        if b.ndim > 1 or (b.ndim == 1 and b.shape[0] != p) or not np.all(b > 0):
+            raise ValueError(
+                f"bandwidth: expected 'auto', a positive number or {p} positive numbers (one "
+                f"per task parameter), got {self.bandwidth!r}"
+            )
+        return np.broadcast_to(b, (p,)).astype(np.float64)
+
+    # ------------------------------------------------------------------ queries
+    def _check_query(self, params: ArrayLike) -> NDArray[np.float64]:
+        check_is_fitted(self)
+        h = np.asarray(params, dtype=np.float64).reshape(-1)
+        if h.shape[0] != self.n_params_:
+            raise ValueError(
+                f"params: expected {self.n_params_} task parameter(s) as seen in fit, got "
+                f"{h.shape[0]}"
+            )
+        if not np.all(np.isfinite(h)):
+            raise ValueError("params: expected finite task parameters, got NaN or inf")
+        return h
+
+    def kernel_weights(self, params: ArrayLike) -> NDArray[np.float64]:
+        """Equivalent-kernel weights of the library's DMPs at a query, shape (n_recordings,)."""
+        h = self._check_query(params)
+        return lwr_weights(
+            h, self.supports_, self.bandwidth_, degree=self.degree, out_of_range=self.out_of_range
+        )
+
+    def predict_vector(self, params: ArrayLike) -> NDArray[np.float64]:
+        """Generalized parameter vector ``[weights.ravel(), tau, goal]`` (eq. 6).
+
+        Parameters
+        ----------
+        params : array-like of shape (n_params,)
+            Query task parameters (units of the training data).
+
+        Returns
+        -------
+        ndarray of shape (vector_size,)
+            For Cartesian DMPs the goal quaternion (last 4 entries) is renormalised.
+
+        Raises
+        ------
+        ValueError
+            If the query is invalid, outside every kernel (``out_of_range="raise"``), or the
+            regression gives a non-positive duration ``tau`` (extrapolation too far).
+        """
+        lw = self.kernel_weights(params)
+        v = lw @ self.vectors_
+        nw = self.dmps_[0].weights_.size
+        if not v[nw] > 0:
+            raise ValueError(
+                f"params: the generalized duration tau = {v[nw]:.4g} s is not positive "
+                f"(extrapolating too far from the library)"
+            )
+        if self.cartesian_:
+            v[-4:] = _unit(v[-4:], "goal")
+        return v
+
+    def generalize(self, params: ArrayLike) -> Any:
+        """A ready-to-run DMP for the query (weights, tau, goal and start generalized).
+
+        Parameters
+        ----------
+        params : array-like of shape (n_params,)
+            Query task parameters.
+
+        Returns
+        -------
+        DMP or CartesianDMP
+            A new fitted primitive of the library's class and hyper-parameters.
+        """
+        lw = self.kernel_weights(params)
+        v = lw @ self.vectors_
+        nw = self.dmps_[0].weights_.size
+        if not v[nw] > 0:
+            raise ValueError(
+                f"params: the generalized duration tau = {v[nw]:.4g} s is not positive "
+                f"(extrapolating too far from the library)"
+            )
+        start = lw @ self.starts_
+        if self.cartesian_:
+            v[-4:] = _unit(v[-4:], "goal")
+            start[3:] = _unit(start[3:], "start")
+        new = self.dmps_[0].from_vector(v)
+        new.start_ = start
+        return new
+
+    # ------------------------------------------------------------------ persistence
+    def _get_state(self) -> tuple[dict[str, np.ndarray], dict]:
+        check_is_fitted(self)
+        arrays: dict[str, np.ndarray] = {
+            "supports_": self.supports_,
+            "vectors_": self.vectors_,
+            "starts_": self.starts_,
+            "bandwidth_finite": np.where(np.isinf(self.bandwidth_), 1.0, self.bandwidth_),
+            "bandwidth_isinf": np.isinf(self.bandwidth_),
+        }
+        t_arrays, t_meta = self.dmps_[0]._get_state()
+        arrays.update(nest_state("template", t_arrays))
+        bw = self.bandwidth
+        meta = {
+            "params": {
+                "bandwidth": bw.tolist() if isinstance(bw, np.ndarray) else bw,
+                "degree": self.degree,
+                "out_of_range": self.out_of_range,
+            },
+            "template": {
+                "module": type(self.dmps_[0]).__module__,
+                "class": type(self.dmps_[0]).__qualname__,
+                "state": t_meta,
+            },
+        }
+        return arrays, meta
+
+    @classmethod
+    def _from_state(cls, arrays: dict[str, np.ndarray], meta: dict) -> MovementGeneralizer:
+        from asm.persistence import _resolve_class
+
+        if not isinstance(meta, dict) or not isinstance(meta.get("params"), dict):
+            raise ValueError("path: MovementGeneralizer state lacks its hyper-parameters")
+        try:
+            obj = cls(**meta["params"])
+        except TypeError as exc:
+            raise ValueError(f"path: invalid MovementGeneralizer parameters: {exc}") from exc
+        tm = meta.get("template")
+        if not isinstance(tm, dict):
+            raise ValueError("path: MovementGeneralizer state lacks its template DMP")
+        tcls = _resolve_class(tm.get("module"), tm.get("class"))
+        template = tcls._from_state(unnest_state("template", arrays), tm.get("state", {}))
+        P = require_array(arrays, "supports_", ndim=2).astype(np.float64)
+        V = require_array(arrays, "vectors_", ndim=2).astype(np.float64)
+        S = require_array(arrays, "starts_", ndim=2).astype(np.float64)
+        bw = require_array(arrays, "bandwidth_finite", ndim=1).astype(np.float64)
+        isinf = require_array(arrays, "bandwidth_isinf", ndim=1).astype(bool)
+        n = P.shape[0]
+        if n < 1 or V.shape != (n, template.vector_size_) or S.shape != (n, template.start_.size):
+            raise ValueError("path: MovementGeneralizer arrays have inconsistent shapes")
+        if bw.shape != (P.shape[1],) or isinf.shape != bw.shape or np.any(bw <= 0):
+            raise ValueError("path: MovementGeneralizer bandwidth is invalid")
+        obj.supports_, obj.vectors_, obj.starts_ = P, V, S
+        obj.bandwidth_ = np.where(isinf, np.inf, bw)
+        obj.cartesian_ = bool(S.shape[1] == 7 and template.weights_.shape[1] == 6)
+        obj.n_params_ = P.shape[1]
+        # the library's own DMPs are rebuilt from their vectors (same basis as the template)
+        dmps = []
+        for i in range(n):
+            d = template.from_vector(V[i])
+            d.start_ = S[i].copy()
+            dmps.append(d)
+        obj.dmps_ = dmps
+        return obj
+
+
+def _unit(q: NDArray[np.float64], what: str) -> NDArray[np.float64]:
+    n = math.sqrt(float(q @ q))
+    if not n > 1e-9:
+        raise ValueError(
+            f"params: the generalized {what} quaternion has (near) zero norm; the library's "
+            f"orientations are too different to average at this query"
+        )
+    return q / n
