@@ -261,13 +261,22 @@ def _check_units(units: Any, params: dict[str, float]) -> dict[str, str]:
     return out
 
 
+def _json_numpy(obj: Any) -> Any:
+    """numpy scalars and arrays in metadata become plain numbers and (nested) lists."""
+    if isinstance(obj, np.ndarray) and obj.dtype != object:
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    raise TypeError(f"Object of type {type(obj).__name__} is not JSON serializable")
+
+
 def _check_metadata(metadata: Any) -> dict[str, Any]:
     if metadata is None:
         return {}
     if not isinstance(metadata, Mapping):
         raise ValueError(f"metadata: expected a dict, got {type(metadata).__name__}")
     try:
-        text = json.dumps(dict(metadata), allow_nan=False)
+        text = json.dumps(dict(metadata), allow_nan=False, default=_json_numpy)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"metadata: must be JSON-serialisable (finite numbers): {exc}") from None
     return json.loads(text)  # a deep copy; tuples become lists, as they would after saving
@@ -328,7 +337,8 @@ class Demonstration:
         Names of the wrench columns; default ``("Fx", "Fy", "Fz", "Mx", "My", "Mz")``, which
         requires 6 columns.
     metadata : dict, optional
-        Free JSON-serialisable information (stored as a deep JSON copy: tuples become lists).
+        Free JSON-serialisable information, stored as a deep JSON copy: tuples become lists,
+        numpy scalars and arrays become numbers and lists; NaN and inf are refused.
 
     Raises
     ------

@@ -355,6 +355,7 @@ def segment_contact(
     channels: Sequence[str | int] = (0, 1, 2),
     *,
     keep_before_s: float = 0.0,
+    baseline_s: float = 0.0,
 ) -> Demo:
     """Drop the approach: keep the recording from the first sample whose force exceeds a threshold.
 
@@ -375,6 +376,11 @@ def segment_contact(
     keep_before_s : float, default=0.0
         Seconds of the approach to keep before the onset (>= 0; samples at least that close
         to the onset are kept).
+    baseline_s : float, default=0.0
+        When positive, the mean of the selected channels over the first ``baseline_s``
+        seconds (a sensor offset, measured before contact) is subtracted before the norm is
+        compared with the threshold. It is only used for detection; the returned wrench is
+        not changed.
 
     Returns
     -------
@@ -391,11 +397,18 @@ def segment_contact(
     keep = float(keep_before_s)
     if not (math.isfinite(keep) and keep >= 0):
         raise ValueError(f"keep_before_s: expected a finite number >= 0, got {keep_before_s!r}")
+    base = float(baseline_s)
+    if not (math.isfinite(base) and base >= 0):
+        raise ValueError(f"baseline_s: expected a finite number >= 0, got {baseline_s!r}")
 
     def one(d: Demonstration) -> Demonstration:
         w = _need_wrench(d, "segment_contact")
         cols = _resolve_channels(d, channels, "channels")
-        norm = np.linalg.norm(w[:, cols], axis=1)
+        sel = w[:, cols]
+        if base > 0:
+            n_base = int(np.searchsorted(d.t, d.t[0] + base * (1 + 1e-9), side="right"))
+            sel = sel - sel[:n_base].mean(axis=0)
+        norm = np.linalg.norm(sel, axis=1)
         above = np.flatnonzero(norm > thr)
         if above.size == 0:
             raise ValueError(
@@ -418,6 +431,7 @@ def segment_contact(
             "channels": [d.channel_names[c] for c in cols],
             "onset_t": float(d.t[onset]),
             "t_shift": shift,
+            "baseline_s": base,
         }
         return d.replace(
             t=d.t[sl] - shift,

@@ -7,6 +7,9 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from asm import persistence
 from asm.data import (
@@ -575,3 +578,52 @@ def test_plots_return_figures():
     assert buf.getvalue()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(ValueError, match="x: expected"):
         d.plot(x="time")
+
+
+def test_metadata_accepts_numpy_values_as_plain_json():
+    d = Demonstration(
+        [0.0, 1.0], [[0.0], [1.0]], metadata={"n": np.int64(3), "v": np.arange(3), "p": (1, 2)}
+    )
+    assert d.metadata == {"n": 3, "v": [0, 1, 2], "p": [1, 2]}
+    assert type(d.metadata["n"]) is int
+
+
+# ----------------------------------------------------------------------------- property-based
+
+_finite = st.floats(-1e12, 1e12, allow_nan=False, allow_infinity=False, width=64)
+
+
+@st.composite
+def _recordings(draw):
+    T = draw(st.integers(2, 12))
+    steps = draw(hnp.arrays(np.float64, T - 1, elements=st.floats(1e-6, 10.0)))
+    t0 = draw(st.floats(-100.0, 100.0))
+    t = t0 + np.concatenate([[0.0], np.cumsum(steps)])
+    if not np.all(np.diff(t) > 0):
+        t = t0 + np.arange(T, dtype=float)
+    kind = draw(st.sampled_from(["joint", "cartesian"]))
+    if kind == "joint":
+        n = draw(st.integers(1, 3))
+        motion = draw(hnp.arrays(np.float64, (T, n), elements=_finite))
+    else:
+        raw = draw(hnp.arrays(np.float64, (T, 4), elements=st.floats(-1, 1)))
+        raw[np.linalg.norm(raw, axis=1) < 1e-3] = [1.0, 0.0, 0.0, 0.0]
+        quat = raw / np.linalg.norm(raw, axis=1, keepdims=True)
+        motion = np.hstack([draw(hnp.arrays(np.float64, (T, 3), elements=_finite)), quat])
+    wrench = draw(hnp.arrays(np.float64, (T, 6), elements=_finite))
+    depth = draw(_finite)
+    return Demonstration(t, motion, wrench, kind=kind, params={"depth": depth})
+
+
+@settings(max_examples=40, deadline=None)
+@given(_recordings())
+def test_property_round_trips_are_exact(tmp_path_factory, d):
+    folder = tmp_path_factory.mktemp("rt")
+    _assert_same(d, Demonstration.load(d.save(folder / "d.npz")))
+    _assert_same(d, Demonstration.from_csv(d.to_csv(folder / "d.csv")))
+    X, y = d.to_table()
+    assert X[0, -1] == 0.0 and X[-1, -1] == 1.0 and np.all(np.diff(X[:, -1]) >= 0)
+    lib = DemonstrationLibrary.from_table(X, y, ["depth"])
+    np.testing.assert_array_equal(lib.to_table()[0], X)
+    np.testing.assert_array_equal(lib.to_table()[1], y)
+    assert np.all(np.isfinite(d.velocities)) and np.all(np.isfinite(d.accelerations))

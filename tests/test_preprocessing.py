@@ -195,6 +195,12 @@ def test_segment_contact_finds_onset_of_step():
     # by channel name
     s3 = segment_contact(d, 3.0, channels=["Fz"])
     assert s3.n_samples == s.n_samples
+    # a sensor offset larger than the threshold: found again once the baseline is removed
+    offset = d.replace(wrench=d.wrench + np.array([0.0, 4.0, 0.0, 0.0, 0.0, 0.0]))
+    assert segment_contact(offset, 3.0).n_samples == 1000  # the offset alone "exceeds" it
+    s4 = segment_contact(offset, 3.0, baseline_s=0.5)
+    assert s4.n_samples == 1000 - onset
+    np.testing.assert_array_equal(s4.wrench, offset.wrench[onset:])  # wrench not changed
 
 
 def test_segment_contact_errors():
@@ -216,6 +222,8 @@ def test_segment_contact_errors():
         segment_contact(d, 1.0, channels=[9])
     with pytest.raises(ValueError, match="keep_before_s"):
         segment_contact(d, 1.0, keep_before_s=-0.1)
+    with pytest.raises(ValueError, match="baseline_s"):
+        segment_contact(d, 1.0, baseline_s=np.inf)
 
 
 # ----------------------------------------------------------------------------- moving average
