@@ -1,0 +1,656 @@
+"""Peg-in-hole environment in MuJoCo: a position-controlled arm holding a peg above a hole.
+
+Frames and conventions
+----------------------
+- World: z up, the robot base at the origin. The hole's entry-plane centre is at
+  ``hole_entry_pose[:3]``; the bore runs along world -z.
+- Tool frame (site ``tcp``): origin at the peg tip, z axis along the peg from the tip back
+  towards the flange. At the nominal pre-insertion pose it is aligned with the world, i.e.
+  the orientation is the identity quaternion (1, 0, 0, 0) and ``hole_entry_pose`` is
+  ``[x, y, z, 1, 0, 0, 0]``.
+- Poses are ``[x, y, z, qw, qx, qy, qz]`` (m, unit quaternion w, x, y, z), world frame.
+- Wrench ``[Fx, Fy, Fz, Mx, My, Mz]`` (N, N·m): exerted **by the environment on the peg**,
+  moments about the tool centre point (peg tip), low-pass filtered, the weight of everything
+  below the F/T sensor removed. ``obs.wrench`` is in the tool frame, ``obs.wrench_world`` in
+  the world frame. Pressing the peg on the hole's bottom gives ``Fz > 0``; friction opposing a
+  downward slide also gives ``Fz > 0``.
+
+Control: :meth:`InsertionEnv.step` takes a tool pose target for one control period; damped
+least squares IK (on the commanded joint positions, one iteration per period at 1 kHz) turns
+it into joint position targets for the robot's high-gain joint servos (MuJoCo position
+actuators). Physics runs at 1 ms; at control rates below 1 kHz the joint targets are
+interpolated linearly over the period, as a robot controller interpolates streamed targets.
+
+Faults: after every ``mj_step`` a :class:`sim.faults.PhysicsGuard` checks MuJoCo's warning
+counters and the state (raises :class:`sim.faults.SimulationFault`); safety limits (force and
+torque, joint position and speed, workspace box, see :class:`sim.faults.SafetyLimits`) raise
+:class:`sim.faults.SafetyStop` with the reason, also kept in ``env.stop_reason``; after a stop
+the arm holds its position and further steps raise again until :meth:`InsertionEnv.reset`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from sim.cartesian_control import DLSInverseKinematics
+from sim.faults import PhysicsGuard, SafetyLimits, SafetyStop, SimulationFault
+from sim.holes import MATERIALS, HoleSpec, add_hole, configure_contacts
+from sim.models import model_path
+from sim.robots import get_robot
+
+__all__ = ["InsertionEnv", "InsertionObservation", "build_insertion_model"]
+
+PHYSICS_DT = 0.001
+
+
+@dataclass(slots=True)
+class InsertionObservation:
+    """State of the insertion after one control period.
+
+    Attributes
+    ----------
+    t : float
+        Time since :meth:`InsertionEnv.reset` (s).
+    q, qd : ndarray of shape (n,)
+        Joint positions (rad) and velocities (rad/s).
+    tcp_pose : ndarray of shape (7,)
+        Tool centre point (peg tip) pose, world frame.
+    tcp_velocity : ndarray of shape (6,)
+        ``[v; omega]`` of the tool centre point, world frame (m/s, rad/s).
+    wrench : ndarray of shape (6,)
+        Filtered environment-on-peg wrench, tool frame, moments about the peg tip.
+    wrench_world : ndarray of shape (6,)
+        The same in the world frame.
+    jacobian : ndarray of shape (6, n)
+        World-frame tool-centre-point Jacobian ``[linear; angular]``.
+    insertion_depth : float
+        Peg tip below the hole's entry plane (m, > 0 inside).
+    stop_reason : str or None
+        Why the robot stopped (protective stop), else None.
+    """
+
+    t: float
+    q: NDArray[np.float64]
+    qd: NDArray[np.float64]
+    tcp_pose: NDArray[np.float64]
+    tcp_velocity: NDArray[np.float64]
+    wrench: NDArray[np.float64]
+    wrench_world: NDArray[np.float64]
+    jacobian: NDArray[np.float64]
+    insertion_depth: float
+    stop_reason: str | None
+
+
+def build_insertion_model(
+    robot: str,
+    peg: str,
+    depth: float,
+    clearance: float,
+    peg_diameter: float,
+    friction: float,
+    hole_entry: ArrayLike,
+    chamfer: float = 0.002,
+    n_segments: int = 32,
+) -> tuple[mujoco.MjModel, HoleSpec]:
+    """Compile robot + peg + hole into one model (MjSpec).
+
+    Parameters
+    ----------
+    robot : {"lwr4", "ur5"}
+    peg : {"round", "square"}
+    depth, clearance, peg_diameter : float
+        Hole depth, diametral clearance and peg diameter / side (m).
+    friction : float
+        Coulomb friction of peg and hole.
+    hole_entry : array-like of shape (3,)
+        World position of the entry-plane centre (m).
+    chamfer : float
+        45° chamfer width (m).
+    n_segments : int
+        Box segments of a round bore.
+
+    Returns
+    -------
+    model : mujoco.MjModel
+    hole : HoleSpec
+    """
+    desc = get_robot(robot)
+    spec = mujoco.MjSpec.from_file(str(model_path(desc.model_file)))
+    configure_contacts(spec)
+    g = spec.geom("peg")
+    z0 = float(min(g.fromto[2], g.fromto[5]) - g.size[0])
+    z1 = float(max(g.fromto[2], g.fromto[5]) + g.size[0])
+    r = 0.5 * peg_diameter
+    if peg == "round":
+        # capsule: exact against boxes and 2-4x faster than a cylinder (SIMULATION.md)
+        g.fromto = [0.0, 0.0, z0 + r, 0.0, 0.0, z1 - r]
+        g.size = [r, 0.0, 0.0]
+    elif peg == "square":
+        g.type = mujoco.mjtGeom.mjGEOM_BOX
+        g.fromto = [np.nan] * 6
+        g.pos = [0.0, 0.0, 0.5 * (z0 + z1)]
+        g.size = [r, r, 0.5 * (z1 - z0)]
+    else:
+        raise ValueError(f"peg: expected 'round' or 'square', got {peg!r}")
+    g.friction = [friction, 0.005, 0.0001]
+    hole = HoleSpec(
+        shape=peg,
+        peg_size=peg_diameter,
+        depth=depth,
+        clearance=clearance,
+        friction=friction,
+        chamfer=chamfer,
+        n_segments=n_segments,
+    )
+    add_hole(spec, hole, pos=np.asarray(hole_entry, dtype=np.float64))
+    spec.worldbody.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[2.0, 2.0, 0.05],
+        contype=0,
+        conaffinity=0,
+        rgba=[0.9, 0.9, 0.9, 1.0],
+    )
+    spec.worldbody.add_light(pos=[0.0, 0.0, 3.0], dir=[0.0, 0.0, -1.0])
+    return spec.compile(), hole
+
+
+def _check_positive(name: str, value: Any) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a positive number, got {value!r}") from None
+    if not (np.isfinite(v) and v > 0):
+        raise ValueError(f"{name}: expected a positive finite number, got {value!r}")
+    return v
+
+
+class InsertionEnv:
+    """Peg-in-hole with a position-controlled KUKA LWR 4 or UR5.
+
+    Parameters
+    ----------
+    robot : {"lwr4", "ur5"}, default="lwr4"
+    peg : {"round", "square"}, default="round"
+    depth : float, default=0.13
+        Hole depth (m).
+    clearance : float, optional
+        Diametral clearance (m). Default: the robot's material in the paper (plastic 0.3 mm
+        for the LWR 4, wood 1.2 mm for the UR5).
+    seed : int, default=0
+        Seeds the pre-insertion variability (``init_offset_std``, ``init_tilt_std``).
+    peg_diameter : float, default=0.03
+        Peg diameter or side length (m; the paper does not give it).
+    control_rate : float, optional
+        Control rate (Hz, must divide 1000): default 1000 for the LWR 4 (FRI), 50 for the
+        UR5 (ROS driver).
+    max_force, max_torque : float, default=150.0, 20.0
+        Protective-stop thresholds on the filtered wrench magnitude (N, N·m).
+    material : {"plastic", "wood"}, optional
+        Friction (and default clearance) of peg and hole; default per robot.
+    friction : float, optional
+        Overrides the material's friction coefficient.
+    start_height : float, default=0.005
+        Peg tip above the entry plane at reset (m).
+    init_offset_std, init_tilt_std : float, default=0.0
+        Standard deviations of a random lateral offset (m) and tilt (rad) of the reset pose.
+    ft_cutoff : float, default=40.0
+        Cut-off of the first-order low-pass filter on the force/torque sensor (Hz).
+    workspace_margin : float, default=0.15
+        Half width of the workspace box around the hole (m); it reaches from 5 mm below the
+        hole's bottom to 0.35 m above the entry.
+    ik_damping : float, default=1e-3
+        DLS damping.
+    """
+
+    def __init__(
+        self,
+        robot: str = "lwr4",
+        peg: str = "round",
+        depth: float = 0.13,
+        clearance: float | None = None,
+        seed: int = 0,
+        peg_diameter: float = 0.03,
+        control_rate: float | None = None,
+        max_force: float = 150.0,
+        max_torque: float = 20.0,
+        *,
+        material: str | None = None,
+        friction: float | None = None,
+        start_height: float = 0.005,
+        init_offset_std: float = 0.0,
+        init_tilt_std: float = 0.0,
+        ft_cutoff: float = 40.0,
+        workspace_margin: float = 0.15,
+        ik_damping: float = 1e-3,
+        hole_entry: ArrayLike | None = None,
+    ) -> None:
+        desc = get_robot(robot)
+        self.robot = desc.name
+        self.desc = desc
+        if peg not in ("round", "square"):
+            raise ValueError(f"peg: expected 'round' or 'square', got {peg!r}")
+        self.peg = peg
+        self.depth = _check_positive("depth", depth)
+        material = desc.material if material is None else material
+        if material not in MATERIALS:
+            raise ValueError(f"material: expected one of {sorted(MATERIALS)}, got {material!r}")
+        self.material = material
+        if clearance is None:
+            clearance = MATERIALS[material]["clearance"]
+        clearance = float(clearance)
+        if not (np.isfinite(clearance) and clearance >= 0):
+            raise ValueError(f"clearance: expected a finite number >= 0 m, got {clearance!r}")
+        self.clearance = clearance
+        self.peg_diameter = _check_positive("peg_diameter", peg_diameter)
+        self.friction = (
+            MATERIALS[material]["friction"]
+            if friction is None
+            else _check_positive("friction", friction)
+        )
+        rate = (
+            desc.control_rate
+            if control_rate is None
+            else _check_positive("control_rate", control_rate)
+        )
+        n_sub = round(1.0 / (rate * PHYSICS_DT))
+        if n_sub < 1 or abs(n_sub * rate * PHYSICS_DT - 1.0) > 1e-9:
+            raise ValueError(
+                f"control_rate: expected a divisor of 1000 Hz (physics at 1 ms), got {rate!r}"
+            )
+        self.control_rate = float(rate)
+        self._n_sub = int(n_sub)
+        self.control_dt = n_sub * PHYSICS_DT
+        self.seed = int(seed)
+        self.start_height = float(start_height)
+        self.init_offset_std = float(init_offset_std)
+        self.init_tilt_std = float(init_tilt_std)
+        if self.init_offset_std < 0 or self.init_tilt_std < 0:
+            raise ValueError("init_offset_std, init_tilt_std: expected >= 0")
+        entry = desc.hole_entry if hole_entry is None else np.asarray(hole_entry, float)
+        self.model, self.hole = build_insertion_model(
+            desc.name, peg, self.depth, clearance, self.peg_diameter, self.friction, entry
+        )
+        m = self.model
+        self.data = mujoco.MjData(m)
+        self.hole_entry_pose = np.array([*entry, 1.0, 0.0, 0.0, 0.0])
+        self.joint_names = list(desc.joint_names)
+        self.n_joints = len(self.joint_names)
+        self._qidx = np.array([m.joint(n).qposadr[0] for n in self.joint_names])
+        self._didx = np.array([m.joint(n).dofadr[0] for n in self.joint_names])
+        self._aidx = np.array([m.actuator(n).id for n in self.joint_names])
+        if not (
+            np.array_equal(self._qidx, np.arange(self.n_joints))
+            and np.array_equal(self._didx, np.arange(self.n_joints))
+            and np.array_equal(self._aidx, np.arange(self.n_joints))
+        ):
+            raise RuntimeError("robot model: expected the arm's joints/actuators first, in order")
+        self._tcp = m.site("tcp").id
+        self._ft_site = m.site("ft_sensor").id
+        self._sadr_f = int(m.sensor("ft_force").adr[0])
+        self._sadr_t = int(m.sensor("ft_torque").adr[0])
+        if self._sadr_t != self._sadr_f + 3:
+            raise RuntimeError("robot model: expected ft_torque right after ft_force")
+        tool = m.body("tool").id
+        self._tool_mass = float(m.body_subtreemass[tool])
+        self._g = np.array(m.opt.gravity, dtype=np.float64)
+        # peg tip relative to the sensor origin, and the tool's centre of mass, in the
+        # sensor frame (same orientation as the tool frame); from the model at q = 0
+        d0 = mujoco.MjData(m)
+        mujoco.mj_kinematics(m, d0)
+        mujoco.mj_comPos(m, d0)
+        rs = d0.site_xmat[self._ft_site].reshape(3, 3)
+        rt = d0.site_xmat[self._tcp].reshape(3, 3)
+        if not np.allclose(rs, rt, atol=1e-9):
+            raise RuntimeError("robot model: ft_sensor and tcp sites must share an orientation")
+        ps = d0.site_xpos[self._ft_site]
+        self._r_sensor_from_tcp = rs.T @ (ps - d0.site_xpos[self._tcp])  # tool frame
+        self._com_from_sensor = rs.T @ (d0.subtree_com[tool] - ps)
+        fc = float(ft_cutoff)
+        self._alpha = PHYSICS_DT / (PHYSICS_DT + 1.0 / (2.0 * np.pi * fc))
+        self.ik = DLSInverseKinematics(m, "tcp", self._didx, self._qidx, damping=ik_damping)
+        self._ik_iters = 1 if self._n_sub == 1 else 3
+        self.guard = PhysicsGuard(m, self.data)
+        bottom_z = entry[2] - self.depth
+        self.safety = SafetyLimits(
+            max_force=_check_positive("max_force", max_force),
+            max_torque=_check_positive("max_torque", max_torque),
+            joint_lower=desc.lower.copy(),
+            joint_upper=desc.upper.copy(),
+            max_joint_speed=desc.max_speed.copy(),
+            workspace_lower=np.array(
+                [entry[0] - workspace_margin, entry[1] - workspace_margin, bottom_z - 0.005]
+            ),
+            workspace_upper=np.array(
+                [entry[0] + workspace_margin, entry[1] + workspace_margin, entry[2] + 0.35]
+            ),
+            joint_names=self.joint_names,
+        )
+        # nominal pre-insertion configuration
+        nominal = self.hole_entry_pose.copy()
+        nominal[2] += self.start_height
+        q0, res = self.ik.solve(desc.home, nominal, lower=desc.lower, upper=desc.upper)
+        if res > 1e-8:
+            raise RuntimeError(f"pre-insertion pose unreachable (IK residual {res:.3g})")
+        self.q_preinsertion = q0
+        self._rng = np.random.default_rng(self.seed)
+        self._raw = np.zeros(6)
+        self._filt = np.zeros(6)
+        self._jacp = np.zeros((3, m.nv))
+        self._jacr = np.zeros((3, m.nv))
+        self._quat = np.zeros(4)
+        self._q_cmd = q0.copy()
+        self._prev_quat = np.array([1.0, 0.0, 0.0, 0.0])
+        self._force_prefilter = self.safety.max_force - self._tool_mass * np.linalg.norm(self._g)
+        self.stop_reason: str | None = None
+        self._log: list[tuple] = []
+        self._t0 = 0.0
+        self.obs: InsertionObservation | None = None
+
+    # ------------------------------------------------------------------ helpers
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """Current joint positions (rad), shape (n,)."""
+        return self.data.qpos[: self.n_joints].copy()
+
+    @property
+    def q_command(self) -> NDArray[np.float64]:
+        """Current joint position targets of the servos (rad), shape (n,)."""
+        return self._q_cmd.copy()
+
+    def inverse_kinematics(
+        self, pose: ArrayLike, q_init: ArrayLike | None = None, tol: float = 1e-10
+    ) -> NDArray[np.float64]:
+        """Joint positions putting the tool centre point at ``pose`` (no physics step).
+
+        Parameters
+        ----------
+        pose : array-like of shape (7,)
+            Target tool pose (m, unit quaternion w, x, y, z).
+        q_init : array-like of shape (n,), optional
+            Start of the iteration (default: the current command).
+        tol : float
+            Pose-error norm to stop at.
+
+        Returns
+        -------
+        ndarray of shape (n,)
+        """
+        target = self._check_pose(pose)
+        q0 = self._q_cmd if q_init is None else np.asarray(q_init, dtype=np.float64)
+        if q0.shape != (self.n_joints,):
+            raise ValueError(f"q_init: expected shape ({self.n_joints},), got {q0.shape}")
+        q, _ = self.ik.solve(q0, target, tol=tol, max_iter=100)
+        return q
+
+    def _check_pose(self, pose: ArrayLike) -> NDArray[np.float64]:
+        p = np.asarray(pose, dtype=np.float64)
+        if p.shape != (7,):
+            raise ValueError(f"pose_target: expected shape (7,) [x,y,z,qw,qx,qy,qz], got {p.shape}")
+        if not np.all(np.isfinite(p)):
+            raise SimulationFault(f"pose_target contains non-finite values: {p.tolist()}", self.t)
+        n = float(np.sqrt(p[3:] @ p[3:]))
+        if abs(n - 1.0) > 1e-3:
+            raise ValueError(f"pose_target: quaternion must have unit norm, got norm {n:.6f}")
+        p[3:] /= n
+        return p
+
+    @property
+    def t(self) -> float:
+        """Time since reset (s)."""
+        return float(self.data.time - self._t0)
+
+    def _tool_wrench(self, raw: NDArray) -> tuple[NDArray, NDArray]:
+        """Environment-on-peg wrench (tool frame, about the peg tip) and its world version."""
+        rmat = self.data.site_xmat[self._ft_site].reshape(3, 3)
+        gx, gy, gz = rmat.T @ self._g  # gravity in the tool frame
+        mt = self._tool_mass
+        cx, cy, cz = self._com_from_sensor
+        rx, ry, rz = self._r_sensor_from_tcp
+        # force of the parent on the tool is R f_s (world): F_env = -f_s - m g (tool frame)
+        fx = -raw[0] - mt * gx
+        fy = -raw[1] - mt * gy
+        fz = -raw[2] - mt * gz
+        # moment about the sensor: -tau_s - c x (m g); shifted to the tip: + r x F
+        mx = -raw[3] - mt * (cy * gz - cz * gy) + (ry * fz - rz * fy)
+        my = -raw[4] - mt * (cz * gx - cx * gz) + (rz * fx - rx * fz)
+        mz = -raw[5] - mt * (cx * gy - cy * gx) + (rx * fy - ry * fx)
+        w = np.array([fx, fy, fz, mx, my, mz])
+        ww = np.empty(6)
+        ww[:3] = rmat @ w[:3]
+        ww[3:] = rmat @ w[3:]
+        return w, ww
+
+    # ------------------------------------------------------------------ API
+    def reset(self, seed: int | None = None) -> InsertionObservation:
+        """Put the arm at the pre-insertion pose (peg tip ``start_height`` above the entry).
+
+        Parameters
+        ----------
+        seed : int, optional
+            Reseed the pre-insertion variability.
+
+        Returns
+        -------
+        InsertionObservation
+        """
+        if seed is not None:
+            self._rng = np.random.default_rng(int(seed))
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        q = self.q_preinsertion.copy()
+        if self.init_offset_std > 0 or self.init_tilt_std > 0:
+            pose = self.hole_entry_pose.copy()
+            pose[2] += self.start_height
+            pose[:2] += self._rng.normal(0.0, self.init_offset_std, 2)
+            tilt = np.zeros(3)
+            tilt[:2] = self._rng.normal(0.0, self.init_tilt_std, 2)
+            ang = float(np.linalg.norm(tilt))
+            if ang > 0:
+                pose[3] = np.cos(0.5 * ang)
+                pose[4:] = np.sin(0.5 * ang) * tilt / ang
+            q, _ = self.ik.solve(q, pose, tol=1e-10, max_iter=200)
+        d.qpos[: self.n_joints] = q
+        d.ctrl[: self.n_joints] = q
+        self._q_cmd = q.copy()
+        mujoco.mj_forward(m, d)
+        self.guard.reset()
+        self.stop_reason = None
+        self._filt[:] = d.sensordata[self._sadr_f : self._sadr_f + 6]
+        # let the servos take the (uncompensated) tool weight
+        for _ in range(100):
+            mujoco.mj_step(m, d)
+            self.guard.check()
+            self._filt += self._alpha * (d.sensordata[self._sadr_f : self._sadr_f + 6] - self._filt)
+        self._t0 = float(d.time)
+        self._log = []
+        self._prev_quat = np.array([1.0, 0.0, 0.0, 0.0])
+        obs = self._observe()
+        self._log.append(obs)
+        return obs
+
+    def step(self, pose_target: ArrayLike) -> InsertionObservation:
+        """Move towards a tool pose for one control period.
+
+        Parameters
+        ----------
+        pose_target : array-like of shape (7,)
+            World-frame tool-centre-point (peg tip) pose ``[x, y, z, qw, qx, qy, qz]``.
+
+        Returns
+        -------
+        InsertionObservation
+
+        Raises
+        ------
+        SafetyStop
+            A safety limit was violated (reason in ``env.stop_reason``).
+        SimulationFault
+            Non-finite command or a physics blow-up.
+        """
+        target = self._check_pose(pose_target)
+        q_new = self.ik.step(self._q_cmd, target, self._ik_iters)
+        return self._advance(q_new)
+
+    def step_joints(self, q_target: ArrayLike) -> InsertionObservation:
+        """Command joint position targets directly for one control period.
+
+        Parameters
+        ----------
+        q_target : array-like of shape (n_joints,)
+            Joint position targets (rad).
+        """
+        q = np.array(q_target, dtype=np.float64)
+        if q.shape != (self.n_joints,):
+            raise ValueError(f"q_target: expected shape ({self.n_joints},), got {q.shape}")
+        if not np.all(np.isfinite(q)):
+            raise SimulationFault(f"q_target contains non-finite values: {q.tolist()}", self.t)
+        return self._advance(q)
+
+    def _stop(self, reason: str) -> None:
+        self.stop_reason = reason
+        d = self.data
+        d.ctrl[: self.n_joints] = d.qpos[: self.n_joints]  # brake: hold where it is
+        self._q_cmd = d.qpos[: self.n_joints].copy()
+        obs = self._observe()
+        self._log.append(obs)
+        raise SafetyStop(reason, self.t)
+
+    def _advance(self, q_new: NDArray) -> InsertionObservation:
+        if self.stop_reason is not None:
+            raise SafetyStop(f"robot is stopped ({self.stop_reason}); call reset()", self.t)
+        lim = self.safety
+        bad = np.flatnonzero((q_new < lim.joint_lower) | (q_new > lim.joint_upper))
+        if bad.size:
+            i = int(bad[0])
+            self._stop(
+                f"commanded {self.joint_names[i]} = {q_new[i]:.4f} rad outside the joint limits "
+                f"[{lim.joint_lower[i]:.4f}, {lim.joint_upper[i]:.4f}] rad"
+            )
+        m, d = self.model, self.data
+        n = self.n_joints
+        q_prev = self._q_cmd
+        self._q_cmd = q_new
+        sd = d.sensordata
+        a0, a1 = self._sadr_f, self._sadr_f + 6
+        filt = self._filt
+        alpha = self._alpha
+        ctrl = d.ctrl
+        qvel = d.qvel
+        vmax = lim.max_joint_speed
+        n_sub = self._n_sub
+        dq = (q_new - q_prev) / n_sub if n_sub > 1 else None
+        for k in range(n_sub):
+            if dq is None:
+                ctrl[:n] = q_new
+            else:
+                ctrl[:n] = q_prev + (k + 1) * dq
+            mujoco.mj_step(m, d)
+            self.guard.check()
+            filt += alpha * (sd[a0:a1] - filt)
+            if float(filt[:3] @ filt[:3]) > self._force_prefilter**2 or (
+                float(filt[3:] @ filt[3:]) > (0.5 * lim.max_torque) ** 2
+            ):
+                w, _ = self._tool_wrench(filt)
+                reason = lim.violation(wrench=w)
+                if reason is not None:
+                    self._stop(reason)
+            if np.any(np.abs(qvel[:n]) > vmax):
+                self._stop(lim.violation(qd=qvel[:n]) or "joint speed limit")
+        obs = self._observe()
+        self._log.append(obs)
+        reason = lim.violation(wrench=obs.wrench, q=obs.q, tcp=obs.tcp_pose[:3])
+        if reason is not None:
+            self._stop(reason)
+        return obs
+
+    def _observe(self) -> InsertionObservation:
+        m, d = self.model, self.data
+        n = self.n_joints
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_jacSite(m, d, self._jacp, self._jacr, self._tcp)
+        jac = np.empty((6, n))
+        jac[:3] = self._jacp[:, :n]
+        jac[3:] = self._jacr[:, :n]
+        qd = d.qvel[:n].copy()
+        pose = np.empty(7)
+        pose[:3] = d.site_xpos[self._tcp]
+        mujoco.mju_mat2Quat(self._quat, d.site_xmat[self._tcp])
+        if float(self._quat @ self._prev_quat) < 0.0:
+            self._quat *= -1.0
+        pose[3:] = self._quat
+        self._prev_quat = self._quat.copy()
+        w, ww = self._tool_wrench(self._filt)
+        obs = InsertionObservation(
+            t=float(d.time - self._t0),
+            q=d.qpos[:n].copy(),
+            qd=qd,
+            tcp_pose=pose,
+            tcp_velocity=jac @ qd,
+            wrench=w,
+            wrench_world=ww,
+            jacobian=jac,
+            insertion_depth=float(self.hole_entry_pose[2] - pose[2]),
+            stop_reason=self.stop_reason,
+        )
+        self.obs = obs
+        return obs
+
+    def recording(self, params: dict | None = None, *, start: int = 0):
+        """The trajectory since :meth:`reset` as an :class:`asm.data.Demonstration`.
+
+        Parameters
+        ----------
+        params : dict, optional
+            Task parameters; default ``{"depth": depth}`` (m).
+        start : int, default=0
+            First control tick to include (e.g. the first contact, to segment the approach
+            away); time is shifted to start at 0.
+
+        Returns
+        -------
+        asm.data.Demonstration
+            ``kind="cartesian"``: tool pose (T, 7), tool-frame wrench (T, 6), velocities
+            (T, 6) ``[v; omega]`` world frame; metadata: robot, peg, clearance, material,
+            control rate, stop_reason.
+        """
+        from asm.data import Demonstration
+
+        log = self._log[start:]
+        if len(log) < 2:
+            raise ValueError(f"start: fewer than 2 samples recorded after tick {start}")
+        t = np.array([o.t for o in log])
+        t = t - t[0]
+        pose = np.array([o.tcp_pose for o in log])
+        wrench = np.array([o.wrench for o in log])
+        vel = np.array([o.tcp_velocity for o in log])
+        p = {"depth": self.depth} if params is None else dict(params)
+        return Demonstration(
+            t,
+            pose,
+            wrench,
+            kind="cartesian",
+            params=p,
+            param_units={k: "m" for k in p if k == "depth"},
+            velocities=vel,
+            metadata={
+                "robot": self.robot,
+                "peg": self.peg,
+                "clearance": self.clearance,
+                "material": self.material,
+                "peg_diameter": self.peg_diameter,
+                "control_rate": self.control_rate,
+                "stop_reason": self.stop_reason,
+            },
+        )
+
+    @property
+    def observations(self) -> list[InsertionObservation]:
+        """Every observation since :meth:`reset` (the reset one first)."""
+        return list(self._log)

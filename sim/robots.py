@@ -1,0 +1,164 @@
+"""Descriptions of the simulated robots (KUKA LWR 4, UR5): joints, limits, placements.
+
+The numbers come from ``shared/ROBOTS.md`` (sources cited in ``models/README.md``). Every
+robot file in ``models/`` has named joints and position actuators (same names), a flange
+site, a ``tool`` body below the wrist force/torque sensor (site ``ft_sensor``, sensors
+``ft_force``/``ft_torque``) holding the peg (geom ``peg``), and the site ``tcp`` at the peg tip.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cache
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from sim.models import model_path
+
+__all__ = ["ROBOTS", "RobotDescription", "forward_kinematics", "get_robot"]
+
+
+@dataclass(frozen=True)
+class RobotDescription:
+    """Static description of one robot.
+
+    Attributes
+    ----------
+    name : str
+    model_file : str
+        File in ``models/``.
+    joint_names : tuple of str
+        Joint (and actuator) names in kinematic order.
+    lower, upper : ndarray of shape (n,)
+        Joint position limits (rad).
+    max_speed : ndarray of shape (n,)
+        Joint speed limits (rad/s).
+    max_torque : ndarray of shape (n,)
+        Joint torque limits (N·m).
+    home : ndarray of shape (n,)
+        A configuration with the tool pointing down in front of the robot (rad); the seed of
+        the pre-insertion IK.
+    hole_entry : ndarray of shape (3,)
+        Default world position of the hole's entry-plane centre (m).
+    flange_site : str
+    control_rate : float
+        Default control rate (Hz): 1000 for the LWR 4 (FRI in the paper), 50 for the UR5
+        (its ROS driver in the paper).
+    peg_length : float
+        Flange to peg tip (m).
+    """
+
+    name: str
+    model_file: str
+    joint_names: tuple[str, ...]
+    lower: NDArray[np.float64]
+    upper: NDArray[np.float64]
+    max_speed: NDArray[np.float64]
+    max_torque: NDArray[np.float64]
+    home: NDArray[np.float64]
+    hole_entry: NDArray[np.float64]
+    flange_site: str
+    control_rate: float
+    peg_length: float
+    material: str = "plastic"
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.joint_names)
+
+
+_DEG = np.pi / 180.0
+
+ROBOTS: dict[str, RobotDescription] = {
+    "lwr4": RobotDescription(
+        name="lwr4",
+        model_file="lwr4.xml",
+        joint_names=tuple(f"lwr4_a{i}" for i in range(1, 8)),
+        lower=np.array([-170, -120, -170, -120, -170, -120, -170]) * _DEG,
+        upper=np.array([170, 120, 170, 120, 170, 120, 170]) * _DEG,
+        max_speed=np.array([110, 110, 128, 128, 204, 184, 184]) * _DEG,
+        max_torque=np.array([176, 176, 100, 100, 100, 38, 38], dtype=float),
+        home=np.array([0.0, -0.6, 0.0, 1.5, 0.0, -1.0, 0.0]),
+        hole_entry=np.array([0.55, 0.0, 0.25]),
+        flange_site="lwr4_flange",
+        control_rate=1000.0,
+        peg_length=0.25,
+        material="plastic",
+    ),
+    "ur5": RobotDescription(
+        name="ur5",
+        model_file="ur5.xml",
+        joint_names=(
+            "ur5_shoulder_pan",
+            "ur5_shoulder_lift",
+            "ur5_elbow",
+            "ur5_wrist_1",
+            "ur5_wrist_2",
+            "ur5_wrist_3",
+        ),
+        lower=np.full(6, -2.0 * np.pi),
+        upper=np.full(6, 2.0 * np.pi),
+        max_speed=np.full(6, 180.0 * _DEG),
+        max_torque=np.array([150, 150, 150, 28, 28, 28], dtype=float),
+        home=np.array([0.0, -1.6, -1.6, -1.5, 1.5708, -1.5708]),
+        hole_entry=np.array([0.5, -0.11, 0.15]),
+        flange_site="ur5_flange",
+        control_rate=50.0,
+        peg_length=0.255,
+        material="wood",
+    ),
+}
+
+
+def get_robot(robot: str | RobotDescription) -> RobotDescription:
+    """Look a robot up by name (``"lwr4"`` or ``"ur5"``)."""
+    if isinstance(robot, RobotDescription):
+        return robot
+    if robot not in ROBOTS:
+        raise ValueError(f"robot: expected one of {sorted(ROBOTS)}, got {robot!r}")
+    return ROBOTS[robot]
+
+
+@cache
+def _kin_model(name: str) -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_path(str(model_path(get_robot(name).model_file)))
+
+
+def forward_kinematics(
+    robot: str | RobotDescription, q: ArrayLike, site: str = "flange"
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Pose of a site at joint positions ``q``, computed by MuJoCo.
+
+    Parameters
+    ----------
+    robot : {"lwr4", "ur5"} or RobotDescription
+    q : array-like of shape (n_joints,)
+        Joint positions (rad).
+    site : str, default="flange"
+        ``"flange"`` (the robot's tool flange), ``"tcp"`` (the peg tip), ``"ft_sensor"`` or
+        any site name of the robot file.
+
+    Returns
+    -------
+    position : ndarray of shape (3,)
+        World position (m); the robot base is at the world origin.
+    rotation : ndarray of shape (3, 3)
+        World orientation of the site frame.
+    """
+    desc = get_robot(robot)
+    q = np.asarray(q, dtype=np.float64)
+    if q.shape != (desc.n_joints,) or not np.all(np.isfinite(q)):
+        raise ValueError(f"q: expected {desc.n_joints} finite joint angles (rad), got {q!r}")
+    m = _kin_model(desc.name)
+    d = mujoco.MjData(m)
+    for name, v in zip(desc.joint_names, q, strict=True):
+        d.joint(name).qpos[0] = v
+    mujoco.mj_kinematics(m, d)
+    sname = desc.flange_site if site == "flange" else site
+    sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, sname)
+    if sid < 0:
+        raise ValueError(f"site: no site named {sname!r} in {desc.model_file}")
+    return d.site_xpos[sid].copy(), d.site_xmat[sid].reshape(3, 3).copy()
