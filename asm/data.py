@@ -862,7 +862,8 @@ class Demonstration:
             Figure with two axes to draw into (as returned by a previous call); a new
             :class:`~matplotlib.figure.Figure` (no pyplot state, Agg-safe) otherwise.
         label : str, optional
-            Legend label of this recording.
+            Prefix of the legend entries (e.g. ``"raw"`` gives ``"raw Fx"``), useful when
+            drawing a processed recording over the original with ``fig=``.
         **kw
             Passed to :meth:`matplotlib.axes.Axes.plot`.
 
@@ -1152,9 +1153,21 @@ class DemonstrationLibrary:
     def __iter__(self) -> Iterator[Demonstration]:
         return iter(self._demos)
 
-    def __getitem__(self, index: int | slice) -> Any:
+    def __getitem__(self, index: Any) -> Any:
+        """``lib[i]``: a recording; ``lib[a:b]``, ``lib[[i, j]]`` or ``lib[mask]``: a library."""
         if isinstance(index, slice):
             return DemonstrationLibrary(self._demos[index], self._param_names)
+        if isinstance(index, (list, tuple, np.ndarray)):
+            idx = np.asarray(index)
+            if idx.dtype == bool:
+                if idx.shape != (len(self),):
+                    raise ValueError(
+                        f"index: boolean mask must have shape ({len(self)},), got {idx.shape}"
+                    )
+                idx = np.flatnonzero(idx)
+            elif idx.size and not np.issubdtype(idx.dtype, np.integer):
+                raise ValueError(f"index: expected integers or a boolean mask, got {idx.dtype}")
+            return DemonstrationLibrary([self._demos[int(i)] for i in idx], self._param_names)
         return self._demos[index]
 
     def __repr__(self) -> str:
@@ -1500,14 +1513,15 @@ def _plot_demos(
 
     def draw(ax: Any, h: NDArray, block: NDArray, names: Sequence[str], k: int, lab: Any) -> None:
         for j in range(block.shape[1]):
-            ax.plot(
-                h,
-                block[:, j],
-                color=f"C{j % 10}" if single else f"C{k % 10}",
-                linestyle="-" if single else styles[j % len(styles)],
-                label=names[j] if single else (lab if j == 0 else None),
-                **kw,
-            )
+            style = {
+                "color": f"C{j % 10}" if single else f"C{k % 10}",
+                "linestyle": "-" if single else styles[j % len(styles)],
+                "label": (f"{lab} {names[j]}" if lab else names[j])
+                if single
+                else (lab if j == 0 else None),
+            }
+            style.update(kw)  # the caller's choices win
+            ax.plot(h, block[:, j], **style)
 
     for k, (d, lab) in enumerate(zip(demos, labels, strict=True)):
         h = d.t if x == "t" else d.progress
@@ -1525,6 +1539,4 @@ def _plot_demos(
     for ax in axes:
         if ax.get_legend_handles_labels()[0]:
             ax.legend(loc="best", fontsize="small", ncol=2)
-    if single and labels[0]:
-        fig.suptitle(labels[0])
     return fig

@@ -347,6 +347,12 @@ def test_library_sequence_protocol():
     assert isinstance(sub, DemonstrationLibrary) and len(sub) == 2
     np.testing.assert_allclose(lib.durations, 2.0)
     assert lib.param_units == {"depth": "m"}
+    picked = lib[[0, 2]]
+    assert [d.params["depth"] for d in picked] == [0.1, 0.3]
+    masked = lib[lib.params_array()[:, 0] > 0.15]
+    assert [d.params["depth"] for d in masked] == [0.2, 0.3]
+    with pytest.raises(ValueError, match="boolean mask"):
+        lib[np.array([True, False])]
     doubled = lib.map(lambda d: d.replace(wrench=2 * d.wrench))
     np.testing.assert_array_equal(doubled[0].wrench, 2 * demos[0].wrench)
 
@@ -578,6 +584,12 @@ def test_plots_return_figures():
     assert buf.getvalue()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(ValueError, match="x: expected"):
         d.plot(x="time")
+    # overlay a processed recording on the same figure; the caller's style wins
+    fig2 = d.plot(label="raw")
+    d.replace(wrench=0.5 * d.wrench).plot(fig=fig2, label="half", linestyle="--", color="k")
+    assert len(fig2.axes) == 2 and len(fig2.axes[1].lines) == 12
+    assert fig2.axes[1].lines[-1].get_linestyle() == "--"
+    assert fig2.axes[1].lines[0].get_label() == "raw Fx"
 
 
 def test_metadata_accepts_numpy_values_as_plain_json():
