@@ -49,6 +49,7 @@ from scipy import linalg
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.validation import check_is_fitted, validate_data
+from threadpoolctl import threadpool_limits
 
 from asm.gmr import ScalarInputGMR
 from asm.persistence import require_array
@@ -338,7 +339,8 @@ class HMMGMRRegressor(RegressorMixin, BaseEstimator):
         capture = _CaptureLog()
         log.addFilter(capture)
         try:
-            with np.errstate(divide="ignore", under="ignore"):
+            # the E-step products are small; threaded BLAS only adds contention there
+            with np.errstate(divide="ignore", under="ignore"), threadpool_limits(1, "blas"):
                 hmm.fit(Zs, lengths)
         except (ValueError, linalg.LinAlgError) as exc:
             raise ValueError(
