@@ -61,6 +61,7 @@ import json
 import math
 import os
 import re
+import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from functools import cached_property
 from pathlib import Path
@@ -777,8 +778,8 @@ class Demonstration:
         with open(path, "w", newline="") as fh:
             fh.write(_CSV_MAGIC + json.dumps(head) + "\n")
             fh.write(",".join(self.csv_columns()) + "\n")
-            for row in data:
-                fh.write(",".join(repr(float(v)) for v in row) + "\n")
+            # repr: the shortest decimal that reads back as the same double (exact round trip)
+            fh.writelines(",".join(map(repr, row)) + "\n" for row in data.tolist())
         return path
 
     @classmethod
@@ -923,16 +924,39 @@ def _read_csv(path: Path, delimiter: str) -> tuple[dict, list[str], NDArray]:
         body.append((i, line))
     if not body:
         raise ValueError(f"path: {os.fspath(path)!r} has no header row")
-    rows = list(csv.reader([b for _, b in body], delimiter=delimiter))
-    header = [h.strip() for h in rows[0]]
+    header = [h.strip() for h in next(csv.reader([body[0][1]], delimiter=delimiter))]
     if any(not h for h in header) or len(set(h.lower() for h in header)) != len(header):
         raise ValueError(
             f"path: {os.fspath(path)!r}: header row must name every column once, got {header}"
         )
     if all(_is_number(h) for h in header):
         raise ValueError(f"path: {os.fspath(path)!r}: the first row must be a header of names")
-    data = np.empty((len(rows) - 1, len(header)))
-    for r, (row, (lineno, _)) in enumerate(zip(rows[1:], body[1:], strict=True)):
+    data = _parse_numbers(path, header, body[1:], delimiter)
+    if "data_schema_version" in head and head["data_schema_version"] != DATA_SCHEMA_VERSION:
+        raise ValueError(
+            f"path: {os.fspath(path)!r}: unsupported data_schema_version "
+            f"{head['data_schema_version']!r}; this asm reads version {DATA_SCHEMA_VERSION}"
+        )
+    return head, header, data
+
+
+def _parse_numbers(
+    path: Path, header: list[str], body: list[tuple[int, str]], delimiter: str
+) -> NDArray[np.float64]:
+    if not body:
+        return np.empty((0, len(header)))
+    # fast path: numpy's parser; on any failure, the row-by-row path finds and names the line
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            data = np.loadtxt([b for _, b in body], delimiter=delimiter, ndmin=2, dtype=np.float64)
+        if data.shape == (len(body), len(header)):
+            return data
+    except (ValueError, UserWarning):
+        pass
+    rows = list(csv.reader([b for _, b in body], delimiter=delimiter))
+    data = np.empty((len(rows), len(header)))
+    for r, (row, (lineno, _)) in enumerate(zip(rows, body, strict=True)):
         if len(row) != len(header):
             raise ValueError(
                 f"path: {os.fspath(path)!r} line {lineno}: expected {len(header)} values, "
@@ -942,12 +966,7 @@ def _read_csv(path: Path, delimiter: str) -> tuple[dict, list[str], NDArray]:
             data[r] = [float(v) for v in row]
         except ValueError as exc:
             raise ValueError(f"path: {os.fspath(path)!r} line {lineno}: {exc}") from None
-    if "data_schema_version" in head and head["data_schema_version"] != DATA_SCHEMA_VERSION:
-        raise ValueError(
-            f"path: {os.fspath(path)!r}: unsupported data_schema_version "
-            f"{head['data_schema_version']!r}; this asm reads version {DATA_SCHEMA_VERSION}"
-        )
-    return head, header, data
+    return data
 
 
 def _is_number(s: str) -> bool:
