@@ -363,3 +363,36 @@ def test_drop_and_select_channels():
         select_channels(d, [])
     lib = DemonstrationLibrary([d, d])
     assert drop_channels(lib, "Fz").channel_names == ("Fx", "Fy", "Mx", "My", "Mz")
+
+
+def test_seed002_pipeline_gives_a_valid_table():
+    """Three pushes at one position + a free run: compensate, drop Fz/Tx/Ty, tabulate."""
+    from asm.table import check_table, recording_bounds
+
+    rng = np.random.default_rng(7)
+    t = np.arange(1500) / 500.0  # 3 s at 500 Hz
+    s = t / t[-1]
+    joints = np.column_stack([np.sin(s + k) for k in range(7)])  # a 7-joint arm
+
+    def self_motion():
+        return np.column_stack([np.cos(2 * np.pi * s)] * 6) + rng.normal(0, 0.05, (1500, 6))
+
+    push = np.column_stack([5 * s, 2 * s, 0 * s, 0 * s, 0 * s, 0.3 * s])
+    ref = Demonstration(t, joints, self_motion(), metadata={"run": "free"})
+    runs = [
+        Demonstration(t, joints, self_motion() + push, params={"wrist": 0.7}, metadata={"run": i})
+        for i in range(3)
+    ]
+    lib = drop_channels(subtract_reference(DemonstrationLibrary(runs), ref), ["Fz", "Tx", "Ty"])
+    assert lib.channel_names == ("Fx", "Fy", "Mz")
+    X, y, groups = lib.to_table()
+    check_table(X, y)
+    assert recording_bounds(X) == [(0, 1500), (1500, 3000), (3000, 4500)]
+    np.testing.assert_array_equal(groups, 0.7)
+    inner = np.r_[20:1480]
+    for a in (0, 1500, 3000):
+        err = y[a + inner] - push[inner][:, [0, 1, 5]]
+        assert np.sqrt(np.mean(err**2)) < 0.03
+    ops = [step["op"] for step in lib[0].metadata["preprocessing"]]
+    assert ops == ["subtract_reference", "drop_channels"]
+    assert lib[2].metadata["run"] == 2
