@@ -206,6 +206,15 @@ class InsertionEnv:
         hole's bottom to 0.35 m above the entry.
     ik_damping : float, default=1e-3
         DLS damping.
+    hole_entry : array-like of shape (3,), optional
+        World position of the hole's entry-plane centre (m); default per robot.
+    contact_culling : bool, default=True
+        Round holes only: before every physics step, switch off collision checks with the
+        bore segments the peg cannot touch within the next step (a conservative broad phase:
+        segment i is kept while the peg axis' lateral offset towards it is within
+        ``cull_band`` = 0.1 mm of the radial gap, the chamfer and top rings while the tip is
+        less than 2 mm below the chamfer). The 32 capsule-box narrow-phase tests per step
+        would otherwise dominate the step time; results agree with culling off (tested).
     """
 
     def __init__(
@@ -229,6 +238,7 @@ class InsertionEnv:
         workspace_margin: float = 0.15,
         ik_damping: float = 1e-3,
         hole_entry: ArrayLike | None = None,
+        contact_culling: bool = True,
     ) -> None:
         desc = get_robot(robot)
         self.robot = desc.name
@@ -316,6 +326,7 @@ class InsertionEnv:
         self.ik = DLSInverseKinematics(m, "tcp", self._didx, self._qidx, damping=ik_damping)
         self._ik_iters = 1 if self._n_sub == 1 else 3
         self.guard = PhysicsGuard(m, self.data)
+        self._setup_culling(contact_culling and peg == "round")
         bottom_z = entry[2] - self.depth
         self.safety = SafetyLimits(
             max_force=_check_positive("max_force", max_force),
@@ -389,15 +400,17 @@ class InsertionEnv:
         return q
 
     def _check_pose(self, pose: ArrayLike) -> NDArray[np.float64]:
-        p = np.asarray(pose, dtype=np.float64)
+        p = np.array(pose, dtype=np.float64)
         if p.shape != (7,):
             raise ValueError(f"pose_target: expected shape (7,) [x,y,z,qw,qx,qy,qz], got {p.shape}")
-        if not np.all(np.isfinite(p)):
+        n2 = float(p[3:] @ p[3:])
+        if not np.isfinite(p).all() or not np.isfinite(n2):
             raise SimulationFault(f"pose_target contains non-finite values: {p.tolist()}", self.t)
-        n = float(np.sqrt(p[3:] @ p[3:]))
-        if abs(n - 1.0) > 1e-3:
-            raise ValueError(f"pose_target: quaternion must have unit norm, got norm {n:.6f}")
-        p[3:] /= n
+        if abs(n2 - 1.0) > 2e-3:
+            raise ValueError(
+                f"pose_target: quaternion must have unit norm, got norm {np.sqrt(n2):.6f}"
+            )
+        p[3:] /= np.sqrt(n2)
         return p
 
     @property
@@ -425,6 +438,55 @@ class InsertionEnv:
         ww[:3] = rmat @ w[:3]
         ww[3:] = rmat @ w[3:]
         return w, ww
+
+    def _setup_culling(self, on: bool) -> None:
+        m = self.model
+        self._cull_on = bool(on)
+        if not on:
+            return
+        n = self.hole.n_segments
+        self._wall_ids = np.array([m.geom(f"hole_wall{i}").id for i in range(n)])
+        self._ring_ids = np.array(
+            [m.geom(f"hole_chamfer{i}").id for i in range(n)]
+            + [m.geom(f"hole_top{i}").id for i in range(n)]
+        )
+        phi = 2.0 * np.pi * np.arange(n) / n
+        self._normals = np.column_stack([np.cos(phi), np.sin(phi)])
+        self._gap = self.hole.bore_half - 0.5 * self.peg_diameter
+        self.cull_band = 1e-4
+        self._cull_mask = np.ones(n, dtype=bool)
+        self._ring_on = True
+        self._ring_depth = self.hole.chamfer + 0.002
+
+    def _cull(self, force: bool = False) -> None:
+        m, d = self.model, self.data
+        px, py, pz = d.site_xpos[self._tcp]
+        xm = d.site_xmat[self._tcp]
+        cx, cy, cz = self.hole_entry_pose[:3]
+        ex, ey = px - cx, py - cy
+        ux, uy = ex, ey
+        if pz < cz and xm[8] > 0.1:
+            k = (cz - pz) / xm[8]
+            ux, uy = ex + xm[2] * k, ey + xm[5] * k
+        thr = self._gap - self.cull_band
+        if ex * ex + ey * ey < thr * thr and ux * ux + uy * uy < thr * thr:
+            mask = None
+        else:
+            nrm = self._normals
+            reach = np.maximum(nrm[:, 0] * ex + nrm[:, 1] * ey, nrm[:, 0] * ux + nrm[:, 1] * uy)
+            mask = reach > thr
+        prev = self._cull_mask
+        if mask is None:
+            if prev.any() or force:
+                m.geom_conaffinity[self._wall_ids] = 0
+                prev[:] = False
+        elif force or not np.array_equal(mask, prev):
+            m.geom_conaffinity[self._wall_ids] = mask
+            prev[:] = mask
+        ring = (cz - pz) < self._ring_depth
+        if ring != self._ring_on or force:
+            m.geom_conaffinity[self._ring_ids] = int(ring)
+            self._ring_on = ring
 
     # ------------------------------------------------------------------ API
     def reset(self, seed: int | None = None) -> InsertionObservation:
@@ -463,7 +525,12 @@ class InsertionEnv:
         self.stop_reason = None
         self._filt[:] = d.sensordata[self._sadr_f : self._sadr_f + 6]
         # let the servos take the (uncompensated) tool weight
+        if self._cull_on:
+            self._cull_mask[:] = True
+            self._cull(force=True)
         for _ in range(100):
+            if self._cull_on:
+                self._cull()
             mujoco.mj_step(m, d)
             self.guard.check()
             self._filt += self._alpha * (d.sensordata[self._sadr_f : self._sadr_f + 6] - self._filt)
@@ -525,12 +592,12 @@ class InsertionEnv:
         if self.stop_reason is not None:
             raise SafetyStop(f"robot is stopped ({self.stop_reason}); call reset()", self.t)
         lim = self.safety
-        bad = np.flatnonzero((q_new < lim.joint_lower) | (q_new > lim.joint_upper))
-        if bad.size:
-            i = int(bad[0])
+        lo, hi = lim.joint_lower, lim.joint_upper
+        if (q_new < lo).any() or (q_new > hi).any():
+            i = int(np.flatnonzero((q_new < lo) | (q_new > hi))[0])
             self._stop(
                 f"commanded {self.joint_names[i]} = {q_new[i]:.4f} rad outside the joint limits "
-                f"[{lim.joint_lower[i]:.4f}, {lim.joint_upper[i]:.4f}] rad"
+                f"[{lo[i]:.4f}, {hi[i]:.4f}] rad"
             )
         m, d = self.model, self.data
         n = self.n_joints
@@ -544,29 +611,47 @@ class InsertionEnv:
         qvel = d.qvel
         vmax = lim.max_joint_speed
         n_sub = self._n_sub
+        fpre = self._force_prefilter**2
+        tpre = (0.5 * lim.max_torque) ** 2
+        guard = self.guard
+        cull = self._cull if self._cull_on else None
         dq = (q_new - q_prev) / n_sub if n_sub > 1 else None
         for k in range(n_sub):
             if dq is None:
                 ctrl[:n] = q_new
             else:
                 ctrl[:n] = q_prev + (k + 1) * dq
+            if cull is not None:
+                cull()
             mujoco.mj_step(m, d)
-            self.guard.check()
+            guard.check()
             filt += alpha * (sd[a0:a1] - filt)
-            if float(filt[:3] @ filt[:3]) > self._force_prefilter**2 or (
-                float(filt[3:] @ filt[3:]) > (0.5 * lim.max_torque) ** 2
-            ):
+            f = filt[:3]
+            tq = filt[3:]
+            if float(f @ f) > fpre or float(tq @ tq) > tpre:
                 w, _ = self._tool_wrench(filt)
                 reason = lim.violation(wrench=w)
                 if reason is not None:
                     self._stop(reason)
-            if np.any(np.abs(qvel[:n]) > vmax):
+            if n_sub > 1 and (np.abs(qvel[:n]) > vmax).any():
                 self._stop(lim.violation(qd=qvel[:n]) or "joint speed limit")
         obs = self._observe()
         self._log.append(obs)
-        reason = lim.violation(wrench=obs.wrench, q=obs.q, tcp=obs.tcp_pose[:3])
-        if reason is not None:
-            self._stop(reason)
+        w = obs.wrench
+        p = obs.tcp_pose[:3]
+        q = obs.q
+        if (
+            float(w[:3] @ w[:3]) > lim.max_force**2
+            or float(w[3:] @ w[3:]) > lim.max_torque**2
+            or (q < lo).any()
+            or (q > hi).any()
+            or (np.abs(obs.qd) > vmax).any()
+            or (p < lim.workspace_lower).any()
+            or (p > lim.workspace_upper).any()
+        ):
+            reason = lim.violation(wrench=w, q=q, qd=obs.qd, tcp=p)
+            if reason is not None:
+                self._stop(reason)
         return obs
 
     def _observe(self) -> InsertionObservation:
