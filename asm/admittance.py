@@ -35,6 +35,8 @@ Quaternions are (w, x, y, z) unit quaternions.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
@@ -72,13 +74,14 @@ def quat_exp(rotvec: ArrayLike) -> NDArray[np.float64]:
     ``quat_exp(r) = (cos(|r|/2), sin(|r|/2) r/|r|)``; this is ``exp(r / 2)`` in the
     quaternion-logarithm convention of Cartesian DMPs.
     """
-    r = np.asarray(rotvec, dtype=np.float64)
-    angle = float(np.linalg.norm(r))
+    rx, ry, rz = (float(v) for v in np.asarray(rotvec, dtype=np.float64).ravel())
+    angle = math.sqrt(rx * rx + ry * ry + rz * rz)
     if angle < 1e-12:
-        q = np.array([1.0, 0.5 * r[0], 0.5 * r[1], 0.5 * r[2]])
-        return q / np.linalg.norm(q)
-    axis = r / angle
-    return np.concatenate([[np.cos(0.5 * angle)], np.sin(0.5 * angle) * axis])
+        w, x, y, z = 1.0, 0.5 * rx, 0.5 * ry, 0.5 * rz
+        n = math.sqrt(w * w + x * x + y * y + z * z)
+        return np.array([w / n, x / n, y / n, z / n])
+    k = math.sin(0.5 * angle) / angle
+    return np.array([math.cos(0.5 * angle), k * rx, k * ry, k * rz])
 
 
 def quat_to_matrix(q: ArrayLike) -> NDArray[np.float64]:
@@ -97,11 +100,11 @@ def _rotation(R: ArrayLike) -> NDArray[np.float64]:
     """Accept a rotation matrix (3, 3) or a unit quaternion (4,) and return the matrix."""
     a = np.asarray(R, dtype=np.float64)
     if a.shape == (4,):
-        n = float(np.linalg.norm(a))
-        if not np.isfinite(n) or abs(n - 1.0) > 1e-6:
+        n = math.sqrt(float(a @ a))
+        if not math.isfinite(n) or abs(n - 1.0) > 1e-6:
             raise ValueError(f"R: expected a unit quaternion (w, x, y, z), got norm {n}")
         return quat_to_matrix(a)
-    if a.shape != (3, 3) or not np.all(np.isfinite(a)):
+    if a.shape != (3, 3) or not math.isfinite(float(np.sum(a))):
         raise ValueError(
             f"R: expected a finite rotation matrix (3, 3) or a unit quaternion (4,), "
             f"got shape {a.shape}"
@@ -278,12 +281,16 @@ class AdmittanceAdapter:
         with np.errstate(divide="ignore"):
             return np.where(self.k > 0, self.d / np.where(self.k > 0, self.k, 1.0), np.inf)
 
-    def _discrete(self, dt: float) -> tuple[NDArray, NDArray]:
+    def _discrete(self, dt: float) -> tuple[NDArray, ...]:
         got = self._cache.get(dt)
         if got is not None:
             return got
-        Ad = np.zeros((6, 2, 2))
-        Bd = np.zeros((6, 2))
+        a00 = np.zeros(6)
+        a01 = np.zeros(6)
+        a10 = np.zeros(6)
+        a11 = np.zeros(6)
+        b0 = np.zeros(6)
+        b1 = np.zeros(6)
         for i in range(6):
             m, d, k = self.m[i], self.d[i], self.k[i]
             if m > 0:
@@ -293,21 +300,21 @@ class AdmittanceAdapter:
                 M[1, 1] = -d / m
                 M[1, 2] = 1.0 / m
                 E = expm(M * dt)
-                Ad[i] = E[:2, :2]
-                Bd[i] = E[:2, 2]
+                a00[i], a01[i], a10[i], a11[i] = E[0, 0], E[0, 1], E[1, 0], E[1, 1]
+                b0[i], b1[i] = E[0, 2], E[1, 2]
             else:
                 # first order: d x' = -k x + e; x' is reported as the finite difference
-                a = -k / d
                 if k > 0:
-                    ead = np.exp(a * dt)
-                    b = (ead - 1.0) / a / d
+                    a = -k / d
+                    a00[i] = np.exp(a * dt)
+                    b0[i] = (a00[i] - 1.0) / a / d
                 else:
-                    ead = 1.0
-                    b = dt / d
-                Ad[i, 0, 0] = ead
-                Bd[i, 0] = b
-        self._cache[dt] = (Ad, Bd)
-        return Ad, Bd
+                    a00[i] = 1.0
+                    b0[i] = dt / d
+        first = self.m == 0
+        got = (a00, a01, a10, a11, b0, b1, first)
+        self._cache[dt] = got
+        return got
 
     def step(
         self, dt: float, e_force: ArrayLike, e_torque: ArrayLike, R: ArrayLike | None = None
@@ -333,7 +340,7 @@ class AdmittanceAdapter:
             Orientation offset as a rotation vector (rad); ``quat_exp(drot)`` is the unit
             quaternion to left-multiply the DMP's orientation with.
         """
-        if not (np.isfinite(dt) and dt > 0):
+        if not (dt > 0 and math.isfinite(dt)):
             raise ValueError(f"dt: expected a positive control period in s, got {dt!r}")
         ef = np.asarray(e_force, dtype=np.float64)
         et = np.asarray(e_torque, dtype=np.float64)
@@ -341,31 +348,31 @@ class AdmittanceAdapter:
             raise ValueError(
                 f"e_force, e_torque: expected shape (3,), got {ef.shape} and {et.shape}"
             )
-        if not (np.all(np.isfinite(ef)) and np.all(np.isfinite(et))):
-            raise ValueError("e_force, e_torque: expected finite errors")
+        e = np.empty(6)
         if R is not None:
             Rm = _rotation(R)
-            ef = Rm @ ef
-            et = Rm @ et
-        e = self.sign * np.concatenate([ef, et])
-        Ad, Bd = self._discrete(float(dt))
+            e[:3] = Rm @ ef
+            e[3:] = Rm @ et
+        else:
+            e[:3] = ef
+            e[3:] = et
+        if not math.isfinite(float(e @ e)):
+            raise ValueError("e_force, e_torque: expected finite errors")
+        e *= self.sign
+        a00, a01, a10, a11, b0, b1, first = self._discrete(float(dt))
         x = self.offset_
         v = self.velocity_
-        new_x = np.empty(6)
-        new_v = np.empty(6)
-        for i in range(6):
-            if self.m[i] > 0:
-                new_x[i] = Ad[i, 0, 0] * x[i] + Ad[i, 0, 1] * v[i] + Bd[i, 0] * e[i]
-                new_v[i] = Ad[i, 1, 0] * x[i] + Ad[i, 1, 1] * v[i] + Bd[i, 1] * e[i]
-            else:
-                new_x[i] = Ad[i, 0, 0] * x[i] + Bd[i, 0] * e[i]
-                new_v[i] = (new_x[i] - x[i]) / dt
+        new_x = a00 * x + a01 * v + b0 * e
+        new_v = a10 * x + a11 * v + b1 * e
+        if first.any():
+            new_v[first] = (new_x[first] - x[first]) / dt
         # saturation (a physical command bound), counted, never silent
-        for sl, bound in ((slice(0, 3), self.max_offset), (slice(3, 6), 10.0 * self.max_offset)):
-            n = float(np.linalg.norm(new_x[sl]))
+        for lo, bound in ((0, self.max_offset), (3, 10.0 * self.max_offset)):
+            seg = new_x[lo : lo + 3]
+            n = math.sqrt(float(seg @ seg))
             if n > bound:
-                new_x[sl] *= bound / n
-                new_v[sl] = 0.0
+                new_x[lo : lo + 3] = seg * (bound / n)
+                new_v[lo : lo + 3] = 0.0
                 self.n_saturated_ += 1
         self.offset_ = new_x
         self.velocity_ = new_v

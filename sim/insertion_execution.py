@@ -27,7 +27,7 @@ canonical *and* transformation system -- is time-scaled, ``tau -> tau (1 + alpha
 with ``e = [F_gen - F_mes, torque_weight (M_gen - M_mes)]`` (N), so the movement itself (not
 only the phase) waits where the forces disagree. It is implemented by advancing the DMP by
 ``dt / (1 + alpha_s ||e||^2)`` of its own time per control period ``dt``; the slow-down
-factor is quantised to steps of 2^(1/32) (2.2 %) so the DMP's per-interval integration
+factor is quantised to steps of 2^(1/24) (2.9 %) so the DMP's per-interval integration
 constants can be cached.
 
 Every execution is recorded as a :class:`asm.data.Demonstration` (pose, wrench, the task
@@ -250,6 +250,19 @@ def joint_trajectory(env, poses: NDArray[np.float64], q0: NDArray | None = None)
     return np.asarray(out)
 
 
+def _skill_params(skill, env) -> dict[str, float]:
+    """Task parameters of a skill as a dict: ``{"depth": h}`` for a single parameter."""
+    p = getattr(skill, "params", None)
+    if p is None:
+        return {"depth": float(env.depth)} if hasattr(env, "depth") else {}
+    if isinstance(p, dict):
+        return {str(k): float(v) for k, v in p.items()}
+    a = np.asarray(p, dtype=np.float64).reshape(-1)
+    if a.size == 1:
+        return {"depth": float(a[0])}
+    return {f"p{i}": float(v) for i, v in enumerate(a)}
+
+
 def _make_recording(t, pose, wrench, params, metadata):
     from asm.data import Demonstration
 
@@ -341,7 +354,7 @@ def execute(
         raise ValueError(f"max_duration: expected a positive duration in s, got {max_duration!r}")
     dt = float(env.control_dt)
     p_exp = _expected_fn(skill, expected)
-    params = dict(getattr(skill, "params", {}) or {})
+    params = _skill_params(skill, env)
     target_depth = float(params.get("depth", getattr(env, "depth", np.nan)))
 
     if scheme == "cartesian_admittance":
@@ -509,29 +522,40 @@ def execute(
     return res
 
 
-_Q = 2.0 ** (1.0 / 32.0)
+_Q = 2.0 ** (1.0 / 24.0)
 _LOG_Q = math.log(_Q)
 
 
 def _quantise(slowdown: float) -> float:
-    """Round a slow-down factor >= 1 to the nearest power of 2^(1/32)."""
+    """Round a slow-down factor >= 1 to the nearest power of 2^(1/24)."""
     if slowdown <= 1.0:
         return 1.0
     return _Q ** round(math.log(slowdown) / _LOG_Q)
 
 
+_PLAN_CACHE: dict = {}
+
+
 def _cached_copy(dmp):
-    """A private copy of a DMP whose per-interval integration plans are cached by (dt, tau)."""
+    """A private copy of a DMP whose per-interval integration plans are cached.
+
+    A plan depends only on ``(dt, tau)`` and the DMP's hyper-parameters, so the cache is
+    shared by every DMP in the process (the plan's matrix exponential costs ~20 ms with
+    scipy 1.17 for these matrices, far more than a control period).
+    """
     d = copy.deepcopy(dmp)
     plan = getattr(d, "_plan", None)
     if plan is not None:
-        cache: dict = {}
+        d._validate_params()
+        hyper = (d._az, d._bz, d._ax, d._nb)
 
-        def cached(dt, tau, _plan=plan, _cache=cache):
-            key = (dt, tau)
-            got = _cache.get(key)
+        def cached(dt, tau, _plan=plan, _hyper=hyper):
+            key = (float(dt), float(tau), *_hyper)
+            got = _PLAN_CACHE.get(key)
             if got is None:
-                got = _cache[key] = _plan(dt, tau)
+                if len(_PLAN_CACHE) > 4096:
+                    _PLAN_CACHE.clear()
+                got = _PLAN_CACHE[key] = _plan(dt, tau)
             return got
 
         d._plan = cached
