@@ -1,0 +1,716 @@
+"""Baxter pushes a 5 kg box along a curved path on a table (Girgin and Ugur, seed 002 §III).
+
+:class:`BaxterPushingEnv` steps the MuJoCo scene ``models/baxter_push_scene.xml`` at a fixed
+control rate: each control tick takes a joint position (and optionally velocity) target,
+which the arm's joint position servos track with gravity compensation, within Baxter's
+effort limits. Every tick returns a :class:`PushObservation` with the joints, the
+end-effector pose and Jacobian, the wrench the environment exerts on the end effector and the
+box's planar pose. :func:`default_push_path` gives the taught curved push (the scripted
+teacher turns it into joint space with :meth:`BaxterPushingEnv.ik`).
+
+Frames and conventions
+----------------------
+World frame: floor at z = 0, x forward (away from the robot: the "frontal" direction), z up;
+Baxter's base frame is at z = 0.93 m, the table top at z = 0.75 m. The end-effector site
+``right_ee`` lies on the gripper axis 4 cm above the finger tips; the gripper points down
+and pushes with its side (the face normal to the hand's -y axis). Wrenches are
+``[Fx, Fy, Fz, Mx, My, Mz]`` in the world frame, moments about the end-effector site, exerted
+BY THE ENVIRONMENT ON THE END EFFECTOR (pushing the box in +y reads Fy < 0). Jacobians are
+world-frame ``[linear; angular]`` (6, 7) at the end-effector site. Quaternions are
+(w, x, y, z).
+
+Wrench sources
+--------------
+``"joint_torque"`` (Baxter's series-elastic joints measure the torque they transmit, here
+``qfrc_actuator``): ``tau_ext = tau_model - tau_measured`` and
+``F = pinv(J^T) tau_ext = (J J^T)^-1 J tau_ext``. With ``compensation="gravity"`` (the robot's
+own estimate) ``tau_model`` is the gravity torque ``g(q)``, so the arm's own accelerations
+leak into F as "self-motion" forces (seed 002 §III-B: up to 2 N on the real robot, removed
+there by subtracting a free-motion run); with ``compensation="dynamics"`` it is the full
+rigid-body model ``M(q) qdd + c(q, qd) + g(q)`` at the measured acceleration.
+``"wrist_sensor"``: a 6-axis force/torque sensor between the wrist and the hand, with the
+static weight of the hand and gripper (0.491 kg) removed as a calibrated sensor would; the
+tool's inertial forces remain (tenths of a newton at these accelerations).
+
+The wrench of a tick is computed from the forces of that tick's physics step (the state at
+the start of the step), so it lags the returned joint state by one physics step (1 ms), like
+a sensor latency.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any, NamedTuple
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from sim.baxter import (
+    EFFORT_LIMITS,
+    JOINT_LOWER,
+    JOINT_NAMES,
+    JOINT_UPPER,
+    SPEED_LIMITS,
+    BaxterKinematics,
+    yaw_down_quat,
+)
+from sim.faults import PhysicsGuard, SafetyLimits, SafetyStop, SimulationFault
+from sim.models import model_path
+
+__all__ = [
+    "BOX_HALF_EXTENTS",
+    "BOX_MASS",
+    "MU_BOX_TABLE",
+    "MU_GRIPPER_BOX",
+    "TABLE_TOP",
+    "BaxterPushingEnv",
+    "PushObservation",
+    "PushPath",
+    "default_push_path",
+]
+
+SCENE = "baxter_push_scene.xml"
+#: Height of the table top (m).
+TABLE_TOP = 0.75
+#: Half extents of the box (m): 8 x 8 cm footprint, 9.5 cm tall.
+BOX_HALF_EXTENTS = np.array([0.04, 0.04, 0.0475])
+#: Mass of the box (kg).
+BOX_MASS = 5.0
+#: Coulomb friction coefficient box-table.
+MU_BOX_TABLE = 0.35
+#: Coulomb friction coefficient gripper-box.
+MU_GRIPPER_BOX = 0.6
+#: Height of the end-effector site above the table while pushing (m): finger tips 1 cm up.
+EE_HEIGHT = 0.05
+#: Distance from the gripper axis to its pushing face (m).
+FACE_OFFSET = 0.01
+#: Mass of the hand and gripper below the wrist force/torque sensor (kg).
+TOOL_MASS = 0.491
+
+# Geometry of the taught push (all in the table plane, world frame).
+_EE_START = np.array([0.60, -0.55])  # end-effector start (m)
+_HEADING0 = 0.5 * np.pi  # initial push direction: +y (towards the robot's midline)
+_PUSH_LENGTH = 0.25  # arc length travelled by the end effector (m)
+_TURN = -0.5  # total change of the push direction (rad), clockwise: curving forward
+_GAP = 0.02  # initial gap between the pushing face and the box (m)
+# preferred posture for the IK's redundancy; no preference on right_w2, so that turning the
+# gripper about its (vertical) axis is done by right_w2 alone
+_REST = np.array([0.45, -0.45, 0.0, 1.7, 0.0, 0.6, np.nan])
+#: Final wrist angle (right_w2) of the taught push, rad (Pos. C of seed 002 §III-G).
+NOMINAL_WRIST_ANGLE = 0.45
+
+
+class PushObservation(NamedTuple):
+    """State after one control tick of :class:`BaxterPushingEnv`.
+
+    Attributes
+    ----------
+    t : float
+        Simulated time (s).
+    q, qd : ndarray of shape (7,)
+        Joint angles (rad) and velocities (rad/s).
+    ee_pose : ndarray of shape (7,)
+        End-effector site pose ``[x, y, z, qw, qx, qy, qz]`` (m, unit quaternion), world.
+    wrench : ndarray of shape (6,)
+        ``[Fx, Fy, Fz, Mx, My, Mz]`` (N, N·m) exerted by the environment on the end
+        effector, world frame, moments about the end-effector site.
+    jacobian : ndarray of shape (6, 7)
+        World-frame Jacobian ``[linear; angular]`` of the end-effector site.
+    box_pose : ndarray of shape (3,)
+        Box centre and heading in the table plane ``(x, y, yaw)`` (m, m, rad).
+    contact : bool
+        Whether the box touches the gripper.
+    stop_reason : str or None
+        ``None`` while running.
+    """
+
+    t: float
+    q: NDArray[np.float64]
+    qd: NDArray[np.float64]
+    ee_pose: NDArray[np.float64]
+    wrench: NDArray[np.float64]
+    jacobian: NDArray[np.float64]
+    box_pose: NDArray[np.float64]
+    contact: bool
+    stop_reason: str | None = None
+
+
+@dataclass(frozen=True)
+class PushPath:
+    """A taught push: the end-effector path in the table plane and its joint trajectory.
+
+    Attributes
+    ----------
+    t : ndarray of shape (T,)
+        Time stamps (s), starting at 0.
+    planar : ndarray of shape (T, 3)
+        End-effector ``(x, y, yaw)`` in the table plane (m, m, rad); ``yaw`` is the heading
+        of the gripper's x axis (the pushing direction is ``yaw - pi/2``).
+    ee_poses : ndarray of shape (T, 7)
+        The same as world-frame poses ``[x, y, z, qw, qx, qy, qz]`` (gripper pointing down).
+    q : ndarray of shape (T, 7)
+        Joint trajectory reaching ``ee_poses`` (damped least squares from ``q[0]``).
+    box_start : ndarray of shape (3,)
+        Default box pose ``(x, y, yaw)`` at the start (the box is ``gap`` ahead of the face).
+    box_goal : ndarray of shape (3,)
+        Where the box would end if it stayed flush against the face: the target.
+    final_wrist_angle : float
+        ``q[-1, 6]`` (right_w2, rad).
+    """
+
+    t: NDArray[np.float64]
+    planar: NDArray[np.float64]
+    ee_poses: NDArray[np.float64]
+    q: NDArray[np.float64]
+    box_start: NDArray[np.float64]
+    box_goal: NDArray[np.float64]
+    final_wrist_angle: float
+    metadata: dict[str, Any] = field(default_factory=dict)
+
+
+def _min_jerk(s: NDArray[np.float64]) -> NDArray[np.float64]:
+    return s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
+
+
+def _planar_path(
+    n: int, yaw_offset: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Arc of the end effector, its gripper yaw and the push directions (progress ``n``)."""
+    s = _min_jerk(np.linspace(0.0, 1.0, n))
+    ell = _PUSH_LENGTH * s
+    heading = _HEADING0 + _TURN * s
+    radius = _PUSH_LENGTH / _TURN
+    x = _EE_START[0] + radius * (np.sin(heading) - np.sin(_HEADING0))
+    y = _EE_START[1] - radius * (np.cos(heading) - np.cos(_HEADING0))
+    if abs(_TURN) < 1e-9:  # straight push (not used by default)
+        x = _EE_START[0] + ell * np.cos(_HEADING0)
+        y = _EE_START[1] + ell * np.sin(_HEADING0)
+    # the gripper's x axis is the push direction rotated by +pi/2 (face normal = hand -y);
+    # raising right_w2 turns the gripper clockwise seen from above (its axis points down),
+    # so the wrist offset enters the yaw with a minus sign and grows smoothly along the path
+    yaw = heading + 0.5 * np.pi - yaw_offset * s
+    return np.column_stack([x, y, yaw]), heading, s
+
+
+@lru_cache(maxsize=1)
+def _kinematics() -> BaxterKinematics:
+    model = mujoco.MjModel.from_xml_path(str(model_path(SCENE)))
+    return BaxterKinematics(model)
+
+
+def _solve_path(planar: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    kin = _kinematics()
+    poses = np.column_stack(
+        [planar[:, :2], np.full(len(planar), TABLE_TOP + EE_HEIGHT), yaw_down_quat(planar[:, 2])]
+    )
+    q0 = kin.ik(poses[:1], np.nan_to_num(_REST), q_rest=_REST, max_iter=2000)
+    q = kin.ik(poses, q0[0], q_rest=_REST)
+    return poses, q
+
+
+@lru_cache(maxsize=16)
+def _cached_path(final_wrist_angle: float, n: int) -> tuple[NDArray[np.float64], ...]:
+    offset = 0.0
+    for _ in range(4):
+        planar, heading, _ = _planar_path(n, offset)
+        poses, q = _solve_path(planar)
+        miss = final_wrist_angle - q[-1, 6]
+        if abs(miss) < 1e-4:
+            break
+        offset += miss
+    return planar, heading, poses, q
+
+
+def default_push_path(
+    final_wrist_angle: float = NOMINAL_WRIST_ANGLE, duration: float = 4.0, dt: float = 0.01
+) -> PushPath:
+    """The taught curved push of the box, ending at a chosen wrist angle.
+
+    The end effector starts 2 cm behind the box (the pushing face towards it), pushes it in
+    +y (towards the robot's midline) along an arc of 25 cm that turns 0.5 rad clockwise
+    (curving forward), with a minimum-jerk time law, the gripper pointing down and its face
+    turning with the path. The final wrist angle (``right_w2``) is set by turning the
+    gripper about its vertical axis progressively along the path (seed 002 §III-G varies the
+    final wrist orientation: 0.7 rad (A), 0.2 rad (B), 0.45 rad (C, the taught push)).
+
+    Parameters
+    ----------
+    final_wrist_angle : float, default=0.45
+        ``right_w2`` at the end of the push (rad), within [0.0, 0.9].
+    duration : float, default=4.0
+        Duration of the push (s).
+    dt : float, default=0.01
+        Sampling period of the returned path (s).
+
+    Returns
+    -------
+    PushPath
+    """
+    final_wrist_angle = float(final_wrist_angle)
+    if not (0.0 <= final_wrist_angle <= 0.9):
+        raise ValueError(
+            f"final_wrist_angle: expected a value in [0.0, 0.9] rad, got {final_wrist_angle}"
+        )
+    if not (np.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration: expected a positive number of seconds, got {duration}")
+    if not (np.isfinite(dt) and 0 < dt <= duration / 10):
+        raise ValueError(f"dt: expected 0 < dt <= duration / 10, got {dt}")
+    n = round(duration / dt) + 1
+    planar, heading, poses, q = _cached_path(round(final_wrist_angle, 9), n)
+    n0 = np.array([np.cos(heading[0]), np.sin(heading[0])])
+    n1 = np.array([np.cos(heading[-1]), np.sin(heading[-1])])
+    reach = BOX_HALF_EXTENTS[0] + FACE_OFFSET
+    box_start = np.r_[planar[0, :2] + (reach + _GAP) * n0, heading[0] - _HEADING0]
+    box_goal = np.r_[planar[-1, :2] + reach * n1, planar[-1, 2] - planar[0, 2]]
+    return PushPath(
+        t=np.linspace(0.0, duration, n),
+        planar=planar.copy(),
+        ee_poses=poses.copy(),
+        q=q.copy(),
+        box_start=box_start,
+        box_goal=box_goal,
+        final_wrist_angle=float(q[-1, 6]),
+        metadata={"push_length_m": _PUSH_LENGTH, "turn_rad": _TURN, "gap_m": _GAP},
+    )
+
+
+def _default_safety() -> SafetyLimits:
+    margin = 0.02
+    return SafetyLimits(
+        max_force=150.0,
+        max_torque=30.0,
+        joint_lower=JOINT_LOWER - margin,
+        joint_upper=JOINT_UPPER + margin,
+        max_joint_speed=SPEED_LIMITS.copy(),
+        workspace_lower=np.array([0.2, -1.0, TABLE_TOP + 0.02]),
+        workspace_upper=np.array([1.2, 0.4, TABLE_TOP + 0.8]),
+        joint_names=list(JOINT_NAMES),
+    )
+
+
+class BaxterPushingEnv:
+    """The Baxter right arm pushing a 5 kg box on a table, stepped at a fixed control rate.
+
+    Parameters
+    ----------
+    misplacement : float, default=0.0
+        The box starts this much further away from the robot, in the frontal (+x) direction
+        (m; seed 002's "misplaced object": 0.05).
+    box_yaw : float, default=0.0
+        Extra rotation of the box about the vertical at the start (rad).
+    seed : int, default=0
+        Seeds the random start jitter and the wrench noise.
+    wrench_source : {"joint_torque", "wrist_sensor"}, default="joint_torque"
+        Where F comes from (see the module notes).
+    control_dt : float, default=0.001
+        Control period (s), a whole multiple of the 1 ms physics step.
+    compensation : {"gravity", "dynamics"}, default="gravity"
+        Model torque subtracted with ``wrench_source="joint_torque"``.
+    wrench_noise : float, default=0.0
+        Standard deviation of white noise added to the force (N); the moments get a tenth
+        of it (N·m).
+    box_jitter : float, default=0.0
+        Standard deviation of a random planar offset of the box start (m), drawn per reset.
+    with_box : bool, default=True
+        ``False`` removes the box from the physics (no contacts, no weight): the free-motion
+        run of seed 002 §III-B.
+    safety : SafetyLimits, optional
+        Protective-stop limits checked every tick on the wrench, joints and the end
+        effector's position. Default: 150 N, 30 N·m, the joint limits (+0.02 rad), Baxter's
+        joint speed limits and a workspace box above the table.
+
+    Attributes
+    ----------
+    n_joints : int
+        7.
+    joint_names : tuple of str
+    q_home : ndarray of shape (7,)
+        Start configuration: the gripper 2 cm behind the box, its face towards it (the first
+        joint configuration of :func:`default_push_path`).
+    box_start_pose : ndarray of shape (3,)
+        Box start ``(x, y, yaw)`` of the current episode.
+    """
+
+    n_joints = 7
+    joint_names = JOINT_NAMES
+
+    def __init__(
+        self,
+        misplacement: float = 0.0,
+        box_yaw: float = 0.0,
+        seed: int = 0,
+        wrench_source: str = "joint_torque",
+        control_dt: float = 0.001,
+        *,
+        compensation: str = "gravity",
+        wrench_noise: float = 0.0,
+        box_jitter: float = 0.0,
+        with_box: bool = True,
+        safety: SafetyLimits | None = None,
+    ) -> None:
+        for name, value in (
+            ("misplacement", misplacement),
+            ("box_yaw", box_yaw),
+            ("wrench_noise", wrench_noise),
+            ("box_jitter", box_jitter),
+        ):
+            if not np.isfinite(value):
+                raise ValueError(f"{name}: expected a finite number, got {value!r}")
+        if abs(misplacement) > 0.2:
+            raise ValueError(f"misplacement: expected |misplacement| <= 0.2 m, got {misplacement}")
+        if wrench_source not in ("joint_torque", "wrist_sensor"):
+            raise ValueError(
+                f"wrench_source: expected 'joint_torque' or 'wrist_sensor', got {wrench_source!r}"
+            )
+        if compensation not in ("gravity", "dynamics"):
+            raise ValueError(
+                f"compensation: expected 'gravity' or 'dynamics', got {compensation!r}"
+            )
+        if wrench_noise < 0 or box_jitter < 0:
+            raise ValueError("wrench_noise, box_jitter: expected non-negative values")
+        self.model = mujoco.MjModel.from_xml_path(str(model_path(SCENE)))
+        m = self.model
+        n_sub = control_dt / m.opt.timestep
+        if not (np.isfinite(n_sub) and n_sub >= 1 - 1e-9 and abs(n_sub - round(n_sub)) < 1e-6):
+            raise ValueError(
+                f"control_dt: expected a positive multiple of the physics step "
+                f"{m.opt.timestep} s, got {control_dt}"
+            )
+        self.control_dt = float(control_dt)
+        self._n_sub = round(n_sub)
+        self.misplacement = float(misplacement)
+        self.box_yaw = float(box_yaw)
+        self.seed = seed
+        self.wrench_source = wrench_source
+        self.compensation = compensation
+        self.wrench_noise = float(wrench_noise)
+        self.box_jitter = float(box_jitter)
+        self.with_box = bool(with_box)
+        self.safety = _default_safety() if safety is None else safety
+        self._rng = np.random.default_rng(seed)
+
+        self.data = mujoco.MjData(m)
+        self._kin = BaxterKinematics(m)
+        self._ee = m.site("right_ee").id
+        self._ft = m.site("right_ft_sensor").id
+        self._hand = m.body("right_hand").id
+        self._box_body = m.body("box").id
+        self._box_geom = m.geom("box_geom").id
+        self._table_geom = m.geom("table_top").id
+        self._target = m.body("target").mocapid[0]
+        self._box_qadr = m.joint("box_free").qposadr[0]
+        self._box_dadr = m.joint("box_free").dofadr[0]
+        if not self.with_box:
+            m.geom_contype[self._box_geom] = 0
+            m.geom_conaffinity[self._box_geom] = 0
+            m.body_gravcomp[self._box_body] = 1.0
+            m.geom_rgba[self._box_geom, 3] = 0.2
+        adr = m.sensor("right_wrist_force").adr[0]
+        self._fsl = slice(adr, adr + 3)
+        adr = m.sensor("right_wrist_torque").adr[0]
+        self._tsl = slice(adr, adr + 3)
+        kp = m.actuator_gainprm[:7, 0].copy()
+        kv = -m.actuator_biasprm[:7, 2].copy()
+        self._kv_over_kp = kv / kp
+        self.effort_limits = EFFORT_LIMITS.copy()
+        self._jac = np.zeros((6, m.nv))
+        self._jjt = np.zeros((6, 6))
+        self._eye6 = 1e-9 * np.eye(6)
+        self._M = np.zeros((m.nv, m.nv))
+        s = self.safety
+        inf7 = np.full(7, np.inf)
+        self._lim_lo = np.concatenate(
+            [
+                inf7 * -1 if s.joint_lower is None else s.joint_lower,
+                -inf7,
+                np.full(3, -np.inf) if s.workspace_lower is None else s.workspace_lower,
+            ]
+        )
+        self._lim_hi = np.concatenate(
+            [
+                inf7 if s.joint_upper is None else s.joint_upper,
+                inf7 if s.max_joint_speed is None else s.max_joint_speed,
+                np.full(3, np.inf) if s.workspace_upper is None else s.workspace_upper,
+            ]
+        )
+        self._lim_x = np.empty(17)
+        self._g = m.opt.gravity.copy()
+        self._tool_weight = TOOL_MASS * self._g
+        path = default_push_path()
+        self.q_home = path.q[0].copy()
+        self.default_box_pose = path.box_start.copy()
+        self.target_pose = path.box_goal.copy()
+        self.guard = PhysicsGuard(m, self.data)
+        self._obs: PushObservation | None = None
+        self.reset()
+
+    # ------------------------------------------------------------------ reset / state
+    def reset(self, q0: ArrayLike | None = None) -> PushObservation:
+        """Start a new episode: the arm at ``q0`` (default ``q_home``) at rest, the box placed.
+
+        Parameters
+        ----------
+        q0 : array of shape (7,), optional
+            Initial joint angles (rad), within the joint limits.
+
+        Returns
+        -------
+        PushObservation
+        """
+        q0 = self.q_home if q0 is None else np.asarray(q0, dtype=np.float64)
+        if q0.shape != (7,) or not np.all(np.isfinite(q0)):
+            raise ValueError(f"q0: expected 7 finite joint angles, got {np.asarray(q0).shape}")
+        if np.any(q0 < JOINT_LOWER) or np.any(q0 > JOINT_UPPER):
+            raise ValueError("q0: joint angles outside the joint limits")
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[:7] = q0
+        box = self.default_box_pose + np.array([self.misplacement, 0.0, self.box_yaw])
+        if self.box_jitter > 0:
+            box[:2] += self._rng.normal(0.0, self.box_jitter, 2)
+        self.box_start_pose = box
+        a = self._box_qadr
+        d.qpos[a : a + 3] = (box[0], box[1], TABLE_TOP + BOX_HALF_EXTENTS[2])
+        d.qpos[a + 3 : a + 7] = (math.cos(box[2] / 2), 0.0, 0.0, math.sin(box[2] / 2))
+        d.mocap_pos[self._target] = (self.target_pose[0], self.target_pose[1], TABLE_TOP + 5e-4)
+        d.mocap_quat[self._target] = (
+            math.cos(self.target_pose[2] / 2),
+            0.0,
+            0.0,
+            math.sin(self.target_pose[2] / 2),
+        )
+        d.ctrl[:7] = q0
+        mujoco.mj_forward(m, d)
+        self.guard.reset()
+        self.stop_reason: str | None = None
+        self._t: list[float] = []
+        self._q: list[NDArray[np.float64]] = []
+        self._w: list[NDArray[np.float64]] = []
+        self._box: list[NDArray[np.float64]] = []
+        self._contact: list[bool] = []
+        self._wrench = self._estimate_wrench()
+        return self._observe()
+
+    def _box_pose(self) -> NDArray[np.float64]:
+        a = self._box_qadr
+        x, y = self.data.qpos[a], self.data.qpos[a + 1]
+        w, qx, qy, qz = self.data.qpos[a + 3 : a + 7]
+        yaw = math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        return np.array([x, y, yaw])
+
+    def _jacobian(self) -> NDArray[np.float64]:
+        jac = self._jac
+        mujoco.mj_jacSite(self.model, self.data, jac[:3], jac[3:], self._ee)
+        return jac[:, :7].copy()
+
+    def _estimate_wrench(self) -> NDArray[np.float64]:
+        """Wrench on the end effector from the forces of the last computed physics step."""
+        m, d = self.model, self.data
+        if self.wrench_source == "joint_torque":
+            tau_meas = d.qfrc_actuator[:7]
+            if self.compensation == "gravity":
+                tau_ext = d.qfrc_gravcomp[:7] - tau_meas
+            else:
+                mujoco.mj_fullM(m, d, self._M)
+                tau_model = self._M[:7] @ d.qacc + d.qfrc_bias[:7] - d.qfrc_passive[:7]
+                tau_ext = tau_model - tau_meas
+            J = self._jacobian()
+            # least squares F = (J J^T)^-1 J tau_ext, by MuJoCo's small dense Cholesky
+            jjt = self._jjt
+            np.matmul(J, J.T, out=jjt)
+            jjt += self._eye6
+            mujoco.mju_cholFactor(jjt, 0.0)
+            F = np.empty(6)
+            mujoco.mju_cholSolve(F, jjt, J @ tau_ext)
+        else:
+            R = d.site_xmat[self._ft].reshape(3, 3)
+            # MuJoCo's force/torque sensors give the force and torque (about the sensor
+            # site, in the site frame) that the parent (the wrist) exerts on the child
+            # (hand + gripper); statics of the tool: F_env + F_wrist + m g = 0
+            f_w = R @ d.sensordata[self._fsl]
+            t_w = R @ d.sensordata[self._tsl]
+            p_e = d.site_xpos[self._ee]
+            t_w_about_e = t_w + np.cross(d.site_xpos[self._ft] - p_e, f_w)
+            f = -f_w - self._tool_weight
+            mom = -t_w_about_e - np.cross(d.xipos[self._hand] - p_e, self._tool_weight)
+            F = np.concatenate([f, mom])
+        if self.wrench_noise > 0:
+            noise = self._rng.standard_normal(6) * self.wrench_noise
+            noise[3:] *= 0.1
+            F = F + noise
+        return F
+
+    def _contact_with_box(self) -> bool:
+        d = self.data
+        n = d.ncon
+        if n == 0:
+            return False
+        g = d.contact.geom[:n]
+        has_box = (g[:, 0] == self._box_geom) | (g[:, 1] == self._box_geom)
+        has_table = (g[:, 0] == self._table_geom) | (g[:, 1] == self._table_geom)
+        return bool(np.any(has_box & ~has_table))
+
+    def _observe(self) -> PushObservation:
+        d = self.data
+        ee = np.empty(7)
+        ee[:3] = d.site_xpos[self._ee]
+        mujoco.mju_mat2Quat(ee[3:], d.site_xmat[self._ee])
+        box = self._box_pose()
+        contact = self._contact_with_box()
+        q = d.qpos[:7].copy()
+        obs = PushObservation(
+            t=float(d.time),
+            q=q,
+            qd=d.qvel[:7].copy(),
+            ee_pose=ee,
+            wrench=self._wrench,
+            jacobian=self._jacobian(),
+            box_pose=box,
+            contact=contact,
+            stop_reason=self.stop_reason,
+        )
+        self._t.append(obs.t)
+        self._q.append(q)
+        self._w.append(self._wrench)
+        self._box.append(box)
+        self._contact.append(contact)
+        self._obs = obs
+        return obs
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, q_target: ArrayLike, qd_target: ArrayLike | None = None) -> PushObservation:
+        """Advance one control tick towards a joint position (and velocity) target.
+
+        Parameters
+        ----------
+        q_target : array of shape (7,)
+            Joint position target (rad).
+        qd_target : array of shape (7,), optional
+            Joint velocity target (rad/s), used as the servo's velocity reference.
+
+        Returns
+        -------
+        PushObservation
+
+        Raises
+        ------
+        SafetyStop
+            A force/torque, joint position, joint speed or workspace limit was exceeded.
+        SimulationFault
+            MuJoCo reported a warning (e.g. a non-finite command) or the state blew up.
+        """
+        if self.stop_reason is not None:
+            raise RuntimeError(
+                f"the episode stopped ({self.stop_reason}); call reset() before stepping"
+            )
+        ctrl = np.asarray(q_target, dtype=np.float64)
+        if ctrl.shape != (7,):
+            raise ValueError(f"q_target: expected shape (7,), got {ctrl.shape}")
+        if qd_target is not None:
+            qd = np.asarray(qd_target, dtype=np.float64)
+            if qd.shape != (7,):
+                raise ValueError(f"qd_target: expected shape (7,), got {qd.shape}")
+            ctrl = ctrl + self._kv_over_kp * qd
+        m, d = self.model, self.data
+        d.ctrl[:7] = ctrl
+        try:
+            for i in range(self._n_sub):
+                mujoco.mj_step2(m, d)
+                if i == self._n_sub - 1:
+                    self._wrench = self._estimate_wrench()
+                mujoco.mj_step1(m, d)
+                self.guard.check()
+            self._check_safety(self._wrench)
+        except (SafetyStop, SimulationFault) as exc:
+            self.stop_reason = exc.reason
+            raise
+        return self._observe()
+
+    def _check_safety(self, w: NDArray[np.float64]) -> None:
+        # cheap screening in one vector comparison; SafetyLimits formats the message
+        d, s = self.data, self.safety
+        x = self._lim_x
+        x[:7] = d.qpos[:7]
+        np.abs(d.qvel[:7], out=x[7:14])
+        x[14:] = d.site_xpos[self._ee]
+        f2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
+        t2 = w[3] * w[3] + w[4] * w[4] + w[5] * w[5]
+        if (
+            f2 > s.max_force**2
+            or t2 > s.max_torque**2
+            or not (math.isfinite(f2) and math.isfinite(t2))
+            or ((x < self._lim_lo) | (x > self._lim_hi)).any()
+        ):
+            reason = s.violation(wrench=w, q=x[:7], qd=d.qvel[:7], tcp=x[14:])
+            if reason is None:
+                raise SimulationFault("non-finite wrench estimate", float(d.time))
+            raise SafetyStop(reason, float(d.time))
+
+    # ------------------------------------------------------------------ helpers
+    def ik(self, targets: ArrayLike, q_seed: ArrayLike | None = None) -> NDArray[np.float64]:
+        """Joint trajectory reaching end-effector targets (damped least squares).
+
+        Parameters
+        ----------
+        targets : array of shape (T, 3) or (T, 7)
+            Positions (m; the orientation of ``q_seed`` is held) or poses
+            ``[x, y, z, qw, qx, qy, qz]``, world frame, at the end-effector site.
+        q_seed : array of shape (7,), optional
+            Where the first waypoint's solve starts (default ``q_home``).
+
+        Returns
+        -------
+        ndarray of shape (T, 7)
+        """
+        seed = self.q_home if q_seed is None else q_seed
+        return self._kin.ik(targets, seed, q_rest=_REST)
+
+    def fk(self, q: ArrayLike) -> NDArray[np.float64]:
+        """End-effector pose(s) ``[x, y, z, qw, qx, qy, qz]`` at joint angles ``q``."""
+        return self._kin.fk(q)
+
+    @property
+    def box_path(self) -> NDArray[np.float64]:
+        """Box poses ``(x, y, yaw)`` at every tick since the last reset, shape (T, 3)."""
+        return np.array(self._box)
+
+    def recording(self, params: dict[str, float] | None = None):
+        """The episode so far as an :class:`asm.data.Demonstration` (kind ``"joint"``).
+
+        Parameters
+        ----------
+        params : dict, optional
+            Task parameters of the episode (e.g. ``{"wrist_angle": 0.45}``).
+
+        Returns
+        -------
+        asm.data.Demonstration
+            Time stamps, joint angles, the wrench; ``metadata`` holds the box path, the box
+            start and target, contact flags, the stop reason and the environment settings.
+        """
+        from asm.data import Demonstration
+
+        return Demonstration(
+            np.array(self._t),
+            np.array(self._q),
+            np.array(self._w),
+            kind="joint",
+            params=params,
+            channel_names=["Fx", "Fy", "Fz", "Mx", "My", "Mz"],
+            metadata={
+                "environment": "BaxterPushingEnv",
+                "box_path": np.array(self._box).tolist(),
+                "box_start_pose": self.box_start_pose.tolist(),
+                "target_pose": self.target_pose.tolist(),
+                "contact": [bool(c) for c in self._contact],
+                "stop_reason": self.stop_reason,
+                "wrench_source": self.wrench_source,
+                "compensation": self.compensation,
+                "misplacement": self.misplacement,
+                "joint_names": list(JOINT_NAMES),
+                "control_dt": self.control_dt,
+            },
+        )
