@@ -37,7 +37,9 @@ Imitation
 ``fit`` derives velocities and accelerations (when not given) with :func:`numpy.gradient`
 (second-order central differences inside, second-order one-sided at the ends), computes the
 target forcing term ``f = tau^2 ydd - alpha_z (beta_z (g - y) - tau yd)`` and solves one
-linear least-squares problem for all weights (normal equations with column scaling).
+linear least-squares problem for all weights (normal equations with column scaling). The
+regression also covers a short rest at the goal after the end (``rest_pad``), where the
+target forcing term is zero, so the DMP stays at the goal after its nominal duration.
 Orientation uses the angular velocity of :func:`asm.quaternion.angular_velocity`.
 """
 
@@ -170,6 +172,7 @@ class _BaseDMP(BaseEstimator):
     """Shared machinery of :class:`DMP` and :class:`CartesianDMP`."""
 
     _n_forcing: int  # columns of weights_
+    _run = None  # state of the step-wise execution (set by reset)
 
     def __init__(
         self,
@@ -179,6 +182,7 @@ class _BaseDMP(BaseEstimator):
         alpha_x: float = _LN100,
         alpha_s: float = 0.0,
         overlap: float = 0.5,
+        rest_pad: float = 0.1,
     ) -> None:
         self.n_basis = n_basis
         self.alpha_z = alpha_z
@@ -186,6 +190,7 @@ class _BaseDMP(BaseEstimator):
         self.alpha_x = alpha_x
         self.alpha_s = alpha_s
         self.overlap = overlap
+        self.rest_pad = rest_pad
 
     # ----------------------------------------------------------------- hyper-parameters
 
@@ -205,6 +210,7 @@ class _BaseDMP(BaseEstimator):
         if not 0.0 < ovf < 1.0:
             raise ValueError(f"overlap: expected a number in (0, 1), got {ov!r}")
         self._ov = ovf
+        self._pad = _pos(self.rest_pad, "rest_pad", strict=False)
         self._nb = int(nb)
         self._make_basis()
 
@@ -232,7 +238,13 @@ class _BaseDMP(BaseEstimator):
         return self._design(x) @ self.weights_
 
     def _solve_weights(self, t: NDArray[np.float64], F: NDArray[np.float64]) -> NDArray:
-        x = np.exp(-self._ax * (t - t[0]) / (t[-1] - t[0]))
+        s = (t - t[0]) / (t[-1] - t[0])
+        pad = self._pad
+        n_pad = round(pad * s.size)
+        if n_pad:
+            s = np.concatenate((s, 1.0 + pad * np.arange(1, n_pad + 1) / n_pad))
+            F = np.vstack((F, np.zeros((n_pad, F.shape[1]))))
+        x = np.exp(-self._ax * s)
         Phi = self._design(x)
         scale = np.sqrt(np.einsum("ij,ij->j", Phi, Phi))
         scale[scale == 0.0] = 1.0
@@ -400,6 +412,7 @@ class _Run:
         "goal",
         "m",
         "n",
+        "plans",
         "q",
         "shape",
         "t",
@@ -430,6 +443,11 @@ class DMP(_BaseDMP):
         error ``e`` given to :meth:`step` (units 1 / unit(e)^2).
     overlap : float, default=0.5
         Value of each basis function at the neighbouring centre, in (0, 1).
+    rest_pad : float, default=0.1
+        Length, in units of ``tau``, of a rest at the goal appended to the demonstration for
+        the regression only (target forcing term 0 for phases just after the end). It keeps
+        the DMP at its goal after the nominal end (phase stopping, long executions), where
+        the last basis function would otherwise keep pushing; 0 disables it.
 
     Attributes
     ----------
@@ -658,6 +676,7 @@ class DMP(_BaseDMP):
         r.x = 1.0
         r.t = 0.0
         r.dt = None
+        r.plans = {}
         r.alpha_s = self._as
         r.ab_tau2 = self._az * self._bz / tau**2
         r.Q = self._Q
@@ -674,7 +693,13 @@ class DMP(_BaseDMP):
 
     def _set_dt(self, r: _Run, dt: float) -> None:
         dt = _pos(dt, "dt")
-        plan = self._plan(dt, r.tau)
+        if r.dt is not None and abs(dt - r.dt) <= 1e-9 * r.dt:
+            return  # rounding jitter of the same interval: keep the plan
+        plan = r.plans.get(dt)
+        if plan is None:
+            if len(r.plans) > 16:
+                r.plans.clear()
+            plan = r.plans[dt] = self._plan(dt, r.tau)
         r.P, r.m, r.decay, r.dt = plan.P, plan.m, plan.decay, dt
 
     def set_offset(self, dy: ArrayLike | None = None, dyd: ArrayLike | None = None) -> None:
@@ -1055,7 +1080,10 @@ class CartesianDMP(_BaseDMP):
         Yd[0] = 0.0
         Ydd[0] = (run.W[4] - self._az * self._bz * run.W[0] + run.W[2]) / tau**2
         step = self.step
-        for k, dt in enumerate(np.diff(grid).tolist(), start=1):
+        d = np.diff(grid)
+        if d.size and d.max() - d.min() <= 1e-9 * d.mean():
+            d = np.full(d.size, grid[-1] / d.size)
+        for k, dt in enumerate(d.tolist(), start=1):
             Y[k], Yd[k], Ydd[k] = step(dt)
         self._run = saved
         return Y[off:], Yd[off:], Ydd[off:]
