@@ -1,0 +1,323 @@
+"""A scripted, compliant teacher that demonstrates peg-in-hole insertions (no kinesthetic
+teaching in simulation).
+
+The teacher plays the human of seed 000 §III-A: it guides the peg through an admittance law
+on top of the robot's stiff position control (the hand yields to the forces it feels), with
+seeded, human-like variability:
+
+- the hand aims at a point slightly off the hole axis (a lateral misjudgement ``offset``, m)
+  and holds the peg with a small tilt (``tilt``, rad); the hand is compliant around that aim
+  (lateral stiffness ``hand_stiffness``, N/m; rotational compliance), so the peg finds the
+  hole on the chamfer and then rides along one side of the bore with friction;
+- it descends at a speed that varies smoothly (``speed``, m/s, modulated by a slow random
+  sinusoid), slows where the bore resists (axial admittance), may pause briefly, slows down
+  in the last ``slow_zone`` before the bottom it knows is there, and
+- presses lightly on the bottom (``press_force``, N, force-controlled) for ``press_time`` s.
+
+The recording starts at the first contact between the peg and the hole fixture (the
+approach is segmented away, as in the paper) and holds the tool pose (position + unit
+quaternion w, x, y, z), its velocity ``[v; omega]`` and acceleration, and the filtered wrench
+in the tool frame (environment on peg, see :mod:`sim.insertion_env`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.insertion_env import InsertionEnv
+
+__all__ = ["TeacherStyle", "demonstrate", "record_library", "sample_style"]
+
+LIBRARY_DEPTHS = (0.16, 0.14, 0.12, 0.10, 0.08, 0.06, 0.04)
+
+
+@dataclass(frozen=True)
+class TeacherStyle:
+    """Parameters of one demonstration (drawn by :func:`sample_style`).
+
+    Attributes
+    ----------
+    speed : float
+        Nominal descent speed in the bore (m/s).
+    speed_wobble : float
+        Relative amplitude of the slow speed modulation.
+    wobble_freq, wobble_phase : float
+        Its frequency (Hz) and phase (rad).
+    offset : ndarray of shape (2,)
+        Lateral aim error of the hand (m, world x/y).
+    tilt : ndarray of shape (2,)
+        Tilt of the hand about world x/y (rad).
+    hand_stiffness : float
+        Lateral stiffness of the hand around its aim (N/m).
+    press_force : float
+        Force pressed on the bottom (N).
+    press_time : float
+        Time held on the bottom (s).
+    pause_at : float
+        Insertion depth at which the teacher pauses (m; negative: no pause).
+    pause_time : float
+        Length of the pause (s).
+    slow_zone : float
+        Distance above the bottom over which the teacher slows down (m).
+    """
+
+    speed: float = 0.04
+    speed_wobble: float = 0.1
+    wobble_freq: float = 0.7
+    wobble_phase: float = 0.0
+    offset: tuple[float, float] = (0.001, 0.0)
+    tilt: tuple[float, float] = (0.0, 0.0)
+    hand_stiffness: float = 4000.0
+    press_force: float = 10.0
+    press_time: float = 0.4
+    pause_at: float = -1.0
+    pause_time: float = 0.0
+    slow_zone: float = 0.02
+
+
+def sample_style(rng: np.random.Generator, depth: float) -> TeacherStyle:
+    """Human-like variability of one demonstration at hole depth ``depth`` (m)."""
+    ang = rng.uniform(0.0, 2.0 * np.pi)
+    r = rng.uniform(0.6e-3, 1.4e-3)
+    tang = rng.uniform(0.0, 2.0 * np.pi)
+    tmag = rng.uniform(0.0, 0.004)
+    pause = rng.random() < 0.4
+    return TeacherStyle(
+        speed=float(rng.uniform(0.035, 0.05)),
+        speed_wobble=float(rng.uniform(0.05, 0.2)),
+        wobble_freq=float(rng.uniform(0.4, 1.2)),
+        wobble_phase=float(rng.uniform(0.0, 2.0 * np.pi)),
+        offset=(float(r * np.cos(ang)), float(r * np.sin(ang))),
+        tilt=(float(tmag * np.cos(tang)), float(tmag * np.sin(tang))),
+        hand_stiffness=float(rng.uniform(3000.0, 5000.0)),
+        press_force=float(rng.uniform(8.0, 12.0)),
+        press_time=float(rng.uniform(0.3, 0.5)),
+        pause_at=float(rng.uniform(0.3, 0.7) * depth) if pause else -1.0,
+        pause_time=float(rng.uniform(0.1, 0.25)) if pause else 0.0,
+        slow_zone=float(rng.uniform(0.015, 0.025)),
+    )
+
+
+def _quat_from_rotvec(v: np.ndarray) -> np.ndarray:
+    a = float(np.linalg.norm(v))
+    if a < 1e-15:
+        return np.array([1.0, 0.5 * v[0], 0.5 * v[1], 0.5 * v[2]]) / np.sqrt(
+            1.0 + 0.25 * float(v @ v)
+        )
+    return np.concatenate([[np.cos(0.5 * a)], np.sin(0.5 * a) * v / a])
+
+
+def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return np.array(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ]
+    )
+
+
+def demonstrate(
+    robot: str = "lwr4",
+    peg: str = "round",
+    depth: float = 0.13,
+    seed: int = 0,
+    *,
+    style: TeacherStyle | None = None,
+    env: InsertionEnv | None = None,
+    contact_threshold: float = 0.5,
+    max_time: float = 15.0,
+    return_env: bool = False,
+    **env_kwargs,
+):
+    """Perform one compliant insertion and return its recording.
+
+    Parameters
+    ----------
+    robot : {"lwr4", "ur5"}
+    peg : {"round", "square"}
+    depth : float
+        Hole depth (m).
+    seed : int
+        Seeds the teacher's variability (:func:`sample_style`).
+    style : TeacherStyle, optional
+        Use these parameters instead of sampling them.
+    env : InsertionEnv, optional
+        Reuse an environment (its robot/peg/depth win over the arguments).
+    contact_threshold : float, default=0.5
+        Force magnitude (N) that counts as the first contact; the recording starts there
+        (or where the tip passes the entry plane, whichever comes first).
+    max_time : float, default=15.0
+        Give up after this long (s): raises ``RuntimeError``.
+    return_env : bool, default=False
+        Also return the environment (for inspection).
+    **env_kwargs
+        Passed to :class:`sim.insertion_env.InsertionEnv` (e.g. ``clearance``).
+
+    Returns
+    -------
+    asm.data.Demonstration
+        ``kind="cartesian"``, ``params={"depth": depth}``; metadata adds the teacher's style
+        and ``"segmented_at"`` (s after reset where the recording starts).
+    """
+    if env is None:
+        env = InsertionEnv(robot=robot, peg=peg, depth=depth, seed=seed, **env_kwargs)
+    depth = env.depth
+    rng = np.random.default_rng(seed)
+    st = style if style is not None else sample_style(rng, depth)
+    obs = env.reset()
+    dt = env.control_dt
+    entry = env.hole_entry_pose[:3]
+    bottom_z = entry[2] - depth
+    aim = entry[:2] + np.asarray(st.offset)
+    q_bias = _quat_from_rotvec(np.array([st.tilt[0], st.tilt[1], 0.0]))
+    cmd = obs.tcp_pose.copy()
+    cmd_q = cmd[3:].copy()
+    # admittance parameters of the teacher's hand
+    c_lat = 0.001  # m/(N s): lateral yield rate
+    k_aim = st.hand_stiffness * c_lat  # 1/s: pull to the aim -> stiffness K = k_aim / c_lat
+    c_rot = 0.05  # rad/(N m s)
+    k_tilt = 3.0  # 1/s
+    c_ax = 0.0015  # m/(N s): axial yield rate while sliding
+    c_press = 0.0008  # m/(N s): force control on the bottom
+    approach_speed = 0.01
+    phase = "approach"
+    start_tick = None
+    t_phase = 0.0
+    tick = 0
+    paused_done = st.pause_at < 0
+    pause_left = st.pause_time
+    while True:
+        w = obs.wrench_world
+        f = w[:3]
+        t = obs.t
+        if start_tick is None and (
+            float(np.linalg.norm(f)) > contact_threshold or obs.insertion_depth >= 0.0
+        ):
+            start_tick = tick
+        tip_z = obs.tcp_pose[2]
+        remaining = tip_z - bottom_z
+        # lateral hand compliance
+        cmd[:2] += dt * (c_lat * f[:2] + k_aim * (aim - cmd[:2]))
+        # rotational compliance around the tilted hand
+        werr = _qmul(q_bias, np.array([cmd_q[0], -cmd_q[1], -cmd_q[2], -cmd_q[3]]))
+        if werr[0] < 0:
+            werr = -werr
+        omega = c_rot * w[3:] + k_tilt * 2.0 * werr[1:]
+        cmd_q = _qmul(_quat_from_rotvec(omega * dt), cmd_q)
+        cmd_q /= np.linalg.norm(cmd_q)
+        # axial
+        if phase == "approach":
+            cmd[2] -= approach_speed * dt
+            if obs.insertion_depth > 0.004:
+                phase = "insert"
+        if phase == "insert":
+            wob = np.sin(2 * np.pi * st.wobble_freq * t + st.wobble_phase)
+            v = st.speed * (1.0 + st.speed_wobble * wob)
+            if remaining < st.slow_zone:
+                v *= max(0.12, remaining / st.slow_zone)
+            if not paused_done and obs.insertion_depth >= st.pause_at:
+                v = 0.0
+                pause_left -= dt
+                if pause_left <= 0:
+                    paused_done = True
+            # the hand yields to the axial resistance
+            dz = -v * dt + c_ax * max(f[2] - 2.0, 0.0) * dt
+            cmd[2] += min(dz, 0.0)
+            if f[2] > 0.5 * st.press_force and remaining < 0.003:
+                phase = "press"
+                t_phase = t
+        elif phase == "press":
+            cmd[2] += dt * c_press * (f[2] - st.press_force)
+            if t - t_phase >= st.press_time:
+                break
+        if t > max_time:
+            raise RuntimeError(
+                f"demonstrate: no insertion within {max_time} s (phase {phase}, "
+                f"depth reached {obs.insertion_depth:.4f} m of {depth} m)"
+            )
+        cmd[3:] = cmd_q
+        obs = env.step(cmd)
+        tick += 1
+    if start_tick is None:
+        start_tick = 0
+    demo = env.recording(start=start_tick)
+    demo = _with_accelerations(demo, env, start_tick, st)
+    return (demo, env) if return_env else demo
+
+
+def _with_accelerations(demo, env: InsertionEnv, start: int, st: TeacherStyle):
+    """Rebuild the recording with accelerations (gradient of the recorded velocities)."""
+    from asm.data import Demonstration
+
+    t = np.asarray(demo.t)
+    vel = np.asarray(demo.velocities)
+    acc = np.gradient(vel, t, axis=0)
+    meta = dict(demo.metadata)
+    meta["segmented_at"] = float(env.observations[start].t)
+    meta["teacher"] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in st.__dict__.items()}
+    return Demonstration(
+        t,
+        np.asarray(demo.motion),
+        np.asarray(demo.wrench),
+        kind="cartesian",
+        params=dict(demo.params),
+        param_units={"depth": "m"},
+        velocities=vel,
+        accelerations=acc,
+        metadata=meta,
+    )
+
+
+def _one(robot: str, peg: str, depth: float, seed: int, env_kwargs: dict):
+    return demonstrate(robot, peg, depth, seed, **env_kwargs)
+
+
+def record_library(
+    robot: str = "lwr4",
+    peg: str = "round",
+    depths: Sequence[float] = LIBRARY_DEPTHS,
+    seed: int = 0,
+    n_jobs: int = 1,
+    **env_kwargs,
+):
+    """Demonstrate one insertion per depth and collect them in a library.
+
+    Parameters
+    ----------
+    robot, peg : str
+        See :func:`demonstrate`.
+    depths : sequence of float, default=(0.16, 0.14, ..., 0.04)
+        Hole depths (m), the paper's library 16 + [0, -2, ..., -12] cm.
+    seed : int
+        Demonstration ``i`` uses seed ``seed * 1000 + i``.
+    n_jobs : int, default=1
+        Parallel workers (joblib processes).
+    **env_kwargs
+        Passed to the environment.
+
+    Returns
+    -------
+    asm.data.DemonstrationLibrary
+    """
+    from asm.data import DemonstrationLibrary
+
+    depths = [float(d) for d in depths]
+    if not depths:
+        raise ValueError("depths: expected at least one depth (m)")
+    seeds = [int(seed) * 1000 + i for i in range(len(depths))]
+    if n_jobs == 1:
+        demos = [_one(robot, peg, d, s, env_kwargs) for d, s in zip(depths, seeds, strict=True)]
+    else:
+        from joblib import Parallel, delayed
+
+        demos = Parallel(n_jobs=n_jobs)(
+            delayed(_one)(robot, peg, d, s, env_kwargs) for d, s in zip(depths, seeds, strict=True)
+        )
+    return DemonstrationLibrary(demos)
