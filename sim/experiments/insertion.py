@@ -1,0 +1,497 @@
+"""The peg-in-hole experiment of seed 000 §IV (Kramberger et al. 2016), in simulation.
+
+For each robot and peg (LWR-4 round and square plastic pegs with 0.3 mm clearance, UR5 round
+wooden peg with 1.2 mm clearance) a library of demonstrations is recorded at the depths
+``16 + [0, -2, ..., -12]`` cm. At each held-out depth ``16 + [-1, -3, ..., -11]`` cm the
+generalized trajectory (LWR over the library's DMP parameters, seed 000 eq. 6) is executed
+with the on-line adaptation of §III-C, once with
+
+(a) ``"lwr"``: the LWR-generalized force/torque profile (eqs. 4-13) as the reference, and
+(b) ``"nearest"``: the nearest demonstration's force/torque profile (the paper's baseline),
+
+and optionally with any other sensory model (``"gmr"``: one HMM-GMR per library depth,
+interpolated, seed 002). Reported per depth and method: force-tracking RMSE (reference vs
+measured, and LWR-generalized vs measured), peak force, execution time relative to the ideal
+duration without phase stopping, depth reached, success and protective stops. The learned
+feed-forward term (iterative learning) is shown over repeated executions at a held-out depth.
+Figures in the style of seed 000 Figs. 3-10 are written for the 13 cm query.
+
+Run ``python -m sim.experiments.insertion --out DIR`` (``--quick`` for a small smoke run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from asm.admittance import AdmittanceAdapter
+from asm.coupling import ForceCoupling
+from asm.ilc import IterativeOffsetLearner
+from sim.insertion_execution import SCHEMES, ExecutionResult, execute
+
+__all__ = [
+    "EVAL_DEPTHS",
+    "LIBRARY_DEPTHS",
+    "ExperimentConfig",
+    "default_adapter",
+    "run_insertion_experiment",
+]
+
+LIBRARY_DEPTHS = tuple(round(0.16 + d, 4) for d in (0.0, -0.02, -0.04, -0.06, -0.08, -0.10, -0.12))
+EVAL_DEPTHS = tuple(round(0.16 + d, 4) for d in (-0.01, -0.03, -0.05, -0.07, -0.09, -0.11))
+ROBOTS_PEGS = (("lwr4", "round"), ("lwr4", "square"), ("ur5", "round"))
+FIG_DEPTH = 0.13
+CHANNELS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+
+
+# --------------------------------------------------------------------------------------------
+# configuration
+# --------------------------------------------------------------------------------------------
+def default_adapter(robot: str) -> AdmittanceAdapter:
+    """The admittance law used for a robot (gains chosen for its control rate).
+
+    LWR-4 at 1 kHz: spring 2000 N/m, damper 300 N·s/m (time constant 0.15 s); rotation
+    10 N·m/rad, 1.5 N·m·s/rad. UR5 at 50 Hz: the discrete loop against a contact stiffness
+    ``k_c`` is stable only for a damper above ``dt k_c / 2`` (about 1000 N·s/m at 20 ms and
+    1e5 N/m), so 4000 N/m and 3000 N·s/m (0.75 s) -- the UR5 adapts more slowly, as in the
+    paper.
+    """
+    if robot == "ur5":
+        return AdmittanceAdapter(
+            stiffness=4000.0, damping=3000.0, rot_stiffness=20.0, rot_damping=15.0
+        )
+    return AdmittanceAdapter(stiffness=2000.0, damping=300.0, rot_stiffness=10.0, rot_damping=1.5)
+
+
+@dataclass
+class ExperimentConfig:
+    """Knobs of the experiment (defaults: the full protocol)."""
+
+    robots_pegs: tuple = ROBOTS_PEGS
+    library_depths: tuple = LIBRARY_DEPTHS
+    eval_depths: tuple = EVAL_DEPTHS
+    methods: tuple = ("lwr", "nearest")
+    schemes: tuple = ("cartesian_admittance",)
+    alpha_s: float = 0.005
+    ilc_depth: float = FIG_DEPTH
+    ilc_repetitions: int = 4
+    ilc_gain: float = 0.8
+    fig_depth: float = FIG_DEPTH
+    seed: int = 0
+    joint_k1: float = 0.05
+
+
+def _make_model(name: str, sensory_model: Any = None):
+    """A fresh estimator for a method name (``sensory_model`` overrides ``"lwr"``)."""
+    from sklearn.base import clone
+
+    if name == "lwr":
+        if sensory_model is not None:
+            return clone(sensory_model)
+        from asm.lwr_rbf import LWRRBFRegressor
+
+        return LWRRBFRegressor(out_of_range="nearest")
+    if name == "nearest":
+        from asm.baselines import NearestDemoRegressor
+
+        return NearestDemoRegressor()
+    if name == "gmr":
+        from asm.interpolated_gmr import InterpolatedGMRRegressor
+
+        return InterpolatedGMRRegressor(n_states=10, random_state=0, outside="clamp")
+    if name == "stored":
+        from asm.baselines import StoredProfileRegressor
+
+        return StoredProfileRegressor()
+    raise ValueError(f"methods: unknown method {name!r}; expected lwr, nearest, gmr or stored")
+
+
+def _skill(movement, model, depth: float):
+    from asm.skill import Skill
+
+    return Skill(movement, model, [depth])
+
+
+# --------------------------------------------------------------------------------------------
+# one robot/peg condition
+# --------------------------------------------------------------------------------------------
+def _record_library(robot: str, peg: str, depths, seed: int, n_jobs: int):
+    from sim.insertion_demonstrator import record_library
+
+    return record_library(robot, peg, list(depths), seed=seed, n_jobs=n_jobs)
+
+
+def _fit_models(library, methods, sensory_model):
+    from asm.generalization import MovementGeneralizer
+
+    movement = MovementGeneralizer(out_of_range="nearest").fit(library)
+    X, y, _ = library.to_table()
+    models = {}
+    for m in methods:
+        models[m] = _make_model(m, sensory_model).fit(X, y)
+    return movement, models
+
+
+def _run_one(
+    robot,
+    peg,
+    depth,
+    method,
+    scheme,
+    movement,
+    model,
+    cfg: ExperimentConfig,
+    adapter=None,
+    feedforward=None,
+    seed=0,
+) -> ExecutionResult:
+    from sim.insertion_env import InsertionEnv
+
+    env = InsertionEnv(robot, peg, depth=depth, seed=seed)
+    skill = _skill(movement, model, depth)
+    coupling = ForceCoupling(K1=cfg.joint_k1, K2=1.0) if scheme == "joint_coupling" else None
+    res = execute(
+        env,
+        skill,
+        scheme=scheme,
+        alpha_s=cfg.alpha_s,
+        adapter=adapter if adapter is not None else default_adapter(robot),
+        feedforward=feedforward,
+        coupling=coupling,
+    )
+    res.info.update({"robot": robot, "peg": peg, "depth": depth, "method": method})
+    return res
+
+
+def _row(res: ExecutionResult, generalized_profile) -> dict:
+    s = res.summary()
+    ref = np.asarray(generalized_profile(res.progress))
+    row = {
+        "robot": res.info["robot"],
+        "peg": res.info["peg"],
+        "scheme": res.scheme,
+        "method": res.info["method"],
+        "depth_cm": round(100 * res.info["depth"], 2),
+        "force_rmse_N": s["force_rmse_N"],
+        "force_rmse_vs_lwr_N": res.force_rmse(ref),
+        "torque_rmse_Nm": s["torque_rmse_Nm"],
+        "peak_force_N": s["peak_force_N"],
+        "relative_duration": s["relative_duration"],
+        "duration_s": s["duration_s"],
+        "ideal_duration_s": s["ideal_duration_s"],
+        "depth_reached_cm": 100 * s["depth_reached_m"],
+        "success": s["success"],
+        "protective_stop": s["protective_stop"],
+        "stop_reason": s["stop_reason"],
+    }
+    return row
+
+
+def _parallel(fn, tasks, n_jobs, quiet, desc):
+    """Run ``fn(*task)`` over tasks with joblib, a tqdm bar unless quiet; results in order."""
+    from joblib import Parallel, delayed
+
+    if n_jobs == 1 or len(tasks) <= 1:
+        it = (fn(*t) for t in tasks)
+        if not quiet:
+            from tqdm import tqdm
+
+            it = tqdm(it, total=len(tasks), desc=desc)
+        return list(it)
+    gen = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(fn)(*t) for t in tasks)
+    if not quiet:
+        from tqdm import tqdm
+
+        gen = tqdm(gen, total=len(tasks), desc=desc)
+    return list(gen)
+
+
+def _ilc_run(robot, peg, depth, movement, model, cfg: ExperimentConfig) -> list[ExecutionResult]:
+    ilc = IterativeOffsetLearner(n_basis=40, gain=cfg.ilc_gain, forgetting=0.0)
+    out = []
+    for k in range(cfg.ilc_repetitions):
+        res = _run_one(
+            robot, peg, depth, "lwr", "cartesian_admittance", movement, model, cfg, feedforward=ilc
+        )
+        res.info["repetition"] = k + 1
+        out.append(res)
+        if res.progress.size >= 2 and res.progress[-1] > 0:
+            ilc.update(res.progress, res.adapter_offsets)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# the experiment
+# --------------------------------------------------------------------------------------------
+def run_insertion_experiment(
+    robots_pegs: Sequence[tuple[str, str]] = ROBOTS_PEGS,
+    library_depths: Sequence[float] = LIBRARY_DEPTHS,
+    eval_depths: Sequence[float] = EVAL_DEPTHS,
+    methods: Sequence[str] = ("lwr", "nearest"),
+    scheme: str | Sequence[str] = "cartesian_admittance",
+    sensory_model: Any = None,
+    n_jobs: int = 2,
+    out: str | Path | None = None,
+    quick: bool = False,
+    quiet: bool = False,
+    alpha_s: float = 0.005,
+    ilc_repetitions: int = 4,
+    ilc_depth: float = FIG_DEPTH,
+    figures: bool = True,
+    seed: int = 0,
+) -> list[dict]:
+    """Run the experiment and write the tables and figures.
+
+    Parameters
+    ----------
+    robots_pegs : sequence of (robot, peg)
+        Conditions, e.g. ``(("lwr4", "round"), ("ur5", "round"))``.
+    library_depths, eval_depths : sequence of float
+        Hole depths of the library and of the evaluation (m).
+    methods : sequence of str
+        Reference force models: ``"lwr"`` (generalized, or ``sensory_model``), ``"nearest"``
+        (nearest demonstration), ``"gmr"`` (interpolated HMM-GMR), ``"stored"`` (one stored
+        profile).
+    scheme : str or sequence of str
+        Execution scheme(s): ``"cartesian_admittance"`` and/or ``"joint_coupling"``; several
+        give side-by-side rows.
+    sensory_model : estimator, optional
+        Replaces the estimator of the ``"lwr"`` method (any sensory model with ``fit`` and
+        ``profile``).
+    n_jobs : int, default=2
+        joblib workers.
+    out : path, optional
+        Output folder for ``insertion_results.csv/.md``, ``insertion_summary.csv/.md``,
+        ``insertion_ilc.csv/.md`` and the figures.
+    quick : bool, default=False
+        A small configuration: the first condition only, library 16/12/8 cm, evaluation at
+        13 cm, 2 iterative-learning repetitions.
+    quiet : bool, default=False
+        No progress bars or printed summary.
+    alpha_s : float, default=0.005
+        Phase-stopping gain (1/N²): a force error of 14 N halves the speed.
+    ilc_repetitions : int, default=4
+        Repetitions of the iterative-learning run (0: none).
+    ilc_depth : float, default=0.13
+        Held-out depth of the iterative-learning run (m).
+    figures : bool, default=True
+        Write the figures.
+    seed : int, default=0
+        Seed of the demonstrator's variability.
+
+    Returns
+    -------
+    list of dict
+        One row per (condition, scheme, method, depth).
+    """
+    schemes = (scheme,) if isinstance(scheme, str) else tuple(scheme)
+    for sc in schemes:
+        if sc not in SCHEMES:
+            raise ValueError(f"scheme: expected values from {SCHEMES}, got {sc!r}")
+    methods = tuple(methods)
+    if not methods:
+        raise ValueError("methods: expected at least one method")
+    for m in methods:
+        _make_model(m, sensory_model)  # validates the name
+    robots_pegs = tuple(tuple(rp) for rp in robots_pegs)
+    if quick:
+        robots_pegs = robots_pegs[:1]
+        library_depths = (0.16, 0.12, 0.08)
+        eval_depths = (FIG_DEPTH,)
+        ilc_repetitions = min(ilc_repetitions, 2)
+    if "lwr" not in methods:
+        raise ValueError("methods: 'lwr' (the generalized reference) is required")
+    cfg = ExperimentConfig(
+        robots_pegs=robots_pegs,
+        library_depths=tuple(library_depths),
+        eval_depths=tuple(eval_depths),
+        methods=methods,
+        schemes=schemes,
+        alpha_s=float(alpha_s),
+        ilc_depth=float(ilc_depth),
+        ilc_repetitions=int(ilc_repetitions),
+        seed=int(seed),
+    )
+    out_dir = Path(out) if out is not None else None
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+
+    # 1. libraries (demonstrations) per condition
+    libraries = {}
+    for robot, peg in robots_pegs:
+        libraries[(robot, peg)] = _record_library(robot, peg, cfg.library_depths, cfg.seed, n_jobs)
+    # 2. models
+    fitted = {rp: _fit_models(lib, methods, sensory_model) for rp, lib in libraries.items()}
+    # 3. executions
+    tasks = []
+    for (robot, peg), (movement, models) in fitted.items():
+        for sc in schemes:
+            for h in cfg.eval_depths:
+                for m in methods:
+                    tasks.append((robot, peg, h, m, sc, movement, models[m], cfg))
+    # iterative learning tasks (one per condition) run alongside
+    ilc_tasks = []
+    if cfg.ilc_repetitions > 0:
+        for (robot, peg), (movement, models) in fitted.items():
+            ilc_tasks.append((robot, peg, cfg.ilc_depth, movement, models["lwr"], cfg))
+    all_tasks = [("exec", t) for t in tasks] + [("ilc", t) for t in ilc_tasks]
+    results = _parallel(_dispatch, all_tasks, n_jobs, quiet, "insertions")
+    exec_results = [r for kind, r in zip(all_tasks, results, strict=True) if kind[0] == "exec"]
+    ilc_results = [r for kind, r in zip(all_tasks, results, strict=True) if kind[0] == "ilc"]
+
+    rows = []
+    for res in exec_results:
+        movement, models = fitted[(res.info["robot"], res.info["peg"])]
+        rows.append(_row(res, models["lwr"].profile([res.info["depth"]])))
+    ilc_rows = []
+    for runs in ilc_results:
+        for res in runs:
+            movement, models = fitted[(res.info["robot"], res.info["peg"])]
+            r = _row(res, models["lwr"].profile([res.info["depth"]]))
+            r["repetition"] = res.info["repetition"]
+            ilc_rows.append(r)
+    summary = summarize(rows, ilc_rows)
+    wall = time.perf_counter() - t_start
+    if out_dir is not None:
+        _write_table(rows, out_dir / "insertion_results")
+        _write_table(summary, out_dir / "insertion_summary")
+        if ilc_rows:
+            _write_table(ilc_rows, out_dir / "insertion_ilc")
+        if figures:
+            from sim.experiments import insertion_figures as figs
+
+            figs.write_all(out_dir, cfg, libraries, fitted, exec_results, ilc_results)
+        (out_dir / "insertion_wall_time.txt").write_text(f"{wall:.1f} s\n")
+    if not quiet:
+        print(_markdown(summary))
+        print(f"wall time {wall:.1f} s")
+    return rows
+
+
+def _dispatch(kind, task):
+    if kind == "exec":
+        return _run_one(*task)
+    return _ilc_run(*task)
+
+
+# --------------------------------------------------------------------------------------------
+# summaries and tables
+# --------------------------------------------------------------------------------------------
+def summarize(rows: list[dict], ilc_rows: list[dict] | None = None) -> list[dict]:
+    """Per condition and scheme: the paper's comparison of the generalized and nearest forces.
+
+    ``rmse_ratio`` is mean RMSE (lwr) / mean RMSE (nearest), each against its own reference;
+    ``rel_duration_*`` the mean execution time relative to the ideal duration.
+    """
+    out = []
+    keys = sorted({(r["robot"], r["peg"], r["scheme"]) for r in rows})
+    for robot, peg, scheme in keys:
+        sel = [r for r in rows if (r["robot"], r["peg"], r["scheme"]) == (robot, peg, scheme)]
+        methods = sorted({r["method"] for r in sel}, key=lambda m: (m != "lwr", m))
+        row: dict[str, Any] = {"robot": robot, "peg": peg, "scheme": scheme}
+        for m in methods:
+            rs = [r for r in sel if r["method"] == m]
+            row[f"rmse_{m}_N"] = float(np.mean([r["force_rmse_N"] for r in rs]))
+            row[f"rel_duration_{m}"] = float(np.mean([r["relative_duration"] for r in rs]))
+            row[f"peak_{m}_N"] = float(np.max([r["peak_force_N"] for r in rs]))
+            row[f"success_{m}"] = f"{sum(bool(r['success']) for r in rs)}/{len(rs)}"
+            row[f"stops_{m}"] = int(sum(bool(r["protective_stop"]) for r in rs))
+        if "nearest" in methods:
+            row["rmse_ratio_lwr_over_nearest"] = row["rmse_lwr_N"] / max(
+                row["rmse_nearest_N"], 1e-12
+            )
+        if ilc_rows:
+            il = sorted(
+                (r for r in ilc_rows if (r["robot"], r["peg"]) == (robot, peg)),
+                key=lambda r: r["repetition"],
+            )
+            if il and scheme == "cartesian_admittance":
+                row["ilc_rmse_first_last_N"] = (
+                    f"{il[0]['force_rmse_N']:.2f} -> {il[-1]['force_rmse_N']:.2f}"
+                )
+                row["ilc_rel_duration_first_last"] = (
+                    f"{il[0]['relative_duration']:.3f} -> {il[-1]['relative_duration']:.3f}"
+                )
+        out.append(row)
+    return out
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        return f"{v:.3f}" if abs(v) < 100 else f"{v:.1f}"
+    return str(v)
+
+
+def _markdown(rows: list[dict]) -> str:
+    if not rows:
+        return ""
+    cols = list(dict.fromkeys(k for r in rows for k in r))
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for r in rows:
+        lines.append("| " + " | ".join(_fmt(r.get(c, "")) for c in cols) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _write_table(rows: list[dict], stem: Path) -> None:
+    import csv
+
+    cols = list(dict.fromkeys(k for r in rows for k in r))
+    with open(stem.with_suffix(".csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=cols)
+        w.writeheader()
+        for r in rows:
+            w.writerow(r)
+    stem.with_suffix(".md").write_text(_markdown(rows))
+
+
+# --------------------------------------------------------------------------------------------
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="python -m sim.experiments.insertion",
+        description="Seed 000 §IV: generalized vs nearest-neighbour forces in peg-in-hole.",
+    )
+    p.add_argument("--out", default="insertion_output", help="output folder")
+    p.add_argument("--quick", action="store_true", help="small smoke configuration")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument("--n-jobs", type=int, default=2, help="joblib workers")
+    p.add_argument(
+        "--scheme",
+        nargs="+",
+        default=["cartesian_admittance"],
+        choices=list(SCHEMES),
+        help="execution scheme(s); several are compared side by side",
+    )
+    p.add_argument(
+        "--methods",
+        nargs="+",
+        default=["lwr", "nearest"],
+        help="reference force models: lwr nearest gmr stored",
+    )
+    p.add_argument("--ilc-repetitions", type=int, default=4)
+    args = p.parse_args(argv)
+    run_insertion_experiment(
+        methods=tuple(args.methods),
+        scheme=tuple(args.scheme),
+        n_jobs=args.n_jobs,
+        out=args.out,
+        quick=args.quick,
+        quiet=args.quiet,
+        ilc_repetitions=args.ilc_repetitions,
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
