@@ -303,6 +303,18 @@ def _check_channel_names(names: Any, c: int) -> tuple[str, ...]:
     return names
 
 
+def _check_wrench(
+    wrench: Any, channel_names: Any, T: int
+) -> tuple[NDArray[np.float64] | None, tuple[str, ...]]:
+    if wrench is None:
+        if channel_names is not None and len(tuple(channel_names)) != 0:
+            raise ValueError("channel_names: given without a wrench")
+        return None, ()
+    wrench = _check_rows(wrench, "wrench", T, None, "(T, channels) in N and N·m")
+    names = _check_channel_names(channel_names, wrench.shape[1])
+    return _readonly(wrench), names
+
+
 # --------------------------------------------------------------------------- Demonstration
 
 
@@ -391,14 +403,7 @@ class Demonstration:
                     accelerations, "accelerations", T, dof, f"(T, {dof}) to match the motion"
                 )
             )
-        if wrench is not None:
-            wrench = _check_rows(wrench, "wrench", T, None, "(T, channels) in N and N·m")
-            names = _check_channel_names(channel_names, wrench.shape[1])
-            wrench = _readonly(wrench)
-        else:
-            if channel_names is not None and len(tuple(channel_names)) != 0:
-                raise ValueError("channel_names: given without a wrench")
-            names = ()
+        wrench, names = _check_wrench(wrench, channel_names, T)
         self._t = _readonly(t)
         self._motion = _readonly(motion)
         self._wrench = wrench
@@ -592,6 +597,18 @@ class Demonstration:
             new = changes["params"] or {}
             args["param_units"] = {k: u for k, u in self._param_units.items() if k in new}
         args.update(changes)
+        if set(changes) <= {"wrench", "channel_names", "params", "param_units", "metadata"}:
+            # motion and time unchanged: share the validated (read-only) arrays and the
+            # kinematics derived from them; validate only what changes
+            new = object.__new__(Demonstration)
+            new.__dict__.update(self.__dict__)
+            new._wrench, new._channel_names = _check_wrench(
+                args["wrench"], args["channel_names"], self.n_samples
+            )
+            new._params = _check_params(args["params"])
+            new._param_units = _check_units(args["param_units"], new._params)
+            new._metadata = _check_metadata(args["metadata"])
+            return new
         t = args.pop("t")
         motion = args.pop("motion")
         wrench = args.pop("wrench")

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import signal
+from scipy import ndimage, signal
 
 from asm.data import Demonstration, DemonstrationLibrary, _slerp
 
@@ -448,15 +448,47 @@ def segment_contact(
 # --------------------------------------------------------------------------- moving average
 
 
-def _moving_average(x: NDArray, t: NDArray, window_s: float) -> NDArray:
+def _window_tolerance(t: NDArray, half: float) -> float:
+    # inclusive window; the relative slack keeps boundary samples of a uniform grid inside
+    return 1e-9 * max(half, float(np.min(np.diff(t))) if t.shape[0] > 1 else half)
+
+
+def _moving_average_search(x: NDArray, t: NDArray, window_s: float) -> NDArray:
+    """Any time grid: window bounds by binary search, sums by a cumulative sum."""
     half = 0.5 * window_s
-    # inclusive window; the relative slack keeps boundary samples on a uniform grid inside
-    tol = 1e-9 * max(half, float(np.min(np.diff(t))) if t.shape[0] > 1 else half)
+    tol = _window_tolerance(t, half)
     lo = np.searchsorted(t, t - half - tol, side="left")
     hi = np.searchsorted(t, t + half + tol, side="right")
-    ref = x.mean(axis=0)
+    ref = x.mean(axis=0)  # centring keeps the cumulative sum small (precision)
     c = np.vstack([np.zeros((1, x.shape[1])), np.cumsum(x - ref, axis=0)])
     return (c[hi] - c[lo]) / (hi - lo)[:, None] + ref
+
+
+def _moving_average(x: NDArray, t: NDArray, window_s: float) -> NDArray:
+    T = t.shape[0]
+    if T < 3:
+        return _moving_average_search(x, t, window_s)
+    dt = np.diff(t)
+    h0 = float(dt.mean())
+    if float(dt.max() - dt.min()) > 1e-9 * h0:
+        return _moving_average_search(x, t, window_s)
+    # uniform grid: the same inclusive window is 2 k + 1 samples, cut at the ends
+    half = 0.5 * window_s
+    k = math.floor((half + _window_tolerance(t, half)) / h0)
+    if k == 0:
+        return x.copy()
+    size = 2 * k + 1
+    xt = np.array(
+        x.T, order="C"
+    )  # a copy, channels in rows: the filter runs over contiguous memory
+    ref = xt.mean(axis=1, keepdims=True)
+    xt -= ref
+    sums = ndimage.uniform_filter1d(xt, size=size, axis=1, mode="constant")
+    i = np.arange(T)
+    counts = np.minimum(i, k) + np.minimum(T - 1 - i, k) + 1
+    sums *= size / counts
+    sums += ref
+    return np.ascontiguousarray(sums.T)
 
 
 def moving_average(

@@ -251,6 +251,16 @@ def test_moving_average_known_answers():
     z = rng.normal(size=300)
     direct = np.array([z[np.abs(tn - ti) <= 0.015].mean() for ti in tn])
     np.testing.assert_allclose(moving_average(z, 0.030, t=tn), direct, atol=1e-12)
+    # the uniform-grid fast path and the general path agree, windows of every size
+    from asm.preprocessing import _moving_average_search
+
+    zz = rng.normal(size=(500, 3))
+    for window in (0.0005, 0.001, 0.002, 0.0299, 0.030, 0.0301, 0.6, 2.0):
+        np.testing.assert_allclose(
+            moving_average(zz, window, t=t[:500]),
+            _moving_average_search(zz, t[:500], window),
+            atol=1e-12,
+        )
 
 
 def test_moving_average_on_recordings_and_bad_input():
@@ -260,6 +270,10 @@ def test_moving_average_on_recordings_and_bad_input():
     m = moving_average(d)
     np.testing.assert_allclose(m.wrench, moving_average(w, 0.030, t=t))
     np.testing.assert_array_equal(d.wrench, w)  # not modified in place
+    wf = np.asfortranarray(w)
+    before = wf.copy()
+    np.testing.assert_allclose(moving_average(wf, 0.030, dt=1e-3), m.wrench, atol=1e-12)
+    np.testing.assert_array_equal(wf, before)  # any memory layout: input untouched
     with pytest.raises(ValueError, match="t, dt: give exactly one"):
         moving_average(w)
     with pytest.raises(ValueError, match="t, dt: only for arrays"):
