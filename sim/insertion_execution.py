@@ -250,6 +250,34 @@ def joint_trajectory(env, poses: NDArray[np.float64], q0: NDArray | None = None)
     return np.asarray(out)
 
 
+def _approach(env, obs, target: NDArray[np.float64], duration: float, dt: float):
+    """Move the tool from its current pose to ``target`` (min-jerk, slerp), then settle."""
+    from asm.quaternion import qconj, qexp, qlog, qmul
+
+    p0 = np.asarray(_obs(obs, "tcp_pose"), dtype=np.float64)
+    q0 = p0[3:7]
+    qt = target[3:7] if float(target[3:7] @ q0) >= 0 else -target[3:7]
+    dq = qmul(qt, qconj(q0))
+    rot = 2.0 * np.asarray(qlog(dq))
+    dist = float(np.linalg.norm(target[:3] - p0[:3]))
+    if dist < 1e-4 and float(np.linalg.norm(rot)) < 1e-3:
+        return obs
+    if not (np.isfinite(duration) and duration > 0):
+        raise ValueError(f"approach_time: expected a positive duration in s, got {duration!r}")
+    n = max(1, math.ceil(duration / dt))
+    for k in range(1, n + 1):
+        u = k / n
+        sm = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)
+        pose = np.empty(7)
+        pose[:3] = p0[:3] + sm * (target[:3] - p0[:3])
+        pose[3:] = qmul(qexp(0.5 * sm * rot), q0)
+        pose[3:] /= np.linalg.norm(pose[3:])
+        obs = env.step(pose)
+    for _ in range(max(1, math.ceil(0.1 / dt))):
+        obs = env.step(np.concatenate([target[:3], qt]))
+    return obs
+
+
 def _skill_params(skill, env) -> dict[str, float]:
     """Task parameters of a skill as a dict: ``{"depth": h}`` for a single parameter."""
     p = getattr(skill, "params", None)
@@ -294,6 +322,7 @@ def execute(
     depth_tolerance: float = 0.005,
     joint_dmp_kwargs: dict | None = None,
     hold: float = 0.0,
+    approach_time: float = 0.5,
     record: bool = True,
 ) -> ExecutionResult:
     """Run one skill execution with on-line adaptation and phase stopping.
@@ -334,6 +363,12 @@ def execute(
         Keep controlling (adaptation on, DMP at its end) for this long (s) after the progress
         reached 1, e.g. to let a contact force settle. :attr:`ExecutionResult.duration`
         remains the time at which the progress reached 1.
+    approach_time : float, default=0.5
+        The environment resets the tool a little above the hole, while a skill learned from
+        recordings segmented at the first contact starts at the hole. Before the execution
+        the tool is moved to the DMP's start pose along a minimum-jerk path (slerp for the
+        orientation) of this duration (s), then held for 0.1 s; this approach is not part
+        of the result (times start after it). Skipped when the tool is already there.
     record : bool, default=True
         Build :attr:`ExecutionResult.recording`.
 
@@ -373,6 +408,12 @@ def execute(
         dmp.reset()
     wall0 = time.perf_counter()
     obs = env.reset()
+    pre_stop: str | None = None
+    try:
+        obs = _approach(env, obs, _dmp_start(dmp), approach_time, dt)
+    except SafetyStop as exc:
+        pre_stop = f"protective stop: {exc.reason} (during the approach)"
+        obs = env.obs if getattr(env, "obs", None) is not None else obs
     if scheme == "joint_coupling":
         ts, poses = _nominal_rollout(skill.dmp, dt)
         qs = joint_trajectory(env, poses, np.asarray(_obs(obs, "q"), dtype=np.float64))
@@ -401,6 +442,8 @@ def execute(
     t0 = float(_obs(obs, "t"))
     pose_d = np.asarray(_obs(obs, "tcp_pose"), dtype=np.float64)
     ad_off = np.zeros(6)
+    if pre_stop is not None:
+        stop_reason, protective = pre_stop, True
     while True:
         tcp = np.asarray(_obs(obs, "tcp_pose"), dtype=np.float64)
         w = np.asarray(_obs(obs, "wrench"), dtype=np.float64)
@@ -413,6 +456,9 @@ def execute(
         T_tcp[i] = tcp
         T_depth[i] = float(_obs(obs, "insertion_depth"))
         T_ad[i] = ad_off
+        if pre_stop is not None:
+            T_cmd[i] = tcp
+            break
         if s >= 1.0 - 1e-9:
             if not finished:
                 finished = True
