@@ -826,7 +826,7 @@ class Demonstration:
           names are kept as written, in file order), N and N·m; further sensor columns may be
           named in ``channels``.
 
-        Lines starting with ``#`` are comments; a first line ``# asm-demonstration {json}``
+        ``#`` starts a comment (whole line or trailing); a first line ``# asm-demonstration {json}``
         (written by :meth:`to_csv`) supplies kind, task parameters, units and metadata.
         Arguments given here take precedence over it. Any other column raises unless listed
         in ``ignore`` — nothing is dropped silently.
@@ -936,7 +936,8 @@ def _read_csv(path: Path, delimiter: str) -> tuple[dict, list[str], NDArray]:
             if not isinstance(head, dict):
                 raise ValueError(f"path: {os.fspath(path)!r} line {i}: header must be an object")
             continue
-        if line.lstrip().startswith("#") or not line.strip():
+        line = line.split("#", 1)[0]  # comments: whole lines or trailing
+        if not line.strip():
             continue
         body.append((i, line))
     if not body:
@@ -948,7 +949,7 @@ def _read_csv(path: Path, delimiter: str) -> tuple[dict, list[str], NDArray]:
         )
     if all(_is_number(h) for h in header):
         raise ValueError(f"path: {os.fspath(path)!r}: the first row must be a header of names")
-    data = _parse_numbers(path, header, body[1:], delimiter)
+    data = _parse_numbers(path, header, body[1:], delimiter, header_line=body[0][0])
     if "data_schema_version" in head and head["data_schema_version"] != DATA_SCHEMA_VERSION:
         raise ValueError(
             f"path: {os.fspath(path)!r}: unsupported data_schema_version "
@@ -958,15 +959,28 @@ def _read_csv(path: Path, delimiter: str) -> tuple[dict, list[str], NDArray]:
 
 
 def _parse_numbers(
-    path: Path, header: list[str], body: list[tuple[int, str]], delimiter: str
+    path: Path,
+    header: list[str],
+    body: list[tuple[int, str]],
+    delimiter: str,
+    *,
+    header_line: int,
 ) -> NDArray[np.float64]:
     if not body:
         return np.empty((0, len(header)))
-    # fast path: numpy's parser; on any failure, the row-by-row path finds and names the line
+    # fast path: numpy's parser on the file after the header (comment and blank lines are
+    # skipped by both paths); on any failure the row-by-row path finds and names the line
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")
-            data = np.loadtxt([b for _, b in body], delimiter=delimiter, ndmin=2, dtype=np.float64)
+            data = np.loadtxt(
+                path,
+                delimiter=delimiter,
+                comments="#",
+                skiprows=header_line,
+                ndmin=2,
+                dtype=np.float64,
+            )
         if data.shape == (len(body), len(header)):
             return data
     except (ValueError, UserWarning):

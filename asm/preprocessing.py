@@ -478,9 +478,8 @@ def _moving_average(x: NDArray, t: NDArray, window_s: float) -> NDArray:
     if k == 0:
         return x.copy()
     size = 2 * k + 1
-    xt = np.array(
-        x.T, order="C"
-    )  # a copy, channels in rows: the filter runs over contiguous memory
+    # a copy with channels in rows, so the filter runs over contiguous memory
+    xt = np.array(x.T, order="C")
     ref = xt.mean(axis=1, keepdims=True)
     xt -= ref
     sums = ndimage.uniform_filter1d(xt, size=size, axis=1, mode="constant")

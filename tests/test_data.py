@@ -517,6 +517,17 @@ def test_csv_plain_file_with_header(tmp_path):
     assert d.params == {"depth": 0.1}
     d2 = Demonstration.from_csv(p, channels=["temp"])
     assert d2.channel_names[-1] == "temp" and d2.n_channels == 7
+    # comments, blank lines and quoted numbers (the csv-module path) read the same values
+    p2 = tmp_path / "commented.csv"
+    p2.write_text("# recorded on the bench\n\nt,q0,Fx\n0.0,1.5,2  # first\n\n# pause\n1.0,2.5,3\n")
+    p3 = tmp_path / "quoted.csv"
+    p3.write_text('t,q0,Fx\n"0.0","1.5","2"\n"1.0","2.5","3"\n')
+    for path in (p2, p3):
+        e = Demonstration.from_csv(path, channels=[])
+        np.testing.assert_array_equal(e.t, [0.0, 1.0])
+        np.testing.assert_array_equal(e.motion[:, 0], [1.5, 2.5])
+        np.testing.assert_array_equal(e.wrench[:, 0], [2.0, 3.0])
+        assert e.channel_names == ("Fx",)
 
 
 def test_csv_malformed_files(tmp_path):
