@@ -13,6 +13,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import scipy.sparse
 from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
@@ -31,12 +32,21 @@ class ProfileRegressorBase(RegressorMixin, BaseEstimator):
         self, X: ArrayLike, y: ArrayLike
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], list[tuple[int, int]]]:
         if y is None:
-            raise ValueError(f"y: {type(self).__name__} requires y (the sensor channels)")
-        Xa, ya = check_table(X, y)
-        # scikit-learn bookkeeping (n_features_in_, feature_names_in_); cannot fail after
-        # check_table, which is stricter.
-        validate_data(self, X, y, reset=True, multi_output=True, y_numeric=True)
-        self.y_ndim_ = 1 if np.ndim(y) == 1 else 2
+            raise ValueError(
+                f"y: {type(self).__name__} requires y to be passed, but the target y is None"
+            )
+        _reject_sparse(X, "X")
+        _reject_sparse(y, "y")
+        # scikit-learn's checks and bookkeeping first (n_features_in_, feature names, its
+        # standard messages for NaN/inf, complex, empty input), then the table contract
+        Xv, yv = validate_data(self, X, y, reset=True, multi_output=True, y_numeric=True)
+        if Xv.shape[0] < 2:
+            raise ValueError(
+                f"X: a recording needs at least 2 samples over progress s, got "
+                f"n_samples={Xv.shape[0]}"
+            )
+        Xa, ya = check_table(Xv, yv)
+        self.y_ndim_ = 1 if np.ndim(yv) == 1 else 2
         bounds = recording_bounds(Xa)
         self.n_params_ = Xa.shape[1] - 1
         self.n_channels_ = ya.shape[1]
@@ -58,8 +68,9 @@ class ProfileRegressorBase(RegressorMixin, BaseEstimator):
             Expected sensor values (the units of ``y``).
         """
         check_is_fitted(self)
-        validate_data(self, X, reset=False, ensure_all_finite=False)
-        Xa, _ = check_table(X, n_features=self.n_features_in_)
+        _reject_sparse(X, "X")
+        Xv = validate_data(self, X, reset=False)
+        Xa, _ = check_table(Xv, n_features=self.n_features_in_)
         params = Xa[:, :-1]
         s = Xa[:, -1]
         out = np.empty((Xa.shape[0], self.n_channels_))
@@ -157,6 +168,14 @@ class ProfileRegressorBase(RegressorMixin, BaseEstimator):
                 raise ValueError("path: feature_names_in_ does not match n_features_in_")
             est.feature_names_in_ = np.asarray(names, dtype=object)
         return est
+
+
+def _reject_sparse(a: Any, name: str) -> None:
+    if scipy.sparse.issparse(a):
+        raise TypeError(
+            f"{name}: sparse input is not supported (a table of task parameters and progress "
+            f"is dense); pass a dense array, e.g. {name}.toarray()"
+        )
 
 
 def require_shape(
