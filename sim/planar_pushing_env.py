@@ -1,0 +1,845 @@
+"""Planar pushing in pymunk: the pushing task of Girgin and Ugur (seed 002 §III) seen from above.
+
+A three-joint planar arm (shoulder, elbow, wrist; all axes vertical) carries a closed gripper
+that pushes a 5 kg box (8 × 8 cm footprint) across a table with its side. The arm is
+position controlled and stiff, like a robot in joint position mode: each control tick a joint
+servo turns the commanded joint target (and optional feed-forward velocity) into a joint
+velocity, the joints integrate it, and the gripper -- a kinematic pymunk body -- is moved along
+with the forward kinematics by velocity, so pymunk resolves the contact with the box
+correctly. The box lies on the table with Coulomb support friction.
+
+Frames and units
+----------------
+World frame = robot base frame seen from above: ``x`` frontal (away from the robot), ``y`` to
+the robot's left, yaw counter-clockwise about the vertical. Metres, radians, seconds, newtons.
+
+The end-effector frame sits at the centre of the gripper's pushing face; its ``x`` axis is the
+face normal (the pushing direction). ``ee_pose = (x, y, phi)`` with
+``phi = q1 + q2 + q3 + hand_offset``.
+
+The wrench ``[Fx, Fy, Mz]`` is what the environment (the box) exerts on the gripper, in the
+world frame, the moment taken about the end-effector point. The Jacobian has the matching rows
+``[vx, vy, wz]`` of that point, so ``J.T @ wrench`` are the joint torques the contact causes,
+and :class:`asm.coupling.ForceCoupling` can use both directly.
+
+Table friction
+--------------
+``support="points"`` (default) puts four Coulomb friction points under the box, each a
+``PivotJoint`` to the static body with ``max_bias = 0`` and ``max_force = mu m g / 4``, at
+``(±d, ±d)`` with ``d = 0.2706 · side`` so that the largest friction force is ``mu m g`` and the
+largest friction torque is ``mu m g · 0.383 · side``, the values of a uniformly loaded square.
+Unlike the single pivot + gear joint of ``support="center"`` (the recipe of
+``shared/SIMULATION.md``), the points couple sliding and turning like a real footprint (a box
+pushed off-centre turns), which the curved push needs. The iterative solver clamps each
+point's impulse direction approximately: pure sliding comes out with an effective friction
+about 4 % below ``mu`` (measured, 14.07 N instead of 14.72 N for the defaults).
+
+pymunk multiplies the two shapes' friction coefficients; the gripper-box coefficient is
+``mu_contact`` (the gripper shape gets friction 1). ``collision_slop`` is 1e-4 m.
+
+Moment about the end-effector point
+-----------------------------------
+pymunk exposes the total contact impulse of an arbiter but not its split over the contact
+points, so the moment is computed as if the total force acted at the centroid of the contact
+points. That is exact for a single contact point and for a symmetric face contact.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pymunk
+from numpy.typing import ArrayLike, NDArray
+
+from sim.faults import SafetyLimits, SafetyStop, SimulationFault
+
+__all__ = [
+    "PlanarArm",
+    "PlanarObservation",
+    "PlanarPushingEnv",
+    "default_push_path",
+]
+
+GRAVITY = 9.81
+
+# Nominal scene (world frame, metres): where the box is placed for the taught push.
+NOMINAL_BOX_POSE = (0.50, -0.20, 0.0)
+
+
+# --------------------------------------------------------------------------- kinematics
+@dataclass(frozen=True)
+class PlanarArm:
+    """Kinematics of the three-joint planar arm.
+
+    Parameters
+    ----------
+    lengths : tuple of 3 floats, default=(0.40, 0.40, 0.12)
+        Shoulder→elbow, elbow→wrist, wrist→pushing-face centre (m).
+    hand_offset : float, default=1.7307
+        Angle of the pushing-face normal relative to the hand link's zero (rad): the gripper is
+        mounted so that the wrist joint reads about 0.7 rad at the end of the taught push.
+    joint_lower, joint_upper : tuple of 3 floats
+        Joint limits (rad).
+    max_speed : tuple of 3 floats
+        Joint speed limits (rad/s); Baxter's shoulder/elbow and wrist values.
+    """
+
+    lengths: tuple[float, float, float] = (0.40, 0.40, 0.12)
+    hand_offset: float = 1.7307
+    joint_lower: tuple[float, float, float] = (-2.6, -2.6, -2.6)
+    joint_upper: tuple[float, float, float] = (2.6, 2.6, 2.6)
+    max_speed: tuple[float, float, float] = (1.5, 1.5, 4.0)
+
+    def fk(self, q: ArrayLike) -> NDArray[np.float64]:
+        """End-effector pose ``(x, y, phi)`` of joint angles ``q`` (3,) or (T, 3)."""
+        q = np.asarray(q, dtype=np.float64)
+        l1, l2, l3 = self.lengths
+        a1 = q[..., 0]
+        a2 = a1 + q[..., 1]
+        a3 = a2 + q[..., 2]
+        x = l1 * np.cos(a1) + l2 * np.cos(a2) + l3 * np.cos(a3)
+        y = l1 * np.sin(a1) + l2 * np.sin(a2) + l3 * np.sin(a3)
+        return np.stack([x, y, a3 + self.hand_offset], axis=-1)
+
+    def fk_fast(self, q0: float, q1: float, q2: float) -> tuple[float, float, float]:
+        """Scalar forward kinematics (control-loop fast path)."""
+        l1, l2, l3 = self.lengths
+        a1 = q0
+        a2 = a1 + q1
+        a3 = a2 + q2
+        return (
+            l1 * math.cos(a1) + l2 * math.cos(a2) + l3 * math.cos(a3),
+            l1 * math.sin(a1) + l2 * math.sin(a2) + l3 * math.sin(a3),
+            a3 + self.hand_offset,
+        )
+
+    def jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Jacobian (3, 3) of ``[vx, vy, wz]`` of the end-effector point w.r.t. the joints."""
+        q = np.asarray(q, dtype=np.float64)
+        l1, l2, l3 = self.lengths
+        a1 = q[0]
+        a2 = a1 + q[1]
+        a3 = a2 + q[2]
+        s1, s2, s3 = l1 * math.sin(a1), l2 * math.sin(a2), l3 * math.sin(a3)
+        c1, c2, c3 = l1 * math.cos(a1), l2 * math.cos(a2), l3 * math.cos(a3)
+        return np.array(
+            [
+                [-(s1 + s2 + s3), -(s2 + s3), -s3],
+                [c1 + c2 + c3, c2 + c3, c3],
+                [1.0, 1.0, 1.0],
+            ]
+        )
+
+    def ik(self, pose: ArrayLike, *, elbow: int = -1) -> NDArray[np.float64]:
+        """Closed-form inverse kinematics of poses ``(x, y, phi)`` (3,) or (T, 3).
+
+        Parameters
+        ----------
+        pose : array-like of shape (3,) or (T, 3)
+            End-effector positions (m) and face-normal headings (rad).
+        elbow : {-1, +1}, default=-1
+            Sign of the elbow angle (``-1``: elbow to the right of the shoulder-wrist line).
+
+        Raises
+        ------
+        ValueError
+            If a pose is out of reach or ``elbow`` is not ±1.
+        """
+        if elbow not in (-1, 1):
+            raise ValueError(f"elbow: expected -1 or +1, got {elbow!r}")
+        p = np.asarray(pose, dtype=np.float64)
+        single = p.ndim == 1
+        p = np.atleast_2d(p)
+        if p.shape[1] != 3 or not np.all(np.isfinite(p)):
+            raise ValueError(f"pose: expected finite (x, y, phi) rows, got shape {p.shape}")
+        l1, l2, l3 = self.lengths
+        a3 = p[:, 2] - self.hand_offset
+        wx = p[:, 0] - l3 * np.cos(a3)
+        wy = p[:, 1] - l3 * np.sin(a3)
+        c2 = (wx**2 + wy**2 - l1**2 - l2**2) / (2 * l1 * l2)
+        if np.any(np.abs(c2) > 1.0):
+            k = int(np.flatnonzero(np.abs(c2) > 1.0)[0])
+            raise ValueError(f"pose: row {k} {p[k].round(4).tolist()} is out of the arm's reach")
+        q2 = elbow * np.arccos(c2)
+        q1 = np.arctan2(wy, wx) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
+        q3 = a3 - q1 - q2
+        q = np.stack([q1, q2, np.unwrap(q3)], axis=1)
+        return q[0] if single else q
+
+
+def default_push_path(
+    final_wrist_angle: float = 0.7,
+    *,
+    duration: float = 4.0,
+    control_dt: float = 0.001,
+    arm: PlanarArm | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The curved push taught once (scripted kinesthetic teaching), in joint space.
+
+    The gripper starts 1 cm behind the nominal box, closes the gap and pushes the box
+    along a left-turning arc of radius 0.15 m through 90° starting straight ahead (+x; box
+    path length 0.236 m), with its face normal along the path tangent, in ``duration`` seconds with
+    a minimum-jerk time law. The wrist joint ends at 0.70 rad on this path; another
+    ``final_wrist_angle`` adds a wrist offset growing with the same time law to
+    ``final_wrist_angle - 0.70`` at the end (seed 002 §III-G sets different final wrist angles
+    for different final positions), so the gripper turns more or less and the box ends
+    elsewhere.
+
+    Parameters
+    ----------
+    final_wrist_angle : float, default=0.7
+        Wrist joint angle at the end of the push (rad).
+    duration : float, default=4.0
+        Duration of the push (s).
+    control_dt : float, default=0.001
+        Sample period (s).
+    arm : PlanarArm, optional
+        Arm kinematics (default :class:`PlanarArm`).
+
+    Returns
+    -------
+    t : ndarray of shape (T,)
+        Time stamps from 0 to ``duration`` (s).
+    q : ndarray of shape (T, 3)
+        Joint angles (rad).
+    """
+    arm = arm or PlanarArm()
+    if not np.isfinite(final_wrist_angle):
+        raise ValueError(f"final_wrist_angle: expected a finite angle, got {final_wrist_angle}")
+    if not duration > 0 or not control_dt > 0:
+        raise ValueError("duration, control_dt: expected positive times (s)")
+    n = round(duration / control_dt) + 1
+    t = np.linspace(0.0, duration, n)
+    u = t / duration
+    s_law = 10 * u**3 - 15 * u**4 + 6 * u**5
+    ee = _push_ee_path(s_law)
+    q = arm.ik(ee)
+    offset = float(final_wrist_angle) - q[-1, 2]
+    q[:, 2] += offset * s_law
+    return t, q
+
+
+# Geometry of the taught path (box centre path), see default_push_path.
+_HEADING0 = 0.0  # initial push direction (rad, world frame)
+_STRAIGHT = 0.0
+_RADIUS = 0.15
+_TURN = math.radians(90.0)  # signed: positive turns left
+_GAP = 0.01  # initial gap between gripper face and box (m)
+_BOX_SIDE = 0.08
+
+
+def _box_centre_path(s_arc: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Nominal box centre path (x, y, heading) at arc length ``s_arc`` (m) from the start."""
+    x0, y0, _ = NOMINAL_BOX_POSE
+    s = np.asarray(s_arc, dtype=np.float64)
+    h0 = _HEADING0
+    sign = 1.0 if _TURN >= 0 else -1.0
+    lin = np.minimum(s, _STRAIGHT)
+    theta = sign * np.clip((s - _STRAIGHT) / _RADIUS, 0.0, abs(_TURN) / 1.0)
+    # straight part
+    px = x0 + lin * math.cos(h0)
+    py = y0 + lin * math.sin(h0)
+    # arc part: centre to the left (sign > 0) or right of the straight segment's end
+    cx = px - sign * _RADIUS * math.sin(h0)
+    cy = py + sign * _RADIUS * math.cos(h0)
+    ax = cx + sign * _RADIUS * np.sin(h0 + theta)
+    ay = cy - sign * _RADIUS * np.cos(h0 + theta)
+    out = np.empty((*s.shape, 3))
+    out[..., 0] = ax
+    out[..., 1] = ay
+    out[..., 2] = h0 + theta
+    return out
+
+
+def _push_ee_path(progress: NDArray[np.float64]) -> NDArray[np.float64]:
+    """End-effector poses for path progress in [0, 1]: first close the gap, then push."""
+    total = _GAP + _STRAIGHT + _RADIUS * abs(_TURN)
+    sigma = np.asarray(progress, dtype=np.float64) * total
+    box = _box_centre_path(np.clip(sigma - _GAP, 0.0, None))
+    back = 0.5 * _BOX_SIDE + np.clip(_GAP - sigma, 0.0, None)
+    ee = np.empty_like(box)
+    ee[:, 0] = box[:, 0] - back * np.cos(box[:, 2])
+    ee[:, 1] = box[:, 1] - back * np.sin(box[:, 2])
+    ee[:, 2] = box[:, 2]
+    return ee
+
+
+def nominal_box_target() -> NDArray[np.float64]:
+    """Box pose ``(x, y, yaw)`` at the end of the nominal taught path (m, rad)."""
+    return _box_centre_path(np.array(_STRAIGHT + _RADIUS * abs(_TURN)))
+
+
+# --------------------------------------------------------------------------- observation
+@dataclass
+class PlanarObservation:
+    """One control tick's observation (all in the world frame)."""
+
+    t: float
+    q: NDArray[np.float64]
+    qd: NDArray[np.float64]
+    ee_pose: NDArray[np.float64]  # (x, y, phi)
+    wrench: NDArray[np.float64]  # [Fx, Fy, Mz] on the gripper
+    jacobian: NDArray[np.float64]  # (3, 3) rows [vx, vy, wz]
+    box_pose: NDArray[np.float64]  # (x, y, yaw)
+    contact: bool
+    stop_reason: str | None = None
+    saturated: bool = False
+
+    def __getitem__(self, key: str) -> Any:  # dict-style access, like a gym info dict
+        return getattr(self, key)
+
+
+@dataclass
+class _Log:
+    t: list[float] = field(default_factory=list)
+    q: list[NDArray[np.float64]] = field(default_factory=list)
+    wrench: list[NDArray[np.float64]] = field(default_factory=list)
+    box: list[tuple[float, float, float]] = field(default_factory=list)
+    ee: list[tuple[float, float, float]] = field(default_factory=list)
+    contact: list[bool] = field(default_factory=list)
+
+
+# --------------------------------------------------------------------------- environment
+class PlanarPushingEnv:
+    """A planar arm pushing a box across a table (pymunk), seeded, with safety limits.
+
+    Parameters
+    ----------
+    misplacement : float, default=0.0
+        How much further from the robot (along +x, the frontal direction) the box is placed
+        than in the taught scene (m). Seed 002's "misplaced" condition is 0.05.
+    box_yaw : float, default=0.0
+        Extra yaw of the box at placement (rad).
+    seed : int, default=0
+        Seeds the placement noise and the sensor noise.
+    control_dt : float, default=0.001
+        Control period (s); physics runs ``substeps`` steps per tick.
+    placement_noise : float, default=0.002
+        Standard deviation of the box placement in x and y (m), drawn at each reset.
+    yaw_noise : float, default=0.01
+        Standard deviation of the box yaw at placement (rad).
+    wrench_noise : float, default=0.2
+        Standard deviation of white sensor noise on Fx, Fy (N) and, scaled by 0.02 m, on Mz.
+    sensor_tau : float, default=0.005
+        Time constant of the sensor's first-order low-pass filter (s); 0 disables it.
+    box_mass, box_side : float
+        5 kg and 0.08 m (seed 002 §III-A).
+    mu_table : float, default=0.3
+        Box-table friction coefficient.
+    mu_contact : float, default=0.5
+        Gripper-box friction coefficient.
+    gripper_width, gripper_depth : float
+        Pushing face width 0.04 m (the closed gripper's side), depth 0.02 m.
+    support : {"points", "center"}, default="points"
+        Table-friction model (see the module notes).
+    substeps : int, default=1
+        Physics steps per control tick.
+    iterations : int, default=10
+        pymunk solver iterations.
+    servo_gain : float, default=200.0
+        Joint servo position gain (1/s): ``qd = qd_target + servo_gain * (q_target - q)``,
+        saturated at the joint speed limits (actuator saturation; flagged in the observation).
+    max_force : float, default=120.0
+        Protective stop threshold on the contact force magnitude (N).
+    max_tracking_error : float, default=0.3
+        Protective stop threshold on ``|q_target - q|`` per joint (rad), the following error
+        fault of a position-controlled robot.
+    max_penetration : float, default=0.005
+        Gripper-box penetration regarded as a physics blow-up (m).
+    max_box_speed : float, default=3.0
+        Box speed regarded as a physics blow-up (m/s).
+    wrist_stiffness : (float, float) or None, default=(3000.0, 30.0)
+        Translational (N/m) and rotational (N·m/rad) stiffness between the arm's flange and
+        the gripper, standing for the series-elastic compliance of Baxter's joints; the
+        gripper is then a dynamic body (``gripper_mass``, ``gripper_inertia``) on a spring
+        with damping ratio 0.7, and the wrench is read from the spring like a wrist
+        force/torque sensor. ``None``: a rigid, kinematic gripper whose wrench comes from the
+        contact impulses (impacts then give force spikes of hundreds of newtons).
+    gripper_mass : float, default=0.5
+        Mass of the compliant gripper (kg).
+    gripper_inertia : float, default=2e-3
+        Moment of inertia of the compliant gripper about the pushing-face centre (kg·m²).
+    arm : PlanarArm, optional
+        Arm kinematics and limits.
+    q_home : array-like of shape (3,), optional
+        Start joints; default: the first sample of :func:`default_push_path`.
+    """
+
+    n_joints = 3
+    joint_names = ("shoulder", "elbow", "wrist")
+    wrench_names = ("Fx", "Fy", "Mz")
+
+    def __init__(
+        self,
+        misplacement: float = 0.0,
+        box_yaw: float = 0.0,
+        seed: int = 0,
+        control_dt: float = 0.001,
+        *,
+        placement_noise: float = 0.002,
+        yaw_noise: float = 0.01,
+        wrench_noise: float = 0.2,
+        sensor_tau: float = 0.005,
+        box_mass: float = 5.0,
+        box_side: float = 0.08,
+        mu_table: float = 0.3,
+        mu_contact: float = 0.5,
+        gripper_width: float = 0.04,
+        gripper_depth: float = 0.02,
+        support: str = "points",
+        substeps: int = 1,
+        iterations: int = 10,
+        servo_gain: float = 200.0,
+        max_force: float = 120.0,
+        max_tracking_error: float = 0.3,
+        max_penetration: float = 0.005,
+        max_box_speed: float = 3.0,
+        wrist_stiffness: tuple[float, float] | None = (3000.0, 30.0),
+        gripper_mass: float = 0.5,
+        gripper_inertia: float = 2e-3,
+        arm: PlanarArm | None = None,
+        q_home: ArrayLike | None = None,
+    ) -> None:
+        for name, v in (("misplacement", misplacement), ("box_yaw", box_yaw)):
+            if not np.isfinite(v):
+                raise ValueError(f"{name}: expected a finite number, got {v!r}")
+        for name, v in (
+            ("control_dt", control_dt),
+            ("box_mass", box_mass),
+            ("box_side", box_side),
+            ("gripper_width", gripper_width),
+            ("gripper_depth", gripper_depth),
+            ("servo_gain", servo_gain),
+            ("max_force", max_force),
+            ("max_tracking_error", max_tracking_error),
+            ("max_penetration", max_penetration),
+            ("max_box_speed", max_box_speed),
+        ):
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"{name}: expected a positive finite number, got {v!r}")
+        for name, v in (
+            ("placement_noise", placement_noise),
+            ("yaw_noise", yaw_noise),
+            ("wrench_noise", wrench_noise),
+            ("sensor_tau", sensor_tau),
+            ("mu_table", mu_table),
+            ("mu_contact", mu_contact),
+        ):
+            if not (np.isfinite(v) and v >= 0):
+                raise ValueError(f"{name}: expected a non-negative finite number, got {v!r}")
+        if support not in ("points", "center"):
+            raise ValueError(f"support: expected 'points' or 'center', got {support!r}")
+        if int(substeps) != substeps or substeps < 1:
+            raise ValueError(f"substeps: expected a positive integer, got {substeps!r}")
+        if int(iterations) != iterations or iterations < 1:
+            raise ValueError(f"iterations: expected a positive integer, got {iterations!r}")
+        self.misplacement = float(misplacement)
+        self.box_yaw = float(box_yaw)
+        self.seed = int(seed)
+        self.control_dt = float(control_dt)
+        self.placement_noise = float(placement_noise)
+        self.yaw_noise = float(yaw_noise)
+        self.wrench_noise = float(wrench_noise)
+        self.sensor_tau = float(sensor_tau)
+        self.box_mass = float(box_mass)
+        self.box_side = float(box_side)
+        self.mu_table = float(mu_table)
+        self.mu_contact = float(mu_contact)
+        self.gripper_width = float(gripper_width)
+        self.gripper_depth = float(gripper_depth)
+        self.support = support
+        self.substeps = int(substeps)
+        self.iterations = int(iterations)
+        self.servo_gain = float(servo_gain)
+        self.max_tracking_error = float(max_tracking_error)
+        self.max_penetration = float(max_penetration)
+        self.max_box_speed = float(max_box_speed)
+        if wrist_stiffness is not None:
+            ws = tuple(float(v) for v in wrist_stiffness)
+            if len(ws) != 2 or not all(np.isfinite(v) and v > 0 for v in ws):
+                raise ValueError(
+                    "wrist_stiffness: expected (N/m, N·m/rad) positive finite, or None for a "
+                    f"rigid gripper, got {wrist_stiffness!r}"
+                )
+            wrist_stiffness = ws
+        for name, v in (("gripper_mass", gripper_mass), ("gripper_inertia", gripper_inertia)):
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"{name}: expected a positive finite number, got {v!r}")
+        self.wrist_stiffness = wrist_stiffness
+        self.gripper_mass = float(gripper_mass)
+        self.gripper_inertia = float(gripper_inertia)
+        if wrist_stiffness is not None:
+            # damping ratio 0.7 of the gripper on its wrist spring
+            self._wrist_damping = (
+                1.4 * math.sqrt(wrist_stiffness[0] * self.gripper_mass),
+                1.4 * math.sqrt(wrist_stiffness[1] * self.gripper_inertia),
+            )
+        self.arm = arm or PlanarArm()
+        if q_home is None:
+            q_home = default_push_path(arm=self.arm)[1][0]
+        q_home = np.asarray(q_home, dtype=np.float64)
+        if q_home.shape != (3,) or not np.all(np.isfinite(q_home)):
+            raise ValueError(f"q_home: expected 3 finite joint angles (rad), got {q_home!r}")
+        self.q_home = q_home
+        self.safety = SafetyLimits(
+            max_force=float(max_force),
+            joint_lower=np.array(self.arm.joint_lower),
+            joint_upper=np.array(self.arm.joint_upper),
+            joint_names=list(self.joint_names),
+        )
+        self._max_speed = tuple(float(v) for v in self.arm.max_speed)
+        self._rng = np.random.default_rng(self.seed)
+        self._space: pymunk.Space | None = None
+        self.box_start_pose = np.array(NOMINAL_BOX_POSE)
+        self._log = _Log()
+
+    # ---------------------------------------------------------------- scene
+    def _build(self, box_pose: NDArray[np.float64], q: NDArray[np.float64]) -> None:
+        space = pymunk.Space()
+        space.gravity = (0.0, 0.0)
+        space.collision_slop = 1e-4
+        space.iterations = self.iterations
+        space.sleep_time_threshold = float("inf")
+        m, a = self.box_mass, self.box_side
+        box = pymunk.Body(m, pymunk.moment_for_box(m, (a, a)))
+        box.position = (float(box_pose[0]), float(box_pose[1]))
+        box.angle = float(box_pose[2])
+        box_shape = pymunk.Poly.create_box(box, (a, a))
+        box_shape.friction = self.mu_contact
+        space.add(box, box_shape)
+        fmax = self.mu_table * m * GRAVITY
+        if self.support == "points":
+            d = 0.2706 * a
+            for dx, dy in ((-d, -d), (-d, d), (d, -d), (d, d)):
+                j = pymunk.PivotJoint(space.static_body, box, (0.0, 0.0), (dx, dy))
+                j.max_bias = 0.0
+                j.max_force = fmax / 4.0
+                space.add(j)
+        else:
+            j = pymunk.PivotJoint(space.static_body, box, (0.0, 0.0), (0.0, 0.0))
+            j.max_bias = 0.0
+            j.max_force = fmax
+            g = pymunk.GearJoint(space.static_body, box, 0.0, 1.0)
+            g.max_bias = 0.0
+            g.max_force = fmax * 0.383 * a
+            space.add(j, g)
+        w, dpt = self.gripper_width, self.gripper_depth
+        if self.wrist_stiffness is None:
+            grip = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        else:
+            grip = pymunk.Body(self.gripper_mass, self.gripper_inertia)
+        # face centre at the body origin, the gripper extends behind it (-x)
+        verts = [(0.0, -w / 2), (0.0, w / 2), (-dpt, w / 2), (-dpt, -w / 2)]
+        grip_shape = pymunk.Poly(grip, verts)
+        grip_shape.friction = 1.0
+        x, y, phi = self.arm.fk_fast(*q)
+        grip.position = (x, y)
+        grip.angle = phi
+        space.add(grip, grip_shape)
+        self._space, self._box, self._grip, self._grip_shape = space, box, grip, grip_shape
+
+    # ---------------------------------------------------------------- API
+    def reset(self, q0: ArrayLike | None = None) -> PlanarObservation:
+        """Place the box (nominal + misplacement + seeded noise) and the arm at ``q0``.
+
+        Parameters
+        ----------
+        q0 : array-like of shape (3,), optional
+            Start joint angles (rad); default ``q_home``.
+        """
+        q = self.q_home.copy() if q0 is None else np.asarray(q0, dtype=np.float64).copy()
+        if q.shape != (3,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"q0: expected 3 finite joint angles (rad), got {q0!r}")
+        reason = self.safety.violation(q=q)
+        if reason is not None:
+            raise ValueError(f"q0: {reason}")
+        x0, y0, yaw0 = NOMINAL_BOX_POSE
+        noise = self._rng.normal(size=3) * (
+            self.placement_noise,
+            self.placement_noise,
+            self.yaw_noise,
+        )
+        self.box_start_pose = np.array(
+            [x0 + self.misplacement + noise[0], y0 + noise[1], yaw0 + self.box_yaw + noise[2]]
+        )
+        self._build(self.box_start_pose, q)
+        self._q = q
+        self._qd = np.zeros(3)
+        self._t = 0.0
+        self._wf = np.zeros(3)  # filtered wrench
+        self._log = _Log()
+        obs = self._observe(np.zeros(3), False, False)
+        self._record(obs)
+        return obs
+
+    def step(self, q_target: ArrayLike, qd_target: ArrayLike | None = None) -> PlanarObservation:
+        """Advance one control tick with the joint servo tracking ``q_target``.
+
+        Parameters
+        ----------
+        q_target : array-like of shape (3,)
+            Commanded joint angles (rad).
+        qd_target : array-like of shape (3,), optional
+            Feed-forward joint velocities (rad/s).
+
+        Raises
+        ------
+        ValueError
+            If a command is not 3 finite numbers.
+        SafetyStop
+            Force threshold, joint limit or following error exceeded.
+        SimulationFault
+            Non-finite state, excessive penetration or a box speed blow-up.
+        """
+        if self._space is None:
+            raise RuntimeError("step: call reset() first")
+        qt = q_target if isinstance(q_target, np.ndarray) else np.asarray(q_target, float)
+        if qt.shape != (3,) or not np.isfinite(qt).all():
+            raise ValueError(f"q_target: expected 3 finite joint angles (rad), got {q_target!r}")
+        if qd_target is None:
+            qdt = (0.0, 0.0, 0.0)
+        else:
+            qdt = qd_target if isinstance(qd_target, np.ndarray) else np.asarray(qd_target, float)
+            if qdt.shape != (3,) or not np.isfinite(qdt).all():
+                raise ValueError(
+                    f"qd_target: expected 3 finite joint velocities (rad/s), got {qd_target!r}"
+                )
+        q = self._q
+        dt = self.control_dt
+        kp = self.servo_gain
+        qd = [0.0, 0.0, 0.0]
+        saturated = False
+        for i in range(3):
+            e = float(qt[i]) - q[i]
+            if abs(e) > self.max_tracking_error:
+                raise SafetyStop(
+                    f"{self.joint_names[i]} following error {abs(e):.3f} rad exceeds "
+                    f"{self.max_tracking_error:.3f} rad",
+                    self._t,
+                )
+            v = float(qdt[i]) + kp * e
+            vmax = self._max_speed[i]
+            if v > vmax:
+                v, saturated = vmax, True
+            elif v < -vmax:
+                v, saturated = -vmax, True
+            qd[i] = v
+        grip = self._grip
+        h = dt / self.substeps
+        impulse_x = impulse_y = moment = 0.0
+        contact = False
+        penetration = 0.0
+        x0, y0, phi0 = self.arm.fk_fast(q[0], q[1], q[2])
+        compliant = self.wrist_stiffness is not None
+        if compliant:
+            kl, kr = self.wrist_stiffness
+            cl, cr = self._wrist_damping
+        for k in range(1, self.substeps + 1):
+            f = k / self.substeps
+            x1, y1, phi1 = self.arm.fk_fast(
+                q[0] + qd[0] * dt * f, q[1] + qd[1] * dt * f, q[2] + qd[2] * dt * f
+            )
+            vx, vy, w = (x1 - x0) / h, (y1 - y0) / h, (phi1 - phi0) / h
+            if compliant:
+                gp = grip.position
+                gv = grip.velocity
+                fx = kl * (x1 - gp.x) + cl * (vx - gv.x)
+                fy = kl * (y1 - gp.y) + cl * (vy - gv.y)
+                tz = kr * (phi1 - grip.angle) + cr * (w - grip.angular_velocity)
+                grip.apply_force_at_world_point((fx, fy), (gp.x, gp.y))
+                grip.torque += tz
+                self._space.step(h)
+                # the environment's wrench on the end effector balances the wrist spring
+                impulse_x -= fx * h
+                impulse_y -= fy * h
+                moment -= tz * h
+                acc = self._contact_impulse(grip.position.x, grip.position.y)
+            else:
+                grip.velocity = (vx, vy)
+                grip.angular_velocity = w
+                self._space.step(h)
+                grip.position = (x1, y1)
+                grip.angle = phi1
+                acc = self._contact_impulse(x1, y1)
+                if acc is not None:
+                    impulse_x += acc[0]
+                    impulse_y += acc[1]
+                    moment += acc[2]
+            if acc is not None:
+                contact = True
+                penetration = max(penetration, acc[3])
+            x0, y0, phi0 = x1, y1, phi1
+        self._q = np.array([q[0] + qd[0] * dt, q[1] + qd[1] * dt, q[2] + qd[2] * dt])
+        self._qd = np.array(qd)
+        self._t += dt
+        raw = np.array([impulse_x / dt, impulse_y / dt, moment / dt])
+        obs = self._observe(raw, contact, saturated)
+        self._check(obs, penetration)
+        self._record(obs)
+        return obs
+
+    def _contact_impulse(self, x: float, y: float) -> tuple[float, float, float, float] | None:
+        out: list[tuple[float, float, float, float]] = []
+
+        def visit(arb: pymunk.Arbiter) -> None:
+            pts = arb.contact_point_set.points
+            if not pts:
+                return
+            j = arb.total_impulse  # impulse on the gripper (the visited body)
+            cx = sum(p.point_a.x + p.point_b.x for p in pts) / (2 * len(pts))
+            cy = sum(p.point_a.y + p.point_b.y for p in pts) / (2 * len(pts))
+            m = (cx - x) * j.y - (cy - y) * j.x
+            pen = max(-p.distance for p in pts)
+            out.append((j.x, j.y, m, pen))
+
+        self._grip.each_arbiter(visit)
+        if not out:
+            return None
+        return (
+            sum(o[0] for o in out),
+            sum(o[1] for o in out),
+            sum(o[2] for o in out),
+            max(o[3] for o in out),
+        )
+
+    def _observe(
+        self, raw: NDArray[np.float64], contact: bool, saturated: bool
+    ) -> PlanarObservation:
+        if self.wrench_noise > 0:
+            n = self._rng.normal(size=3) * self.wrench_noise
+            n[2] *= 0.02
+            raw = raw + n
+        if self.sensor_tau > 0:
+            a = self.control_dt / (self.sensor_tau + self.control_dt)
+            self._wf = self._wf + a * (raw - self._wf)
+        else:
+            self._wf = raw
+        box = self._box
+        q = self._q
+        return PlanarObservation(
+            t=self._t,
+            q=q.copy(),
+            qd=self._qd.copy(),
+            ee_pose=np.array([self._grip.position.x, self._grip.position.y, self._grip.angle]),
+            wrench=self._wf.copy(),
+            jacobian=self.arm.jacobian(q),
+            box_pose=np.array([box.position.x, box.position.y, box.angle]),
+            contact=contact,
+            saturated=saturated,
+        )
+
+    def _check(self, obs: PlanarObservation, penetration: float) -> None:
+        box = self._box
+        t = self._t
+        state = (box.position.x, box.position.y, box.angle, box.velocity.x, box.velocity.y)
+        if not all(math.isfinite(v) for v in state) or not np.isfinite(obs.q).all():
+            raise SimulationFault("non-finite box or arm state", t)
+        speed = math.hypot(box.velocity.x, box.velocity.y)
+        if speed > self.max_box_speed:
+            raise SimulationFault(
+                f"box speed {speed:.3g} m/s exceeds {self.max_box_speed:g} m/s (physics blow-up)",
+                t,
+            )
+        if penetration > self.max_penetration:
+            raise SimulationFault(
+                f"gripper-box penetration {penetration * 1e3:.2f} mm exceeds "
+                f"{self.max_penetration * 1e3:.2f} mm",
+                t,
+            )
+        reason = self.safety.violation(wrench=obs.wrench[:2], q=obs.q)
+        if reason is not None:
+            raise SafetyStop(reason, t)
+
+    def _record(self, obs: PlanarObservation) -> None:
+        log = self._log
+        log.t.append(obs.t)
+        log.q.append(obs.q)
+        log.wrench.append(obs.wrench)
+        log.box.append(tuple(obs.box_pose))
+        log.ee.append(tuple(obs.ee_pose))
+        log.contact.append(obs.contact)
+
+    # ---------------------------------------------------------------- helpers
+    @property
+    def box_pose(self) -> NDArray[np.float64]:
+        """Current box pose ``(x, y, yaw)`` (m, rad)."""
+        if self._space is None:
+            raise RuntimeError("box_pose: call reset() first")
+        b = self._box
+        return np.array([b.position.x, b.position.y, b.angle])
+
+    @property
+    def box_path(self) -> NDArray[np.float64]:
+        """Box poses ``(x, y, yaw)`` since the last reset, shape (T, 3)."""
+        return np.array(self._log.box)
+
+    @property
+    def ee_path(self) -> NDArray[np.float64]:
+        """End-effector poses ``(x, y, phi)`` since the last reset, shape (T, 3)."""
+        return np.array(self._log.ee)
+
+    @property
+    def contact_history(self) -> NDArray[np.bool_]:
+        """Whether the gripper touched the box at each recorded tick, shape (T,)."""
+        return np.array(self._log.contact, dtype=bool)
+
+    @property
+    def box_target_pose(self) -> NDArray[np.float64]:
+        """Box pose at the end of the nominal taught push (m, rad)."""
+        return nominal_box_target()
+
+    def fk(self, q: ArrayLike) -> NDArray[np.float64]:
+        """End-effector pose ``(x, y, phi)`` of joints ``q``."""
+        return self.arm.fk(q)
+
+    def ik(self, pose: ArrayLike, **kw: Any) -> NDArray[np.float64]:
+        """Joint trajectory (T, 3) for end-effector poses (T, 3) (see :meth:`PlanarArm.ik`)."""
+        return self.arm.ik(pose, **kw)
+
+    def default_push_path(
+        self, final_wrist_angle: float = 0.7, duration: float = 4.0
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The taught push of this arm (see :func:`default_push_path`)."""
+        return default_push_path(
+            final_wrist_angle, duration=duration, control_dt=self.control_dt, arm=self.arm
+        )
+
+    def remove_box(self) -> None:
+        """Take the box off the table (for the free-motion run of seed 002 §III-B)."""
+        if self._space is None:
+            raise RuntimeError("remove_box: call reset() first")
+        if self._box in self._space.bodies:
+            self._space.remove(self._box, *self._box.shapes, *self._box.constraints)
+
+    def recording(self, params: dict[str, float] | None = None, **metadata: Any):
+        """The run since the last reset as a joint-space :class:`asm.data.Demonstration`.
+
+        The wrench channels are ``("Fx", "Fy", "Mz")`` (N, N·m, world frame); the metadata
+        holds the box path and the environment settings.
+        """
+        from asm.data import Demonstration
+
+        log = self._log
+        if len(log.t) < 2:
+            raise ValueError("recording: fewer than 2 samples since reset")
+        meta = {
+            "env": "planar",
+            "misplacement": self.misplacement,
+            "seed": self.seed,
+            "box_start_pose": self.box_start_pose.tolist(),
+            "box_final_pose": list(log.box[-1]),
+            "joint_names": list(self.joint_names),
+        }
+        meta.update(metadata)
+        return Demonstration(
+            np.array(log.t),
+            np.array(log.q),
+            np.array(log.wrench),
+            kind="joint",
+            params=params,
+            channel_names=self.wrench_names,
+            metadata=meta,
+        )

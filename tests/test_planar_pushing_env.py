@@ -1,0 +1,169 @@
+"""Tests of the pymunk planar pushing environment (known answers from statics/kinematics)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sim.faults import SafetyStop, SimulationFault
+from sim.planar_pushing_env import (
+    GRAVITY,
+    PlanarArm,
+    PlanarPushingEnv,
+    default_push_path,
+    nominal_box_target,
+)
+
+
+def test_fk_ik_roundtrip_and_jacobian_matches_finite_differences():
+    arm = PlanarArm()
+    rng = np.random.default_rng(0)
+    q = np.array([0.7, -1.8, 0.3])
+    pose = arm.fk(q)
+    np.testing.assert_allclose(arm.ik(pose, elbow=-1), q, atol=1e-10)
+    J = arm.jacobian(q)
+    eps = 1e-6
+    for i in range(3):
+        dq = np.zeros(3)
+        dq[i] = eps
+        np.testing.assert_allclose(
+            (arm.fk(q + dq) - arm.fk(q - dq)) / (2 * eps), J[:, i], atol=1e-7
+        )
+    qs = rng.uniform(-1, 1, size=(20, 3)) + np.array([0.5, -1.5, 0.0])
+    np.testing.assert_allclose(arm.fk(qs)[5], arm.fk(qs[5]))
+
+
+def test_ik_out_of_reach_raises():
+    with pytest.raises(ValueError, match="reach"):
+        PlanarArm().ik([2.0, 0.0, 0.0])
+
+
+def test_default_path_ends_at_requested_wrist_angle():
+    for w in (0.7, 0.2, 0.45):
+        t, q = default_push_path(w, duration=2.0, control_dt=0.01)
+        assert t[0] == 0 and t[-1] == pytest.approx(2.0)
+        assert q[-1, 2] == pytest.approx(w)
+    t, q7 = default_push_path(0.7, duration=2.0, control_dt=0.01)
+    # the taught path itself ends at 0.7 rad: no offset is added
+    t, q2 = default_push_path(0.2, duration=2.0, control_dt=0.01)
+    np.testing.assert_allclose(q7[:, :2], q2[:, :2])
+
+
+def _push_straight(env: PlanarPushingEnv, speed: float, duration: float):
+    """Push the box straight ahead (+x) at constant speed with a Cartesian path."""
+    obs = env.reset()
+    x0, y0, _ = obs.ee_pose
+    n = int(duration / env.control_dt)
+    t = np.arange(1, n + 1) * env.control_dt
+    ramp = np.clip(t / 0.2, 0, 1)
+    x = x0 + np.cumsum(speed * ramp) * env.control_dt
+    poses = np.stack([x, np.full(n, y0), np.zeros(n)], axis=1)
+    q = env.ik(poses)
+    W = []
+    for k in range(n):
+        obs = env.step(q[k])
+        W.append(obs.wrench)
+    return obs, np.array(W)
+
+
+@pytest.mark.parametrize("compliant", [True, False])
+def test_sliding_box_needs_coulomb_friction_force(compliant):
+    # quasi-static push at 5 cm/s: the pusher feels the table friction of the box (-x)
+    env = PlanarPushingEnv(
+        wrench_noise=0.0,
+        placement_noise=0.0,
+        yaw_noise=0.0,
+        support="center",
+        wrist_stiffness=(3000.0, 30.0) if compliant else None,
+        q_home=PlanarArm().ik([0.45, -0.2, 0.0]),
+    )
+    obs, W = _push_straight(env, 0.05, 1.5)
+    fric = env.mu_table * env.box_mass * GRAVITY
+    assert obs.contact
+    np.testing.assert_allclose(W[-300:, 0].mean(), -fric, rtol=0.02)
+    assert abs(W[-300:, 1].mean()) < 0.05 * fric
+    assert obs.box_pose[0] > 0.50 + 0.02  # the box moved forward
+
+
+def test_four_point_support_gives_friction_close_to_mu_m_g():
+    env = PlanarPushingEnv(
+        wrench_noise=0.0,
+        placement_noise=0.0,
+        yaw_noise=0.0,
+        wrist_stiffness=None,
+        q_home=PlanarArm().ik([0.45, -0.2, 0.0]),
+    )
+    _, W = _push_straight(env, 0.05, 1.2)
+    fric = env.mu_table * env.box_mass * GRAVITY
+    # the iterative solver's impulse clamping loses ~4 % (documented)
+    assert 0.93 * fric < -W[-300:, 0].mean() <= 1.001 * fric
+
+
+def test_jacobian_transpose_maps_wrench_to_joint_torques():
+    env = PlanarPushingEnv()
+    obs = env.reset()
+    assert obs.jacobian.shape == (3, 3) and obs.wrench.shape == (3,)
+    np.testing.assert_allclose(obs.jacobian, env.arm.jacobian(obs.q))
+
+
+def test_seeded_reset_is_reproducible_and_misplacement_moves_box_frontally():
+    a = PlanarPushingEnv(seed=3).reset().box_pose
+    b = PlanarPushingEnv(seed=3).reset().box_pose
+    np.testing.assert_array_equal(a, b)
+    m = PlanarPushingEnv(seed=3, misplacement=0.05).reset().box_pose
+    np.testing.assert_allclose(m - a, [0.05, 0.0, 0.0], atol=1e-12)
+
+
+def test_replaying_taught_path_pushes_box_to_the_target_and_records():
+    env = PlanarPushingEnv(seed=1)
+    t, q = env.default_push_path(duration=4.0)
+    qd = np.gradient(q, t, axis=0)
+    env.reset(q[0])
+    for k in range(1, len(t)):
+        obs = env.step(q[k], qd[k])
+    target = nominal_box_target()
+    assert np.hypot(*(obs.box_pose[:2] - target[:2])) < 0.03
+    rec = env.recording({"wrist": 0.7})
+    assert rec.kind == "joint" and rec.channel_names == ("Fx", "Fy", "Mz")
+    assert rec.wrench.shape == (len(t), 3) and rec.params == {"wrist": 0.7}
+    assert env.box_path.shape == (len(t), 3)
+
+
+def test_bad_commands_raise_value_error():
+    env = PlanarPushingEnv()
+    env.reset()
+    with pytest.raises(ValueError, match="q_target"):
+        env.step([np.nan, 0, 0])
+    with pytest.raises(ValueError, match="q_target"):
+        env.step([0.0, 0.0])
+    with pytest.raises(ValueError, match="misplacement"):
+        PlanarPushingEnv(misplacement=np.inf)
+    with pytest.raises(ValueError, match="support"):
+        PlanarPushingEnv(support="grid")
+
+
+def test_following_error_is_a_protective_stop():
+    env = PlanarPushingEnv()
+    obs = env.reset()
+    with pytest.raises(SafetyStop, match="following error"):
+        env.step(obs.q + np.array([0.5, 0.0, 0.0]))
+
+
+def test_force_threshold_is_a_protective_stop():
+    # rigid gripper driven into the box fast: impact force above a 30 N threshold
+    env = PlanarPushingEnv(
+        wrist_stiffness=None, max_force=30.0, q_home=PlanarArm().ik([0.45, -0.2, 0.0])
+    )
+    with pytest.raises(SafetyStop, match="force"):
+        _push_straight(env, 0.3, 1.0)
+
+
+def test_penetration_blow_up_is_a_simulation_fault():
+    # start with the gripper 8 mm inside the box
+    env = PlanarPushingEnv(
+        placement_noise=0.0, yaw_noise=0.0, q_home=PlanarArm().ik([0.468, -0.2, 0.0])
+    )
+    obs = env.reset()
+    with pytest.raises(SimulationFault, match="penetration"):
+        for _ in range(5):
+            obs = env.step(obs.q)
