@@ -587,9 +587,13 @@ def test_plots_return_figures():
     assert len(figc.axes) == 3
     lib = DemonstrationLibrary([_joint_demo(depth=x) for x in (0.1, 0.2)])
     figl = lib.plot()
-    assert len(figl.axes[1].lines) == 12
+    assert len(figl.axes) == 1 + 6  # motion, then one panel per wrench channel
+    assert len(figl.axes[0].lines) == 6 and all(len(ax.lines) == 2 for ax in figl.axes[1:])
+    assert [ax.get_ylabel() for ax in figl.axes[1:3]] == ["Fx (N)", "Fy (N)"]
     labels = [t.get_text() for t in figl.axes[1].get_legend().get_texts()]
     assert labels == ["depth=0.1 m", "depth=0.2 m"]
+    styles = [t.get_text() for t in figl.axes[0].get_legend().get_texts()]
+    assert styles == ["q0", "q1", "q2"]  # line style -> joint
     buf = io.BytesIO()
     figl.savefig(buf, format="png")  # renders without pyplot or a display
     assert buf.getvalue()[:8] == b"\x89PNG\r\n\x1a\n"
