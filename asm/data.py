@@ -1220,6 +1220,19 @@ class DemonstrationLibrary:
             return DemonstrationLibrary([self._demos[int(i)] for i in idx], self._param_names)
         return self._demos[index]
 
+    def __add__(self, other: Any) -> DemonstrationLibrary:
+        """``lib + other``: a library with the recordings of both (``other`` a library, a
+        recording or a list of recordings), keeping this library's :attr:`param_names`."""
+        if isinstance(other, Demonstration):
+            extra = [other]
+        elif isinstance(other, DemonstrationLibrary):
+            extra = list(other.demos)
+        elif isinstance(other, (list, tuple)):
+            extra = list(other)
+        else:
+            return NotImplemented
+        return DemonstrationLibrary([*self._demos, *extra], self._param_names)
+
     def __repr__(self) -> str:
         return (
             f"DemonstrationLibrary(n_demos={len(self)}, kind={self.kind!r}, "

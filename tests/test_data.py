@@ -353,6 +353,12 @@ def test_library_sequence_protocol():
     assert [d.params["depth"] for d in masked] == [0.2, 0.3]
     with pytest.raises(ValueError, match="boolean mask"):
         lib[np.array([True, False])]
+    grown = lib + demos[0]
+    assert len(grown) == 4 and grown[3] is demos[0] and len(lib) == 3
+    assert len(lib + lib[:2]) == 5
+    assert isinstance(lib.__add__([demos[1]]), DemonstrationLibrary)
+    with pytest.raises(ValueError, match="lacks"):
+        _ = lib + demos[0].replace(params={})
     doubled = lib.map(lambda d: d.replace(wrench=2 * d.wrench))
     np.testing.assert_array_equal(doubled[0].wrench, 2 * demos[0].wrench)
 
