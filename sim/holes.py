@@ -279,6 +279,7 @@ def peg_rig_spec(
     kp: float = 2e4,
     kv: float = 300.0,
     capsule: bool = True,
+    z_damping: float = 5.0,
 ) -> mujoco.MjSpec:
     """A peg on three servoed slides (x, y, z) above a hole at the origin, for tests.
 
@@ -298,6 +299,8 @@ def peg_rig_spec(
         Lateral servo gains (N/m, N·s/m).
     capsule : bool, default=True
         Round peg as a capsule (exact against boxes) instead of a cylinder.
+    z_damping : float, default=5.0
+        Viscous damping of the axial slide (N·s/m); large values give a slow, steady slide.
     """
     s = peg_size if peg_size is not None else hole.peg_size
     spec = mujoco.MjSpec()
@@ -306,7 +309,10 @@ def peg_rig_spec(
     r = 0.5 * s
     carriage = spec.worldbody.add_body(name="peg", pos=[0.0, 0.0, 0.01 + 0.5 * peg_length])
     for axis, nm in ((1, 0, 0), "x"), ((0, 1, 0), "y"), ((0, 0, 1), "z"):
-        carriage.add_joint(name=nm, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=list(axis), damping=5.0)
+        damping = z_damping if nm == "z" else 5.0
+        carriage.add_joint(
+            name=nm, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=list(axis), damping=damping
+        )
     common = dict(
         name="peg",
         contype=1,

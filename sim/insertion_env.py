@@ -213,7 +213,7 @@ class InsertionEnv:
         bore segments the peg cannot touch within the next step (a conservative broad phase:
         segment i is kept while the peg axis' lateral offset towards it is within
         ``cull_band`` = 0.1 mm of the radial gap, the chamfer and top rings while the tip is
-        less than 2 mm below the chamfer). The 32 capsule-box narrow-phase tests per step
+        less than a peg radius + 2 mm below the chamfer). The 32 capsule-box narrow-phase tests per step
         would otherwise dominate the step time; results agree with culling off (tested).
     """
 
@@ -456,7 +456,9 @@ class InsertionEnv:
         self.cull_band = 1e-4
         self._cull_mask = np.ones(n, dtype=bool)
         self._ring_on = True
-        self._ring_depth = self.hole.chamfer + 0.002
+        # the capsule's hemispherical end is r tall: rings stay on until its full-radius part
+        # is below the chamfer
+        self._ring_depth = self.hole.chamfer + 0.5 * self.peg_diameter + 0.002
 
     def _cull(self, force: bool = False) -> None:
         m, d = self.model, self.data
