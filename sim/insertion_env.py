@@ -213,8 +213,9 @@ class InsertionEnv:
         bore segments the peg cannot touch within the next step (a conservative broad phase:
         segment i is kept while the peg axis' lateral offset towards it is within
         ``cull_band`` = 0.1 mm of the radial gap, the chamfer and top rings while the tip is
-        less than a peg radius + 2 mm below the chamfer). The 32 capsule-box narrow-phase tests per step
-        would otherwise dominate the step time; results agree with culling off (tested).
+        less than a peg radius + 2 mm below the chamfer). The 32 capsule-box narrow-phase
+        tests per step would otherwise dominate the step time; the contact set, and so the
+        simulation, is identical with culling off (tested).
     """
 
     def __init__(
