@@ -277,14 +277,20 @@ class ScalarInputGMR:
             v = w @ self._ab1
             dy = self._dy
             return (v[:dy] + s * v[dy : 2 * dy]) / v[-1]
-        w, s_arr = self._weights(s)
-        return w @ self._a + s_arr[:, None] * (w @ self._b)
+        s_arr = np.asarray(s, dtype=np.float64).reshape(-1)
+        w = self._unnormalised(s_arr)
+        v = w @ self._ab1  # (m, 2 dy + 1): sum w a, sum w b, sum w
+        dy = self._dy
+        return (v[:, :dy] + s_arr[:, None] * v[:, dy : 2 * dy]) / v[:, -1:]
+
+    def _unnormalised(self, s_arr: NDArray[np.float64]) -> NDArray[np.float64]:
+        e = np.column_stack([np.ones_like(s_arr), s_arr, s_arr * s_arr]) @ self._q.T
+        e -= e.max(axis=1, keepdims=True)
+        return np.exp(e, out=e)
 
     def _weights(self, s: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         s_arr = np.asarray(s, dtype=np.float64).reshape(-1)
-        e = self._q[:, 0] + s_arr[:, None] * (self._q[:, 1] + s_arr[:, None] * self._q[:, 2])
-        e -= e.max(axis=1, keepdims=True)
-        w = np.exp(e)
+        w = self._unnormalised(s_arr)
         w /= w.sum(axis=1, keepdims=True)
         return w, s_arr
 
@@ -294,6 +300,14 @@ class ScalarInputGMR:
 
     def mean_std(self, s: float | ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Conditional mean and standard deviation at ``s`` (shapes as for ``p(s)``)."""
+        if isinstance(s, float | int):
+            e = self._q @ (1.0, s, s * s)
+            w = np.exp(e - e.max())
+            w /= w.sum()
+            mk = self._a + s * self._b  # (k, dy)
+            mean = w @ mk
+            var = w @ (self._cond_var + mk * mk) - mean * mean
+            return mean, np.sqrt(np.maximum(var, 0.0))
         scalar = np.ndim(s) == 0
         w, s_arr = self._weights(s)
         m = self._a[None] + s_arr[:, None, None] * self._b[None]  # (m, k, dy)

@@ -42,6 +42,8 @@ import warnings
 from typing import Any
 
 import numpy as np
+from hmmlearn import _hmmc
+from hmmlearn import _utils as _hmm_utils
 from hmmlearn.base import BaseHMM, ConvergenceMonitor
 from hmmlearn.hmm import GaussianHMM
 from numpy.typing import ArrayLike, NDArray
@@ -110,6 +112,69 @@ class _RegularizedGaussianHMM(GaussianHMM):
         )
         self.reg_covar = reg_covar
         self.monitor_ = _HonestMonitor(tol, n_iter, False)
+
+    def _compute_log_likelihood(self, X):
+        if self.covariance_type != "full":
+            return super()._compute_log_likelihood(X)
+        # all states at once: batched Cholesky, inverse factors and one batched product
+        # (hmmlearn loops over states with a scipy call each); raises LinAlgError if a
+        # covariance is not positive definite
+        chol = np.linalg.cholesky(self._covars_)  # (k, d, d)
+        linv = np.linalg.inv(chol)
+        log_det = 2.0 * np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
+        diff = X[None, :, :] - self.means_[:, None, :]  # (k, T, d)
+        z = np.matmul(diff, np.swapaxes(linv, 1, 2))
+        maha = np.einsum("ktd,ktd->kt", z, z)
+        d = X.shape[1]
+        return (-0.5 * (d * np.log(2 * np.pi) + maha + log_det[:, None])).T
+
+    def _do_estep(self, X, lengths):
+        # Forward-backward with per-frame scaling (hmmlearn's "scaling" recursions) on
+        # emission likelihoods shifted by their per-frame maximum: the shift cancels in the
+        # posteriors and is added back to the log-likelihood, so nothing underflows in the
+        # usual case and the recursions are several times cheaper than the log-space ones.
+        # A sequence whose scaled pass still underflows is redone in log space.
+        stats = self._initialize_sufficient_statistics()
+        self._estep_begin()
+        curr_logprob = 0.0
+        try:
+            for sub_X in _hmm_utils.split_X_lengths(X, lengths):
+                try:
+                    self.implementation = "scaling"
+                    out = self._fit_shifted_scaling(sub_X)
+                except ValueError:
+                    self.implementation = "log"
+                    out = self._fit_log(sub_X)
+                lattice, logprob, posteriors, fwdlattice, bwdlattice = out
+                self._accumulate_sufficient_statistics(
+                    stats, sub_X, lattice, posteriors, fwdlattice, bwdlattice
+                )
+                curr_logprob += logprob
+        finally:
+            self.implementation = "log"
+        return stats, curr_logprob
+
+    def _fit_shifted_scaling(self, X):
+        log_frame = self._compute_log_likelihood(X)
+        shift = log_frame.max(axis=1, keepdims=True)
+        frameprob = np.exp(log_frame - shift)
+        log_prob, fwd, scaling = _hmmc.forward_scaling(self.startprob_, self.transmat_, frameprob)
+        if not np.isfinite(log_prob):
+            raise ValueError("scaled forward pass failed")
+        bwd = _hmmc.backward_scaling(self.startprob_, self.transmat_, frameprob, scaling)
+        posteriors = fwd * bwd
+        posteriors /= posteriors.sum(axis=1, keepdims=True)
+        if not np.all(np.isfinite(posteriors)):
+            raise ValueError("scaled backward pass failed")
+        return frameprob, log_prob + float(shift.sum()), posteriors, fwd, bwd
+
+    def _compute_posteriors_log(self, fwdlattice, bwdlattice):
+        # same as hmmlearn's (normalised exp of fwd + bwd), without scipy's logsumexp overhead
+        g = fwdlattice + bwdlattice
+        g -= g.max(axis=1, keepdims=True)
+        np.exp(g, out=g)
+        g /= g.sum(axis=1, keepdims=True)
+        return g
 
     def _accumulate_sufficient_statistics(
         self, stats, X, lattice, posteriors, fwdlattice, bwdlattice

@@ -350,3 +350,51 @@ def test_property_finite_valid_input_gives_finite_output(n, n_rec, seed, amplitu
     mean, std = m.predict(q[:, None], return_std=True)
     assert np.all(np.isfinite(mean)) and np.all(np.isfinite(std))
     assert np.all(np.isfinite(m.profile()(0.5)))
+
+
+def _plain_copy(hmm):
+    """hmmlearn's own GaussianHMM (log-space recursions) with the same parameters."""
+    plain = GaussianHMM(hmm.n_components, "full", implementation="log")
+    plain.n_features = hmm.n_features
+    plain.startprob_ = hmm.startprob_
+    plain.transmat_ = hmm.transmat_
+    plain.means_ = hmm.means_
+    plain.covars_ = hmm.covars_
+    return plain
+
+
+def test_scaled_estep_equals_hmmlearn_log_space(fitted, data):
+    X, y = data
+    Z = np.column_stack([X[:, -1], y])
+    hmm = fitted.hmm_
+    plain = _plain_copy(hmm)
+    stats, logprob = hmm._do_estep(Z, [T] * 3)
+    assert logprob == pytest.approx(plain.score(Z, [T] * 3), rel=1e-10)
+    post = plain.predict_proba(Z, [T] * 3)
+    np.testing.assert_allclose(stats["post"], post.sum(axis=0), atol=1e-8)
+    np.testing.assert_allclose(stats["obs"], post.T @ Z, atol=1e-8)
+    ref = GaussianHMM(hmm.n_components, "full", params="stmc")
+    ref.n_features = 3
+    ref.startprob_, ref.transmat_ = hmm.startprob_, hmm.transmat_
+    ref.means_, ref.covars_ = hmm.means_, hmm.covars_
+    ref_stats, _ = ref._do_estep(Z, [T] * 3)
+    np.testing.assert_allclose(stats["trans"], ref_stats["trans"], atol=1e-8)
+    np.testing.assert_allclose(stats["obs*obs.T"], ref_stats["obs*obs.T"], atol=1e-8)
+
+
+def test_scaled_estep_falls_back_to_log_space_on_underflow(fitted):
+    # left-to-right HMM, then a sample that only the (unreachable) first state explains:
+    # after the per-frame shift the reachable state's likelihood underflows to 0
+    hmm = fitted.hmm_.__class__(n_components=2, covariance_type="full")
+    hmm.n_features = 2
+    hmm.startprob_ = np.array([1.0, 0.0])
+    hmm.transmat_ = np.array([[0.5, 0.5], [0.0, 1.0]])
+    hmm.means_ = np.array([[0.0, 0.0], [1.0, 1.0]])
+    hmm.covars_ = np.array([np.eye(2) * 1e-4, np.eye(2) * 1e-4])
+    Z = np.array([[0.0, 0.0], [1.0, 1.0], [0.0, 0.0]])
+    with pytest.raises(ValueError, match="underflow"):
+        hmm._fit_shifted_scaling(Z)  # the fast path fails here ...
+    _, logprob = hmm._do_estep(Z, [3])  # ... and the E-step redoes it in log space
+    assert np.isfinite(logprob)
+    assert logprob == pytest.approx(_plain_copy(hmm).score(Z), rel=1e-10)
+    assert hmm.implementation == "log"
