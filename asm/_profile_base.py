@@ -37,6 +37,8 @@ class ProfileRegressorBase(RegressorMixin, BaseEstimator):
             )
         _reject_sparse(X, "X")
         _reject_sparse(y, "y")
+        if hasattr(X, "__len__") and hasattr(y, "__len__") and len(X) != len(y):
+            raise ValueError(f"y: expected {len(X)} rows to match X, got {len(y)}")
         # scikit-learn's checks and bookkeeping first (n_features_in_, feature names, its
         # standard messages for NaN/inf, complex, empty input), then the table contract
         Xv, yv = validate_data(self, X, y, reset=True, multi_output=True, y_numeric=True)

@@ -53,9 +53,8 @@ def tricube(d: ArrayLike) -> NDArray[np.float64]:
         ``(1 - |d|^3)^3`` where ``|d| < 1`` and exactly ``0`` elsewhere, same shape as ``d``.
         Finite support, continuous first and second derivatives.
     """
-    a = np.abs(np.asarray(d, dtype=np.float64))
+    a = np.minimum(np.abs(np.asarray(d, dtype=np.float64)), 1.0)  # (no overflow in a^3)
     u = 1.0 - a * a * a
-    np.maximum(u, 0.0, out=u)
     return u * u * u
 
 
@@ -180,8 +179,8 @@ def lwr_weights(
         a = np.abs(D1)
     else:
         a = np.sqrt(np.einsum("ij,ij->i", D, D))
-    u = 1.0 - a * a * a
-    np.maximum(u, 0.0, out=u)
+    c = np.minimum(a, 1.0)  # beyond the support; also keeps c^3 from overflowing
+    u = 1.0 - c * c * c
     K = u * u * u
     total = K.sum()
     if not total > 0.0:
