@@ -39,6 +39,18 @@ def _median_time(fn, number: int, repeat: int) -> float:
     return float(np.median(times))
 
 
+def _interleaved(fa, fb, repeat: int) -> tuple[float, float]:
+    ta, tb = [], []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fa()
+        ta.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        fb()
+        tb.append(time.perf_counter() - t0)
+    return float(np.median(ta)), float(np.median(tb))
+
+
 def _data(n_rec: int = 3, T: int = 1000, seed: int = 0):
     rng = np.random.default_rng(seed)
     s = np.linspace(0.0, 1.0, T)
@@ -67,8 +79,7 @@ def run(quick: bool = False) -> list[dict]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         model = HMMGMRRegressor(n_states=10).fit(X, y)
-    t_ours = _median_time(lambda: HMMGMRRegressor(n_states=10).fit(X, y), 1, repeat)
-
+    D = np.diag(1 / Z.std(axis=0))  # eigenvalues compared in standardised units
     plain_failed = []
     plain_eig = []
 
@@ -79,10 +90,13 @@ def run(quick: bool = False) -> list[dict]:
             except ValueError as exc:  # hmmlearn's singular-state failure
                 plain_failed.append(str(exc))
                 return None
-        plain_eig.append(np.linalg.eigvalsh(h.covars_).min())
+        plain_eig.append(np.linalg.eigvalsh(D @ h.covars_ @ D).min())
         return h
 
-    t_plain = _median_time(plain_fit, 1, repeat)
+    # interleaved, so that a change of machine load hits both alike
+    t_ours, t_plain = _interleaved(
+        lambda: HMMGMRRegressor(n_states=10).fit(X, y), plain_fit, repeat
+    )
     rows.append(
         {
             "benchmark": "HMMGMRRegressor.fit 3x1000x6, 10 states (vs GaussianHMM.fit defaults)",
@@ -118,15 +132,13 @@ def run(quick: bool = False) -> list[dict]:
             "goal": "info",
         }
     )
-    scale = Z.std(axis=0)
-    D = np.diag(1 / scale)
     ours_eig = min(np.linalg.eigvalsh(D @ c @ D).min() for c in model.hmm_.covars_)
-    peer_eig = min(plain_eig) / 1.0 if plain_eig else float("nan")
+    peer_eig = min(plain_eig) if plain_eig else float("nan")
     rows.append(
         {
             "benchmark": (
-                "smallest state-covariance eigenvalue after fit (ours: standardised units; "
-                f"peer: raw, {len(plain_failed)} failed fits)"
+                "smallest state-covariance eigenvalue after fit, standardised units "
+                f"(peer: {len(plain_failed)} failed fits)"
             ),
             "ours": float(ours_eig),
             "peer": float(peer_eig),
