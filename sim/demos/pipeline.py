@@ -1,0 +1,204 @@
+"""The end-to-end demonstration behind ``asm demo``.
+
+1. Record a peg-in-hole library in simulation: KUKA LWR-4, round plastic peg (30 mm,
+   0.3 mm clearance), scripted compliant demonstrations at the paper's library depths
+   16 + [0, -2, ..., -12] cm (seed 000 §IV).
+2. Fit the sensory models (LWR-RBF of seed 000, the nearest-demonstration baseline, the
+   interpolated HMM-GMR of seed 002) and cross-validate them over held-out depths
+   (``LeaveOneGroupOut`` with the depth as group).
+3. Generalize the skill (trajectory by LWR over DMP parameters, forces by LWR-RBF) to a depth
+   that is not in the library (13 cm) and execute it with on-line admittance adaptation and
+   phase stopping; the same trajectory with the nearest demonstration's forces as baseline.
+4. Print a results table and write figures and tables to the output folder.
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+__all__ = ["run"]
+
+QUERY_DEPTH = 0.13
+
+
+def _say(quiet: bool, *msg: Any) -> None:
+    if not quiet:
+        print(*msg, flush=True)
+
+
+def _write_csv(rows: list[dict], path: Path) -> None:
+    cols = list(dict.fromkeys(k for r in rows for k in r))
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=cols)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def run(
+    out: Path,
+    *,
+    quiet: bool = False,
+    seed: int = 0,
+    n_jobs: int = 1,
+    depths: tuple[float, ...] | None = None,
+    query_depth: float = QUERY_DEPTH,
+    n_states: int = 10,
+) -> list[dict]:
+    """Run the pipeline and return the execution table (one row per method).
+
+    Parameters
+    ----------
+    out : pathlib.Path
+        Output folder (created) for ``demo_cv.csv``, ``demo_results.csv`` and the figures.
+    quiet : bool, default=False
+        No progress output.
+    seed : int, default=0
+        Seed of the demonstrator's variability and the estimators.
+    n_jobs : int, default=1
+        joblib workers for recording the library.
+    depths : tuple of float, optional
+        Library hole depths in metres; default the paper's seven.
+    query_depth : float, default=0.13
+        Held-out depth at which the generalized skill is executed (m).
+    n_states : int, default=10
+        HMM states of the interpolated HMM-GMR.
+
+    Returns
+    -------
+    list of dict
+        Per method: force-tracking RMSE (N), peak force (N), execution time relative to the
+        ideal duration, depth reached (cm), success and protective stop.
+    """
+    from sklearn.model_selection import LeaveOneGroupOut
+
+    from asm.baselines import NearestDemoRegressor
+    from asm.generalization import MovementGeneralizer
+    from asm.interpolated_gmr import InterpolatedGMRRegressor
+    from asm.lwr_rbf import LWRRBFRegressor
+    from asm.model_selection import PAPER_LIBRARY_DEPTHS, held_out_rmse
+    from asm.skill import Skill
+    from sim.experiments.insertion import default_adapter
+    from sim.insertion_demonstrator import record_library
+    from sim.insertion_env import InsertionEnv
+    from sim.insertion_execution import execute
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    depths = tuple(PAPER_LIBRARY_DEPTHS) if depths is None else tuple(depths)
+    t0 = time.perf_counter()
+
+    _say(quiet, f"[1/4] recording {len(depths)} demonstrations (LWR-4, round peg) ...")
+    library = record_library("lwr4", "round", list(depths), seed=seed, n_jobs=n_jobs)
+    library.save(out / "library.npz")
+    X, y, groups = library.to_table()
+
+    _say(quiet, "[2/4] cross-validating sensory models over held-out depths ...")
+    models = {
+        "lwr": LWRRBFRegressor(out_of_range="nearest"),
+        "nearest": NearestDemoRegressor(),
+        "interp-gmr": InterpolatedGMRRegressor(
+            n_states=n_states, random_state=seed, outside="clamp"
+        ),
+    }
+    inner = slice(1, -1)  # held-out depths with library neighbours on both sides
+    cv_rows = []
+    for name, model in models.items():
+        scores = held_out_rmse(model, X, y, groups=groups, cv=LeaveOneGroupOut())
+        inside = [scores[float(h)] for h in sorted(depths)[inner]]
+        cv_rows.append(
+            {
+                "model": name,
+                "held_out_rmse_N": float(np.mean(inside)),
+                **{f"rmse_{100 * h:.0f}cm": scores[float(h)] for h in sorted(depths)},
+            }
+        )
+    _write_csv(cv_rows, out / "demo_cv.csv")
+    if not quiet:
+        print("  leave-one-depth-out RMSE (mean over interior depths):")
+        for r in cv_rows:
+            print(f"    {r['model']:11s} {r['held_out_rmse_N']:.3f} N")
+
+    _say(quiet, f"[3/4] executing the generalized skill at {100 * query_depth:.0f} cm ...")
+    movement = MovementGeneralizer(out_of_range="nearest").fit(library)
+    fitted = {
+        "lwr": LWRRBFRegressor(out_of_range="nearest").fit(X, y),
+        "nearest": NearestDemoRegressor().fit(X, y),
+    }
+    results = {}
+    for name, model in fitted.items():
+        env = InsertionEnv("lwr4", "round", depth=query_depth, seed=seed)
+        skill = Skill(movement, model, [query_depth])
+        results[name] = execute(env, skill, alpha_s=0.005, adapter=default_adapter("lwr4"))
+    lwr_profile = fitted["lwr"].profile([query_depth])
+    rows = []
+    for name, res in results.items():
+        rows.append(
+            {
+                "method": name,
+                "depth_cm": round(100 * query_depth, 2),
+                "force_rmse_N": res.force_rmse(),
+                "force_rmse_vs_lwr_N": res.force_rmse(np.asarray(lwr_profile(res.progress))),
+                "peak_force_N": res.peak_force,
+                "relative_duration": res.relative_duration,
+                "depth_reached_cm": 100 * res.depth_reached,
+                "success": bool(res.success),
+                "protective_stop": bool(res.protective_stop),
+            }
+        )
+    _write_csv(rows, out / "demo_results.csv")
+
+    _say(quiet, "[4/4] writing figures ...")
+    _figures(out, library, fitted, results, query_depth)
+    _say(quiet, f"done in {time.perf_counter() - t0:.0f} s; outputs in {out}/")
+    return rows
+
+
+def _figures(out: Path, library, fitted, results, query_depth: float) -> None:
+    s = np.linspace(0, 1, 300)
+    names = ("Fx (N)", "Fy (N)", "Fz (N)")
+    # library forces and the generalized profile (seed 000 Fig. 5 style)
+    fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    for d in library:
+        for k, ax in enumerate(axes):
+            ax.plot(d.progress, d.wrench[:, k], color="0.6", lw=0.8)
+    gen = fitted["lwr"].profile([query_depth])(s)
+    for k, ax in enumerate(axes):
+        ax.plot(s, gen[:, k], "r", lw=2, label=f"generalized, {100 * query_depth:.0f} cm")
+        ax.set_ylabel(names[k])
+    axes[0].legend()
+    axes[-1].set_xlabel("progress s")
+    axes[0].set_title("library forces (grey) and the LWR-generalized profile (red)")
+    fig.tight_layout()
+    fig.savefig(out / "demo_library_forces.png", dpi=110)
+    plt.close(fig)
+
+    # generalized vs measured vs nearest (Fig. 7 style) and phase evolution (Fig. 8 style)
+    fig, axes = plt.subplots(4, 1, figsize=(7, 9), sharex=True)
+    lw, nn = results["lwr"], results["nearest"]
+    for k in range(3):
+        ax = axes[k]
+        ax.plot(lw.t, lw.expected_wrench[:, k], "b:", lw=2, label="generalized (LWR)")
+        ax.plot(nn.t, nn.expected_wrench[:, k], "r", lw=1, label="nearest demonstration")
+        ax.plot(lw.t, lw.measured_wrench[:, k], "g", lw=1, label="measured, generalized run")
+        ax.set_ylabel(names[k])
+    axes[0].legend(fontsize=8)
+    ax = axes[3]
+    ax.plot(lw.t, lw.ideal_progress, "b--", label="ideal (no phase stopping)")
+    ax.plot(lw.t, lw.progress, "g", label="generalized forces")
+    ax.plot(nn.t, nn.progress, "r", label="nearest-neighbour forces")
+    ax.set_ylabel("progress s")
+    ax.set_xlabel("time (s)")
+    ax.legend(fontsize=8)
+    axes[0].set_title(f"execution at {100 * query_depth:.0f} cm (held out)")
+    fig.tight_layout()
+    fig.savefig(out / "demo_execution.png", dpi=110)
+    plt.close(fig)
