@@ -13,7 +13,7 @@ Frames and conventions
 World frame: floor at z = 0, x forward (away from the robot: the "frontal" direction), z up;
 Baxter's base frame is at z = 0.93 m, the table top at z = 0.75 m. The end-effector site
 ``right_ee`` lies on the gripper axis 4 cm above the finger tips; the gripper points down
-and pushes with its side (the face normal to the hand's -y axis). Wrenches are
+and pushes with its side (the face whose outward normal is the hand's +y axis). Wrenches are
 ``[Fx, Fy, Fz, Mx, My, Mz]`` in the world frame, moments about the end-effector site, exerted
 BY THE ENVIRONMENT ON THE END EFFECTOR (pushing the box in +y reads Fy < 0). Jacobians are
 world-frame ``[linear; angular]`` (6, 7) at the end-effector site. Quaternions are
@@ -42,7 +42,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Any, NamedTuple
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -70,6 +70,7 @@ __all__ = [
     "PushObservation",
     "PushPath",
     "default_push_path",
+    "default_safety_limits",
 ]
 
 SCENE = "baxter_push_scene.xml"
@@ -103,7 +104,8 @@ _REST = np.array([0.45, -0.45, 0.0, 1.7, 0.0, 0.6, np.nan])
 NOMINAL_WRIST_ANGLE = 0.45
 
 
-class PushObservation(NamedTuple):
+@dataclass(slots=True)
+class PushObservation:
     """State after one control tick of :class:`BaxterPushingEnv`.
 
     Attributes
@@ -122,9 +124,11 @@ class PushObservation(NamedTuple):
     box_pose : ndarray of shape (3,)
         Box centre and heading in the table plane ``(x, y, yaw)`` (m, m, rad).
     contact : bool
-        Whether the box touches the gripper.
+        Whether the box touches the gripper (closer than 2 mm).
     stop_reason : str or None
         ``None`` while running.
+    saturated : bool
+        Whether a joint torque reached its effort limit during the tick.
     """
 
     t: float
@@ -136,6 +140,11 @@ class PushObservation(NamedTuple):
     box_pose: NDArray[np.float64]
     contact: bool
     stop_reason: str | None = None
+    saturated: bool = False
+
+    def __getitem__(self, key: str) -> Any:
+        """Dict-style access (``obs["wrench"]``), as for :class:`PlanarPushingEnv`."""
+        return getattr(self, key)
 
 
 @dataclass(frozen=True)
@@ -170,6 +179,32 @@ class PushPath:
     final_wrist_angle: float
     metadata: dict[str, Any] = field(default_factory=dict)
 
+    def __iter__(self):
+        """Unpack as ``t, q = path`` (like ``PlanarPushingEnv``'s path helper)."""
+        return iter((self.t, self.q))
+
+    def resample(self, dt: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Time stamps and joint trajectory at another sampling period (cubic spline).
+
+        Parameters
+        ----------
+        dt : float
+            Sampling period (s), e.g. the control period.
+
+        Returns
+        -------
+        t : ndarray of shape (T,)
+        q : ndarray of shape (T, 7)
+        """
+        from scipy.interpolate import CubicSpline
+
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt: expected a positive sampling period (s), got {dt}")
+        n = round(float(self.t[-1]) / dt) + 1
+        t = np.linspace(0.0, float(self.t[-1]), n)
+        q = CubicSpline(self.t, self.q, axis=0, bc_type="clamped")(t)
+        return t, q
+
 
 def _min_jerk(s: NDArray[np.float64]) -> NDArray[np.float64]:
     return s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
@@ -188,7 +223,9 @@ def _planar_path(
     if abs(_TURN) < 1e-9:  # straight push (not used by default)
         x = _EE_START[0] + ell * np.cos(_HEADING0)
         y = _EE_START[1] + ell * np.sin(_HEADING0)
-    # the gripper's x axis is the push direction rotated by +pi/2 (face normal = hand -y);
+    # the gripper's x axis is the push direction rotated by +pi/2, so that its y axis (the
+    # pushing face's normal: with the tool pointing down, hand y = yaw - pi/2) is the push
+    # direction;
     # raising right_w2 turns the gripper clockwise seen from above (its axis points down),
     # so the wrist offset enters the yaw with a minus sign and grows smoothly along the path
     yaw = heading + 0.5 * np.pi - yaw_offset * s
@@ -277,7 +314,12 @@ def default_push_path(
     )
 
 
-def _default_safety() -> SafetyLimits:
+def default_safety_limits() -> SafetyLimits:
+    """The default protective-stop limits of :class:`BaxterPushingEnv` (a new object).
+
+    150 N, 30 N·m at the end effector, the joint limits widened by 0.02 rad, Baxter's joint
+    speed limits, and a workspace box above the table for the end-effector site.
+    """
     margin = 0.02
     return SafetyLimits(
         max_force=150.0,
@@ -312,6 +354,9 @@ class BaxterPushingEnv:
     wrench_noise : float, default=0.0
         Standard deviation of white noise added to the force (N); the moments get a tenth
         of it (N·m).
+    sensor_tau : float, default=0.005
+        Time constant of a first-order low-pass filter on the wrench (s), as the robot's
+        torque / force signals are filtered; 0 disables it.
     box_jitter : float, default=0.0
         Standard deviation of a random planar offset of the box start (m), drawn per reset.
     with_box : bool, default=True
@@ -347,6 +392,7 @@ class BaxterPushingEnv:
         *,
         compensation: str = "gravity",
         wrench_noise: float = 0.0,
+        sensor_tau: float = 0.005,
         box_jitter: float = 0.0,
         with_box: bool = True,
         safety: SafetyLimits | None = None,
@@ -355,6 +401,7 @@ class BaxterPushingEnv:
             ("misplacement", misplacement),
             ("box_yaw", box_yaw),
             ("wrench_noise", wrench_noise),
+            ("sensor_tau", sensor_tau),
             ("box_jitter", box_jitter),
         ):
             if not np.isfinite(value):
@@ -369,8 +416,8 @@ class BaxterPushingEnv:
             raise ValueError(
                 f"compensation: expected 'gravity' or 'dynamics', got {compensation!r}"
             )
-        if wrench_noise < 0 or box_jitter < 0:
-            raise ValueError("wrench_noise, box_jitter: expected non-negative values")
+        if wrench_noise < 0 or box_jitter < 0 or sensor_tau < 0:
+            raise ValueError("wrench_noise, sensor_tau, box_jitter: expected non-negative values")
         self.model = mujoco.MjModel.from_xml_path(str(model_path(SCENE)))
         m = self.model
         n_sub = control_dt / m.opt.timestep
@@ -387,9 +434,11 @@ class BaxterPushingEnv:
         self.wrench_source = wrench_source
         self.compensation = compensation
         self.wrench_noise = float(wrench_noise)
+        self.sensor_tau = float(sensor_tau)
+        self._alpha = self.control_dt / (self.sensor_tau + self.control_dt)
         self.box_jitter = float(box_jitter)
         self.with_box = bool(with_box)
-        self.safety = _default_safety() if safety is None else safety
+        self.safety = default_safety_limits() if safety is None else safety
         self._rng = np.random.default_rng(seed)
 
         self.data = mujoco.MjData(m)
@@ -403,11 +452,8 @@ class BaxterPushingEnv:
         self._target = m.body("target").mocapid[0]
         self._box_qadr = m.joint("box_free").qposadr[0]
         self._box_dadr = m.joint("box_free").dofadr[0]
-        if not self.with_box:
-            m.geom_contype[self._box_geom] = 0
-            m.geom_conaffinity[self._box_geom] = 0
-            m.body_gravcomp[self._box_body] = 1.0
-            m.geom_rgba[self._box_geom, 3] = 0.2
+        self._box_contype = int(m.geom_contype[self._box_geom])
+        self._box_conaffinity = int(m.geom_conaffinity[self._box_geom])
         adr = m.sensor("right_wrist_force").adr[0]
         self._fsl = slice(adr, adr + 3)
         adr = m.sensor("right_wrist_torque").adr[0]
@@ -416,6 +462,7 @@ class BaxterPushingEnv:
         kv = -m.actuator_biasprm[:7, 2].copy()
         self._kv_over_kp = kv / kp
         self.effort_limits = EFFORT_LIMITS.copy()
+        self._sat_level = self.effort_limits * (1.0 - 1e-9)
         self._jac = np.zeros((6, m.nv))
         self._jjt = np.zeros((6, 6))
         self._eye6 = 1e-9 * np.eye(6)
@@ -466,6 +513,7 @@ class BaxterPushingEnv:
         if np.any(q0 < JOINT_LOWER) or np.any(q0 > JOINT_UPPER):
             raise ValueError("q0: joint angles outside the joint limits")
         m, d = self.model, self.data
+        self._set_box_physics(self.with_box)
         mujoco.mj_resetData(m, d)
         d.qpos[:7] = q0
         box = self.default_box_pose + np.array([self.misplacement, 0.0, self.box_yaw])
@@ -491,13 +539,30 @@ class BaxterPushingEnv:
         self._w: list[NDArray[np.float64]] = []
         self._box: list[NDArray[np.float64]] = []
         self._contact: list[bool] = []
+        self._ee_log: list[NDArray[np.float64]] = []
+        self._saturated = False
         self._wrench = self._estimate_wrench()
         return self._observe()
 
+    def _set_box_physics(self, present: bool) -> None:
+        m, g = self.model, self._box_geom
+        m.geom_contype[g] = self._box_contype if present else 0
+        m.geom_conaffinity[g] = self._box_conaffinity if present else 0
+        m.body_gravcomp[self._box_body] = 0.0 if present else 1.0
+        m.geom_rgba[g, 3] = 1.0 if present else 0.2
+
+    def remove_box(self) -> None:
+        """Take the box out of the physics for the rest of the episode (no contacts, no
+        weight; it stays where it is, drawn translucent): the free-motion run of seed 002
+        §III-B. The next :meth:`reset` puts it back unless ``with_box=False``."""
+        self._set_box_physics(False)
+        d = self.data
+        d.qvel[self._box_dadr : self._box_dadr + 6] = 0.0
+        mujoco.mj_forward(self.model, d)
+
     def _box_pose(self) -> NDArray[np.float64]:
         a = self._box_qadr
-        x, y = self.data.qpos[a], self.data.qpos[a + 1]
-        w, qx, qy, qz = self.data.qpos[a + 3 : a + 7]
+        x, y, _, w, qx, qy, qz = self.data.qpos[a : a + 7].tolist()
         yaw = math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
         return np.array([x, y, yaw])
 
@@ -543,15 +608,23 @@ class BaxterPushingEnv:
             F = F + noise
         return F
 
+    def _filtered_wrench(self) -> NDArray[np.float64]:
+        F = self._estimate_wrench()
+        if self._alpha < 1.0:
+            F = self._wrench + self._alpha * (F - self._wrench)
+        return F
+
     def _contact_with_box(self) -> bool:
+        """Box and gripper within 2 mm (the gripper geoms' contact margin)."""
         d = self.data
         n = d.ncon
         if n == 0:
             return False
-        g = d.contact.geom[:n]
-        has_box = (g[:, 0] == self._box_geom) | (g[:, 1] == self._box_geom)
-        has_table = (g[:, 0] == self._table_geom) | (g[:, 1] == self._table_geom)
-        return bool(np.any(has_box & ~has_table))
+        box, table = self._box_geom, self._table_geom
+        for g1, g2 in d.contact.geom[:n].tolist():
+            if (g1 == box and g2 != table) or (g2 == box and g1 != table):
+                return True
+        return False
 
     def _observe(self) -> PushObservation:
         d = self.data
@@ -571,12 +644,14 @@ class BaxterPushingEnv:
             box_pose=box,
             contact=contact,
             stop_reason=self.stop_reason,
+            saturated=self._saturated,
         )
         self._t.append(obs.t)
         self._q.append(q)
         self._w.append(self._wrench)
         self._box.append(box)
         self._contact.append(contact)
+        self._ee_log.append(ee)
         self._obs = obs
         return obs
 
@@ -615,14 +690,23 @@ class BaxterPushingEnv:
                 raise ValueError(f"qd_target: expected shape (7,), got {qd.shape}")
             ctrl = ctrl + self._kv_over_kp * qd
         m, d = self.model, self.data
-        d.ctrl[:7] = ctrl
         try:
+            if not np.isfinite(ctrl).all():
+                extra = "" if qd_target is None else f", qd_target={np.asarray(qd_target).tolist()}"
+                raise SimulationFault(
+                    f"non-finite joint command q_target={np.asarray(q_target).tolist()}{extra}",
+                    float(d.time),
+                )
+            d.ctrl[:7] = ctrl
+            sat = False
             for i in range(self._n_sub):
                 mujoco.mj_step2(m, d)
                 if i == self._n_sub - 1:
-                    self._wrench = self._estimate_wrench()
+                    self._wrench = self._filtered_wrench()
+                sat = sat or bool((np.abs(d.qfrc_actuator[:7]) >= self._sat_level).any())
                 mujoco.mj_step1(m, d)
                 self.guard.check()
+            self._saturated = sat
             self._check_safety(self._wrench)
         except (SafetyStop, SimulationFault) as exc:
             self.stop_reason = exc.reason
@@ -672,18 +756,50 @@ class BaxterPushingEnv:
         """End-effector pose(s) ``[x, y, z, qw, qx, qy, qz]`` at joint angles ``q``."""
         return self._kin.fk(q)
 
+    def default_push_path(
+        self, final_wrist_angle: float = NOMINAL_WRIST_ANGLE, duration: float = 4.0
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The taught push at this environment's control period: ``(t (T,), q (T, 7))``.
+
+        See :func:`default_push_path`; the joint path is solved every 10 ms and resampled
+        with a cubic spline.
+        """
+        return default_push_path(final_wrist_angle, duration=duration).resample(self.control_dt)
+
+    @property
+    def box_pose(self) -> NDArray[np.float64]:
+        """Current box pose ``(x, y, yaw)`` (m, rad)."""
+        return self._box_pose()
+
+    @property
+    def box_target_pose(self) -> NDArray[np.float64]:
+        """Box pose at the end of the nominal taught push (m, rad)."""
+        return self.target_pose.copy()
+
     @property
     def box_path(self) -> NDArray[np.float64]:
         """Box poses ``(x, y, yaw)`` at every tick since the last reset, shape (T, 3)."""
         return np.array(self._box)
 
-    def recording(self, params: dict[str, float] | None = None):
+    @property
+    def ee_path(self) -> NDArray[np.float64]:
+        """End-effector poses ``[x, y, z, qw, qx, qy, qz]`` since the last reset, (T, 7)."""
+        return np.array(self._ee_log)
+
+    @property
+    def contact_history(self) -> NDArray[np.bool_]:
+        """Whether the gripper touched the box at each recorded tick, shape (T,)."""
+        return np.array(self._contact, dtype=bool)
+
+    def recording(self, params: dict[str, float] | None = None, **metadata: Any):
         """The episode so far as an :class:`asm.data.Demonstration` (kind ``"joint"``).
 
         Parameters
         ----------
         params : dict, optional
             Task parameters of the episode (e.g. ``{"wrist_angle": 0.45}``).
+        **metadata
+            Extra entries for the recording's metadata.
 
         Returns
         -------
@@ -693,6 +809,24 @@ class BaxterPushingEnv:
         """
         from asm.data import Demonstration
 
+        if len(self._t) < 2:
+            raise ValueError("recording: fewer than 2 samples since reset")
+        meta = {
+            "environment": "BaxterPushingEnv",
+            "box_path": np.array(self._box).tolist(),
+            "box_start_pose": self.box_start_pose.tolist(),
+            "box_final_pose": self._box[-1].tolist(),
+            "target_pose": self.target_pose.tolist(),
+            "contact": [bool(c) for c in self._contact],
+            "stop_reason": self.stop_reason,
+            "wrench_source": self.wrench_source,
+            "compensation": self.compensation,
+            "misplacement": self.misplacement,
+            "seed": self.seed,
+            "joint_names": list(JOINT_NAMES),
+            "control_dt": self.control_dt,
+        }
+        meta.update(metadata)
         return Demonstration(
             np.array(self._t),
             np.array(self._q),
@@ -700,17 +834,5 @@ class BaxterPushingEnv:
             kind="joint",
             params=params,
             channel_names=["Fx", "Fy", "Fz", "Mx", "My", "Mz"],
-            metadata={
-                "environment": "BaxterPushingEnv",
-                "box_path": np.array(self._box).tolist(),
-                "box_start_pose": self.box_start_pose.tolist(),
-                "target_pose": self.target_pose.tolist(),
-                "contact": [bool(c) for c in self._contact],
-                "stop_reason": self.stop_reason,
-                "wrench_source": self.wrench_source,
-                "compensation": self.compensation,
-                "misplacement": self.misplacement,
-                "joint_names": list(JOINT_NAMES),
-                "control_dt": self.control_dt,
-            },
+            metadata=meta,
         )

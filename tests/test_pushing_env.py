@@ -1,0 +1,290 @@
+"""BaxterPushingEnv: box physics, servo stability, wrench estimation, safety, the taught push."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from sim.baxter import JOINT_LOWER, JOINT_UPPER, SPEED_LIMITS
+from sim.faults import SafetyLimits, SafetyStop, SimulationFault
+from sim.pushing_env import (
+    BOX_HALF_EXTENTS,
+    BOX_MASS,
+    MU_BOX_TABLE,
+    MU_GRIPPER_BOX,
+    TABLE_TOP,
+    BaxterPushingEnv,
+    PushObservation,
+    default_push_path,
+    default_safety_limits,
+)
+
+G = 9.81
+
+
+@pytest.fixture(scope="module")
+def env():
+    return BaxterPushingEnv()
+
+
+def _park_box(env, x=0.95, y=0.1):
+    """Move the box away from the gripper (at rest on the table)."""
+    d = env.data
+    a = env._box_qadr
+    d.qpos[a : a + 7] = (x, y, TABLE_TOP + BOX_HALF_EXTENTS[2], 1, 0, 0, 0)
+    d.qvel[env._box_dadr : env._box_dadr + 6] = 0
+    mujoco.mj_forward(env.model, d)
+
+
+def test_scene_box_table_and_friction_as_documented(env):
+    m = env.model
+    g = m.geom("box_geom")
+    np.testing.assert_allclose(g.size, [0.04, 0.04, 0.0475])
+    np.testing.assert_allclose(m.body("box").mass[0], 5.0)
+    assert BOX_MASS == 5.0
+    np.testing.assert_allclose(m.geom("table_top").pos[2] + m.geom("table_top").size[2], 0.75)
+    # MuJoCo takes the larger coefficient of a pair
+    mu_bt = max(g.friction[0], m.geom("table_top").friction[0])
+    mu_gb = max(g.friction[0], m.geom("right_gripper_fingers").friction[0])
+    assert mu_bt == pytest.approx(MU_BOX_TABLE)
+    assert mu_gb == pytest.approx(MU_GRIPPER_BOX)
+    # closed gripper: 4 cm wide pushing face
+    assert 2 * m.geom("right_gripper_fingers").size[0] == pytest.approx(0.04)
+
+
+def test_box_at_rest_stays_still_and_sliding_needs_mu_m_g(env):
+    env.reset()
+    _park_box(env)
+    d = env.data
+    bid = env.model.body("box").id
+    start = env.box_pose.copy()
+    for _ in range(500):
+        env.step(env.q_home)
+    np.testing.assert_allclose(env.box_pose, start, atol=2e-5)
+
+    # below the friction limit (half of it): the box sticks
+    for _ in range(500):
+        d.xfrc_applied[bid, :3] = (0.0, 0.5 * MU_BOX_TABLE * BOX_MASS * G, 0.0)
+        env.step(env.q_home)
+    assert abs(env.box_pose[1] - start[1]) < 1e-4
+
+    # sideways (+y) at constant speed with a velocity servo on the box: the force needed is
+    # the Coulomb friction mu m g (closed form)
+    v_des, k, ki = 0.05, 500.0, 2e4
+    forces, integral = [], 0.0
+    for i in range(1200):
+        e = v_des - d.qvel[env._box_dadr + 1]
+        integral += e * env.control_dt
+        f = k * e + ki * integral
+        d.xfrc_applied[bid, :3] = (0.0, f, 0.0)
+        env.step(env.q_home)
+        if i >= 600:
+            forces.append(f)
+    d.xfrc_applied[bid] = 0
+    expected = MU_BOX_TABLE * BOX_MASS * G
+    assert np.mean(forces) == pytest.approx(expected, rel=0.03)
+    assert d.qvel[env._box_dadr + 1] == pytest.approx(v_des, rel=0.05)
+    # it slid flat: no tipping, yaw kept
+    assert abs(env.box_pose[2]) < 1e-3
+    assert d.qpos[env._box_qadr + 2] == pytest.approx(TABLE_TOP + BOX_HALF_EXTENTS[2], abs=2e-4)
+
+
+def test_servo_is_stable_under_random_joint_targets():
+    env = BaxterPushingEnv(safety=SafetyLimits())
+    env.reset()
+    rng = np.random.default_rng(3)
+    lo, hi = JOINT_LOWER + 0.05, JOINT_UPPER - 0.05
+    target = env.q_home.copy()
+    for k in range(1000):
+        if k % 100 == 0:
+            target = rng.uniform(lo, hi)
+        obs = env.step(target)
+    assert all(w.number == 0 for w in env.data.warning)
+    assert np.all(np.isfinite(obs.q)) and np.all(np.isfinite(obs.wrench))
+    # effort limits respected: the joint torque never exceeds them
+    assert np.all(np.abs(env.data.qfrc_actuator[:7]) <= env.effort_limits + 1e-9)
+
+
+def test_servo_tracks_a_held_target_within_a_milliradian():
+    # a step target: the servo torque jumps, which the gravity-only wrench estimate would
+    # read as a large external force, so no force limit here
+    env = BaxterPushingEnv(safety=SafetyLimits())
+    env.reset()
+    q_t = env.q_home + np.array([0.05, -0.05, 0.05, 0.05, -0.1, 0.1, 0.1])
+    for _ in range(1500):
+        obs = env.step(q_t)
+    np.testing.assert_allclose(obs.q, q_t, atol=1e-3)
+    assert np.abs(obs.qd).max() < 1e-3
+
+
+def test_observation_fields_and_interface(env):
+    obs = env.reset()
+    assert isinstance(obs, PushObservation)
+    assert env.n_joints == 7 and len(env.joint_names) == 7
+    assert env.joint_names[0] == "right_s0" and env.joint_names[-1] == "right_w2"
+    assert obs.q.shape == obs.qd.shape == (7,)
+    assert obs.ee_pose.shape == (7,) and obs.wrench.shape == (6,)
+    assert obs.jacobian.shape == (6, 7) and obs.box_pose.shape == (3,)
+    assert obs["t"] == obs.t == 0.0 and obs.stop_reason is None
+    np.testing.assert_allclose(obs.q, env.q_home)
+    np.testing.assert_allclose(obs.box_pose, env.box_start_pose, atol=1e-12)
+    # the gripper points down, its pushing face 2 cm behind the box
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, obs.ee_pose[3:])
+    R = R.reshape(3, 3)
+    np.testing.assert_allclose(R[:, 2], [0, 0, -1], atol=1e-5)
+    face_normal = R[:, 1]
+    to_box = obs.box_pose[:2] - obs.ee_pose[:2]
+    assert np.linalg.norm(to_box) == pytest.approx(0.04 + 0.01 + 0.02, abs=1e-4)
+    np.testing.assert_allclose(face_normal[:2], to_box / np.linalg.norm(to_box), atol=1e-4)
+    assert obs.ee_pose[2] == pytest.approx(TABLE_TOP + 0.05, abs=1e-5)
+    # the Jacobian is the one of BaxterKinematics at the same joints
+    np.testing.assert_allclose(obs.jacobian, env._kin.jacobian(obs.q), atol=1e-12)
+    obs = env.step(env.q_home)
+    assert obs.t == pytest.approx(env.control_dt)
+    rec = env.recording(params={"wrist_angle": 0.45}, note="x")
+    assert rec.kind == "joint" and rec.motion.shape == (2, 7)
+    assert rec.metadata["note"] == "x" and rec.metadata["stop_reason"] is None
+    assert np.array(rec.metadata["box_path"]).shape == (2, 3)
+    assert env.box_path.shape == (2, 3) and env.ee_path.shape == (2, 7)
+
+
+def test_misplacement_moves_the_box_start_forward():
+    a = BaxterPushingEnv()
+    b = BaxterPushingEnv(misplacement=0.05, box_yaw=0.1)
+    np.testing.assert_allclose(b.box_start_pose - a.box_start_pose, [0.05, 0.0, 0.1])
+    np.testing.assert_allclose(b.reset().box_pose, b.box_start_pose, atol=1e-12)
+    with pytest.raises(ValueError, match="wrench_source"):
+        BaxterPushingEnv(wrench_source="magic")
+    with pytest.raises(ValueError, match="control_dt"):
+        BaxterPushingEnv(control_dt=0.0015)
+
+
+@pytest.mark.parametrize(
+    ("source", "compensation"),
+    [("joint_torque", "gravity"), ("joint_torque", "dynamics"), ("wrist_sensor", "gravity")],
+)
+def test_known_external_force_is_recovered(source, compensation):
+    env = BaxterPushingEnv(wrench_source=source, compensation=compensation, sensor_tau=0.0)
+    obs = env.reset()
+    np.testing.assert_allclose(obs.wrench, 0.0, atol=1e-6)
+    m, d = env.model, env.data
+    hand = m.body("right_hand").id
+    F = np.array([6.0, -12.0, 4.0])
+    M = np.array([0.3, -0.2, 0.4])
+    for _ in range(600):
+        p, c = d.site_xpos[env._ee], d.xipos[hand]
+        d.xfrc_applied[hand, :3] = F
+        d.xfrc_applied[hand, 3:] = M + np.cross(p - c, F)  # pure force F at the ee site
+        obs = env.step(env.q_home)
+    d.xfrc_applied[hand] = 0
+    np.testing.assert_allclose(obs.wrench[:3], F, atol=0.02)
+    np.testing.assert_allclose(obs.wrench[3:], M, atol=0.005)
+
+
+def test_free_motion_reads_no_force_after_compensation():
+    path = default_push_path()
+    t, q = path.resample(0.001)
+    qd = np.gradient(q, t, axis=0)
+    peaks = {}
+    for source, comp in (("joint_torque", "dynamics"), ("joint_torque", "gravity")):
+        env = BaxterPushingEnv(wrench_source=source, compensation=comp, with_box=False)
+        env.reset()
+        W = np.array([env.step(q[k], qd[k]).wrench for k in range(0, len(t), 2)])
+        peaks[comp] = np.abs(W[:, :3]).max()
+    assert peaks["dynamics"] < 0.05
+    # the robot's own gravity-only estimate shows the self-motion forces (seed 002: <= 2 N)
+    assert 0.05 < peaks["gravity"] < 3.0
+
+
+def test_excessive_force_triggers_a_protective_stop():
+    limits = default_safety_limits()
+    limits.max_force = 20.0
+    env = BaxterPushingEnv(sensor_tau=0.0, safety=limits)
+    env.reset()
+    hand = env.model.body("right_hand").id
+    env.data.xfrc_applied[hand, :3] = (0.0, 25.0, 0.0)
+    with pytest.raises(SafetyStop, match="force"):
+        for _ in range(200):
+            env.step(env.q_home)
+    assert "force" in env.stop_reason
+    rec = env.recording()
+    assert "force" in rec.metadata["stop_reason"]
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(env.q_home)
+    env.data.xfrc_applied[hand] = 0
+    assert env.reset().stop_reason is None
+
+
+def test_joint_speed_limit_triggers_a_protective_stop(env):
+    env.reset()
+    q_t = env.q_home.copy()
+    q_t[6] += 1.5  # a step the 4 rad/s wrist limit cannot follow without exceeding it
+    with pytest.raises(SafetyStop, match="right_w2 speed"):
+        for _ in range(300):
+            env.step(q_t)
+    assert SPEED_LIMITS[6] == 4.0
+
+
+def test_nan_command_is_a_simulation_fault(env):
+    env.reset()
+    q = env.q_home.copy()
+    q[2] = np.nan
+    with pytest.raises(SimulationFault, match="non-finite joint command"):
+        env.step(q)
+    env.reset()
+    with pytest.raises(SimulationFault, match="non-finite"):
+        env.step(env.q_home, np.full(7, np.inf))
+    env.reset()
+    # a NaN slipped past the environment into MuJoCo is caught by the physics guard
+    env.data.ctrl[0] = np.nan
+    mujoco.mj_step2(env.model, env.data)
+    with pytest.raises(SimulationFault, match="BADCTRL"):
+        env.guard.check()
+
+
+def test_default_push_path_is_feasible_for_the_three_wrist_angles():
+    ends, starts = {}, []
+    for angle in (0.7, 0.45, 0.2):
+        p = default_push_path(angle)
+        assert p.q[-1, 6] == pytest.approx(angle, abs=1e-3)
+        assert p.final_wrist_angle == pytest.approx(angle, abs=1e-3)
+        assert np.all(p.q >= JOINT_LOWER) and np.all(p.q <= JOINT_UPPER)
+        speed = np.abs(np.diff(p.q, axis=0)).max(axis=0) / np.diff(p.t).min()
+        assert np.all(speed < 0.5 * SPEED_LIMITS)
+        # planar, curved, 25 cm, at the pushing height, gripper pointing down
+        xy = p.planar[:, :2]
+        assert np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1)) == pytest.approx(0.25, 1e-3)
+        np.testing.assert_allclose(p.ee_poses[:, 2], TABLE_TOP + 0.05)
+        starts.append(p.q[0])
+        ends[angle] = p.planar[-1, 2]
+    # the same start (q_home) for every final wrist angle
+    np.testing.assert_allclose(starts[0], starts[1], atol=1e-9)
+    np.testing.assert_allclose(starts[0], starts[2], atol=1e-9)
+    # the same path, the gripper turned by the wrist difference at the end
+    assert ends[0.2] - ends[0.7] == pytest.approx(0.5, abs=2e-3)
+    with pytest.raises(ValueError, match="final_wrist_angle"):
+        default_push_path(2.0)
+
+
+def test_taught_push_moves_the_box_to_the_target():
+    env = BaxterPushingEnv()
+    t, q = env.default_push_path()
+    np.testing.assert_allclose(q[0], env.q_home, atol=1e-9)
+    qd = np.gradient(q, t, axis=0)
+    env.reset()
+    contact = []
+    for k in range(len(t)):
+        obs = env.step(q[k], qd[k])
+        contact.append(obs.contact)
+    contact = np.array(contact)
+    err = np.linalg.norm(obs.box_pose[:2] - env.box_target_pose[:2])
+    assert err < 0.03
+    assert abs(obs.box_pose[2] - env.box_target_pose[2]) < 0.1
+    # the box moved 25 cm and was in contact from about 1 s to the end
+    assert np.linalg.norm(obs.box_pose[:2] - env.box_start_pose[:2]) > 0.2
+    assert contact[-1000:].mean() > 0.9
+    # the pushing force points back at the gripper (on the end effector: against the push)
+    push_dir = env.box_target_pose[:2] - env.box_start_pose[:2]
+    push_dir /= np.linalg.norm(push_dir)
+    F = np.array(env._w)[len(t) // 2]
+    assert F[:2] @ push_dir < -5.0
