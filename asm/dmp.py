@@ -19,6 +19,10 @@ Orientation (``CartesianDMP``, Ude et al. 2014), with unit quaternions ``q = (w,
     tau * d(eta)/dt = alpha_z * (beta_z * 2 log(g * conj(q)) - eta) + f(x) + zeta
     tau * dq/dt     = 1/2 * eta * q
 
+Phase stopping divides the phase rate by ``k = (1 + alpha_s ||e||^2) * slowdown``; by default
+(``phase_stopping="time"``) the transformation system is slowed by the same factor (``tau``
+replaced by ``k tau``), so the DMP waits on its path; ``"phase"`` slows eq. 18 only.
+
 Integration
 -----------
 Over each interval the linear transformation system is integrated *exactly* (matrix
@@ -150,6 +154,65 @@ def _discretisation(h: float, tau: float, alpha_z: float, beta_z: float) -> NDAr
     return P
 
 
+def _discretisation_fast(h: float, tau: float, alpha_z: float, beta_z: float) -> NDArray:
+    """Closed form of :func:`_discretisation` on scalars (for a per-step varying ``tau``).
+
+    ``e^{Mh} = e^{mu h} (cosh(nu h) I + sinh(nu h)/nu (M - mu I))`` with ``mu = tr(M)/2`` and
+    ``nu^2 = mu^2 - det(M)`` (cos/sin for ``nu^2 < 0``, a series near critical damping);
+    ``I0 = M^-1 (e^{Mh} - I)`` and ``I1 = M^-1 (I0 - h I)`` give the hold terms.
+    """
+    ab = alpha_z * beta_z
+    m12 = 1.0 / tau
+    m21 = -ab / tau
+    m22 = -alpha_z / tau
+    mu = 0.5 * m22
+    det = ab / (tau * tau)
+    nu2 = mu * mu - det
+    x2 = nu2 * h * h
+    if abs(x2) < 1e-4:
+        c = 1.0 + x2 * (0.5 + x2 * (1.0 / 24.0 + x2 / 720.0))
+        sh = h * (1.0 + x2 * (1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 / 5040.0)))
+    elif x2 > 0.0:
+        nu = math.sqrt(nu2)
+        c = math.cosh(nu * h)
+        sh = math.sinh(nu * h) / nu
+    else:
+        nu = math.sqrt(-nu2)
+        c = math.cos(nu * h)
+        sh = math.sin(nu * h) / nu
+    e = math.exp(mu * h)
+    a11 = e * (c - sh * mu)
+    a12 = e * sh * m12
+    a21 = e * sh * m21
+    a22 = e * (c + sh * (m22 - mu))
+    # second columns of I0 = M^-1 (A - I) and of M^-1 (I0 - h I); M^-1 = adj(M) / det
+    d22 = a22 - 1.0
+    i12 = (m22 * a12 - m12 * d22) / det
+    i22 = (-m21 * a12) / det
+    j22 = i22 - h
+    k12 = (m22 * i12 - m12 * j22) / det
+    k22 = (-m21 * i12) / det
+    g0a, g0b = i12 / tau, i22 / tau
+    g1a, g1b = k12 / (h * tau), k22 / (h * tau)
+    t2 = 1.0 / (tau * tau)
+    r0 = (a11, a12, g0a - g1a, g1a, g0a)
+    r1 = (a21, a22, g0b - g1b, g1b, g0b)
+    return np.array(
+        (
+            r0,
+            r1,
+            tuple(v / tau for v in r1),
+            (
+                (-ab * a11 - alpha_z * a21) * t2,
+                (-ab * a12 - alpha_z * a22) * t2,
+                (-ab * r0[2] - alpha_z * r1[2]) * t2,
+                (-ab * g1a - alpha_z * g1b + 1.0) * t2,
+                (-ab * g0a - alpha_z * g0b + 1.0) * t2,
+            ),
+        )
+    )
+
+
 class _StepPlan:
     """Cached per-interval constants of the step integrator."""
 
@@ -183,6 +246,7 @@ class _BaseDMP(BaseEstimator):
         alpha_s: float = 0.0,
         overlap: float = 0.5,
         rest_pad: float = 0.1,
+        phase_stopping: str = "time",
     ) -> None:
         self.n_basis = n_basis
         self.alpha_z = alpha_z
@@ -191,6 +255,7 @@ class _BaseDMP(BaseEstimator):
         self.alpha_s = alpha_s
         self.overlap = overlap
         self.rest_pad = rest_pad
+        self.phase_stopping = phase_stopping
 
     # ----------------------------------------------------------------- hyper-parameters
 
@@ -211,6 +276,11 @@ class _BaseDMP(BaseEstimator):
             raise ValueError(f"overlap: expected a number in (0, 1), got {ov!r}")
         self._ov = ovf
         self._pad = _pos(self.rest_pad, "rest_pad", strict=False)
+        if self.phase_stopping not in ("time", "phase"):
+            raise ValueError(
+                f"phase_stopping: expected 'time' or 'phase', got {self.phase_stopping!r}"
+            )
+        self._mode = self.phase_stopping
         self._nb = int(nb)
         self._make_basis()
 
@@ -405,13 +475,18 @@ class _Run:
         "ab_tau2",
         "abg",
         "alpha_s",
+        "az",
+        "bz",
         "decay",
         "dt",
         "dy",
         "dyd",
         "goal",
+        "h",
+        "k",
         "m",
         "n",
+        "phase_only",
         "plans",
         "q",
         "shape",
@@ -441,6 +516,13 @@ class DMP(_BaseDMP):
     alpha_s : float, default=0.0
         Phase-stopping gain: the phase rate is divided by ``1 + alpha_s ||e||^2`` for the
         error ``e`` given to :meth:`step` (units 1 / unit(e)^2).
+    phase_stopping : {"time", "phase"}, default="time"
+        How the slow-down factor ``k = (1 + alpha_s ||e||^2) * slowdown`` acts. ``"time"``:
+        on the whole DMP, i.e. ``tau`` is replaced by ``k * tau`` in eqs. 16-18 for the
+        interval, so the movement follows the same path more slowly and waits while the
+        error is large (velocities scale by ``1/k``). ``"phase"``: on the canonical system
+        only (eq. 18 as written); the transformation system keeps pulling towards the goal
+        with the forcing term frozen, so the path cuts short.
     overlap : float, default=0.5
         Value of each basis function at the neighbouring centre, in (0, 1).
     rest_pad : float, default=0.1
@@ -678,6 +760,8 @@ class DMP(_BaseDMP):
         r.dt = None
         r.plans = {}
         r.alpha_s = self._as
+        r.az, r.bz = self._az, self._bz
+        r.phase_only = self._mode == "phase"
         r.ab_tau2 = self._az * self._bz / tau**2
         r.Q = self._Q
         r.Wext = np.hstack((self.weights_, np.ones((self._nb, 1))))
@@ -700,7 +784,8 @@ class DMP(_BaseDMP):
             if len(r.plans) > 16:
                 r.plans.clear()
             plan = r.plans[dt] = self._plan(dt, r.tau)
-        r.P, r.m, r.decay, r.dt = plan.P, plan.m, plan.decay, dt
+        r.P, r.m, r.decay, r.h, r.dt = plan.P, plan.m, plan.decay, plan.h, dt
+        r.k = math.exp(-plan.decay)
 
     def set_offset(self, dy: ArrayLike | None = None, dyd: ArrayLike | None = None) -> None:
         """Offsets added to the positions and velocities returned by :meth:`step`.
@@ -765,19 +850,24 @@ class DMP(_BaseDMP):
                 raise ValueError(f"coupling: expected shape {r.shape}, got {coupling.shape}")
             np.add(r.abg, coupling, out=W[4])
         fac = slowdown
-        if fac != 1.0 and not fac > 0.0:
-            raise ValueError(f"slowdown: expected a positive factor, got {slowdown!r}")
+        if fac != 1.0 and not 0.0 < fac < math.inf:
+            raise ValueError(f"slowdown: expected a finite positive factor, got {slowdown!r}")
         if phase_error is not None:
             if type(phase_error) is not np.ndarray:
                 phase_error = np.asarray(phase_error, dtype=np.float64)
             fac *= 1.0 + r.alpha_s * float(np.dot(phase_error, phase_error))
+            if not fac < math.inf:
+                raise ValueError("phase_error: expected a finite error vector")
+        if fac == 1.0:
+            P, k = r.P, r.k
+        else:
+            k = math.exp(-r.decay / fac)
+            P = r.P if r.phase_only else _discretisation_fast(r.h, r.tau * fac, r.az, r.bz)
         x = r.x
         n = r.n
         v = r.v
         Q = r.Q
         Wext = r.Wext
-        P = r.P
-        k = math.exp(-r.decay / fac)
         for _ in range(r.m):
             x *= k
             v[0] = x * x
@@ -988,21 +1078,26 @@ class CartesianDMP(_BaseDMP):
                 raise ValueError(f"coupling: expected shape (6,), got {coupling.shape}")
             np.add(r.abg, coupling, out=W[4])
         fac = slowdown
-        if fac != 1.0 and not fac > 0.0:
-            raise ValueError(f"slowdown: expected a positive factor, got {slowdown!r}")
+        if fac != 1.0 and not 0.0 < fac < math.inf:
+            raise ValueError(f"slowdown: expected a finite positive factor, got {slowdown!r}")
         if phase_error is not None:
             if type(phase_error) is not np.ndarray:
                 phase_error = np.asarray(phase_error, dtype=np.float64)
             fac *= 1.0 + r.alpha_s * float(np.dot(phase_error, phase_error))
+            if not fac < math.inf:
+                raise ValueError("phase_error: expected a finite error vector")
+        if fac == 1.0:
+            P, k = r.P, r.k
+        else:
+            k = math.exp(-r.decay / fac)
+            P = r.P if r.phase_only else _discretisation_fast(r.h, r.tau * fac, r.az, r.bz)
         x = r.x
         v = r.v
         Q = r.Q
         Wext = r.Wext
-        P = r.P
         qw, qx, qy, qz = r.q
         g = r.goal
         gw, gx, gy, gz = float(g[3]), float(g[4]), float(g[5]), float(g[6])
-        k = math.exp(-r.decay / fac)
         for _ in range(r.m):
             x *= k
             v[0] = x * x
@@ -1027,7 +1122,8 @@ class CartesianDMP(_BaseDMP):
         r.q = (qw, qx, qy, qz)
         # acceleration with the exact orientation error instead of the linear prediction
         acc = res[3]
-        acc[3:] += r.ab_tau2 * np.array(ydd_rot_fix)
+        ab_t2 = r.ab_tau2 if r.phase_only or fac == 1.0 else r.ab_tau2 / (fac * fac)
+        acc[3:] += ab_t2 * np.array(ydd_rot_fix)
         pose = np.empty(7)
         pose[:3] = res[0, :3]
         if r.dy is None:

@@ -10,6 +10,10 @@ Kramberger et al. / Ude et al. phase stopping) and ``slowdown >= 1`` an optional
 (1 = nominal speed, 2 = half speed). Without error the closed form is
 ``x(t) = exp(-alpha_x * t / tau)``. The movement's *progress* ``s = -ln(x) / alpha_x`` equals
 ``t / tau`` on the nominal schedule; it is the last column of the estimator tables.
+
+:class:`asm.dmp.DMP` applies the same factor to its transformation system by default
+(``phase_stopping="time"``: ``tau`` replaced by ``(1 + alpha_s ||e||^2) * slowdown * tau``), so
+the whole movement waits on its path rather than only the forcing term freezing.
 """
 
 from __future__ import annotations

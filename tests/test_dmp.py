@@ -164,9 +164,10 @@ def test_coarse_steps_are_substepped(fitted):
     np.testing.assert_allclose(np.array(ys), ref, atol=1e-10)
 
 
-def test_constant_phase_error_slows_phase_as_predicted():
+@pytest.mark.parametrize("mode", ["time", "phase"])
+def test_constant_phase_error_slows_phase_as_predicted(mode):
     y = smooth_demo()
-    dmp = DMP(alpha_s=4.0).fit(T, y)
+    dmp = DMP(alpha_s=4.0, phase_stopping=mode).fit(T, y)
     e = np.array([0.5, 0.0])  # factor 1 + 4 * 0.25 = 2
     dmp.reset()
     dt = 0.002
@@ -182,20 +183,53 @@ def test_constant_phase_error_slows_phase_as_predicted():
     assert dmp.progress == pytest.approx(t / (2.0 * dmp.tau_), rel=1e-12)
 
 
-def test_phase_stopped_run_still_reaches_the_goal():
-    # stopping the phase for a window delays the movement; it still reaches the goal
-    y = smooth_demo()
-    dmp = DMP(alpha_s=1e6).fit(T, y)
+def test_time_mode_constant_error_is_the_same_movement_at_reduced_speed():
+    # phase_stopping="time": tau -> k tau, so y(t) = y_open(t / k) and yd = yd_open / k
+    dmp = DMP(alpha_s=1.0).fit(T, smooth_demo())
     dmp.reset()
-    dt = 0.002
-    xs, ys = [], []
-    for k in range(int(4.0 / dt)):
-        err = np.ones(1) if 0.3 <= k * dt < 0.8 else None
+    e = np.array([1.0, 1.0])  # k = 3
+    out = [dmp.step(0.003, phase_error=e) for _ in range(600)]
+    Y, Yd, Ydd = dmp.rollout_full(0.001 * np.arange(1, 601))
+    np.testing.assert_allclose(np.array([o[0] for o in out]), Y, atol=1e-10)
+    np.testing.assert_allclose(np.array([o[1] for o in out]), Yd / 3, atol=1e-9)
+    np.testing.assert_allclose(np.array([o[2] for o in out]), Ydd / 9, atol=1e-7)
+
+
+def _stopped_run(dmp, dt, window, n_steps):
+    dmp.reset()
+    ys, xs = [], []
+    for k in range(n_steps):
+        err = np.ones(1) if window[0] <= k * dt < window[1] else None
         ys.append(dmp.step(dt, phase_error=err)[0])
         xs.append(dmp.phase)
-    xs = np.array(xs)
+    return np.array(ys), np.array(xs)
+
+
+def test_time_mode_phase_stopping_waits_on_the_path():
+    y = smooth_demo()
+    dmp = DMP(alpha_s=1e4).fit(T, y)
+    dt = 0.002
+    ys, xs = _stopped_run(dmp, dt, (0.3, 0.8), int(4.0 / dt))
     i0, i1 = int(0.3 / dt), int(0.8 / dt) - 1
     assert xs[i1] / xs[i0] > 0.999  # (nearly) stopped
+    assert np.abs(ys[i1] - ys[i0]).max() < 1e-3 * np.ptp(y, axis=0).max()  # and waiting
+    # every state lies on the open-loop path at the same phase
+    t_nom = -np.log(xs) * dmp.tau_ / dmp.alpha_x
+    keep = np.r_[True, np.diff(t_nom) > 1e-9]
+    ref = dmp.rollout(t_nom[keep])
+    np.testing.assert_allclose(ys[keep], ref, atol=1e-5 * np.ptp(y, axis=0).max())
+    np.testing.assert_allclose(ys[-1], y[-1], atol=1e-3 * np.ptp(y, axis=0).max())
+
+
+def test_phase_mode_stopping_leaves_the_path_but_reaches_the_goal():
+    y = smooth_demo()
+    dmp = DMP(alpha_s=1e4, phase_stopping="phase").fit(T, y)
+    dt = 0.002
+    ys, xs = _stopped_run(dmp, dt, (0.3, 0.8), int(4.0 / dt))
+    t_nom = -np.log(xs) * dmp.tau_ / dmp.alpha_x
+    keep = np.r_[True, np.diff(t_nom) > 1e-9] & (t_nom < dmp.tau_)
+    ref = dmp.rollout(t_nom[keep])
+    assert np.abs(ys[keep] - ref).max() > 0.05 * np.ptp(y, axis=0).max()
     assert dmp.progress == 1.0
     np.testing.assert_allclose(ys[-1], y[-1], atol=1e-3 * np.ptp(y, axis=0).max())
 
@@ -407,6 +441,17 @@ def test_cartesian_closed_loop_equals_open_loop(cart):
     np.testing.assert_allclose(steps, Y[1:], atol=1e-12)
 
 
+def test_cartesian_constant_error_is_the_same_movement_at_reduced_speed():
+    t, y = cartesian_demo(n=400)
+    dmp = CartesianDMP(n_basis=30, alpha_s=0.5).fit(t, y)
+    dmp.reset()
+    out = [dmp.step(0.006, phase_error=np.full(2, 1.0)) for _ in range(300)]  # k = 2
+    P, V, A = dmp.rollout_full(0.003 * np.arange(1, 301))
+    np.testing.assert_allclose(np.array([o[0] for o in out]), P, atol=1e-10)
+    np.testing.assert_allclose(np.array([o[1] for o in out]), V / 2, atol=1e-9)
+    np.testing.assert_allclose(np.array([o[2] for o in out]), A / 4, atol=1e-7)
+
+
 def test_cartesian_parameter_vector(cart):
     dmp, _, _ = cart
     v = dmp.to_vector()
@@ -464,6 +509,7 @@ def test_bad_positions():
         ({"alpha_s": -1.0}, "alpha_s"),
         ({"overlap": 1.5}, "overlap"),
         ({"rest_pad": -0.1}, "rest_pad"),
+        ({"phase_stopping": "both"}, "phase_stopping"),
     ],
 )
 def test_bad_hyper_parameters(kwargs, match):
@@ -502,6 +548,8 @@ def test_bad_runtime_arguments(fitted):
         dmp.step(0.01, coupling=np.zeros(6))
     with pytest.raises(ValueError, match="slowdown"):
         dmp.step(0.01, slowdown=-1.0)
+    with pytest.raises(ValueError, match="slowdown"):
+        dmp.step(0.01, slowdown=np.nan)
     with pytest.raises(ValueError, match="dy"):
         dmp.set_offset(dy=np.zeros(2))
 

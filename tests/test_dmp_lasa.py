@@ -58,3 +58,20 @@ def test_median_rmse_no_worse_than_movement_primitives():
     assert 0.05 < peer_med < 0.2
     assert ours_med <= peer_med
     assert np.all(np.isfinite(ours))
+
+
+def test_demo_writes_figure_and_reports_known_delays(tmp_path):
+    from sim.demos import dmp_demo
+
+    res = dmp_demo.run(tmp_path, quiet=True)
+    assert (tmp_path / "dmp_demo.png").stat().st_size > 10_000
+    assert res["lasa_rmse_mm"] < 0.01 * 40.0  # < 1 % of the shape's ~40 mm extent
+    assert res["insertion_position_rmse_mm"] < 0.1
+    assert res["insertion_max_quaternion_norm_error"] < 1e-9
+    # error on during a window of length L with factor k = 1 + alpha_s: delay L (1 - 1/k)
+    k = 1.0 + dmp_demo.STOP_GAIN
+    frac = dmp_demo.STOP_WINDOW[1] - dmp_demo.STOP_WINDOW[0]
+    for name in ("lasa", "insertion"):
+        tau = res[f"{name}_duration_s"]
+        delay = res[f"{name}_phase_stopped_duration_s"] - tau
+        assert delay == pytest.approx(frac * tau * (1 - 1 / k), abs=0.01)
