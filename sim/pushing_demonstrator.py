@@ -194,8 +194,8 @@ def execute_push(
         env.remove_box()
     dmp.reset(goal=goal)
     dt = env.control_dt
-    n_tau = int(round(dmp.tau_ / dt))
-    n = n_tau + int(round(settle / dt))
+    n_tau = round(dmp.tau_ / dt)
+    n = n_tau + round(settle / dt)
     ts, ws, fds = [], [], []
     stop = None
     try:

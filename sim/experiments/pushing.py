@@ -1,0 +1,526 @@
+"""The pushing experiment of seed 002 (Table I, Figs. 3, 5, 6) on the planar or Baxter env.
+
+``python -m sim.experiments.pushing --env planar --out DIR`` runs
+
+- Table I: default / misplaced (5 cm frontal) x without / with force coupling, ``runs`` each;
+  per run the box's final position and orientation error relative to the target (the mean
+  final box pose of the demonstrations), the path deviation (mean distance of the box path
+  from the demonstrated box path), and whether the box slipped away from the gripper (no
+  contact over the last half of the push while the box is more than 2 cm from the target);
+- Fig. 3: predicted vs measured force in the misplaced conditions; Fig. 5: box paths;
+- generalization (§III-G): force models at final wrist angles 0.7 rad (A) and 0.2 rad (B),
+  ``InterpolatedGMRRegressor`` (and ``LWRRBFRegressor`` over the wrist angle) predicts 0.45 rad
+  (C); three executions at C are measured; RMSE of each prediction (Fig. 6);
+- optionally a K1 sweep (:func:`sweep_gain`).
+
+Outputs: ``pushing_table.csv`` / ``.md``, ``pushing_generalization.csv`` / ``.md``, PNG figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sim.pushing_demonstrator import (
+    PushingSkill,
+    build_pushing_skill,
+    execute_push,
+    make_env,
+)
+
+__all__ = ["run_conditions", "run_generalization", "run_pushing_experiment", "sweep_gain"]
+
+CONDITIONS = (
+    ("Default-No-Force", False, False),
+    ("Default-With-Force", False, True),
+    ("Misplaced-No-Force", True, False),
+    ("Misplaced-With-Force", True, True),
+)
+MISPLACEMENT = 0.05
+
+
+def _wrap(a: float) -> float:
+    return float((a + np.pi) % (2 * np.pi) - np.pi)
+
+
+def _coupling(skill: PushingSkill, K1: Any, K2: Any, n_rows: int):
+    from asm.coupling import ForceCoupling
+
+    ch = None if len(skill.channel_index) == n_rows else skill.channel_index
+    return ForceCoupling(K1=K1, K2=K2, channels=ch)
+
+
+def _metrics(res: Any, skill: PushingSkill) -> dict[str, Any]:
+    tgt = skill.target
+    pos_err = float(np.hypot(*(res.box_final[:2] - tgt[:2])))
+    # square box: orientation is defined modulo 90°
+    d = _wrap(res.box_final[2] - tgt[2])
+    yaw_err = float(abs((d + np.pi / 4) % (np.pi / 2) - np.pi / 4))
+    ref = skill.raw[0].box_path[:, :2]
+    bp = res.box_path[:, :2]
+    # path deviation: mean over the run of the distance to the nearest demonstrated box point
+    sub = ref[::20]
+    dd = np.sqrt(((bp[::20, None, :] - sub[None, :, :]) ** 2).sum(-1)).min(axis=1)
+    n = len(res.contact)
+    tail = res.contact[n // 2 :] if n else np.zeros(0, bool)
+    slipped = bool(tail.size and not tail.any() and pos_err > 0.02)
+    return {
+        "final_pos_error_m": pos_err,
+        "final_yaw_error_rad": yaw_err,
+        "path_deviation_m": float(dd.mean()),
+        "slipped": slipped,
+        "stop_reason": res.stop_reason or "",
+    }
+
+
+def _profile_fn(model: Any, params: Any):
+    n_params = getattr(model, "n_features_in_", 1) - 1
+    return model.profile(params if n_params else None)
+
+
+def run_conditions(
+    skill: PushingSkill,
+    env: str = "planar",
+    *,
+    runs: int = 3,
+    K1: Any = 10.0,
+    K2: Any = 1.0,
+    sensory_model: Any = None,
+    misplacement: float = MISPLACEMENT,
+    seed: int = 100,
+    quiet: bool = True,
+    env_kwargs: dict[str, Any] | None = None,
+) -> tuple[list[dict[str, Any]], dict[str, list[Any]]]:
+    """Table I: the four conditions x ``runs``.
+
+    Returns the rows (one per run) and the execution results per condition.
+    """
+    from tqdm import tqdm
+
+    model = sensory_model if sensory_model is not None else skill.model
+    prof = _profile_fn(model, [skill.final_wrist_angle])
+    rows, results = [], {}
+    jobs = [(c, m, f, r) for c, m, f in CONDITIONS for r in range(runs)]
+    for name, mis, force, r in tqdm(jobs, desc="Table I", disable=quiet, leave=False):
+        e = make_env(
+            env, misplacement=misplacement if mis else 0.0, seed=seed + r, **(env_kwargs or {})
+        )
+        cp = None
+        if force:
+            n_rows = 3 if env == "planar" else 6
+            cp = _coupling(skill, K1, K2, n_rows)
+        res = execute_push(e, skill.dmp, profile=prof, coupling=cp)
+        row = {"condition": name, "run": r, "K1": float(np.mean(K1)), **_metrics(res, skill)}
+        rows.append(row)
+        results.setdefault(name, []).append(res)
+    return rows, results
+
+
+def summarize(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Mean ± std per condition."""
+    out = []
+    for name, *_ in CONDITIONS:
+        rs = [r for r in rows if r["condition"] == name]
+        if not rs:
+            continue
+        pe = np.array([r["final_pos_error_m"] for r in rs])
+        ye = np.array([r["final_yaw_error_rad"] for r in rs])
+        pdv = np.array([r["path_deviation_m"] for r in rs])
+        out.append(
+            {
+                "condition": name,
+                "runs": len(rs),
+                "final_pos_error_cm": f"{100 * pe.mean():.2f} ± {100 * pe.std():.2f}",
+                "final_yaw_error_deg": f"{np.degrees(ye.mean()):.1f} ± {np.degrees(ye.std()):.1f}",
+                "path_deviation_cm": f"{100 * pdv.mean():.2f} ± {100 * pdv.std():.2f}",
+                "slipped": f"{sum(r['slipped'] for r in rs)}/{len(rs)}",
+                "stops": sum(bool(r["stop_reason"]) for r in rs),
+            }
+        )
+    return out
+
+
+def _write_table(rows: list[dict[str, Any]], path: Path) -> None:
+    if not rows:
+        return
+    keys = list(rows[0])
+    with open(path.with_suffix(".csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+    for r in rows:
+        cells = [f"{v:.4g}" if isinstance(v, float) else str(v) for v in r.values()]
+        lines.append("| " + " | ".join(cells) + " |")
+    path.with_suffix(".md").write_text("\n".join(lines) + "\n")
+
+
+def run_generalization(
+    env: str = "planar",
+    *,
+    wrist_a: float = 0.7,
+    wrist_b: float = 0.2,
+    wrist_c: float = 0.45,
+    n_demos: int = 3,
+    seed: int = 0,
+    skill_a: PushingSkill | None = None,
+    quiet: bool = True,
+    env_kwargs: dict[str, Any] | None = None,
+) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """§III-G: models at A and B, prediction at C, three measured executions at C.
+
+    The DMP of A is executed with the wrist goal changed (the same DMP, seed 002 sets
+    different wrist angles for different final positions); the force models at A, B are
+    HMM-GMRs; ``InterpolatedGMRRegressor`` and ``LWRRBFRegressor`` over ``[wrist, s]`` predict C.
+    """
+    from asm.interpolated_gmr import InterpolatedGMRRegressor
+    from asm.lwr_rbf import LWRRBFRegressor
+    from asm.table import stack_table
+
+    kw = env_kwargs or {}
+    skills = {}
+    for name, w in (("A", wrist_a), ("B", wrist_b), ("C", wrist_c)):
+        if name == "A" and skill_a is not None and skill_a.final_wrist_angle == w:
+            skills[name] = skill_a
+        else:
+            skills[name] = build_pushing_skill(
+                env, final_wrist_angle=w, n_demos=n_demos, seed=seed + 10 * ord(name), env_kwargs=kw
+            )
+    ab = skills["A"].demos + skills["B"].demos
+    X, y = stack_table(
+        [d.param_vector(["wrist"]) for d in ab], [d.progress for d in ab], [d.wrench for d in ab]
+    )
+    interp = InterpolatedGMRRegressor(n_states=10, covariance_type="full").fit(X, y)
+    lwr = LWRRBFRegressor().fit(X, y)
+    measured = skills["C"].demos
+    preds = {
+        "interpolated GMR (A,B -> C)": lambda s: interp.profile([wrist_c])(s),
+        "LWR-RBF over wrist (A,B -> C)": lambda s: lwr.profile([wrist_c])(s),
+        "model A alone": lambda s: skills["A"].model.profile(None)(s),
+        "model B alone": lambda s: skills["B"].model.profile(None)(s),
+    }
+    rows = []
+    curves = {"s": measured[0].progress}
+    for label, p in preds.items():
+        errs = []
+        for d in measured:
+            yp = np.asarray(p(d.progress))
+            errs.append(np.sqrt(np.mean((yp - d.wrench) ** 2, axis=0)))
+        e = np.mean(errs, axis=0)
+        row = {"model": label}
+        for c, v in zip(measured[0].channel_names, e, strict=True):
+            row[f"rmse_{c}"] = float(v)
+        row["rmse_force_N"] = float(np.sqrt(np.mean(e[:2] ** 2)))
+        rows.append(row)
+        curves[label] = np.asarray(p(curves["s"]))
+    curves["measured"] = [d for d in measured]
+    curves["A"] = skills["A"].model.profile(None)(curves["s"])
+    curves["B"] = skills["B"].model.profile(None)(curves["s"])
+    return rows, curves
+
+
+def sweep_gain(
+    K1_values: Sequence[float],
+    env: str = "planar",
+    *,
+    skill: PushingSkill | None = None,
+    runs: int = 3,
+    K2: Any = 1.0,
+    out: str | os.PathLike | None = None,
+    quiet: bool = True,
+    env_kwargs: dict[str, Any] | None = None,
+) -> list[dict[str, Any]]:
+    """Final box error against the coupling gain K1 (seed 002 §III-F's open question).
+
+    Runs the two with-force conditions for every K1 and writes ``pushing_gain_sweep.png``
+    (and a CSV) into ``out`` when given. Returns one row per (K1, condition).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sk = skill or build_pushing_skill(env, env_kwargs=env_kwargs)
+    base, _ = run_conditions(sk, env, runs=runs, K1=10.0, K2=K2, quiet=True, env_kwargs=env_kwargs)
+    rows = []
+    for K1 in K1_values:
+        rs, _ = run_conditions(sk, env, runs=runs, K1=K1, K2=K2, quiet=quiet, env_kwargs=env_kwargs)
+        for name in ("Default-With-Force", "Misplaced-With-Force"):
+            e = [r["final_pos_error_m"] for r in rs if r["condition"] == name]
+            rows.append(
+                {
+                    "K1": float(K1),
+                    "condition": name,
+                    "mean_error_m": float(np.mean(e)),
+                    "std_error_m": float(np.std(e)),
+                }
+            )
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name, col in (("Default-With-Force", "tab:blue"), ("Misplaced-With-Force", "tab:red")):
+        rs = [r for r in rows if r["condition"] == name]
+        ax.errorbar(
+            [r["K1"] for r in rs],
+            [100 * r["mean_error_m"] for r in rs],
+            [100 * r["std_error_m"] for r in rs],
+            marker="o",
+            color=col,
+            label=name,
+            capsize=3,
+        )
+    for name, col in (("Default-No-Force", "tab:blue"), ("Misplaced-No-Force", "tab:red")):
+        e = np.mean([r["final_pos_error_m"] for r in base if r["condition"] == name])
+        ax.axhline(100 * e, color=col, ls="--", lw=1, label=f"{name} (no coupling)")
+    ax.set_xscale("log")
+    ax.set_xlabel("K1 (K2 = I)")
+    ax.set_ylabel("final box position error (cm)")
+    ax.set_title(f"Force-coupling gain sweep ({env})")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    if out is not None:
+        o = Path(out)
+        o.mkdir(parents=True, exist_ok=True)
+        fig.savefig(o / "pushing_gain_sweep.png", dpi=110)
+        _write_table(rows, o / "pushing_gain_sweep")
+    plt.close(fig)
+    return rows
+
+
+def _figures(
+    out: Path,
+    skill: PushingSkill,
+    results: dict[str, list[Any]],
+    gen: dict[str, Any] | None,
+    env: str,
+) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = skill.channels
+    # Fig. 3: predicted vs measured in the misplaced conditions
+    fig, axes = plt.subplots(2, len(names), figsize=(4 * len(names), 6), sharex=True)
+    for row, cond in enumerate(("Misplaced-No-Force", "Misplaced-With-Force")):
+        for res in results.get(cond, []):
+            t = res.t
+            for j, c in enumerate(names):
+                ax = axes[row, j]
+                ax.plot(t, res.wrench[:, skill.channel_index[j]], color="tab:blue", lw=0.8)
+                if res.f_des is not None:
+                    ax.plot(t, res.f_des[:, j], "r--", lw=1)
+                    ax.fill_between(
+                        t,
+                        res.f_des[:, j],
+                        res.wrench[:, skill.channel_index[j]],
+                        color="orange",
+                        alpha=0.2,
+                    )
+                ax.set_title(f"{cond}: {c}", fontsize=9)
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)")
+    axes[0, 0].set_ylabel("N / N·m (blue measured, red predicted)")
+    fig.tight_layout()
+    fig.savefig(out / "fig3_force_deviation.png", dpi=100)
+    plt.close(fig)
+    # Fig. 5: box paths
+    fig, ax = plt.subplots(figsize=(6, 6))
+    cols = {
+        "Default-No-Force": "tab:blue",
+        "Default-With-Force": "tab:green",
+        "Misplaced-No-Force": "tab:red",
+        "Misplaced-With-Force": "tab:purple",
+    }
+    for cond, rs in results.items():
+        for i, res in enumerate(rs):
+            ax.plot(
+                res.box_path[:, 0],
+                res.box_path[:, 1],
+                color=cols[cond],
+                lw=1,
+                label=cond if i == 0 else None,
+            )
+            ax.plot(*res.box_final[:2], "o", color=cols[cond], ms=4)
+    ax.plot(*skill.target[:2], "k*", ms=14, label="target")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m, frontal)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"Box paths ({env})")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "fig5_box_paths.png", dpi=100)
+    plt.close(fig)
+    if gen is None:
+        return
+    fig, axes = plt.subplots(1, len(names), figsize=(5 * len(names), 4))
+    s = gen["s"]
+    for j, c in enumerate(names):
+        ax = axes[j]
+        ax.plot(s, gen["A"][:, j], "r", label="model A (0.7 rad)")
+        ax.plot(s, gen["B"][:, j], "b", label="model B (0.2 rad)")
+        ax.plot(s, gen["interpolated GMR (A,B -> C)"][:, j], "k", lw=2, label="interpolated -> C")
+        ax.plot(s, gen["LWR-RBF over wrist (A,B -> C)"][:, j], "g", lw=1, label="LWR-RBF -> C")
+        for i, d in enumerate(gen["measured"]):
+            ax.plot(
+                d.progress, d.wrench[:, j], "k--", lw=0.7, label="measured C" if i == 0 else None
+            )
+        ax.set_title(c)
+        ax.set_xlabel("progress s")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "fig6_generalization.png", dpi=100)
+    plt.close(fig)
+
+
+def run_pushing_experiment(
+    env: str = "planar",
+    runs: int = 3,
+    K1: Any = 10.0,
+    K2: Any = 1.0,
+    sensory_model: Any = None,
+    out: str | os.PathLike | None = "pushing_output",
+    n_jobs: int = 1,
+    quick: bool = False,
+    *,
+    generalization: bool = True,
+    K1_sweep: Sequence[float] | None = None,
+    quiet: bool = False,
+    seed: int = 0,
+    env_kwargs: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """Run the whole pushing experiment and write tables and figures to ``out``.
+
+    Parameters
+    ----------
+    env : {"planar", "baxter"}
+    runs : int, default=3
+        Runs per condition.
+    K1, K2 : float or array
+        Coupling gains (seed 002: 10 I and I).
+    sensory_model : estimator, optional
+        Fitted or unfitted sensory model used for ``F_des`` instead of the default
+        HMM-GMR (it is fitted on the demonstrations when unfitted).
+    out : path or None
+        Output folder.
+    n_jobs : int, default=1
+        Reserved for parallel runs (the runs are executed sequentially).
+    quick : bool, default=False
+        Short configuration (1 run per condition, no generalization) for tests.
+    generalization : bool, default=True
+        Run §III-G.
+    K1_sweep : sequence of float, optional
+        Also run :func:`sweep_gain` over these gains.
+    quiet : bool, default=False
+        No progress bars or prints.
+    """
+    from sklearn.utils.validation import check_is_fitted
+
+    if env not in ("planar", "baxter"):
+        raise ValueError(f"env: expected 'planar' or 'baxter', got {env!r}")
+    if int(runs) != runs or runs < 1:
+        raise ValueError(f"runs: expected a positive integer, got {runs!r}")
+    t0 = time.perf_counter()
+    if quick:
+        runs = 1
+        generalization = False
+    skill = build_pushing_skill(env, seed=seed, env_kwargs=env_kwargs)
+    model = None
+    if sensory_model is not None:
+        try:
+            check_is_fitted(sensory_model)
+        except Exception:
+            from asm.table import stack_table
+
+            X, y = stack_table(
+                [np.empty(0)] * len(skill.demos),
+                [d.progress for d in skill.demos],
+                [d.wrench for d in skill.demos],
+            )
+            sensory_model.fit(X, y)
+        model = sensory_model
+    rows, results = run_conditions(
+        skill, env, runs=runs, K1=K1, K2=K2, sensory_model=model, quiet=quiet, env_kwargs=env_kwargs
+    )
+    summary = summarize(rows)
+    gen_rows, gen_curves = [], None
+    if generalization:
+        gen_rows, gen_curves = run_generalization(
+            env, skill_a=skill, quiet=quiet, seed=seed, env_kwargs=env_kwargs
+        )
+    sweep = None
+    if out is not None:
+        o = Path(out)
+        o.mkdir(parents=True, exist_ok=True)
+        _write_table(rows, o / "pushing_runs")
+        _write_table(summary, o / "pushing_table")
+        if gen_rows:
+            _write_table(gen_rows, o / "pushing_generalization")
+        _figures(o, skill, results, gen_curves, env)
+    if K1_sweep:
+        sweep = sweep_gain(
+            K1_sweep,
+            env,
+            skill=skill,
+            runs=runs,
+            K2=K2,
+            out=out,
+            quiet=quiet,
+            env_kwargs=env_kwargs,
+        )
+    elapsed = time.perf_counter() - t0
+    if not quiet:
+        for r in summary:
+            print(r)
+        for r in gen_rows:
+            print(r)
+        print(f"elapsed {elapsed:.1f} s")
+    return {
+        "rows": rows,
+        "summary": summary,
+        "generalization": gen_rows,
+        "sweep": sweep,
+        "skill": skill,
+        "results": results,
+        "elapsed_s": elapsed,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="python -m sim.experiments.pushing", description=__doc__.splitlines()[0]
+    )
+    p.add_argument("--env", choices=("planar", "baxter"), default="planar")
+    p.add_argument("--out", default="pushing_output")
+    p.add_argument("--runs", type=int, default=3)
+    p.add_argument("--K1", type=float, default=10.0)
+    p.add_argument("--K2", type=float, default=1.0)
+    p.add_argument(
+        "--sweep", type=float, nargs="*", default=None, help="K1 values for the gain sweep"
+    )
+    p.add_argument("--no-generalization", action="store_true")
+    p.add_argument("--quick", action="store_true")
+    p.add_argument("--quiet", action="store_true")
+    a = p.parse_args(argv)
+    run_pushing_experiment(
+        a.env,
+        runs=a.runs,
+        K1=a.K1,
+        K2=a.K2,
+        out=a.out,
+        quick=a.quick,
+        generalization=not a.no_generalization,
+        K1_sweep=a.sweep,
+        quiet=a.quiet,
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
