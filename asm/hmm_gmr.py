@@ -31,6 +31,11 @@ Choices made here (the paper does not state them):
   scale 1), which makes ``reg_covar`` and ``tol`` meaningful across units. After fitting, the
   HMM parameters are mapped back, so ``hmm_`` (and every prediction) is in the original units:
   ``hmm_.means_[:, 0]`` is the progress, ``hmm_.means_[:, 1:]`` the channels.
+- **E-step.** hmmlearn's scaled forward-backward recursions run on emission likelihoods
+  shifted by their per-frame maximum (exact; several times cheaper than the log-space
+  recursions), with a fall-back to log space for a sequence that would underflow; the state
+  log-densities are computed for all states in one batched product. BLAS is limited to one
+  thread during the fit (the products are small; threads only add contention).
 - **Task parameters.** Columns of ``X`` before the last (task parameters) are ignored by this
   model except that they delimit recordings (table contract, :mod:`asm.table`).
 """
@@ -270,6 +275,7 @@ class HMMGMRRegressor(RegressorMixin, BaseEstimator):
     ----------
     hmm_ : hmmlearn.hmm.GaussianHMM
         The fitted HMM in original units; feature 0 is ``s``, features 1.. the channels.
+        (A subclass; its ``reg_covar`` is in the standardised units used during fit.)
     weights_ : ndarray of shape (n_states,)
         GMR mixture weights: normalised expected state occupancies of the final E-step.
     gmr_ : asm.gmr.ScalarInputGMR
@@ -512,9 +518,9 @@ class HMMGMRRegressor(RegressorMixin, BaseEstimator):
         _check_profile_params(params, self.n_features_in_ - 1)
         return self.gmr_.mean_std if return_std else self.gmr_
 
-    def score_samples_hmm(self, X: ArrayLike, y: ArrayLike) -> float:
-        """Log-likelihood of a table under ``hmm_`` (original units), one sequence per
-        recording."""
+    def log_likelihood(self, X: ArrayLike, y: ArrayLike) -> float:
+        """Total log-likelihood of a table under ``hmm_`` (original units; one sequence per
+        recording), e.g. to compare numbers of states."""
         check_is_fitted(self, "gmr_")
         X_arr, y_arr = check_table(X, y, n_features=self.n_features_in_)
         lengths = [b - a for a, b in recording_bounds(X_arr)]

@@ -398,3 +398,12 @@ def test_scaled_estep_falls_back_to_log_space_on_underflow(fitted):
     assert np.isfinite(logprob)
     assert logprob == pytest.approx(_plain_copy(hmm).score(Z), rel=1e-10)
     assert hmm.implementation == "log"
+
+
+def test_log_likelihood_matches_hmmlearn_score(fitted, data):
+    X, y = data
+    Z = np.column_stack([X[:, -1], y])
+    ll = fitted.log_likelihood(X, y)
+    assert ll == pytest.approx(_plain_copy(fitted.hmm_).score(Z, [T] * 3), rel=1e-10)
+    # the fitted profile explains its own training data better than a shifted one
+    assert ll > fitted.log_likelihood(X, y + 0.2)

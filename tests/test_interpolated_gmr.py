@@ -6,6 +6,8 @@ import warnings
 import joblib
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 from sklearn.model_selection import GridSearchCV, LeaveOneGroupOut, cross_val_score
@@ -251,3 +253,25 @@ def test_sklearn_integration_leave_one_condition_out():
         X, y, groups=groups
     )
     assert grid.best_params_["n_states"] == 5
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    c=st.lists(st.floats(-5, 5), min_size=2, max_size=3, unique=True),
+    n=st.integers(6, 20),
+    seed=st.integers(0, 2**16),
+    query=st.floats(-10, 10),
+)
+def test_property_finite_valid_input_gives_finite_output(c, n, seed, query):
+    rng = np.random.default_rng(seed)
+    P = [[ci] for ci in c]
+    Ss = [np.sort(rng.uniform(0, 1, n)) for _ in c]
+    Y = [rng.normal(size=(n, 2)) * 10.0 ** rng.integers(-3, 4) for _ in c]
+    X, y = stack_table(P, Ss, Y)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        m = InterpolatedGMRRegressor(n_states=2, n_iter=10, outside="clamp").fit(X, y)
+    Xq = np.column_stack([np.full(7, query), np.linspace(0, 1, 7)])
+    mean, std = m.predict(Xq, return_std=True)
+    assert np.all(np.isfinite(mean)) and np.all(np.isfinite(std))
+    assert np.all(np.isfinite(m.profile([query])(0.5)))
