@@ -277,11 +277,13 @@ class ScalarInputGMR:
             v = w @ self._ab1
             dy = self._dy
             return (v[:dy] + s * v[dy : 2 * dy]) / v[-1]
-        s_arr = np.asarray(s, dtype=np.float64).reshape(-1)
+        s_in = np.asarray(s, dtype=np.float64)
+        s_arr = s_in.reshape(-1)
         w = self._unnormalised(s_arr)
         v = w @ self._ab1  # (m, 2 dy + 1): sum w a, sum w b, sum w
         dy = self._dy
-        return (v[:, :dy] + s_arr[:, None] * v[:, dy : 2 * dy]) / v[:, -1:]
+        out = (v[:, :dy] + s_arr[:, None] * v[:, dy : 2 * dy]) / v[:, -1:]
+        return out[0] if s_in.ndim == 0 else out
 
     def _unnormalised(self, s_arr: NDArray[np.float64]) -> NDArray[np.float64]:
         e = np.column_stack([np.ones_like(s_arr), s_arr, s_arr * s_arr]) @ self._q.T

@@ -199,7 +199,10 @@ class InterpolatedGMRRegressor(RegressorMixin, BaseEstimator):
             rows = np.concatenate([np.arange(a, b) for a, b in recs])
             lengths = np.array([b - a for a, b in recs])
             sub = self._sub_estimator()
-            sub._fit_sequences(X_arr[rows, -1], y_arr[rows], lengths)
+            try:
+                sub._fit_sequences(X_arr[rows, -1], y_arr[rows], lengths)
+            except ValueError as exc:
+                raise ValueError(f"at task parameters {conditions[c].tolist()}: {exc}") from exc
             sub.n_features_in_ = X_arr.shape[1]
             sub._y_1d = y_1d
             models.append(sub)

@@ -97,6 +97,9 @@ def test_scalar_fast_path_matches_closed_form():
     assert one.shape == (6,)
     np.testing.assert_allclose(one, mean[5], atol=1e-12)
     np.testing.assert_allclose(f(1), g.predict([[1.0]])[0], atol=1e-12)  # int scalar
+    for zero_d in (np.float32(0.25), np.array(0.25)):
+        assert f(zero_d).shape == (6,)
+        np.testing.assert_allclose(f(zero_d), g.predict([[0.25]])[0], atol=1e-6)
     np.testing.assert_allclose(f.cov(s), cov, atol=1e-12)
     np.testing.assert_allclose(f.std(s), np.sqrt(np.einsum("nii->ni", cov)), atol=1e-12)
     m1, s1 = f.mean_std(float(s[5]))

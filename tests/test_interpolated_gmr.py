@@ -194,6 +194,9 @@ def test_bad_input_and_parameters(two):
         InterpolatedGMRRegressor(n_states=3).fit(X[X[:, 0] == 0.2], y[X[:, 0] == 0.2])
     with pytest.raises(ValueError, match="feature"):
         InterpolatedGMRRegressor(n_states=3).fit(X[:, -1:], y)
+    few = np.r_[0:5, 300:600]  # 5 samples at 0.2 rad, 3 recordings at 0.7 rad
+    with pytest.raises(ValueError, match=r"at task parameters \[0.2\]: n_states"):
+        InterpolatedGMRRegressor(n_states=6).fit(X[few], y[few])
     with pytest.raises(ValueError, match="progress"):
         InterpolatedGMRRegressor(n_states=3).fit(np.column_stack([X[:, 0], 2 * X[:, 1]]), y)
     with pytest.raises(ValueError, match="NaN"):
