@@ -327,6 +327,24 @@ class InterpolatedGMRRegressor(RegressorMixin, BaseEstimator):
             return self._shape(mean), self._shape(np.sqrt(var))
         return self._shape(mean)
 
+    def predict_cov(self, X: ArrayLike) -> NDArray[np.float64]:
+        """Interpolated conditional covariance ``(n_samples, n_channels, n_channels)``.
+
+        ``sum_i w_i Cov_i[y | s]`` with the interpolation weights of each row's task
+        parameters.
+        """
+        check_is_fitted(self, "models_")
+        X_arr = _validate_predict(self, X, min_features=2)
+        uniq, inv = np.unique(X_arr[:, :-1], axis=0, return_inverse=True)
+        inv = np.asarray(inv).ravel()
+        out = np.zeros((X_arr.shape[0], self.n_outputs_, self.n_outputs_))
+        for u in range(uniq.shape[0]):
+            rows = np.flatnonzero(inv == u)
+            idx, w = self._weights(uniq[u])
+            for i, wi in zip(idx, w, strict=True):
+                out[rows] += wi * self.models_[int(i)].gmr_.cov(X_arr[rows, -1])
+        return out
+
     def _shape(self, a: NDArray[np.float64]) -> NDArray[np.float64]:
         return a[:, 0] if getattr(self, "_y_1d", False) else a
 

@@ -97,6 +97,9 @@ def test_std_and_cov_are_interpolated(two):
     np.testing.assert_allclose(p.std(S), smid, atol=1e-12)
     ca, cb = m.models_[0].gmr_.cov(S), m.models_[1].gmr_.cov(S)
     np.testing.assert_allclose(p.cov(S), 0.5 * (ca + cb), atol=1e-12)
+    np.testing.assert_allclose(m.predict_cov(q(0.45)), 0.5 * (ca + cb), atol=1e-12)
+    np.testing.assert_allclose(m.predict_cov(q(0.2)), ca, atol=1e-12)
+    assert np.all(np.linalg.eigvalsh(m.predict_cov(q(0.45))) > 0)
 
 
 def test_profile_fast_path(two):
