@@ -9,6 +9,7 @@ torque thresholds, joint position and speed limits, a workspace box).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -75,6 +76,12 @@ class PhysicsGuard:
 
     def check(self) -> None:
         """Raise :class:`SimulationFault` if a warning fired or the state is invalid."""
+        d = self.data
+        # fast path (a few µs): counters unchanged, state finite and below the speed bound
+        if not (d.warning.number != self._counts).any():
+            vmax = float(np.abs(d.qvel).max()) if d.qvel.size else 0.0
+            if vmax <= self.max_abs_qvel and math.isfinite(float(d.qpos.sum())):
+                return
         counts = self._read()
         fired = np.flatnonzero(counts > self._counts)
         self._counts = counts
