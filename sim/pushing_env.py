@@ -534,12 +534,7 @@ class BaxterPushingEnv:
         mujoco.mj_forward(m, d)
         self.guard.reset()
         self.stop_reason: str | None = None
-        self._t: list[float] = []
-        self._q: list[NDArray[np.float64]] = []
-        self._w: list[NDArray[np.float64]] = []
-        self._box: list[NDArray[np.float64]] = []
-        self._contact: list[bool] = []
-        self._ee_log: list[NDArray[np.float64]] = []
+        self._log: list[PushObservation] = []
         self._saturated = False
         self._wrench = self._estimate_wrench()
         return self._observe()
@@ -571,8 +566,11 @@ class BaxterPushingEnv:
         mujoco.mj_jacSite(self.model, self.data, jac[:3], jac[3:], self._ee)
         return jac[:, :7].copy()
 
-    def _estimate_wrench(self) -> NDArray[np.float64]:
-        """Wrench on the end effector from the forces of the last computed physics step."""
+    def _estimate_wrench(self, J: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+        """Wrench on the end effector from the forces of the last computed physics step.
+
+        ``J``: the end-effector Jacobian at the state that step started from, if known.
+        """
         m, d = self.model, self.data
         if self.wrench_source == "joint_torque":
             tau_meas = d.qfrc_actuator[:7]
@@ -582,7 +580,8 @@ class BaxterPushingEnv:
                 mujoco.mj_fullM(m, d, self._M)
                 tau_model = self._M[:7] @ d.qacc + d.qfrc_bias[:7] - d.qfrc_passive[:7]
                 tau_ext = tau_model - tau_meas
-            J = self._jacobian()
+            if J is None:
+                J = self._jacobian()
             # least squares F = (J J^T)^-1 J tau_ext, by MuJoCo's small dense Cholesky
             jjt = self._jjt
             np.matmul(J, J.T, out=jjt)
@@ -608,8 +607,8 @@ class BaxterPushingEnv:
             F = F + noise
         return F
 
-    def _filtered_wrench(self) -> NDArray[np.float64]:
-        F = self._estimate_wrench()
+    def _filtered_wrench(self, J: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+        F = self._estimate_wrench(J)
         if self._alpha < 1.0:
             F = self._wrench + self._alpha * (F - self._wrench)
         return F
@@ -631,27 +630,21 @@ class BaxterPushingEnv:
         ee = np.empty(7)
         ee[:3] = d.site_xpos[self._ee]
         mujoco.mju_mat2Quat(ee[3:], d.site_xmat[self._ee])
-        box = self._box_pose()
-        contact = self._contact_with_box()
-        q = d.qpos[:7].copy()
+        jac = self._jac
+        mujoco.mj_jacSite(self.model, d, jac[:3], jac[3:], self._ee)
         obs = PushObservation(
-            t=float(d.time),
-            q=q,
-            qd=d.qvel[:7].copy(),
-            ee_pose=ee,
-            wrench=self._wrench,
-            jacobian=self._jacobian(),
-            box_pose=box,
-            contact=contact,
-            stop_reason=self.stop_reason,
-            saturated=self._saturated,
+            float(d.time),
+            d.qpos[:7].copy(),
+            d.qvel[:7].copy(),
+            ee,
+            self._wrench,
+            jac[:, :7].copy(),
+            self._box_pose(),
+            self._contact_with_box(),
+            self.stop_reason,
+            self._saturated,
         )
-        self._t.append(obs.t)
-        self._q.append(q)
-        self._w.append(self._wrench)
-        self._box.append(box)
-        self._contact.append(contact)
-        self._ee_log.append(ee)
+        self._log.append(obs)
         self._obs = obs
         return obs
 
@@ -702,7 +695,10 @@ class BaxterPushingEnv:
             for i in range(self._n_sub):
                 mujoco.mj_step2(m, d)
                 if i == self._n_sub - 1:
-                    self._wrench = self._filtered_wrench()
+                    # with one physics step per tick, the last observation's Jacobian is
+                    # the one at the state this step started from
+                    J = self._obs.jacobian if self._n_sub == 1 else None
+                    self._wrench = self._filtered_wrench(J)
                 sat = sat or bool((np.abs(d.qfrc_actuator[:7]) >= self._sat_level).any())
                 mujoco.mj_step1(m, d)
                 self.guard.check()
@@ -777,19 +773,29 @@ class BaxterPushingEnv:
         return self.target_pose.copy()
 
     @property
+    def observations(self) -> list[PushObservation]:
+        """Every observation since the last reset (the reset's first)."""
+        return list(self._log)
+
+    @property
     def box_path(self) -> NDArray[np.float64]:
         """Box poses ``(x, y, yaw)`` at every tick since the last reset, shape (T, 3)."""
-        return np.array(self._box)
+        return np.array([o.box_pose for o in self._log])
 
     @property
     def ee_path(self) -> NDArray[np.float64]:
         """End-effector poses ``[x, y, z, qw, qx, qy, qz]`` since the last reset, (T, 7)."""
-        return np.array(self._ee_log)
+        return np.array([o.ee_pose for o in self._log])
+
+    @property
+    def wrench_history(self) -> NDArray[np.float64]:
+        """Wrench of every tick since the last reset, shape (T, 6) (N, N·m)."""
+        return np.array([o.wrench for o in self._log])
 
     @property
     def contact_history(self) -> NDArray[np.bool_]:
         """Whether the gripper touched the box at each recorded tick, shape (T,)."""
-        return np.array(self._contact, dtype=bool)
+        return np.array([o.contact for o in self._log], dtype=bool)
 
     def recording(self, params: dict[str, float] | None = None, **metadata: Any):
         """The episode so far as an :class:`asm.data.Demonstration` (kind ``"joint"``).
@@ -809,15 +815,17 @@ class BaxterPushingEnv:
         """
         from asm.data import Demonstration
 
-        if len(self._t) < 2:
+        log = self._log
+        if len(log) < 2:
             raise ValueError("recording: fewer than 2 samples since reset")
+        box_path = self.box_path
         meta = {
             "environment": "BaxterPushingEnv",
-            "box_path": np.array(self._box).tolist(),
+            "box_path": box_path.tolist(),
             "box_start_pose": self.box_start_pose.tolist(),
-            "box_final_pose": self._box[-1].tolist(),
+            "box_final_pose": box_path[-1].tolist(),
             "target_pose": self.target_pose.tolist(),
-            "contact": [bool(c) for c in self._contact],
+            "contact": [bool(o.contact) for o in log],
             "stop_reason": self.stop_reason,
             "wrench_source": self.wrench_source,
             "compensation": self.compensation,
@@ -828,9 +836,9 @@ class BaxterPushingEnv:
         }
         meta.update(metadata)
         return Demonstration(
-            np.array(self._t),
-            np.array(self._q),
-            np.array(self._w),
+            np.array([o.t for o in log]),
+            np.array([o.q for o in log]),
+            self.wrench_history,
             kind="joint",
             params=params,
             channel_names=["Fx", "Fy", "Fz", "Mx", "My", "Mz"],

@@ -286,5 +286,5 @@ def test_taught_push_moves_the_box_to_the_target():
     # the pushing force points back at the gripper (on the end effector: against the push)
     push_dir = env.box_target_pose[:2] - env.box_start_pose[:2]
     push_dir /= np.linalg.norm(push_dir)
-    F = np.array(env._w)[len(t) // 2]
+    F = env.wrench_history[len(t) // 2]
     assert F[:2] @ push_dir < -5.0
