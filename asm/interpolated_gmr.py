@@ -106,7 +106,10 @@ class InterpolatedGMRRegressor(RegressorMixin, BaseEstimator):
     n_states, covariance_type, n_iter, tol, reg_covar, random_state
         Passed to every :class:`~asm.hmm_gmr.HMMGMRRegressor` sub-model.
     outside : {"error", "clamp"}, default="error"
-        What to do with task parameters outside the range of the known conditions.
+        What to do with task parameters outside the range of the known conditions. In
+        ``cross_val_score(..., cv=LeaveOneGroupOut())`` the held-out end conditions lie
+        outside the training range: with ``"error"`` their score is NaN (with sklearn's
+        warning), with ``"clamp"`` they are predicted by the nearest known condition.
     n_neighbors : int or None, default=None
         Several task parameters only: number of nearest conditions in the inverse-distance
         weighting (default ``min(n_conditions, n_params + 1)``).
