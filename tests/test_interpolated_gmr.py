@@ -281,3 +281,11 @@ def test_property_finite_valid_input_gives_finite_output(c, n, seed, query):
     mean, std = m.predict(Xq, return_std=True)
     assert np.all(np.isfinite(mean)) and np.all(np.isfinite(std))
     assert np.all(np.isfinite(m.profile([query])(0.5)))
+
+
+def test_leave_one_out_with_outside_error_gives_nan_at_the_ends():
+    X, y = make([0.1, 0.5, 0.9], n_rec=1)
+    est = InterpolatedGMRRegressor(n_states=4)
+    with pytest.warns(UserWarning, match="outside the known conditions"):
+        scores = cross_val_score(est, X, y, groups=X[:, 0], cv=LeaveOneGroupOut())
+    assert np.isnan(scores[0]) and np.isnan(scores[2]) and scores[1] > 0.9
