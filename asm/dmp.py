@@ -74,6 +74,7 @@ __all__ = ["DMP", "CartesianDMP"]
 
 _LN100 = math.log(100.0)
 _SUBSTEPS_PER_BASIS = 10
+_INV_FACT = tuple(1.0 / math.factorial(k) for k in range(16))
 
 
 # --------------------------------------------------------------------------- validation
@@ -124,38 +125,14 @@ def _pos(value: Any, name: str, *, strict: bool = True) -> float:
 # --------------------------------------------------------------------------- numerics
 
 
-def _discretisation(h: float, tau: float, alpha_z: float, beta_z: float) -> NDArray[np.float64]:
+def _discretisation(h: float, tau: float, alpha_z: float, beta_z: float) -> NDArray:
     """Exact one-step map of the transformation system over ``h`` seconds.
 
     Returns ``P`` of shape (4, 5) with ``[y1, z1, yd1, ydd1] = P @ [y, z, f0, f1, c]`` where
     ``f0``/``f1`` are the forcing term at the ends of the interval (first-order hold) and
-    ``c = alpha_z beta_z g + zeta`` is held over the interval.
-    """
-    ab = alpha_z * beta_z
-    aug = np.zeros((4, 4))
-    aug[0, 1] = h / tau
-    aug[1, 0] = -ab * h / tau
-    aug[1, 1] = -alpha_z * h / tau
-    aug[1, 2] = h / tau
-    aug[2, 3] = 1.0
-    E = scipy.linalg.expm(aug)
-    A = E[:2, :2]
-    G0 = E[:2, 2]
-    G1 = E[:2, 3]
-    P = np.zeros((4, 5))
-    P[:2, :2] = A
-    P[:2, 2] = G0 - G1
-    P[:2, 3] = G1
-    P[:2, 4] = G0
-    P[2] = P[1] / tau
-    P[3] = (-ab * P[0] - alpha_z * P[1]) / tau**2
-    P[3, 3] += 1.0 / tau**2
-    P[3, 4] += 1.0 / tau**2
-    return P
-
-
-def _discretisation_fast(h: float, tau: float, alpha_z: float, beta_z: float) -> NDArray:
-    """Closed form of :func:`_discretisation` on scalars (for a per-step varying ``tau``).
+    ``c = alpha_z beta_z g + zeta`` is held over the interval. This is the matrix exponential
+    of the system augmented by the hold, evaluated in closed form on scalars (fast enough to
+    recompute every control step when phase stopping changes the effective ``tau``):
 
     ``e^{Mh} = e^{mu h} (cosh(nu h) I + sinh(nu h)/nu (M - mu I))`` with ``mu = tr(M)/2`` and
     ``nu^2 = mu^2 - det(M)`` (cos/sin for ``nu^2 < 0``, a series near critical damping);
@@ -165,35 +142,61 @@ def _discretisation_fast(h: float, tau: float, alpha_z: float, beta_z: float) ->
     m12 = 1.0 / tau
     m21 = -ab / tau
     m22 = -alpha_z / tau
-    mu = 0.5 * m22
-    det = ab / (tau * tau)
-    nu2 = mu * mu - det
-    x2 = nu2 * h * h
-    if abs(x2) < 1e-4:
-        c = 1.0 + x2 * (0.5 + x2 * (1.0 / 24.0 + x2 / 720.0))
-        sh = h * (1.0 + x2 * (1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 / 5040.0)))
-    elif x2 > 0.0:
-        nu = math.sqrt(nu2)
-        c = math.cosh(nu * h)
-        sh = math.sinh(nu * h) / nu
+    z = h * max(abs(m12), abs(m21), abs(m22))
+    if z < 0.04:
+        # truncated Taylor series (Horner); the closed form loses digits to cancellation here
+        # smallest K with z^K / (K+1)! < 1e-16 (relative accuracy of the off-diagonal terms)
+        K = 2
+        while z**K * _INV_FACT[K + 1] >= 1e-16:
+            K += 1
+        p, q, w = h * m12, h * m21, h * m22  # r = M h = [[0, p], [q, w]]
+        # A = sum r^k / k!, G0 = (h/tau) sum r^k e2 / (k+1)!, G1 = (h/tau) sum r^k e2 / (k+2)!
+        s11, s12, s21, s22 = 1.0, 0.0, 0.0, 1.0
+        u1, u2 = 0.0, _INV_FACT[K + 1]
+        v1, v2 = 0.0, _INV_FACT[K + 2]
+        for k in range(K, 0, -1):
+            ik = 1.0 / k
+            s11, s12, s21, s22 = (
+                1.0 + p * s21 * ik,
+                p * s22 * ik,
+                (q * s11 + w * s21) * ik,
+                1.0 + (q * s12 + w * s22) * ik,
+            )
+            u1, u2 = p * u2, q * u1 + w * u2 + _INV_FACT[k]
+            v1, v2 = p * v2, q * v1 + w * v2 + _INV_FACT[k + 1]
+        a11, a12, a21, a22 = s11, s12, s21, s22
+        b = h / tau
+        g0a, g0b, g1a, g1b = b * u1, b * u2, b * v1, b * v2
     else:
-        nu = math.sqrt(-nu2)
-        c = math.cos(nu * h)
-        sh = math.sin(nu * h) / nu
-    e = math.exp(mu * h)
-    a11 = e * (c - sh * mu)
-    a12 = e * sh * m12
-    a21 = e * sh * m21
-    a22 = e * (c + sh * (m22 - mu))
-    # second columns of I0 = M^-1 (A - I) and of M^-1 (I0 - h I); M^-1 = adj(M) / det
-    d22 = a22 - 1.0
-    i12 = (m22 * a12 - m12 * d22) / det
-    i22 = (-m21 * a12) / det
-    j22 = i22 - h
-    k12 = (m22 * i12 - m12 * j22) / det
-    k22 = (-m21 * i12) / det
-    g0a, g0b = i12 / tau, i22 / tau
-    g1a, g1b = k12 / (h * tau), k22 / (h * tau)
+        mu = 0.5 * m22
+        det = ab / (tau * tau)
+        nu2 = mu * mu - det
+        x2 = nu2 * h * h
+        if abs(x2) < 1e-4:
+            c = 1.0 + x2 * (0.5 + x2 * (1.0 / 24.0 + x2 / 720.0))
+            sh = h * (1.0 + x2 * (1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 / 5040.0)))
+        elif x2 > 0.0:
+            nu = math.sqrt(nu2)
+            c = math.cosh(nu * h)
+            sh = math.sinh(nu * h) / nu
+        else:
+            nu = math.sqrt(-nu2)
+            c = math.cos(nu * h)
+            sh = math.sin(nu * h) / nu
+        e = math.exp(mu * h)
+        a11 = e * (c - sh * mu)
+        a12 = e * sh * m12
+        a21 = e * sh * m21
+        a22 = e * (c + sh * (m22 - mu))
+        # second columns of I0 = M^-1 (A - I) and of M^-1 (I0 - h I); M^-1 = adj(M) / det
+        d22 = a22 - 1.0
+        i12 = (m22 * a12 - m12 * d22) / det
+        i22 = (-m21 * a12) / det
+        j22 = i22 - h
+        k12 = (m22 * i12 - m12 * j22) / det
+        k22 = (-m21 * i12) / det
+        g0a, g0b = i12 / tau, i22 / tau
+        g1a, g1b = k12 / (h * tau), k22 / (h * tau)
     t2 = 1.0 / (tau * tau)
     r0 = (a11, a12, g0a - g1a, g1a, g0a)
     r1 = (a21, a22, g0b - g1b, g1b, g0b)
@@ -862,7 +865,7 @@ class DMP(_BaseDMP):
             P, k = r.P, r.k
         else:
             k = math.exp(-r.decay / fac)
-            P = r.P if r.phase_only else _discretisation_fast(r.h, r.tau * fac, r.az, r.bz)
+            P = r.P if r.phase_only else _discretisation(r.h, r.tau * fac, r.az, r.bz)
         x = r.x
         n = r.n
         v = r.v
@@ -1090,7 +1093,7 @@ class CartesianDMP(_BaseDMP):
             P, k = r.P, r.k
         else:
             k = math.exp(-r.decay / fac)
-            P = r.P if r.phase_only else _discretisation_fast(r.h, r.tau * fac, r.az, r.bz)
+            P = r.P if r.phase_only else _discretisation(r.h, r.tau * fac, r.az, r.bz)
         x = r.x
         v = r.v
         Q = r.Q

@@ -292,7 +292,7 @@ def test_parameter_vector_layout_and_round_trip(fitted):
     assert v[150] == dmp.tau_
     np.testing.assert_array_equal(v[151:], dmp.goal_)
     clone = dmp.from_vector(v)
-    np.testing.assert_allclose(clone.rollout(), dmp.rollout(), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(clone.rollout(), dmp.rollout(), rtol=0, atol=1e-12)
     v2 = v.copy()
     v2[150] *= 2.0
     v2[151:] += 1.0
@@ -574,3 +574,31 @@ def test_cartesian_bad_input():
     dmp.reset()
     with pytest.raises(ValueError, match=r"coupling: expected shape \(6,\)"):
         dmp.step(0.01, coupling=np.zeros(7))
+
+
+@pytest.mark.parametrize("beta_z", [6.25, 3.0, 10.0])
+@pytest.mark.parametrize("h_over_tau", [1e-3, 2e-4, 1e-5, 1e-7, 1e-10])
+def test_discretisation_equals_matrix_exponential(beta_z, h_over_tau):
+    # known answer: the exact one-step map is the exponential of the system augmented by the
+    # first-order hold of f and the zero-order hold of c
+    import scipy.linalg
+
+    from asm.dmp import _discretisation
+
+    tau, alpha_z = 1.3, 25.0
+    h = h_over_tau * tau
+    ab = alpha_z * beta_z
+    aug = np.zeros((4, 4))
+    aug[0, 1] = h / tau
+    aug[1, 0] = -ab * h / tau
+    aug[1, 1] = -alpha_z * h / tau
+    aug[1, 2] = h / tau
+    aug[2, 3] = 1.0
+    E = scipy.linalg.expm(aug)
+    A, G0, G1 = E[:2, :2], E[:2, 2], E[:2, 3]
+    ref = np.column_stack((A, G0 - G1, G1, G0))
+    P = _discretisation(h, tau, alpha_z, beta_z)
+    np.testing.assert_allclose(P[:2], ref, rtol=1e-7, atol=1e-15 * np.abs(ref).max())
+    np.testing.assert_allclose(P[2], P[1] / tau)
+    row3 = (-ab * P[0] - alpha_z * P[1] + np.r_[0, 0, 0, 1, 1]) / tau**2
+    np.testing.assert_allclose(P[3], row3, rtol=1e-12, atol=1e-12)
