@@ -27,6 +27,7 @@ __all__ = [
     "OUT_OF_RANGE_MODES",
     "auto_bandwidth",
     "lwr_weights",
+    "lwr_weights_1d",
     "scaled_distance",
     "tricube",
 ]
@@ -204,6 +205,61 @@ def lwr_weights(
         return w
     coef = evecs[:, keep] @ ((evecs[:, keep].T @ dbar) / evals[keep])
     return w * (1.0 - Dc @ coef)
+
+
+def lwr_weights_1d(
+    query: float,
+    supports: list[float],
+    inv_bandwidth: float,
+    degree: int = 1,
+    out_of_range: str = "raise",
+) -> list[float]:
+    """:func:`lwr_weights` for one task parameter, in plain Python (fast for few supports).
+
+    Gives the same weights as :func:`lwr_weights` (same rules, same rank tolerance); with
+    the handful of recordings of a skill library (the paper has 7) a loop over Python floats
+    is several times faster than numpy's per-call overhead.
+
+    Parameters
+    ----------
+    query : float
+        The task parameter of the query.
+    supports : list of float
+        Task parameter of each stored example.
+    inv_bandwidth : float
+        ``1 / bandwidth`` (``0`` for an infinite bandwidth).
+    degree : {0, 1}, default=1
+    out_of_range : {"raise", "nearest"}, default="raise"
+
+    Returns
+    -------
+    list of float
+        The weights ``l_i``.
+    """
+    D = [(h - query) * inv_bandwidth for h in supports]
+    K = []
+    for d in D:
+        a = d if d >= 0.0 else -d
+        if a < 1.0:
+            u = 1.0 - a * a * a
+            K.append(u * u * u)
+        else:
+            K.append(0.0)
+    total = sum(K)
+    if not total > 0.0:
+        S = np.asarray(supports, dtype=np.float64)[:, None]
+        bw = np.array([1.0 / inv_bandwidth if inv_bandwidth > 0 else np.inf])
+        return _out_of_range(np.abs(np.asarray(D)), np.array([query]), S, bw, out_of_range).tolist()
+    w = [k / total for k in K]
+    if degree == 0:
+        return w
+    dbar = sum([wi * di for wi, di in zip(w, D, strict=True)])
+    Dc = [di - dbar for di in D]
+    S2 = sum([wi * dc * dc for wi, dc in zip(w, Dc, strict=True)])
+    if S2 <= _RANK_TOL:
+        return w
+    r = dbar / S2
+    return [wi * (1.0 - dc * r) for wi, dc in zip(w, Dc, strict=True)]
 
 
 def _out_of_range(

@@ -44,7 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.utils.validation import check_is_fitted
 
 from asm._profile_base import ProfileFn, ProfileRegressorBase, require_shape
-from asm.kernels import OUT_OF_RANGE_MODES, auto_bandwidth, lwr_weights
+from asm.kernels import OUT_OF_RANGE_MODES, auto_bandwidth, lwr_weights, lwr_weights_1d
 
 __all__ = [
     "LWRRBFRegressor",
@@ -191,15 +191,21 @@ def rbf_profile(
     nalpha = -float(alpha_x)
     m_exp = math.exp
     np_exp = np.exp
+    np_dot = np.dot
     np_max = np.maximum
     asarray = np.asarray
 
     def p(s: Any) -> NDArray[np.float64]:
         if isinstance(s, float | int):
             x = m_exp(nalpha * s)
-            d = c - x
-            out = np_exp(nh * (d * d)) @ VA
-            return out[:n_ch] * (x / out[n_ch])
+            d = c - x  # fresh array: the in-place steps below allocate nothing more
+            d *= d
+            d *= nh
+            np_exp(d, out=d)
+            out = np_dot(d, VA)
+            r = out[:n_ch]
+            r *= x / float(out[n_ch])
+            return r
         s = asarray(s, dtype=np.float64)
         x = np_exp(nalpha * s)
         Z = np.empty((*x.shape, 3))
@@ -396,7 +402,6 @@ class LWRRBFRegressor(ProfileRegressorBase):
         if gram is not None:
             self.gram_ = gram
             self.rhs_ = rhs
-        self._flat_weights = weights.reshape(n_rec, N * C)
         return self
 
     # ------------------------------------------------------------------ generalization
@@ -442,13 +447,25 @@ class LWRRBFRegressor(ProfileRegressorBase):
     def _generalize(self, h: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.solver == "profile":
             return self._generalize_profile(h)
-        flat = getattr(self, "_flat_weights", None)
-        if flat is None:
-            flat = self._flat_weights = self.weights_.reshape(self.weights_.shape[0], -1)
-        lw = lwr_weights(
-            h, self.supports_, self.bandwidth_, degree=self.degree, out_of_range=self.out_of_range
-        )
-        return (lw @ flat).reshape(self.weights_.shape[1:])
+        flat = self.weights_.reshape(self.weights_.shape[0], -1)
+        if self.n_params_ == 1:
+            # plain-Python kernel weights: a few µs for a library of a few recordings
+            lw = lwr_weights_1d(
+                float(h[0]),
+                self.supports_[:, 0].tolist(),
+                1.0 / float(self.bandwidth_[0]),
+                self.degree,
+                self.out_of_range,
+            )
+        else:
+            lw = lwr_weights(
+                h,
+                self.supports_,
+                self.bandwidth_,
+                degree=self.degree,
+                out_of_range=self.out_of_range,
+            )
+        return np.dot(lw, flat).reshape(self.weights_.shape[1:])
 
     def _generalize_profile(self, h: NDArray[np.float64]) -> NDArray[np.float64]:
         p = self.n_params_
@@ -519,7 +536,6 @@ class LWRRBFRegressor(ProfileRegressorBase):
             est.gram_ = require_shape(arrays, "gram_", (n_rec, N, N))
             est.rhs_ = require_shape(arrays, "rhs_", (n_rec, N, C))
         est.centres_, est.widths_ = phase_rbf_basis(N, float(est.alpha_x), float(est.overlap))
-        est._flat_weights = est.weights_.reshape(n_rec, N * C)
         return est
 
 

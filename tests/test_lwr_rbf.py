@@ -12,7 +12,7 @@ from sklearn.exceptions import NotFittedError
 from sklearn.model_selection import GridSearchCV, LeaveOneGroupOut, cross_val_score
 
 from asm.baselines import NearestDemoRegressor
-from asm.kernels import auto_bandwidth, lwr_weights, scaled_distance, tricube
+from asm.kernels import auto_bandwidth, lwr_weights, lwr_weights_1d, scaled_distance, tricube
 from asm.lwr_rbf import (
     LWRRBFRegressor,
     RBFEncodingWarning,
@@ -107,6 +107,22 @@ def test_lwr_weights_out_of_range_and_unsupported_directions():
     # all examples at the same parameters (three pushes at one position)
     same = np.zeros((3, 1))
     np.testing.assert_allclose(lwr_weights(np.array([0.2]), same, np.array([1.0])), [1 / 3] * 3)
+
+
+def test_plain_python_weights_equal_the_numpy_ones():
+    rng = np.random.default_rng(7)
+    for trial in range(200):
+        S = rng.choice([0.0, 0.02, 0.04, 0.06, 0.1], size=rng.integers(1, 8))[:, None]
+        q = float(rng.uniform(-0.05, 0.15))
+        bw = float(rng.choice([0.005, 0.03, 0.1, np.inf]))
+        for degree in (0, 1):
+            ref = lwr_weights(
+                np.array([q]), S, np.array([bw]), degree=degree, out_of_range="nearest"
+            )
+            fast = lwr_weights_1d(q, S[:, 0].tolist(), 1.0 / bw, degree, "nearest")
+            np.testing.assert_allclose(fast, ref, rtol=1e-12, atol=1e-14, err_msg=str(trial))
+    with pytest.raises(ValueError, match="out_of_range"):
+        lwr_weights_1d(1.0, [0.0, 0.1], 1.0 / 0.05)
 
 
 def test_auto_bandwidth_covers_the_widest_gap():
