@@ -9,6 +9,7 @@ of the persistence state.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -26,6 +27,10 @@ ProfileFn = Callable[[Any], NDArray[np.float64]]
 
 class ProfileRegressorBase(RegressorMixin, BaseEstimator):
     """Base of the table regressors that answer a query with a profile over progress ``s``."""
+
+    def __sklearn_is_fitted__(self) -> bool:
+        # cheap answer for check_is_fitted (the default scans every attribute)
+        return hasattr(self, "n_recordings_")
 
     # ------------------------------------------------------------------ fitting helpers
     def _validate_fit_table(
@@ -113,7 +118,8 @@ class ProfileRegressorBase(RegressorMixin, BaseEstimator):
                 f"params: expected {self.n_params_} task parameter(s) as seen in fit, "
                 f"got {h.shape[0]}"
             )
-        if not np.all(np.isfinite(h)):
+        # a finite sum implies finite entries (NaN/inf propagate); exact check otherwise
+        if not math.isfinite(float(h.sum())) and not np.all(np.isfinite(h)):
             raise ValueError("params: expected finite task parameters, got NaN or inf")
         return h
 
