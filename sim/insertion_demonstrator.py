@@ -78,26 +78,51 @@ class TeacherStyle:
     slow_zone: float = 0.02
 
 
-def sample_style(rng: np.random.Generator, depth: float) -> TeacherStyle:
-    """Human-like variability of one demonstration at hole depth ``depth`` (m)."""
-    ang = rng.uniform(0.0, 2.0 * np.pi)
-    r = rng.uniform(0.6e-3, 1.4e-3)
-    tang = rng.uniform(0.0, 2.0 * np.pi)
-    tmag = rng.uniform(0.0, 0.004)
-    pause = rng.random() < 0.4
+def sample_style(
+    rng: np.random.Generator, depth: float, habit_rng: np.random.Generator | None = None
+) -> TeacherStyle:
+    """Human-like variability of one demonstration at hole depth ``depth`` (m).
+
+    A teacher has habits that persist over a session (the side it misjudges the hole to, how
+    far, how it tilts the peg, its pace, how hard it presses), drawn from ``habit_rng``, and
+    varies a little from one demonstration to the next (drawn from ``rng``): the paper's
+    library needs recordings that change smoothly with the query.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Per-demonstration variability.
+    depth : float
+        Hole depth (m), for the position of an optional pause.
+    habit_rng : numpy.random.Generator, optional
+        The session's habits; default: drawn from ``rng`` too.
+    """
+    h = rng if habit_rng is None else habit_rng
+    ang0 = h.uniform(0.0, 2.0 * np.pi)
+    r0 = h.uniform(0.7e-3, 1.3e-3)
+    tang0 = h.uniform(0.0, 2.0 * np.pi)
+    tmag0 = h.uniform(0.0, 0.003)
+    v0 = h.uniform(0.035, 0.05)
+    f0 = h.uniform(8.0, 12.0)
+    k0 = h.uniform(3000.0, 5000.0)
+    ang = ang0 + rng.normal(0.0, 0.15)
+    r = r0 * float(np.clip(1.0 + rng.normal(0.0, 0.1), 0.7, 1.3))
+    tang = tang0 + rng.normal(0.0, 0.3)
+    tmag = tmag0 * float(np.clip(1.0 + rng.normal(0.0, 0.2), 0.5, 1.5))
+    pause = rng.random() < 0.3
     return TeacherStyle(
-        speed=float(rng.uniform(0.035, 0.05)),
-        speed_wobble=float(rng.uniform(0.05, 0.2)),
-        wobble_freq=float(rng.uniform(0.4, 1.2)),
+        speed=float(v0 * np.clip(1.0 + rng.normal(0.0, 0.08), 0.8, 1.2)),
+        speed_wobble=float(rng.uniform(0.05, 0.15)),
+        wobble_freq=float(rng.uniform(0.4, 1.0)),
         wobble_phase=float(rng.uniform(0.0, 2.0 * np.pi)),
         offset=(float(r * np.cos(ang)), float(r * np.sin(ang))),
         tilt=(float(tmag * np.cos(tang)), float(tmag * np.sin(tang))),
-        hand_stiffness=float(rng.uniform(3000.0, 5000.0)),
-        press_force=float(rng.uniform(8.0, 12.0)),
-        press_time=float(rng.uniform(0.3, 0.5)),
+        hand_stiffness=float(k0 * np.clip(1.0 + rng.normal(0.0, 0.05), 0.85, 1.15)),
+        press_force=float(f0 * np.clip(1.0 + rng.normal(0.0, 0.08), 0.8, 1.2)),
+        press_time=float(rng.uniform(0.3, 0.45)),
         pause_at=float(rng.uniform(0.3, 0.7) * depth) if pause else -1.0,
-        pause_time=float(rng.uniform(0.1, 0.25)) if pause else 0.0,
-        slow_zone=float(rng.uniform(0.015, 0.025)),
+        pause_time=float(rng.uniform(0.1, 0.2)) if pause else 0.0,
+        slow_zone=float(rng.uniform(0.015, 0.022)),
     )
 
 
@@ -130,6 +155,7 @@ def demonstrate(
     seed: int = 0,
     *,
     style: TeacherStyle | None = None,
+    habit_seed: int | None = None,
     env: InsertionEnv | None = None,
     contact_threshold: float = 0.5,
     max_time: float = 15.0,
@@ -148,11 +174,13 @@ def demonstrate(
         Seeds the teacher's variability (:func:`sample_style`).
     style : TeacherStyle, optional
         Use these parameters instead of sampling them.
+    habit_seed : int, optional
+        Seeds the teacher's session habits (:func:`sample_style`); default: ``seed``.
     env : InsertionEnv, optional
         Reuse an environment (its robot/peg/depth win over the arguments).
     contact_threshold : float, default=0.5
-        Force magnitude (N) that counts as the first contact; the recording starts there
-        (or where the tip passes the entry plane, whichever comes first).
+        The recording starts at the first contact between peg and fixture (a MuJoCo
+        contact, or a filtered force above this magnitude in N, whichever comes first).
     max_time : float, default=15.0
         Give up after this long (s): raises ``RuntimeError``.
     return_env : bool, default=False
@@ -170,7 +198,8 @@ def demonstrate(
         env = InsertionEnv(robot=robot, peg=peg, depth=depth, seed=seed, **env_kwargs)
     depth = env.depth
     rng = np.random.default_rng(seed)
-    st = style if style is not None else sample_style(rng, depth)
+    habit = None if habit_seed is None else np.random.default_rng(habit_seed)
+    st = style if style is not None else sample_style(rng, depth, habit)
     obs = env.reset()
     dt = env.control_dt
     entry = env.hole_entry_pose[:3]
@@ -180,13 +209,13 @@ def demonstrate(
     cmd = obs.tcp_pose.copy()
     cmd_q = cmd[3:].copy()
     # admittance parameters of the teacher's hand
-    c_lat = 0.001  # m/(N s): lateral yield rate
+    c_lat = 0.0003  # m/(N s): lateral yield rate (loop rate c_lat * servo stiffness < 100/s)
     k_aim = st.hand_stiffness * c_lat  # 1/s: pull to the aim -> stiffness K = k_aim / c_lat
     c_rot = 0.05  # rad/(N m s)
     k_tilt = 3.0  # 1/s
     c_ax = 0.0015  # m/(N s): axial yield rate while sliding
     c_press = 0.0008  # m/(N s): force control on the bottom
-    approach_speed = 0.01
+    approach_speed = 0.02
     phase = "approach"
     start_tick = None
     t_phase = 0.0
@@ -198,7 +227,7 @@ def demonstrate(
         f = w[:3]
         t = obs.t
         if start_tick is None and (
-            float(np.linalg.norm(f)) > contact_threshold or obs.insertion_depth >= 0.0
+            env.in_contact or float(np.linalg.norm(w[:3])) > contact_threshold
         ):
             start_tick = tick
         tip_z = obs.tcp_pose[2]
@@ -214,7 +243,8 @@ def demonstrate(
         cmd_q /= np.linalg.norm(cmd_q)
         # axial
         if phase == "approach":
-            cmd[2] -= approach_speed * dt
+            # the hand yields to the chamfer's reaction as well
+            cmd[2] += min(-approach_speed * dt + c_ax * max(f[2] - 12.0, 0.0) * dt, 0.0)
             if obs.insertion_depth > 0.004:
                 phase = "insert"
         if phase == "insert":
@@ -275,8 +305,8 @@ def _with_accelerations(demo, env: InsertionEnv, start: int, st: TeacherStyle):
     )
 
 
-def _one(robot: str, peg: str, depth: float, seed: int, env_kwargs: dict):
-    return demonstrate(robot, peg, depth, seed, **env_kwargs)
+def _one(robot: str, peg: str, depth: float, seed: int, habit: int, env_kwargs: dict):
+    return demonstrate(robot, peg, depth, seed, habit_seed=habit, **env_kwargs)
 
 
 def record_library(
@@ -296,7 +326,8 @@ def record_library(
     depths : sequence of float, default=(0.16, 0.14, ..., 0.04)
         Hole depths (m), the paper's library 16 + [0, -2, ..., -12] cm.
     seed : int
-        Demonstration ``i`` uses seed ``seed * 1000 + i``.
+        The teacher's session habits use ``seed``; demonstration ``i`` varies with seed
+        ``seed * 1000 + i``.
     n_jobs : int, default=1
         Parallel workers (joblib processes).
     **env_kwargs
@@ -313,11 +344,14 @@ def record_library(
         raise ValueError("depths: expected at least one depth (m)")
     seeds = [int(seed) * 1000 + i for i in range(len(depths))]
     if n_jobs == 1:
-        demos = [_one(robot, peg, d, s, env_kwargs) for d, s in zip(depths, seeds, strict=True)]
+        demos = [
+            _one(robot, peg, d, s, seed, env_kwargs) for d, s in zip(depths, seeds, strict=True)
+        ]
     else:
         from joblib import Parallel, delayed
 
         demos = Parallel(n_jobs=n_jobs)(
-            delayed(_one)(robot, peg, d, s, env_kwargs) for d, s in zip(depths, seeds, strict=True)
+            delayed(_one)(robot, peg, d, s, seed, env_kwargs)
+            for d, s in zip(depths, seeds, strict=True)
         )
     return DemonstrationLibrary(demos)

@@ -199,7 +199,7 @@ class InsertionEnv:
         Peg tip above the entry plane at reset (m).
     init_offset_std, init_tilt_std : float, default=0.0
         Standard deviations of a random lateral offset (m) and tilt (rad) of the reset pose.
-    ft_cutoff : float, default=40.0
+    ft_cutoff : float, default=15.0
         Cut-off of the first-order low-pass filter on the force/torque sensor (Hz).
     workspace_margin : float, default=0.15
         Half width of the workspace box around the hole (m); it reaches from 5 mm below the
@@ -235,7 +235,7 @@ class InsertionEnv:
         start_height: float = 0.005,
         init_offset_std: float = 0.0,
         init_tilt_std: float = 0.0,
-        ft_cutoff: float = 40.0,
+        ft_cutoff: float = 15.0,
         workspace_margin: float = 0.15,
         ik_damping: float = 1e-3,
         hole_entry: ArrayLike | None = None,
@@ -413,6 +413,11 @@ class InsertionEnv:
             )
         p[3:] /= np.sqrt(n2)
         return p
+
+    @property
+    def in_contact(self) -> bool:
+        """Whether the peg touched the fixture in the last physics step."""
+        return bool(self.data.ncon > 0)
 
     @property
     def t(self) -> float:
