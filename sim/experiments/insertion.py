@@ -57,17 +57,18 @@ CHANNELS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 def default_adapter(robot: str) -> AdmittanceAdapter:
     """The admittance law used for a robot (gains chosen for its control rate).
 
-    LWR-4 at 1 kHz: spring 2000 N/m, damper 300 N·s/m (time constant 0.15 s); rotation
-    10 N·m/rad, 1.5 N·m·s/rad. UR5 at 50 Hz: the discrete loop against a contact stiffness
-    ``k_c`` is stable only for a damper above ``dt k_c / 2`` (about 1000 N·s/m at 20 ms and
-    1e5 N/m), so 4000 N/m and 3000 N·s/m (0.75 s) -- the UR5 adapts more slowly, as in the
-    paper.
+    LWR-4 at 1 kHz: spring 3000 N/m, damper 600 N·s/m (time constant 0.2 s); rotation
+    100 N·m/rad, 20 N·m·s/rad (0.2 s) -- stiff in rotation because a tilt of about
+    clearance / engagement (0.15 mm / 0.1 m = 1.5 mrad) wedges the peg in a 0.3 mm fit.
+    UR5 at 50 Hz: the discrete loop against a contact stiffness ``k_c`` is stable only for a
+    damper above ``dt k_c / 2`` (about 1000 N·s/m at 20 ms and 1e5 N/m), so 4000 N/m and
+    3000 N·s/m (0.75 s) -- the UR5 adapts more slowly, as in the paper.
     """
     if robot == "ur5":
         return AdmittanceAdapter(
-            stiffness=4000.0, damping=3000.0, rot_stiffness=20.0, rot_damping=15.0
+            stiffness=4000.0, damping=3000.0, rot_stiffness=100.0, rot_damping=75.0
         )
-    return AdmittanceAdapter(stiffness=2000.0, damping=300.0, rot_stiffness=10.0, rot_damping=1.5)
+    return AdmittanceAdapter(stiffness=3000.0, damping=600.0, rot_stiffness=100.0, rot_damping=20.0)
 
 
 @dataclass
@@ -79,10 +80,12 @@ class ExperimentConfig:
     eval_depths: tuple = EVAL_DEPTHS
     methods: tuple = ("lwr", "nearest")
     schemes: tuple = ("cartesian_admittance",)
-    alpha_s: float = 0.005
+    alpha_s: float = 0.03
     ilc_depth: float = FIG_DEPTH
     ilc_repetitions: int = 4
-    ilc_gain: float = 0.8
+    ilc_gain: float = 0.5
+    ilc_n_basis: int = 20
+    ilc_forgetting: float = 0.1
     fig_depth: float = FIG_DEPTH
     seed: int = 0
     joint_k1: float = 0.05
@@ -214,7 +217,9 @@ def _parallel(fn, tasks, n_jobs, quiet, desc):
 
 
 def _ilc_run(robot, peg, depth, movement, model, cfg: ExperimentConfig) -> list[ExecutionResult]:
-    ilc = IterativeOffsetLearner(n_basis=40, gain=cfg.ilc_gain, forgetting=0.0)
+    ilc = IterativeOffsetLearner(
+        n_basis=cfg.ilc_n_basis, gain=cfg.ilc_gain, forgetting=cfg.ilc_forgetting
+    )
     out = []
     for k in range(cfg.ilc_repetitions):
         res = _run_one(
@@ -241,10 +246,11 @@ def run_insertion_experiment(
     out: str | Path | None = None,
     quick: bool = False,
     quiet: bool = False,
-    alpha_s: float = 0.005,
+    alpha_s: float = 0.03,
     ilc_repetitions: int = 4,
     ilc_depth: float = FIG_DEPTH,
     figures: bool = True,
+    fig_depth: float = FIG_DEPTH,
     seed: int = 0,
 ) -> list[dict]:
     """Run the experiment and write the tables and figures.
@@ -275,14 +281,16 @@ def run_insertion_experiment(
         13 cm, 2 iterative-learning repetitions.
     quiet : bool, default=False
         No progress bars or printed summary.
-    alpha_s : float, default=0.005
-        Phase-stopping gain (1/N²): a force error of 14 N halves the speed.
+    alpha_s : float, default=0.03
+        Phase-stopping gain (1/N²): a force error of 5.8 N halves the speed.
     ilc_repetitions : int, default=4
         Repetitions of the iterative-learning run (0: none).
     ilc_depth : float, default=0.13
         Held-out depth of the iterative-learning run (m).
     figures : bool, default=True
         Write the figures.
+    fig_depth : float, default=0.13
+        Query depth of Figs. 3-8 (m); must be one of ``eval_depths`` for Figs. 7-8.
     seed : int, default=0
         Seed of the demonstrator's variability.
 
@@ -317,6 +325,7 @@ def run_insertion_experiment(
         alpha_s=float(alpha_s),
         ilc_depth=float(ilc_depth),
         ilc_repetitions=int(ilc_repetitions),
+        fig_depth=float(fig_depth),
         seed=int(seed),
     )
     out_dir = Path(out) if out is not None else None
@@ -388,8 +397,11 @@ def _dispatch(kind, task):
 def summarize(rows: list[dict], ilc_rows: list[dict] | None = None) -> list[dict]:
     """Per condition and scheme: the paper's comparison of the generalized and nearest forces.
 
-    ``rmse_ratio`` is mean RMSE (lwr) / mean RMSE (nearest), each against its own reference;
-    ``rel_duration_*`` the mean execution time relative to the ideal duration.
+    ``rmse_ratio_lwr_over_nearest`` is mean RMSE (lwr) / mean RMSE (nearest), each measured
+    against its own reference (force tracking); ``rmse_vs_lwr_*`` measures every method
+    against the LWR-generalized forces (seed 000 Fig. 7's comparison);
+    ``rel_duration_*`` is the mean execution time relative to the ideal duration over the
+    runs that finished (a protectively stopped run has no duration; see ``stops_*``).
     """
     out = []
     keys = sorted({(r["robot"], r["peg"], r["scheme"]) for r in rows})
@@ -399,8 +411,12 @@ def summarize(rows: list[dict], ilc_rows: list[dict] | None = None) -> list[dict
         row: dict[str, Any] = {"robot": robot, "peg": peg, "scheme": scheme}
         for m in methods:
             rs = [r for r in sel if r["method"] == m]
+            done = [r for r in rs if not r["protective_stop"] and not r["stop_reason"]]
             row[f"rmse_{m}_N"] = float(np.mean([r["force_rmse_N"] for r in rs]))
-            row[f"rel_duration_{m}"] = float(np.mean([r["relative_duration"] for r in rs]))
+            row[f"rmse_vs_lwr_{m}_N"] = float(np.mean([r["force_rmse_vs_lwr_N"] for r in rs]))
+            row[f"rel_duration_{m}"] = (
+                float(np.mean([r["relative_duration"] for r in done])) if done else float("nan")
+            )
             row[f"peak_{m}_N"] = float(np.max([r["peak_force_N"] for r in rs]))
             row[f"success_{m}"] = f"{sum(bool(r['success']) for r in rs)}/{len(rs)}"
             row[f"stops_{m}"] = int(sum(bool(r["protective_stop"]) for r in rs))

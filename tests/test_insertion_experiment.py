@@ -1,0 +1,114 @@
+"""The peg-in-hole experiment: table logic with known numbers and one small real run."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from sim.experiments.insertion import (
+    EVAL_DEPTHS,
+    LIBRARY_DEPTHS,
+    main,
+    run_insertion_experiment,
+    summarize,
+)
+
+
+def test_protocol_depths_are_the_papers():
+    np.testing.assert_allclose(LIBRARY_DEPTHS, [0.16, 0.14, 0.12, 0.10, 0.08, 0.06, 0.04])
+    np.testing.assert_allclose(EVAL_DEPTHS, [0.15, 0.13, 0.11, 0.09, 0.07, 0.05])
+
+
+def _row(method, depth, rmse, rel, stop=False, vs=None):
+    return {
+        "robot": "lwr4",
+        "peg": "round",
+        "scheme": "cartesian_admittance",
+        "method": method,
+        "depth_cm": depth,
+        "force_rmse_N": rmse,
+        "force_rmse_vs_lwr_N": rmse if vs is None else vs,
+        "torque_rmse_Nm": 0.0,
+        "peak_force_N": 10 * rmse,
+        "relative_duration": rel,
+        "duration_s": rel,
+        "ideal_duration_s": 1.0,
+        "depth_reached_cm": depth,
+        "success": not stop,
+        "protective_stop": stop,
+        "stop_reason": "protective stop: force" if stop else "",
+    }
+
+
+def test_summary_ratio_durations_and_stops():
+    rows = [
+        _row("lwr", 13, 1.0, 1.05),
+        _row("lwr", 9, 2.0, 1.10),
+        _row("nearest", 13, 4.0, 0.6, stop=True, vs=5.0),
+        _row("nearest", 9, 2.0, 1.3, vs=3.0),
+    ]
+    (s,) = summarize(rows)
+    assert s["rmse_lwr_N"] == pytest.approx(1.5)
+    assert s["rmse_nearest_N"] == pytest.approx(3.0)
+    assert s["rmse_ratio_lwr_over_nearest"] == pytest.approx(0.5)
+    assert s["rmse_vs_lwr_nearest_N"] == pytest.approx(4.0)
+    assert s["rel_duration_lwr"] == pytest.approx(1.075)
+    assert s["rel_duration_nearest"] == pytest.approx(1.3)  # the stopped run has no duration
+    assert s["stops_nearest"] == 1 and s["success_nearest"] == "1/2"
+    assert s["peak_nearest_N"] == pytest.approx(40.0)
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="scheme"):
+        run_insertion_experiment(scheme="impedance")
+    with pytest.raises(ValueError, match="methods"):
+        run_insertion_experiment(methods=("lwr", "psychic"))
+    with pytest.raises(ValueError, match="methods"):
+        run_insertion_experiment(methods=("nearest",))
+
+
+def test_small_real_run_writes_tables_and_figures(tmp_path):
+    rows = run_insertion_experiment(
+        robots_pegs=(("lwr4", "round"),),
+        library_depths=(0.06, 0.04),
+        eval_depths=(0.05,),
+        methods=("lwr", "nearest"),
+        n_jobs=1,
+        out=tmp_path,
+        quiet=True,
+        ilc_repetitions=2,
+        ilc_depth=0.05,
+        fig_depth=0.05,
+    )
+    assert len(rows) == 2
+    by = {r["method"]: r for r in rows}
+    lwr = by["lwr"]
+    assert lwr["success"] and not lwr["protective_stop"]
+    assert lwr["depth_reached_cm"] == pytest.approx(5.0, abs=0.5)
+    assert 1.0 <= lwr["relative_duration"] < 1.5
+    assert 0 < lwr["force_rmse_N"] < 10
+    # the LWR run is measured against its own reference: the two RMSE columns agree
+    assert lwr["force_rmse_vs_lwr_N"] == pytest.approx(lwr["force_rmse_N"], rel=1e-9)
+    with open(tmp_path / "insertion_results.csv") as f:
+        table = list(csv.DictReader(f))
+    assert len(table) == 2 and {t["method"] for t in table} == {"lwr", "nearest"}
+    assert (tmp_path / "insertion_summary.md").read_text().startswith("| robot |")
+    ilc = list(csv.DictReader(open(tmp_path / "insertion_ilc.csv")))
+    assert [int(r["repetition"]) for r in ilc] == [1, 2]
+    for name in (
+        "fig3_positions",
+        "fig4_quaternions",
+        "fig5_forces",
+        "fig6_torques",
+        "fig7_execution_forces",
+        "fig8_phase",
+    ):
+        assert (tmp_path / f"{name}_lwr4_round.png").stat().st_size > 10_000
+    assert (tmp_path / "insertion_overview.png").exists()
+    assert (tmp_path / "insertion_ilc.png").exists()
+
+
+def test_cli_rejects_unknown_scheme(capsys):
+    with pytest.raises(SystemExit):
+        main(["--scheme", "impedance", "--out", "unused"])
+    assert "invalid choice" in capsys.readouterr().err
