@@ -344,21 +344,24 @@ class BaxterPushingEnv:
     box_yaw : float, default=0.0
         Extra rotation of the box about the vertical at the start (rad).
     seed : int, default=0
-        Seeds the random start jitter and the wrench noise.
+        Seeds the box placement noise and the wrench noise.
     wrench_source : {"joint_torque", "wrist_sensor"}, default="joint_torque"
         Where F comes from (see the module notes).
     control_dt : float, default=0.001
         Control period (s), a whole multiple of the 1 ms physics step.
     compensation : {"gravity", "dynamics"}, default="gravity"
         Model torque subtracted with ``wrench_source="joint_torque"``.
-    wrench_noise : float, default=0.0
-        Standard deviation of white noise added to the force (N); the moments get a tenth
-        of it (N·m).
+    wrench_noise : float, default=0.2
+        Standard deviation of white sensor noise on the forces (N) and, scaled by 0.02 m,
+        on the moments (N·m), as in ``PlanarPushingEnv``.
     sensor_tau : float, default=0.005
         Time constant of a first-order low-pass filter on the wrench (s), as the robot's
         torque / force signals are filtered; 0 disables it.
-    box_jitter : float, default=0.0
-        Standard deviation of a random planar offset of the box start (m), drawn per reset.
+    placement_noise : float, default=0.002
+        Standard deviation of the box start in x and y (m), drawn at each reset (the paper's
+        "slight differences in initial position of the box").
+    yaw_noise : float, default=0.01
+        Standard deviation of the box start yaw (rad), drawn at each reset.
     with_box : bool, default=True
         ``False`` removes the box from the physics (no contacts, no weight): the free-motion
         run of seed 002 §III-B.
@@ -381,6 +384,7 @@ class BaxterPushingEnv:
 
     n_joints = 7
     joint_names = JOINT_NAMES
+    wrench_names = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 
     def __init__(
         self,
@@ -391,9 +395,10 @@ class BaxterPushingEnv:
         control_dt: float = 0.001,
         *,
         compensation: str = "gravity",
-        wrench_noise: float = 0.0,
+        wrench_noise: float = 0.2,
         sensor_tau: float = 0.005,
-        box_jitter: float = 0.0,
+        placement_noise: float = 0.002,
+        yaw_noise: float = 0.01,
         with_box: bool = True,
         safety: SafetyLimits | None = None,
     ) -> None:
@@ -402,7 +407,8 @@ class BaxterPushingEnv:
             ("box_yaw", box_yaw),
             ("wrench_noise", wrench_noise),
             ("sensor_tau", sensor_tau),
-            ("box_jitter", box_jitter),
+            ("placement_noise", placement_noise),
+            ("yaw_noise", yaw_noise),
         ):
             if not np.isfinite(value):
                 raise ValueError(f"{name}: expected a finite number, got {value!r}")
@@ -416,8 +422,10 @@ class BaxterPushingEnv:
             raise ValueError(
                 f"compensation: expected 'gravity' or 'dynamics', got {compensation!r}"
             )
-        if wrench_noise < 0 or box_jitter < 0 or sensor_tau < 0:
-            raise ValueError("wrench_noise, sensor_tau, box_jitter: expected non-negative values")
+        if min(wrench_noise, sensor_tau, placement_noise, yaw_noise) < 0:
+            raise ValueError(
+                "wrench_noise, sensor_tau, placement_noise, yaw_noise: expected non-negative values"
+            )
         self.model = mujoco.MjModel.from_xml_path(str(model_path(SCENE)))
         m = self.model
         n_sub = control_dt / m.opt.timestep
@@ -436,7 +444,8 @@ class BaxterPushingEnv:
         self.wrench_noise = float(wrench_noise)
         self.sensor_tau = float(sensor_tau)
         self._alpha = self.control_dt / (self.sensor_tau + self.control_dt)
-        self.box_jitter = float(box_jitter)
+        self.placement_noise = float(placement_noise)
+        self.yaw_noise = float(yaw_noise)
         self.with_box = bool(with_box)
         self.safety = default_safety_limits() if safety is None else safety
         self._rng = np.random.default_rng(seed)
@@ -517,8 +526,10 @@ class BaxterPushingEnv:
         mujoco.mj_resetData(m, d)
         d.qpos[:7] = q0
         box = self.default_box_pose + np.array([self.misplacement, 0.0, self.box_yaw])
-        if self.box_jitter > 0:
-            box[:2] += self._rng.normal(0.0, self.box_jitter, 2)
+        if self.placement_noise > 0:
+            box[:2] += self._rng.normal(0.0, self.placement_noise, 2)
+        if self.yaw_noise > 0:
+            box[2] += self._rng.normal(0.0, self.yaw_noise)
         self.box_start_pose = box
         a = self._box_qadr
         d.qpos[a : a + 3] = (box[0], box[1], TABLE_TOP + BOX_HALF_EXTENTS[2])
@@ -603,7 +614,7 @@ class BaxterPushingEnv:
             F = np.concatenate([f, mom])
         if self.wrench_noise > 0:
             noise = self._rng.standard_normal(6) * self.wrench_noise
-            noise[3:] *= 0.1
+            noise[3:] *= 0.02
             F = F + noise
         return F
 

@@ -19,11 +19,12 @@ from sim.pushing_env import (
 )
 
 G = 9.81
+EXACT = {"wrench_noise": 0.0, "placement_noise": 0.0, "yaw_noise": 0.0}  # no random parts
 
 
 @pytest.fixture(scope="module")
 def env():
-    return BaxterPushingEnv()
+    return BaxterPushingEnv(**EXACT)
 
 
 def _park_box(env, x=0.95, y=0.1):
@@ -89,7 +90,7 @@ def test_box_at_rest_stays_still_and_sliding_needs_mu_m_g(env):
 
 
 def test_servo_is_stable_under_random_joint_targets():
-    env = BaxterPushingEnv(safety=SafetyLimits())
+    env = BaxterPushingEnv(safety=SafetyLimits(), **EXACT)
     env.reset()
     rng = np.random.default_rng(3)
     lo, hi = JOINT_LOWER + 0.05, JOINT_UPPER - 0.05
@@ -107,7 +108,7 @@ def test_servo_is_stable_under_random_joint_targets():
 def test_servo_tracks_a_held_target_within_a_milliradian():
     # a step target: the servo torque jumps, which the gravity-only wrench estimate would
     # read as a large external force, so no force limit here
-    env = BaxterPushingEnv(safety=SafetyLimits())
+    env = BaxterPushingEnv(safety=SafetyLimits(), **EXACT)
     env.reset()
     q_t = env.q_home + np.array([0.05, -0.05, 0.05, 0.05, -0.1, 0.1, 0.1])
     for _ in range(1500):
@@ -149,14 +150,28 @@ def test_observation_fields_and_interface(env):
 
 
 def test_misplacement_moves_the_box_start_forward():
-    a = BaxterPushingEnv()
-    b = BaxterPushingEnv(misplacement=0.05, box_yaw=0.1)
+    a = BaxterPushingEnv(**EXACT)
+    b = BaxterPushingEnv(misplacement=0.05, box_yaw=0.1, **EXACT)
     np.testing.assert_allclose(b.box_start_pose - a.box_start_pose, [0.05, 0.0, 0.1])
     np.testing.assert_allclose(b.reset().box_pose, b.box_start_pose, atol=1e-12)
     with pytest.raises(ValueError, match="wrench_source"):
         BaxterPushingEnv(wrench_source="magic")
+    with pytest.raises(ValueError, match="placement_noise"):
+        BaxterPushingEnv(placement_noise=-1.0)
     with pytest.raises(ValueError, match="control_dt"):
         BaxterPushingEnv(control_dt=0.0015)
+
+
+def test_placement_and_sensor_noise_are_seeded():
+    starts = [BaxterPushingEnv(seed=s).box_start_pose for s in (0, 0, 1)]
+    np.testing.assert_array_equal(starts[0], starts[1])
+    assert np.linalg.norm(starts[0][:2] - starts[2][:2]) > 1e-5
+    env = BaxterPushingEnv(seed=4, placement_noise=0.0, yaw_noise=0.0, sensor_tau=0.0)
+    env.reset()
+    W = np.array([env.step(env.q_home).wrench for _ in range(400)])
+    # white noise of 0.2 N on the forces (the arm at rest reads no force otherwise)
+    assert np.std(W[:, :3]) == pytest.approx(0.2, rel=0.1)
+    assert np.std(W[:, 3:]) == pytest.approx(0.2 * 0.02, rel=0.1)
 
 
 @pytest.mark.parametrize(
@@ -164,7 +179,7 @@ def test_misplacement_moves_the_box_start_forward():
     [("joint_torque", "gravity"), ("joint_torque", "dynamics"), ("wrist_sensor", "gravity")],
 )
 def test_known_external_force_is_recovered(source, compensation):
-    env = BaxterPushingEnv(wrench_source=source, compensation=compensation, sensor_tau=0.0)
+    env = BaxterPushingEnv(wrench_source=source, compensation=compensation, sensor_tau=0.0, **EXACT)
     obs = env.reset()
     np.testing.assert_allclose(obs.wrench, 0.0, atol=1e-6)
     m, d = env.model, env.data
@@ -187,7 +202,7 @@ def test_free_motion_reads_no_force_after_compensation():
     qd = np.gradient(q, t, axis=0)
     peaks = {}
     for source, comp in (("joint_torque", "dynamics"), ("joint_torque", "gravity")):
-        env = BaxterPushingEnv(wrench_source=source, compensation=comp, with_box=False)
+        env = BaxterPushingEnv(wrench_source=source, compensation=comp, with_box=False, **EXACT)
         env.reset()
         W = np.array([env.step(q[k], qd[k]).wrench for k in range(0, len(t), 2)])
         peaks[comp] = np.abs(W[:, :3]).max()
@@ -199,7 +214,7 @@ def test_free_motion_reads_no_force_after_compensation():
 def test_excessive_force_triggers_a_protective_stop():
     limits = default_safety_limits()
     limits.max_force = 20.0
-    env = BaxterPushingEnv(sensor_tau=0.0, safety=limits)
+    env = BaxterPushingEnv(sensor_tau=0.0, safety=limits, **EXACT)
     env.reset()
     hand = env.model.body("right_hand").id
     env.data.xfrc_applied[hand, :3] = (0.0, 25.0, 0.0)

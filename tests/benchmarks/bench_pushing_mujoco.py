@@ -11,6 +11,10 @@ repeated runs in this process:
   box, servo targets held, no Python work per step), i.e. the ceiling of any Python loop.
 - ``BaxterPushingEnv.step`` alone (servo targets from a precomputed trajectory), to show
   what the environment costs without the DMP and the coupling term.
+
+Every figure is given twice: per wall-clock second (what the issue asks for) and per CPU
+second of this process (``time.process_time``), which stays meaningful when other jobs
+share the two cores (the wall figure then drops with the load, the CPU figure does not).
 """
 
 from __future__ import annotations
@@ -27,34 +31,44 @@ from sim.pushing_env import BaxterPushingEnv
 DT = 0.001
 
 
-def _raw_rate(env: BaxterPushingEnv, n: int) -> float:
+def _clocks() -> tuple[float, float]:
+    return time.perf_counter(), time.process_time()
+
+
+def _rates(sim_seconds: float, start: tuple[float, float]) -> tuple[float, float]:
+    wall, cpu = _clocks()
+    return sim_seconds / (wall - start[0]), sim_seconds / max(cpu - start[1], 1e-9)
+
+
+def _raw_rate(env: BaxterPushingEnv, n: int) -> tuple[float, float]:
     env.reset()
     m, d = env.model, env.data
     d.ctrl[:7] = env.q_home
-    t0 = time.perf_counter()
+    t0 = _clocks()
     for _ in range(n):
         mujoco.mj_step(m, d)
-    return n * m.opt.timestep / (time.perf_counter() - t0)
+    return _rates(n * m.opt.timestep, t0)
 
 
-def _env_only(env: BaxterPushingEnv, q: np.ndarray, qd: np.ndarray) -> float:
+def _env_only(env: BaxterPushingEnv, q: np.ndarray, qd: np.ndarray) -> tuple[float, float]:
     env.reset()
-    t0 = time.perf_counter()
+    t0 = _clocks()
     for k in range(len(q)):
         env.step(q[k], qd[k])
-    return len(q) * env.control_dt / (time.perf_counter() - t0)
+    return _rates(len(q) * env.control_dt, t0)
 
 
-def _dmp_coupled(env: BaxterPushingEnv, dmp, coupling, f_des: np.ndarray, n: int) -> float:
-    env.reset()
+def _dmp_coupled(
+    env: BaxterPushingEnv, dmp, coupling, f_des: np.ndarray, n: int
+) -> tuple[float, float]:
+    obs = env.reset()
     dmp.reset()
-    obs = env._obs
-    t0 = time.perf_counter()
+    t0 = _clocks()
     for k in range(n):
         zeta = coupling(obs.jacobian, obs.wrench, f_des[k])
         y, yd, _ = dmp.step(DT, coupling=zeta)
         obs = env.step(y, yd)
-    return n * DT / (time.perf_counter() - t0)
+    return _rates(n * DT, t0)
 
 
 def run(quick: bool = False) -> list[dict]:
@@ -71,28 +85,35 @@ def run(quick: bool = False) -> list[dict]:
     coupling = ForceCoupling(K1=10.0, K2=1.0, channels=(0, 1, 5))
     n = len(t)
 
-    raw = [_raw_rate(env, n) for _ in range(repeat)]
-    ours = [_dmp_coupled(env, dmp, coupling, f_des, n) for _ in range(repeat)]
-    bare = [_env_only(env, q, qd) for _ in range(repeat)]
-    raw_m, ours_m, bare_m = (statistics.median(v) for v in (raw, ours, bare))
-    return [
-        {
-            "benchmark": "Baxter pushing: DMP + ForceCoupling loop at 1 kHz (peer: raw mj_step)",
-            "ours": ours_m,
-            "peer": raw_m,
-            "unit": "sim s / wall s",
-            "ratio": ours_m / raw_m,
-            "goal": ">= 10x real time",
-        },
-        {
-            "benchmark": "Baxter pushing: BaxterPushingEnv.step alone (peer: raw mj_step)",
-            "ours": bare_m,
-            "peer": raw_m,
-            "unit": "sim s / wall s",
-            "ratio": bare_m / raw_m,
-            "goal": "orientation",
-        },
-    ]
+    raw, ours, bare = [], [], []
+    for _ in range(repeat):  # interleaved, so that load changes hit all three alike
+        raw.append(_raw_rate(env, n))
+        ours.append(_dmp_coupled(env, dmp, coupling, f_des, n))
+        bare.append(_env_only(env, q, qd))
+    rows = []
+    for i, clock in enumerate(("wall", "CPU")):
+        raw_m, ours_m, bare_m = (statistics.median(r[i] for r in v) for v in (raw, ours, bare))
+        rows += [
+            {
+                "benchmark": f"Baxter pushing, DMP + ForceCoupling at 1 kHz ({clock}; "
+                "peer: raw mj_step)",
+                "ours": ours_m,
+                "peer": raw_m,
+                "unit": f"sim s / {clock} s",
+                "ratio": ours_m / raw_m,
+                "goal": ">= 10x real time",
+            },
+            {
+                "benchmark": f"Baxter pushing, BaxterPushingEnv.step alone ({clock}; "
+                "peer: raw mj_step)",
+                "ours": bare_m,
+                "peer": raw_m,
+                "unit": f"sim s / {clock} s",
+                "ratio": bare_m / raw_m,
+                "goal": "orientation",
+            },
+        ]
+    return rows
 
 
 if __name__ == "__main__":
@@ -101,6 +122,6 @@ if __name__ == "__main__":
     rows = run(quick="--quick" in sys.argv)
     for r in rows:
         print(
-            f"{r['benchmark']}: ours {r['ours']:.1f} {r['unit']}, raw mj_step {r['peer']:.1f}, "
+            f"{r['benchmark']}: ours {r['ours']:.1f} {r['unit']}, peer {r['peer']:.1f}, "
             f"ratio {r['ratio']:.3f} (goal {r['goal']})"
         )
