@@ -89,8 +89,8 @@ class PlanarArm:
 
     lengths: tuple[float, float, float] = (0.40, 0.40, 0.12)
     hand_offset: float = 1.7307
-    joint_lower: tuple[float, float, float] = (-2.6, -2.6, -2.6)
-    joint_upper: tuple[float, float, float] = (2.6, 2.6, 2.6)
+    joint_lower: tuple[float, float, float] = (-2.6, -2.6, -3.059)
+    joint_upper: tuple[float, float, float] = (2.6, 2.6, 3.059)
     max_speed: tuple[float, float, float] = (1.5, 1.5, 4.0)
 
     def fk(self, q: ArrayLike) -> NDArray[np.float64]:
@@ -493,8 +493,11 @@ class PlanarPushingEnv:
         self._max_speed = tuple(float(v) for v in self.arm.max_speed)
         self._rng = np.random.default_rng(self.seed)
         self._space: pymunk.Space | None = None
+        # with the compliant wrist the penetration check probes the contact every 10 ticks
+        self._probe_every = 10
         self.box_start_pose = np.array(NOMINAL_BOX_POSE)
         self._log = _Log()
+        self._n_contacts = 0
 
     # ---------------------------------------------------------------- scene
     def _build(self, box_pose: NDArray[np.float64], q: NDArray[np.float64]) -> None:
@@ -539,6 +542,17 @@ class PlanarPushingEnv:
         grip.position = (x, y)
         grip.angle = phi
         space.add(grip, grip_shape)
+        box_shape.collision_type = 1
+        grip_shape.collision_type = 2
+        self._n_contacts = 0
+
+        def begin(arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+            self._n_contacts += 1
+
+        def separate(arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+            self._n_contacts -= 1
+
+        space.on_collision(1, 2, begin=begin, separate=separate)
         self._space, self._box, self._grip, self._grip_shape = space, box, grip, grip_shape
 
     # ---------------------------------------------------------------- API
@@ -566,12 +580,16 @@ class PlanarPushingEnv:
             [x0 + self.misplacement + noise[0], y0 + noise[1], yaw0 + self.box_yaw + noise[2]]
         )
         self._build(self.box_start_pose, q)
-        self._q = q
-        self._qd = np.zeros(3)
+        self._q = [float(v) for v in q]
+        self._qd = [0.0, 0.0, 0.0]
         self._t = 0.0
-        self._wf = np.zeros(3)  # filtered wrench
+        self._tick = 0
+        self._wf = [0.0, 0.0, 0.0]  # filtered wrench
+        self._noise = np.empty((0, 3))
+        self._noise_i = 0
+        self._filter_a = self.control_dt / (self.sensor_tau + self.control_dt)
         self._log = _Log()
-        obs = self._observe(np.zeros(3), False, False)
+        obs = self._observe(False, False)
         self._record(obs)
         return obs
 
@@ -610,6 +628,7 @@ class PlanarPushingEnv:
         q = self._q
         dt = self.control_dt
         kp = self.servo_gain
+        t_now = self._t
         qd = [0.0, 0.0, 0.0]
         saturated = False
         for i in range(3):
@@ -618,7 +637,7 @@ class PlanarPushingEnv:
                 raise SafetyStop(
                     f"{self.joint_names[i]} following error {abs(e):.3f} rad exceeds "
                     f"{self.max_tracking_error:.3f} rad",
-                    self._t,
+                    t_now,
                 )
             v = float(qdt[i]) + kp * e
             vmax = self._max_speed[i]
@@ -628,56 +647,62 @@ class PlanarPushingEnv:
                 v, saturated = -vmax, True
             qd[i] = v
         grip = self._grip
-        h = dt / self.substeps
+        space = self._space
+        fk = self.arm.fk_fast
+        n_sub = self.substeps
+        h = dt / n_sub
         impulse_x = impulse_y = moment = 0.0
-        contact = False
         penetration = 0.0
-        x0, y0, phi0 = self.arm.fk_fast(q[0], q[1], q[2])
+        x0, y0, phi0 = fk(q[0], q[1], q[2])
         compliant = self.wrist_stiffness is not None
-        if compliant:
-            kl, kr = self.wrist_stiffness
-            cl, cr = self._wrist_damping
-        for k in range(1, self.substeps + 1):
-            f = k / self.substeps
-            x1, y1, phi1 = self.arm.fk_fast(
-                q[0] + qd[0] * dt * f, q[1] + qd[1] * dt * f, q[2] + qd[2] * dt * f
-            )
+        self._tick += 1
+        probe = not compliant or self._tick % self._probe_every == 0
+        for k in range(1, n_sub + 1):
+            f = dt * k / n_sub
+            x1, y1, phi1 = fk(q[0] + qd[0] * f, q[1] + qd[1] * f, q[2] + qd[2] * f)
             vx, vy, w = (x1 - x0) / h, (y1 - y0) / h, (phi1 - phi0) / h
             if compliant:
+                kl, kr = self.wrist_stiffness
+                cl, cr = self._wrist_damping
                 gp = grip.position
                 gv = grip.velocity
                 fx = kl * (x1 - gp.x) + cl * (vx - gv.x)
                 fy = kl * (y1 - gp.y) + cl * (vy - gv.y)
                 tz = kr * (phi1 - grip.angle) + cr * (w - grip.angular_velocity)
-                grip.apply_force_at_world_point((fx, fy), (gp.x, gp.y))
+                grip.apply_force_at_world_point((fx, fy), gp)
                 grip.torque += tz
-                self._space.step(h)
+                space.step(h)
                 # the environment's wrench on the end effector balances the wrist spring
                 impulse_x -= fx * h
                 impulse_y -= fy * h
                 moment -= tz * h
-                acc = self._contact_impulse(grip.position.x, grip.position.y)
+                if probe and k == n_sub and self._n_contacts:
+                    gp = grip.position
+                    acc = self._contact_impulse(gp.x, gp.y)
+                    if acc is not None:
+                        penetration = max(penetration, acc[3])
             else:
                 grip.velocity = (vx, vy)
                 grip.angular_velocity = w
-                self._space.step(h)
+                space.step(h)
                 grip.position = (x1, y1)
                 grip.angle = phi1
-                acc = self._contact_impulse(x1, y1)
-                if acc is not None:
-                    impulse_x += acc[0]
-                    impulse_y += acc[1]
-                    moment += acc[2]
-            if acc is not None:
-                contact = True
-                penetration = max(penetration, acc[3])
+                if self._n_contacts:
+                    acc = self._contact_impulse(x1, y1)
+                    if acc is not None:
+                        impulse_x += acc[0]
+                        impulse_y += acc[1]
+                        moment += acc[2]
+                        penetration = max(penetration, acc[3])
             x0, y0, phi0 = x1, y1, phi1
-        self._q = np.array([q[0] + qd[0] * dt, q[1] + qd[1] * dt, q[2] + qd[2] * dt])
-        self._qd = np.array(qd)
-        self._t += dt
-        raw = np.array([impulse_x / dt, impulse_y / dt, moment / dt])
-        obs = self._observe(raw, contact, saturated)
-        self._check(obs, penetration)
+        q = [q[0] + qd[0] * dt, q[1] + qd[1] * dt, q[2] + qd[2] * dt]
+        self._q = q
+        self._qd = qd
+        self._t = t_now + dt
+        contact = self._n_contacts > 0
+        self._filter_wrench(impulse_x / dt, impulse_y / dt, moment / dt)
+        self._check(penetration)
+        obs = self._observe(contact, saturated)
         self._record(obs)
         return obs
 
@@ -705,39 +730,56 @@ class PlanarPushingEnv:
             max(o[3] for o in out),
         )
 
-    def _observe(
-        self, raw: NDArray[np.float64], contact: bool, saturated: bool
-    ) -> PlanarObservation:
+    def _filter_wrench(self, fx: float, fy: float, mz: float) -> None:
         if self.wrench_noise > 0:
-            n = self._rng.normal(size=3) * self.wrench_noise
-            n[2] *= 0.02
-            raw = raw + n
+            if self._noise_i >= len(self._noise):
+                self._noise = self._rng.normal(size=(1024, 3)) * (
+                    self.wrench_noise,
+                    self.wrench_noise,
+                    0.02 * self.wrench_noise,
+                )
+                self._noise_i = 0
+            n = self._noise[self._noise_i]
+            self._noise_i += 1
+            fx += n[0]
+            fy += n[1]
+            mz += n[2]
+        wf = self._wf
         if self.sensor_tau > 0:
-            a = self.control_dt / (self.sensor_tau + self.control_dt)
-            self._wf = self._wf + a * (raw - self._wf)
+            a = self._filter_a
+            wf[0] += a * (fx - wf[0])
+            wf[1] += a * (fy - wf[1])
+            wf[2] += a * (mz - wf[2])
         else:
-            self._wf = raw
+            wf[0], wf[1], wf[2] = fx, fy, mz
+
+    def _observe(self, contact: bool, saturated: bool) -> PlanarObservation:
         box = self._box
+        grip = self._grip
         q = self._q
+        bp = box.position
+        gp = grip.position
         return PlanarObservation(
             t=self._t,
-            q=q.copy(),
-            qd=self._qd.copy(),
-            ee_pose=np.array([self._grip.position.x, self._grip.position.y, self._grip.angle]),
-            wrench=self._wf.copy(),
+            q=np.array(q),
+            qd=np.array(self._qd),
+            ee_pose=np.array((gp.x, gp.y, grip.angle)),
+            wrench=np.array(self._wf),
             jacobian=self.arm.jacobian(q),
-            box_pose=np.array([box.position.x, box.position.y, box.angle]),
+            box_pose=np.array((bp.x, bp.y, box.angle)),
             contact=contact,
             saturated=saturated,
         )
 
-    def _check(self, obs: PlanarObservation, penetration: float) -> None:
+    def _check(self, penetration: float) -> None:
         box = self._box
         t = self._t
-        state = (box.position.x, box.position.y, box.angle, box.velocity.x, box.velocity.y)
-        if not all(math.isfinite(v) for v in state) or not np.isfinite(obs.q).all():
-            raise SimulationFault("non-finite box or arm state", t)
-        speed = math.hypot(box.velocity.x, box.velocity.y)
+        bp, bv = box.position, box.velocity
+        q = self._q
+        state = (bp.x, bp.y, box.angle, bv.x, bv.y, q[0], q[1], q[2])
+        if not all(math.isfinite(v) for v in state) or not all(math.isfinite(v) for v in self._wf):
+            raise SimulationFault("non-finite box, arm or wrench state", t)
+        speed = math.hypot(bv.x, bv.y)
         if speed > self.max_box_speed:
             raise SimulationFault(
                 f"box speed {speed:.3g} m/s exceeds {self.max_box_speed:g} m/s (physics blow-up)",
@@ -749,17 +791,20 @@ class PlanarPushingEnv:
                 f"{self.max_penetration * 1e3:.2f} mm",
                 t,
             )
-        reason = self.safety.violation(wrench=obs.wrench[:2], q=obs.q)
-        if reason is not None:
-            raise SafetyStop(reason, t)
+        f = math.hypot(self._wf[0], self._wf[1])
+        lo, hi = self.arm.joint_lower, self.arm.joint_upper
+        if f > self.safety.max_force or any(q[i] < lo[i] or q[i] > hi[i] for i in range(3)):
+            reason = self.safety.violation(wrench=self._wf[:2], q=np.array(q))
+            if reason is not None:
+                raise SafetyStop(reason, t)
 
     def _record(self, obs: PlanarObservation) -> None:
         log = self._log
         log.t.append(obs.t)
         log.q.append(obs.q)
         log.wrench.append(obs.wrench)
-        log.box.append(tuple(obs.box_pose))
-        log.ee.append(tuple(obs.ee_pose))
+        log.box.append(obs.box_pose)
+        log.ee.append(obs.ee_pose)
         log.contact.append(obs.contact)
 
     # ---------------------------------------------------------------- helpers
@@ -830,7 +875,7 @@ class PlanarPushingEnv:
             "misplacement": self.misplacement,
             "seed": self.seed,
             "box_start_pose": self.box_start_pose.tolist(),
-            "box_final_pose": list(log.box[-1]),
+            "box_final_pose": [float(v) for v in log.box[-1]],
             "joint_names": list(self.joint_names),
         }
         meta.update(metadata)

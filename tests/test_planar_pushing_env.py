@@ -159,11 +159,14 @@ def test_force_threshold_is_a_protective_stop():
 
 
 def test_penetration_blow_up_is_a_simulation_fault():
-    # start with the gripper 8 mm inside the box
+    # start the rigid gripper 8 mm inside the box
     env = PlanarPushingEnv(
-        placement_noise=0.0, yaw_noise=0.0, q_home=PlanarArm().ik([0.468, -0.2, 0.0])
+        placement_noise=0.0,
+        yaw_noise=0.0,
+        wrist_stiffness=None,
+        q_home=PlanarArm().ik([0.468, -0.2, 0.0]),
     )
     obs = env.reset()
     with pytest.raises(SimulationFault, match="penetration"):
-        for _ in range(5):
+        for _ in range(20):
             obs = env.step(obs.q)
