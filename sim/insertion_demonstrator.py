@@ -277,6 +277,7 @@ def demonstrate(
         tick += 1
     if start_tick is None:
         start_tick = 0
+    start_tick = max(start_tick - 1, 0)  # keep the last sample before the contact
     demo = env.recording(start=start_tick)
     demo = _with_accelerations(demo, env, start_tick, st)
     return (demo, env) if return_env else demo

@@ -1,0 +1,92 @@
+"""The scripted compliant teacher: segmented, complete recordings whose forces change
+qualitatively (not by a scale factor) with the hole depth."""
+
+import numpy as np
+import pytest
+
+from asm.data import Demonstration, DemonstrationLibrary
+from sim.insertion_demonstrator import demonstrate, record_library
+from sim.robots import get_robot
+
+DEPTHS = (0.10, 0.04)
+
+
+@pytest.fixture(scope="module")
+def library():
+    return record_library("lwr4", "round", depths=DEPTHS, seed=0)
+
+
+def _bottom_onset(demo):
+    """Progress s = t / T and time t where the push on the bottom starts."""
+    t = np.asarray(demo.t)
+    fz = np.asarray(demo.wrench)[:, 2]
+    press = demo.metadata["teacher"]["press_force"]
+    k = int(np.flatnonzero(fz > 0.5 * press)[0])
+    return t[k] / t[-1], t[k]
+
+
+def test_library_holds_complete_segmented_recordings(library):
+    assert isinstance(library, DemonstrationLibrary)
+    assert len(library) == 2
+    entry_z = get_robot("lwr4").hole_entry[2]
+    for demo, depth in zip(library, DEPTHS, strict=True):
+        assert isinstance(demo, Demonstration) and demo.kind == "cartesian"
+        assert demo.params == {"depth": depth}
+        pose = np.asarray(demo.motion)
+        wrench = np.asarray(demo.wrench)
+        T = len(demo.t)
+        assert np.asarray(demo.velocities).shape == (T, 6)
+        assert np.asarray(demo.accelerations).shape == (T, 6)
+        np.testing.assert_allclose(np.linalg.norm(pose[:, 3:], axis=1), 1.0, atol=1e-9)
+        # approach segmented away: starts at the first contact, above the bottom
+        assert demo.metadata["segmented_at"] > 0.1
+        assert np.linalg.norm(wrench[0, :3]) < 0.5
+        assert pose[0, 2] > entry_z - 0.02
+        # ends pressed on the bottom with the teacher's force
+        assert pose[-1, 2] == pytest.approx(entry_z - depth, abs=5e-4)
+        press = demo.metadata["teacher"]["press_force"]
+        assert wrench[-1, 2] == pytest.approx(press, rel=0.15)
+        # it descended (velocity along -z) most of the time before the bottom
+        vz = np.asarray(demo.velocities)[:, 2]
+        assert np.median(vz[: T // 2]) < -0.01
+
+
+def test_forces_differ_qualitatively_with_depth(library):
+    deep, shallow = library[0], library[1]
+    s_deep, t_deep = _bottom_onset(deep)
+    s_shallow, t_shallow = _bottom_onset(shallow)
+    # the bottom is reached later, absolutely and relative to the whole recording
+    assert t_deep > t_shallow + 1.0
+    assert s_deep > s_shallow + 0.1
+    # the axial force profiles over progress are not rescaled copies of each other
+    s = np.linspace(0, 1, 400)
+    a = np.interp(s, np.asarray(deep.t) / deep.t[-1], np.asarray(deep.wrench)[:, 2])
+    b = np.interp(s, np.asarray(shallow.t) / shallow.t[-1], np.asarray(shallow.wrench)[:, 2])
+    k = (a @ b) / (b @ b)
+    assert np.linalg.norm(a - k * b) / np.linalg.norm(a) > 0.3
+    # friction along the bore: sliding takes the deep insertion longer (s in [0.2, s_deep))
+    fric_deep = np.asarray(deep.wrench)[(np.asarray(deep.t) < t_deep - 0.2), 2]
+    assert np.mean(fric_deep[len(fric_deep) // 4 :]) > 0.2
+
+
+def test_demonstration_is_reproducible(library):
+    again = demonstrate("lwr4", "round", DEPTHS[1], seed=1, habit_seed=0)
+    np.testing.assert_array_equal(np.asarray(again.wrench), np.asarray(library[1].wrench))
+    other = demonstrate("lwr4", "round", DEPTHS[1], seed=2, habit_seed=0)
+    assert not np.array_equal(np.asarray(other.t), np.asarray(again.t)) or not np.array_equal(
+        np.asarray(other.wrench), np.asarray(again.wrench)
+    )
+
+
+@pytest.mark.parametrize("robot,peg", [("lwr4", "square"), ("ur5", "round")])
+def test_other_robot_and_peg(robot, peg):
+    demo = demonstrate(robot, peg, 0.04, seed=3)
+    entry_z = get_robot(robot).hole_entry[2]
+    assert np.asarray(demo.motion)[-1, 2] == pytest.approx(entry_z - 0.04, abs=5e-4)
+    assert demo.metadata["robot"] == robot and demo.metadata["peg"] == peg
+    assert demo.metadata["stop_reason"] is None
+
+
+def test_record_library_validates():
+    with pytest.raises(ValueError, match="depths"):
+        record_library(depths=())
