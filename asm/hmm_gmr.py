@@ -167,8 +167,10 @@ class _RegularizedGaussianHMM(GaussianHMM):
         if not np.isfinite(log_prob):
             raise ValueError("scaled forward pass failed")
         bwd = _hmmc.backward_scaling(self.startprob_, self.transmat_, frameprob, scaling)
-        posteriors = fwd * bwd
-        posteriors /= posteriors.sum(axis=1, keepdims=True)
+        with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+            # an overflow here is detected below and the sequence is redone in log space
+            posteriors = fwd * bwd
+            posteriors /= posteriors.sum(axis=1, keepdims=True)
         if not np.all(np.isfinite(posteriors)):
             raise ValueError("scaled backward pass failed")
         return frameprob, log_prob + float(shift.sum()), posteriors, fwd, bwd
