@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from sklearn.exceptions import NotFittedError
+from sklearn.model_selection import LeaveOneGroupOut, cross_val_score
 
 from asm.baselines import NearestDemoRegressor, StoredProfileRegressor, piecewise_linear_profile
 from asm.model_selection import PAPER_EVALUATION_DEPTHS, PAPER_LIBRARY_DEPTHS
@@ -127,3 +130,36 @@ def test_invalid_hyper_parameters_are_named():
     for bad in (1, 2.5, True):
         with pytest.raises(ValueError, match="n_grid"):
             StoredProfileRegressor(n_grid=bad).fit(X, y)
+
+
+def test_cross_validation_over_held_out_depths():
+    X, y, g = make_insertion_like_library(PAPER_LIBRARY_DEPTHS, n_samples=50)
+    for est in (NearestDemoRegressor(), StoredProfileRegressor()):
+        scores = cross_val_score(
+            est, X, y, groups=g, cv=LeaveOneGroupOut(), scoring="neg_root_mean_squared_error"
+        )
+        assert scores.shape == (7,) and np.all(np.isfinite(scores))
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    depths=st.lists(st.floats(-1.0, 1.0), min_size=1, max_size=4),
+    lengths=st.lists(st.integers(2, 30), min_size=4, max_size=4),
+    seed=st.integers(0, 2**16),
+    query=st.floats(-10.0, 10.0),
+)
+def test_finite_valid_input_gives_finite_output(depths, lengths, seed, query):
+    rng = np.random.default_rng(seed)
+    P, S, Y = [], [], []
+    for h, n in zip(depths, lengths, strict=False):
+        P.append([h])
+        s = np.sort(rng.choice(np.linspace(0, 1, 11), n))  # repeated progress values allowed
+        S.append(s)
+        Y.append(rng.normal(size=(n, 3)) * 1e3)
+    X, y = stack_table(P, S, Y)
+    s = np.linspace(0, 1, 17)
+    for est in (NearestDemoRegressor(), StoredProfileRegressor(n_grid=11)):
+        est.fit(X, y)
+        out = est.profile([query])(s)
+        assert out.shape == (17, 3) and np.all(np.isfinite(out))
+        assert np.all(np.isfinite(est.profile([query])(0.5)))

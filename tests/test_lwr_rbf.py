@@ -433,8 +433,11 @@ def test_unfitted_model_raises_not_fitted():
     seed=st.integers(0, 2**16),
     query=st.floats(-1.0, 1.0),
     degree=st.sampled_from([0, 1]),
+    solver=st.sampled_from(["weights", "profile"]),
 )
-def test_finite_valid_input_gives_finite_output(depths, lengths, scale, seed, query, degree):
+def test_finite_valid_input_gives_finite_output(
+    depths, lengths, scale, seed, query, degree, solver
+):
     rng = np.random.default_rng(seed)
     P, S, Y = [], [], []
     for h, n in zip(depths, lengths, strict=False):
@@ -444,7 +447,9 @@ def test_finite_valid_input_gives_finite_output(depths, lengths, scale, seed, qu
     X, y = stack_table(P, S, Y)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RBFEncodingWarning)
-        model = LWRRBFRegressor(n_basis=8, degree=degree, out_of_range="nearest").fit(X, y)
+        model = LWRRBFRegressor(
+            n_basis=8, degree=degree, solver=solver, out_of_range="nearest"
+        ).fit(X, y)
     s = np.linspace(0, 1, 11)
     out = model.profile([query])(s)
     assert out.shape == (11, 6) and np.all(np.isfinite(out))
