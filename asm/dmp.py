@@ -62,7 +62,6 @@ from sklearn.utils.validation import check_is_fitted
 from asm.persistence import require_array
 from asm.quaternion import (
     _qmul4,
-    _rotvec_to_goal,
     angular_velocity,
     check_unit,
     make_continuous,
@@ -329,7 +328,7 @@ class _BaseDMP(BaseEstimator):
             W = scipy.linalg.cho_solve((c, low), Ps.T @ F, check_finite=False)
         except np.linalg.LinAlgError:  # pragma: no cover - rank deficient design
             W = np.linalg.lstsq(Ps, F, rcond=None)[0]
-        return W / scale[:, None]
+        return np.ascontiguousarray(W / scale[:, None])
 
     def _check_fitted(self) -> None:
         check_is_fitted(self, "weights_")
@@ -474,17 +473,22 @@ class _Run:
         "P",
         "Q",
         "W",
+        "W3",
+        "W4",
         "Wext",
         "ab_tau2",
         "abg",
         "alpha_s",
         "az",
         "bz",
+        "coupled",
         "decay",
         "dt",
         "dy",
         "dyd",
+        "e",
         "goal",
+        "gq",
         "h",
         "k",
         "m",
@@ -767,12 +771,15 @@ class DMP(_BaseDMP):
         r.phase_only = self._mode == "phase"
         r.ab_tau2 = self._az * self._bz / tau**2
         r.Q = self._Q
-        r.Wext = np.hstack((self.weights_, np.ones((self._nb, 1))))
+        r.Wext = np.ascontiguousarray(np.hstack((self.weights_, np.ones((self._nb, 1)))))
         r.v = np.array([1.0, 1.0, 1.0])
         r.W = np.zeros((5, n))
         r.W[0] = y_state
         r.W[2] = self._forcing(np.ones(1))[0]
         r.W[4] = r.abg
+        r.W3 = r.W[3]
+        r.W4 = r.W[4]
+        r.coupled = False
         r.dy = None
         r.dyd = None
         r.q = None
@@ -826,7 +833,8 @@ class DMP(_BaseDMP):
         phase_error : array-like, optional
             Error vector ``e`` for phase stopping (rate divided by ``1 + alpha_s ||e||^2``).
         slowdown : float, default=1.0
-            Extra divisor (> 0) of the phase rate; 2 runs the phase at half speed.
+            Extra divisor (> 0) of the speed: of the phase rate, and with
+            ``phase_stopping="time"`` of the whole DMP; 2 runs at half speed.
 
         Returns
         -------
@@ -845,13 +853,16 @@ class DMP(_BaseDMP):
             self._set_dt(r, dt)
         W = r.W
         if coupling is None:
-            W[4] = r.abg
+            if r.coupled:
+                r.W4[:] = r.abg
+                r.coupled = False
         else:
             if type(coupling) is not np.ndarray:
                 coupling = np.asarray(coupling, dtype=np.float64)
             if coupling.shape != r.shape:
                 raise ValueError(f"coupling: expected shape {r.shape}, got {coupling.shape}")
-            np.add(r.abg, coupling, out=W[4])
+            np.add(r.abg, coupling, out=r.W4)
+            r.coupled = True
         fac = slowdown
         if fac != 1.0 and not 0.0 < fac < math.inf:
             raise ValueError(f"slowdown: expected a finite positive factor, got {slowdown!r}")
@@ -868,6 +879,7 @@ class DMP(_BaseDMP):
             P = r.P if r.phase_only else _discretisation(r.h, r.tau * fac, r.az, r.bz)
         x = r.x
         n = r.n
+        W3 = r.W3
         v = r.v
         Q = r.Q
         Wext = r.Wext
@@ -875,11 +887,11 @@ class DMP(_BaseDMP):
             x *= k
             v[0] = x * x
             v[1] = x
-            num = np.exp(v @ Q) @ Wext
-            np.multiply(num[:n], x / num[n], out=W[3])
-            res = P @ W
+            num = np.exp(v.dot(Q)).dot(Wext)
+            np.multiply(num[:n], x / num[n], out=W3)
+            res = P.dot(W)
             W[:2] = res[:2]
-            W[2] = W[3]
+            W[2] = W3
         r.x = x
         r.t += dt
         y = res[0]
@@ -1014,7 +1026,9 @@ class CartesianDMP(_BaseDMP):
         state = np.concatenate((s[:3], -r0))
         abg = np.concatenate((self._az * self._bz * g[:3], np.zeros(3)))
         DMP._init_run(self, state, g, tau, s, abg)
-        self._run.q = tuple(float(v) for v in s[3:])
+        self._run.q = tuple(s[3:].tolist())
+        self._run.gq = tuple(g[3:].tolist())
+        self._run.e = tuple(r0.tolist())
 
     _set_dt = DMP._set_dt
 
@@ -1032,7 +1046,7 @@ class CartesianDMP(_BaseDMP):
         r = self._running()
         r.dy = None if dy is None else _check_array(dy, "dy", (6,)).copy()
         if r.dy is not None:
-            r.dy = (r.dy[:3], tuple(float(a) for a in qexp(0.5 * r.dy[3:])))
+            r.dy = (tuple(r.dy[:3].tolist()), tuple(qexp(0.5 * r.dy[3:]).tolist()))
         r.dyd = None if dyd is None else _check_array(dyd, "dyd", (6,)).copy()
 
     def step(
@@ -1055,7 +1069,7 @@ class CartesianDMP(_BaseDMP):
         phase_error : array-like, optional
             Error vector for phase stopping.
         slowdown : float, default=1.0
-            Extra divisor (> 0) of the phase rate.
+            Extra divisor (> 0) of the speed (see :meth:`DMP.step`).
 
         Returns
         -------
@@ -1073,13 +1087,16 @@ class CartesianDMP(_BaseDMP):
             self._set_dt(r, dt)
         W = r.W
         if coupling is None:
-            W[4] = r.abg
+            if r.coupled:
+                r.W4[:] = r.abg
+                r.coupled = False
         else:
             if type(coupling) is not np.ndarray:
                 coupling = np.asarray(coupling, dtype=np.float64)
             if coupling.shape != (6,):
                 raise ValueError(f"coupling: expected shape (6,), got {coupling.shape}")
-            np.add(r.abg, coupling, out=W[4])
+            np.add(r.abg, coupling, out=r.W4)
+            r.coupled = True
         fac = slowdown
         if fac != 1.0 and not 0.0 < fac < math.inf:
             raise ValueError(f"slowdown: expected a finite positive factor, got {slowdown!r}")
@@ -1099,42 +1116,65 @@ class CartesianDMP(_BaseDMP):
         Q = r.Q
         Wext = r.Wext
         qw, qx, qy, qz = r.q
-        g = r.goal
-        gw, gx, gy, gz = float(g[3]), float(g[4]), float(g[5]), float(g[6])
+        gw, gx, gy, gz = r.gq
+        ex, ey, ez = r.e
+        W3 = r.W3
         for _ in range(r.m):
             x *= k
             v[0] = x * x
             v[1] = x
-            num = np.exp(v @ Q) @ Wext
-            np.multiply(num[:6], x / num[6], out=W[3])
-            res = P @ W
-            ax, ay, az = (res[0, 3:] - W[0, 3:]).tolist()
-            th = math.sqrt(ax * ax + ay * ay + az * az)
-            if th > 1e-12:
-                s = math.sin(0.5 * th) / th
-                qw, qx, qy, qz = _qmul4(math.cos(0.5 * th), ax * s, ay * s, az * s, qw, qx, qy, qz)
+            num = np.exp(v.dot(Q)).dot(Wext)
+            np.multiply(num[:6], x / num[6], out=W3)
+            res = P.dot(W)
+            r0 = res[0].tolist()
+            # rotation over the interval: increment of the linear model's y_rot = -e
+            ax = r0[3] + ex
+            ay = r0[4] + ey
+            az = r0[5] + ez
+            th2 = ax * ax + ay * ay + az * az
+            if th2 > 1e-24:
+                th = math.sqrt(th2)
+                cw = math.cos(0.5 * th)
+                sk = math.sin(0.5 * th) / th
+                bx, by, bz = ax * sk, ay * sk, az * sk
+                qw, qx, qy, qz = (
+                    cw * qw - bx * qx - by * qy - bz * qz,
+                    cw * qx + bx * qw + by * qz - bz * qy,
+                    cw * qy - bx * qz + by * qw + bz * qx,
+                    cw * qz + bx * qy - by * qx + bz * qw,
+                )
                 nq = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
                 qw, qx, qy, qz = qw * nq, qx * nq, qy * nq, qz * nq
-            ex, ey, ez = _rotvec_to_goal(gw, gx, gy, gz, qw, qx, qy, qz)
-            ydd_rot_fix = (res[0, 3] + ex, res[0, 4] + ey, res[0, 5] + ez)
+            # exact goal error 2 log(g * conj(q)), shortest path
+            ew = gw * qw + gx * qx + gy * qy + gz * qz
+            ex = -gw * qx + gx * qw - gy * qz + gz * qy
+            ey = -gw * qy + gx * qz + gy * qw - gz * qx
+            ez = -gw * qz - gx * qy + gy * qx + gz * qw
+            if ew < 0.0:
+                ew, ex, ey, ez = -ew, -ex, -ey, -ez
+            nv = math.sqrt(ex * ex + ey * ey + ez * ez)
+            kk = 2.0 * math.atan2(nv, ew) / nv if nv > 1e-12 else 2.0 / ew
+            ex, ey, ez = ex * kk, ey * kk, ez * kk
             W[:2] = res[:2]
-            W[0, 3:] = (-ex, -ey, -ez)
-            W[2] = W[3]
+            W[0, 3] = -ex
+            W[0, 4] = -ey
+            W[0, 5] = -ez
+            W[2] = W3
         r.x = x
         r.t += dt
         r.q = (qw, qx, qy, qz)
+        r.e = (ex, ey, ez)
         # acceleration with the exact orientation error instead of the linear prediction
         acc = res[3]
-        ab_t2 = r.ab_tau2 if r.phase_only or fac == 1.0 else r.ab_tau2 / (fac * fac)
-        acc[3:] += ab_t2 * np.array(ydd_rot_fix)
-        pose = np.empty(7)
-        pose[:3] = res[0, :3]
+        c = r.ab_tau2 if r.phase_only or fac == 1.0 else r.ab_tau2 / (fac * fac)
+        acc[3:] += (c * (r0[3] + ex), c * (r0[4] + ey), c * (r0[5] + ez))
         if r.dy is None:
-            pose[3:] = (qw, qx, qy, qz)
+            pose = np.array((r0[0], r0[1], r0[2], qw, qx, qy, qz))
         else:
-            dp, (ow, ox, oy, oz) = r.dy
-            pose[:3] += dp
-            pose[3:] = _qmul4(ow, ox, oy, oz, qw, qx, qy, qz)
+            (dx, dy, dz), (ow, ox, oy, oz) = r.dy
+            pose = np.array(
+                (r0[0] + dx, r0[1] + dy, r0[2] + dz, *_qmul4(ow, ox, oy, oz, qw, qx, qy, qz))
+            )
         vel = res[2]
         if r.dyd is not None:
             vel = vel + r.dyd
