@@ -60,6 +60,7 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from asm.persistence import require_array
+from asm.phase import CanonicalSystem
 from asm.quaternion import (
     _qmul4,
     angular_velocity,
@@ -443,6 +444,12 @@ class _BaseDMP(BaseEstimator):
         return n_forcing
 
     # ----------------------------------------------------------------- phase queries
+
+    @property
+    def canonical_system_(self) -> CanonicalSystem:
+        """The canonical system (eq. 18) with this DMP's ``alpha_x`` and ``alpha_s``."""
+        self._check_fitted()
+        return CanonicalSystem(alpha_x=self._ax, alpha_s=self._as)
 
     @property
     def phase(self) -> float:

@@ -183,6 +183,30 @@ def test_constant_phase_error_slows_phase_as_predicted(mode):
     assert dmp.progress == pytest.approx(t / (2.0 * dmp.tau_), rel=1e-12)
 
 
+def test_phase_follows_the_canonical_system_step_by_step():
+    dmp = DMP(alpha_s=3.0).fit(T, smooth_demo())
+    cs = dmp.canonical_system_
+    rng = np.random.default_rng(3)
+    dmp.reset()
+    x = 1.0
+    for _ in range(200):
+        e = rng.normal(size=3) * 0.3
+        dt = float(rng.uniform(0.001, 0.004))
+        dmp.step(dt, phase_error=e)
+        x = cs.step(x, dt, dmp.tau_, error=e)
+        assert dmp.phase == pytest.approx(x, rel=1e-12)
+    assert dmp.progress == pytest.approx(float(cs.progress(x)), rel=1e-12)
+
+
+def test_sklearn_clone_and_params():
+    from sklearn.base import clone
+
+    dmp = DMP(n_basis=20, alpha_z=30.0, phase_stopping="phase")
+    c = clone(dmp)
+    assert c.get_params() == dmp.get_params()
+    assert not hasattr(c, "weights_")
+
+
 def test_time_mode_constant_error_is_the_same_movement_at_reduced_speed():
     # phase_stopping="time": tau -> k tau, so y(t) = y_open(t / k) and yd = yd_open / k
     dmp = DMP(alpha_s=1.0).fit(T, smooth_demo())

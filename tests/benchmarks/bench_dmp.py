@@ -126,6 +126,20 @@ def run(quick: bool = False) -> list[dict]:
         peer = _median(peer_steps, repeat) / steps
     rows.append(_row("DMP.step, 7-D with coupling", ours, peer, "µs", 1e6, "<= 8 µs"))
 
+    # --- the same step while phase stopping is active (no peer equivalent)
+    err = np.array([0.5, -0.2, 0.1])
+    dmp_s = DMP(n_basis=50, alpha_s=2.0).fit(tj, Yj)
+
+    def ours_stopped_steps():
+        dmp_s.reset()
+        for _ in range(steps):
+            dmp_s.step(dt, coupling=zeta, phase_error=err)
+
+    ours = _median(ours_stopped_steps, repeat) / steps
+    rows.append(
+        _row("DMP.step, 7-D, coupling + phase error", ours, None, "µs", 1e6, "(information)")
+    )
+
     # --- one CartesianDMP step
     cdmp = CartesianDMP(n_basis=50).fit(t, Y)
 
