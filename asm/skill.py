@@ -97,7 +97,7 @@ class Skill:
             Task parameters of the new skill (columns in ``library.param_names``).
         sensory_model : estimator, optional
             Unfitted sensory model (cloned, then fitted on ``library.to_table()``); default
-            :class:`asm.LWRRBFRegressor` with the DMP's ``alpha_x`` when it has one.
+            :class:`asm.LWRRBFRegressor` on the DMP's phase (its ``alpha_x`` and ``overlap``).
         movement : MovementGeneralizer, optional
             Unfitted generalizer (cloned, then fitted on the library); default
             ``MovementGeneralizer()``.
@@ -112,8 +112,13 @@ class Skill:
         gen = clone(movement) if movement is not None else MovementGeneralizer()
         gen.fit(library)
         if sensory_model is None:
-            alpha = getattr(gen.dmps_[0], "alpha_x", None)
-            model = LWRRBFRegressor() if alpha is None else LWRRBFRegressor(alpha_x=alpha)
+            # the wrench RBFs live on the movement DMP's phase (seed 000, after eq. 5)
+            shared = {
+                k: getattr(gen.dmps_[0], k)
+                for k in ("alpha_x", "overlap")
+                if getattr(gen.dmps_[0], k, None) is not None
+            }
+            model = LWRRBFRegressor(**shared)
         else:
             model = clone(sensory_model)
         X, y, _ = library.to_table()

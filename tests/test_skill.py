@@ -34,6 +34,7 @@ def test_from_library_generalizes_movement_and_wrench(skill, library):
     assert isinstance(skill.sensory_model, LWRRBFRegressor)
     # the default sensory model shares the DMP's phase constant
     assert skill.sensory_model.alpha_x == skill.dmp.alpha_x
+    assert skill.sensory_model.overlap == skill.dmp.overlap
     s = np.linspace(0, 1, 101)
     expected = skill.expected_wrench(s)
     assert expected.shape == (101, 6)
