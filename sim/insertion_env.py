@@ -30,6 +30,7 @@ the arm holds its position and further steps raise again until :meth:`InsertionE
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -210,12 +211,10 @@ class InsertionEnv:
         World position of the hole's entry-plane centre (m); default per robot.
     contact_culling : bool, default=True
         Round holes only: before every physics step, switch off collision checks with the
-        bore segments the peg cannot touch within the next step (a conservative broad phase:
-        segment i is kept while the peg axis' lateral offset towards it is within
-        ``cull_band`` = 0.1 mm of the radial gap, the chamfer and top rings while the tip is
-        less than a peg radius + 2 mm below the chamfer). The 32 capsule-box narrow-phase
-        tests per step would otherwise dominate the step time; the contact set, and so the
-        simulation, is identical with culling off (tested).
+        64 chamfer and top-ring segments once the peg's full-radius part is below the
+        chamfer (tip more than a peg radius + 2 mm below it), where the peg cannot reach
+        them (a conservative broad phase, ~30 % of ``mj_step`` in the bore). The contact
+        set, and so the simulation, is identical with culling off (tested).
     """
 
     def __init__(
@@ -359,6 +358,21 @@ class InsertionEnv:
         self._q_cmd = q0.copy()
         self._prev_quat = np.array([1.0, 0.0, 0.0, 0.0])
         self._force_prefilter = self.safety.max_force - self._tool_mass * np.linalg.norm(self._g)
+        # one vector for the per-tick limit check: [q, |qd|, tcp position, |F|^2, |M|^2]
+        n = self.n_joints
+        lim = self.safety
+        self._state_buf = np.zeros(2 * n + 5)
+        self._state_lo = np.concatenate(
+            [lim.joint_lower, np.full(n, -np.inf), lim.workspace_lower, [-np.inf, -np.inf]]
+        )
+        self._state_hi = np.concatenate(
+            [
+                lim.joint_upper,
+                lim.max_joint_speed,
+                lim.workspace_upper,
+                [lim.max_force**2, lim.max_torque**2],
+            ]
+        )
         self.stop_reason: str | None = None
         self._log: list[tuple] = []
         self._t0 = 0.0
@@ -404,14 +418,14 @@ class InsertionEnv:
         p = np.array(pose, dtype=np.float64)
         if p.shape != (7,):
             raise ValueError(f"pose_target: expected shape (7,) [x,y,z,qw,qx,qy,qz], got {p.shape}")
-        n2 = float(p[3:] @ p[3:])
-        if not np.isfinite(p).all() or not np.isfinite(n2):
+        if not math.isfinite(float(p.sum())):  # NaN and +-inf propagate into the sum
             raise SimulationFault(f"pose_target contains non-finite values: {p.tolist()}", self.t)
+        n2 = float(p[3:] @ p[3:])
         if abs(n2 - 1.0) > 2e-3:
             raise ValueError(
-                f"pose_target: quaternion must have unit norm, got norm {np.sqrt(n2):.6f}"
+                f"pose_target: quaternion must have unit norm, got norm {math.sqrt(n2):.6f}"
             )
-        p[3:] /= np.sqrt(n2)
+        p[3:] /= math.sqrt(n2)
         return p
 
     @property
@@ -451,49 +465,20 @@ class InsertionEnv:
         if not on:
             return
         n = self.hole.n_segments
-        self._wall_ids = np.array([m.geom(f"hole_wall{i}").id for i in range(n)])
         self._ring_ids = np.array(
             [m.geom(f"hole_chamfer{i}").id for i in range(n)]
             + [m.geom(f"hole_top{i}").id for i in range(n)]
         )
-        phi = 2.0 * np.pi * np.arange(n) / n
-        self._normals = np.column_stack([np.cos(phi), np.sin(phi)])
-        self._gap = self.hole.bore_half - 0.5 * self.peg_diameter
-        self.cull_band = 1e-4
-        self._cull_mask = np.ones(n, dtype=bool)
         self._ring_on = True
-        # the capsule's hemispherical end is r tall: rings stay on until its full-radius part
-        # is below the chamfer
+        # the capsule's hemispherical end is r tall: the rings stay on until its full-radius
+        # part is below the chamfer
         self._ring_depth = self.hole.chamfer + 0.5 * self.peg_diameter + 0.002
+        self._entry_z = float(self.hole_entry_pose[2])
 
     def _cull(self, force: bool = False) -> None:
-        m, d = self.model, self.data
-        px, py, pz = d.site_xpos[self._tcp]
-        xm = d.site_xmat[self._tcp]
-        cx, cy, cz = self.hole_entry_pose[:3]
-        ex, ey = px - cx, py - cy
-        ux, uy = ex, ey
-        if pz < cz and xm[8] > 0.1:
-            k = (cz - pz) / xm[8]
-            ux, uy = ex + xm[2] * k, ey + xm[5] * k
-        thr = self._gap - self.cull_band
-        if ex * ex + ey * ey < thr * thr and ux * ux + uy * uy < thr * thr:
-            mask = None
-        else:
-            nrm = self._normals
-            reach = np.maximum(nrm[:, 0] * ex + nrm[:, 1] * ey, nrm[:, 0] * ux + nrm[:, 1] * uy)
-            mask = reach > thr
-        prev = self._cull_mask
-        if mask is None:
-            if prev.any() or force:
-                m.geom_conaffinity[self._wall_ids] = 0
-                prev[:] = False
-        elif force or not np.array_equal(mask, prev):
-            m.geom_conaffinity[self._wall_ids] = mask
-            prev[:] = mask
-        ring = (cz - pz) < self._ring_depth
+        ring = (self._entry_z - self.data.site_xpos[self._tcp, 2]) < self._ring_depth
         if ring != self._ring_on or force:
-            m.geom_conaffinity[self._ring_ids] = int(ring)
+            self.model.geom_conaffinity[self._ring_ids] = int(ring)
             self._ring_on = ring
 
     # ------------------------------------------------------------------ API
@@ -534,7 +519,6 @@ class InsertionEnv:
         self._filt[:] = d.sensordata[self._sadr_f : self._sadr_f + 6]
         # let the servos take the (uncompensated) tool weight
         if self._cull_on:
-            self._cull_mask[:] = True
             self._cull(force=True)
         for _ in range(100):
             if self._cull_on:
@@ -593,7 +577,10 @@ class InsertionEnv:
         d.ctrl[: self.n_joints] = d.qpos[: self.n_joints]  # brake: hold where it is
         self._q_cmd = d.qpos[: self.n_joints].copy()
         obs = self._observe()
-        self._log.append(obs)
+        if self._log and self._log[-1].t == obs.t:
+            self._log[-1] = obs  # same instant: keep the one carrying the stop reason
+        else:
+            self._log.append(obs)
         raise SafetyStop(reason, self.t)
 
     def _advance(self, q_new: NDArray) -> InsertionObservation:
@@ -634,6 +621,8 @@ class InsertionEnv:
             mujoco.mj_step(m, d)
             guard.check()
             filt += alpha * (sd[a0:a1] - filt)
+            if n_sub == 1:
+                continue  # the tick-level check below sees the same sample
             f = filt[:3]
             tq = filt[3:]
             if float(f @ f) > fpre or float(tq @ tq) > tpre:
@@ -646,18 +635,14 @@ class InsertionEnv:
         obs = self._observe()
         self._log.append(obs)
         w = obs.wrench
-        p = obs.tcp_pose[:3]
-        q = obs.q
-        if (
-            float(w[:3] @ w[:3]) > lim.max_force**2
-            or float(w[3:] @ w[3:]) > lim.max_torque**2
-            or (q < lo).any()
-            or (q > hi).any()
-            or (np.abs(obs.qd) > vmax).any()
-            or (p < lim.workspace_lower).any()
-            or (p > lim.workspace_upper).any()
-        ):
-            reason = lim.violation(wrench=w, q=q, qd=obs.qd, tcp=p)
+        x = self._state_buf
+        x[:n] = obs.q
+        np.abs(obs.qd, out=x[n : 2 * n])
+        x[2 * n : 2 * n + 3] = obs.tcp_pose[:3]
+        x[-2] = float(w[:3] @ w[:3])
+        x[-1] = float(w[3:] @ w[3:])
+        if (x < self._state_lo).any() or (x > self._state_hi).any():
+            reason = lim.violation(wrench=w, q=obs.q, qd=obs.qd, tcp=obs.tcp_pose[:3])
             if reason is not None:
                 self._stop(reason)
         return obs

@@ -1,0 +1,177 @@
+"""LWR-4 peg-in-hole in MuJoCo: simulated seconds per wall second with the whole loop at 1 kHz.
+
+Run: ``python tests/benchmarks/bench_insertion_sim.py`` (or via ``run_all.py``). Medians over
+repeated runs in this process, interleaved so that load changes hit all variants alike.
+
+- One scripted insertion at 13 cm (``sim.insertion_demonstrator.demonstrate``: the teacher's
+  admittance law in Python, DLS IK, the joint servos and physics at 1 kHz, F/T filtering,
+  fault and safety checks). Goal: >= 10x real time. Peer: the raw ``mj_step`` rate of the
+  same scene with the peg held inside the bore (no Python work per step).
+- The same insertion replayed open loop through ``InsertionEnv.step`` (pose targets ->
+  IK -> servos), with the per-tick time split into the IK, ``mj_step`` and the rest of the
+  environment (observation, wrench, checks, contact culling).
+- The replay with contact culling off (what the 32 capsule-box narrow-phase tests cost).
+
+Every rate is given per wall second and per CPU second of this process
+(``time.process_time``), which stays meaningful when other jobs share the cores.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import mujoco
+import numpy as np
+
+from sim.insertion_demonstrator import demonstrate
+from sim.insertion_env import InsertionEnv
+
+DEPTH = 0.13
+
+
+def _clocks() -> tuple[float, float]:
+    return time.perf_counter(), time.process_time()
+
+
+def _rates(sim_seconds: float, start: tuple[float, float]) -> tuple[float, float]:
+    wall, cpu = _clocks()
+    return sim_seconds / (wall - start[0]), sim_seconds / max(cpu - start[1], 1e-9)
+
+
+def _raw_rate(env: InsertionEnv, q_in_bore: np.ndarray, n: int) -> tuple[float, float]:
+    env.reset()
+    m, d = env.model, env.data
+    d.qpos[: env.n_joints] = q_in_bore
+    d.ctrl[: env.n_joints] = q_in_bore
+    mujoco.mj_forward(m, d)
+    t0 = _clocks()
+    for _ in range(n):
+        mujoco.mj_step(m, d)
+    return _rates(n * m.opt.timestep, t0)
+
+
+def _demo(env: InsertionEnv, seed: int) -> tuple[tuple[float, float], float, np.ndarray]:
+    t0 = _clocks()
+    demonstrate(env=env, seed=seed)
+    obs = env.observations
+    sim = obs[-1].t
+    poses = np.array([o.tcp_pose for o in obs])
+    return _rates(sim, t0), sim, poses
+
+
+def _replay(env: InsertionEnv, poses: np.ndarray, split: bool = False):
+    env.reset()
+    timers = {"ik": 0.0, "mj_step": 0.0}
+    if split:
+        ik_step = env.ik.step
+        raw_step = mujoco.mj_step
+
+        def timed_ik(*a):
+            t = time.perf_counter()
+            out = ik_step(*a)
+            timers["ik"] += time.perf_counter() - t
+            return out
+
+        def timed_step(m, d):
+            t = time.perf_counter()
+            raw_step(m, d)
+            timers["mj_step"] += time.perf_counter() - t
+
+        env.ik.step = timed_ik
+        mujoco.mj_step = timed_step
+    try:
+        t0 = _clocks()
+        for p in poses[1:]:
+            env.step(p)
+        rates = _rates((len(poses) - 1) * env.control_dt, t0)
+        total = time.perf_counter() - t0[0]
+    finally:
+        if split:
+            mujoco.mj_step = raw_step
+            del env.ik.step
+    n = len(poses) - 1
+    per_tick = {k: v / n * 1e6 for k, v in timers.items()}
+    per_tick["total"] = total / n * 1e6
+    return rates, per_tick
+
+
+def run(quick: bool = False) -> list[dict]:
+    repeat = 2 if quick else 5
+    env = InsertionEnv("lwr4", "round", DEPTH)
+    env_nocull = InsertionEnv("lwr4", "round", DEPTH, contact_culling=False)
+    _, sim, poses = _demo(env, 0)  # warm-up and the trajectory to replay
+    q_in_bore = env.inverse_kinematics(
+        env.hole_entry_pose + np.r_[0.0, 0.0, -0.06, 0.0, 0.0, 0.0, 0.0]
+    )
+    raw, demo, replay, nocull, split = [], [], [], [], []
+    for _ in range(repeat):
+        raw.append(_raw_rate(env, q_in_bore, 3000))
+        demo.append(_demo(env, 0)[0])
+        replay.append(_replay(env, poses)[0])
+        nocull.append(_replay(env_nocull, poses)[0])
+        split.append(_replay(env, poses, split=True)[1])
+    rows = []
+    for i, clock in enumerate(("wall", "CPU")):
+        raw_m = statistics.median(r[i] for r in raw)
+        demo_m = statistics.median(r[i] for r in demo)
+        rep_m = statistics.median(r[i] for r in replay)
+        noc_m = statistics.median(r[i] for r in nocull)
+        rows += [
+            {
+                "benchmark": f"LWR-4 round peg, scripted insertion at {DEPTH * 100:.0f} cm "
+                f"({sim:.1f} s simulated), teacher + IK + physics at 1 kHz ({clock}; "
+                "peer: raw mj_step, peg in the bore)",
+                "ours": demo_m,
+                "peer": raw_m,
+                "unit": f"sim s / {clock} s",
+                "ratio": demo_m / raw_m,
+                "goal": ">= 10x real time",
+            },
+            {
+                "benchmark": f"LWR-4 replay through InsertionEnv.step, culling on vs off ({clock})",
+                "ours": rep_m,
+                "peer": noc_m,
+                "unit": f"sim s / {clock} s",
+                "ratio": rep_m / noc_m,
+                "goal": "culling faster (ratio > 1)",
+            },
+        ]
+    for key, label in (("ik", "DLS IK"), ("mj_step", "mj_step"), ("total", "whole tick")):
+        val = statistics.median(s[key] for s in split)
+        rows.append(
+            {
+                "benchmark": f"LWR-4 InsertionEnv.step per tick: {label}",
+                "ours": val,
+                "peer": None,
+                "unit": "µs / tick (wall)",
+                "ratio": None,
+                "goal": "orientation",
+            }
+        )
+    rest = statistics.median(s["total"] - s["ik"] - s["mj_step"] for s in split)
+    rows.append(
+        {
+            "benchmark": "LWR-4 InsertionEnv.step per tick: rest (observation, wrench, checks, "
+            "culling)",
+            "ours": rest,
+            "peer": None,
+            "unit": "µs / tick (wall)",
+            "ratio": None,
+            "goal": "orientation",
+        }
+    )
+    return rows
+
+
+if __name__ == "__main__":
+    import sys
+
+    quick = "--quick" in sys.argv
+    for row in run(quick):
+        ratio = "—" if row["ratio"] is None else f"{row['ratio']:.3g}"
+        peer = "—" if row["peer"] is None else f"{row['peer']:.4g}"
+        print(
+            f"{row['benchmark']}: ours {row['ours']:.4g} {row['unit']}, peer {peer}, "
+            f"ratio {ratio} (goal {row['goal']})"
+        )
