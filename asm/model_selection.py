@@ -35,6 +35,7 @@ __all__ = [
     "HeldOutConditions",
     "condition_groups",
     "held_out_rmse",
+    "plot_held_out",
 ]
 
 #: Library depths of seed 000 in metres: 0.16 + [0, -0.02, ..., -0.12].
@@ -186,3 +187,77 @@ def held_out_rmse(
             err = pred[rows] - ya[test][rows]
             out[float(value)] = float(np.sqrt(np.mean(err * err)))
     return out
+
+
+def plot_held_out(
+    models: dict[str, Any],
+    X: ArrayLike,
+    y: ArrayLike,
+    *,
+    cv: Any = None,
+    groups: ArrayLike | None = None,
+    show_condition: float | None = None,
+    channel: int = 2,
+    channel_name: str = "Fz [N]",
+) -> Any:
+    """Figure comparing models on held-out conditions (e.g. seed 000's protocol).
+
+    Left: the recorded channel at one held-out condition and each model's prediction there.
+    Right: each model's RMSE per held-out condition (:func:`held_out_rmse`).
+
+    Parameters
+    ----------
+    models : dict of str to estimator
+        Label -> unfitted regressor.
+    X, y : array-like
+        Estimator table and channels.
+    cv : splitter, optional
+        Default ``LeaveOneGroupOut()``; :class:`HeldOutConditions` for the paper's split.
+    groups : array-like, optional
+        Condition of each row; default :func:`condition_groups`.
+    show_condition : float, optional
+        Held-out condition drawn on the left; default the first one.
+    channel : int, default=2
+        Column of ``y`` drawn on the left.
+    channel_name : str, default="Fz [N]"
+        Axis label of that channel.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    Xa, ya = check_table(X, y)
+    g = condition_groups(Xa) if groups is None else np.asarray(groups).reshape(-1)
+    cv = LeaveOneGroupOut() if cv is None else cv
+    fig, (ax_p, ax_e) = plt.subplots(1, 2, figsize=(11, 4))
+    for label, model in models.items():
+        scores = held_out_rmse(model, Xa, ya, groups=g, cv=cv)
+        conds = sorted(scores)
+        ax_e.plot(conds, [scores[c] for c in conds], "o-", label=label)
+    shown = False
+    for train, test in cv.split(Xa, ya, g):
+        held = np.unique(g[test])
+        cond = held[0] if show_condition is None else show_condition
+        if not np.any(np.isclose(held, cond)):
+            continue
+        rows = test[np.isclose(g[test], cond)]
+        ax_p.plot(Xa[rows, -1], ya[rows, channel], color="k", lw=2, label="recorded (held out)")
+        for label, model in models.items():
+            est = clone(model).fit(Xa[train], ya[train])
+            pred = np.asarray(est.predict(Xa[rows])).reshape(len(rows), -1)
+            ax_p.plot(Xa[rows, -1], pred[:, channel], label=label)
+        ax_p.set_title(f"held-out condition {cond:g}")
+        shown = True
+        break
+    if not shown:
+        raise ValueError(f"show_condition: {show_condition!r} is not a held-out condition")
+    ax_p.set_xlabel("progress s")
+    ax_p.set_ylabel(channel_name)
+    ax_p.legend()
+    ax_e.set_xlabel("held-out condition")
+    ax_e.set_ylabel("RMSE (all channels)")
+    ax_e.legend()
+    fig.tight_layout()
+    return fig

@@ -460,3 +460,23 @@ def _bounds(X):
     from asm.table import recording_bounds
 
     return recording_bounds(X)
+
+
+def test_protocol_figure_shows_the_held_out_rmse(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from asm.model_selection import plot_held_out
+
+    depths = np.concatenate([PAPER_LIBRARY_DEPTHS, PAPER_EVALUATION_DEPTHS])
+    X, y, _ = make_insertion_like_library(depths, n_samples=80)
+    models = {"LWR-RBF": LWRRBFRegressor(n_basis=20), "nearest": NearestDemoRegressor()}
+    fig = plot_held_out(models, X, y, cv=HeldOutConditions(), show_condition=0.11)
+    fig.savefig(tmp_path / "protocol.png")
+    ax_p, ax_e = fig.axes
+    assert [ln.get_label() for ln in ax_e.lines] == ["LWR-RBF", "nearest"]
+    expected = held_out_rmse(NearestDemoRegressor(), X, y, cv=HeldOutConditions())
+    np.testing.assert_allclose(ax_e.lines[1].get_ydata(), [expected[k] for k in sorted(expected)])
+    assert len(ax_p.lines) == 3 and (tmp_path / "protocol.png").stat().st_size > 0
+    with pytest.raises(ValueError, match="show_condition"):
+        plot_held_out(models, X, y, cv=HeldOutConditions(), show_condition=0.16)
