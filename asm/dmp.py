@@ -74,7 +74,7 @@ __all__ = ["DMP", "CartesianDMP"]
 
 _LN100 = math.log(100.0)
 _SUBSTEPS_PER_BASIS = 10
-_INV_FACT = tuple(1.0 / math.factorial(k) for k in range(16))
+_INV_FACT = tuple(1.0 / math.factorial(k) for k in range(40))
 
 
 # --------------------------------------------------------------------------- validation
@@ -216,10 +216,47 @@ def _discretisation(h: float, tau: float, alpha_z: float, beta_z: float) -> NDAr
     )
 
 
+def _series_coefficients(
+    h: float, tau: float, alpha_z: float, beta_z: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """Taylor coefficients of the one-step map in the interval length.
+
+    Returns ``(C, k)`` with ``_discretisation(s, tau, ...) == (C @ s**k).reshape(4, 5)`` to
+    rounding for ``0 < s <= h``, or None when the series would need too many terms. With it a
+    phase-stopped step (interval ``h / factor`` of nominal time) costs two small numpy calls.
+    """
+    ab = alpha_z * beta_z
+    M = np.array([[0.0, 1.0 / tau], [-ab / tau, -alpha_z / tau]])
+    B = np.array([0.0, 1.0 / tau])
+    z = h * float(np.abs(M).sum(axis=1).max())
+    if z > 2.0:
+        return None
+    K = 2
+    while z**K * _INV_FACT[K] >= 1e-18:
+        K += 1
+    C = np.zeros((4, 5, K + 1))
+    Mk = np.eye(2)
+    for k in range(K + 1):
+        C[:2, :2, k] = Mk * _INV_FACT[k]
+        if k + 1 <= K:
+            mb = Mk @ B
+            g0 = mb * _INV_FACT[k + 1]
+            g1 = mb * _INV_FACT[k + 2]
+            C[:2, 2, k + 1] = g0 - g1
+            C[:2, 3, k + 1] = g1
+            C[:2, 4, k + 1] = g0
+        Mk = Mk @ M
+    C[2] = C[1] / tau
+    C[3] = (-ab * C[0] - alpha_z * C[1]) / tau**2
+    C[3, 3, 0] += 1.0 / tau**2
+    C[3, 4, 0] += 1.0 / tau**2
+    return C.reshape(20, K + 1), np.arange(K + 1, dtype=np.float64)
+
+
 class _StepPlan:
     """Cached per-interval constants of the step integrator."""
 
-    __slots__ = ("P", "decay", "h", "m")
+    __slots__ = ("C", "P", "decay", "h", "kpow", "m")
 
     def __init__(
         self, dt: float, tau: float, alpha_z: float, beta_z: float, alpha_x: float, n_basis: int
@@ -229,6 +266,8 @@ class _StepPlan:
         self.h = dt / self.m
         self.P = _discretisation(self.h, tau, alpha_z, beta_z)
         self.decay = alpha_x * self.h / tau
+        series = _series_coefficients(self.h, tau, alpha_z, beta_z)
+        self.C, self.kpow = (None, None) if series is None else series
 
 
 # --------------------------------------------------------------------------- base class
@@ -477,6 +516,7 @@ class _Run:
     """Mutable state of a step-wise execution."""
 
     __slots__ = (
+        "C",
         "P",
         "Q",
         "W",
@@ -498,6 +538,7 @@ class _Run:
         "gq",
         "h",
         "k",
+        "kpow",
         "m",
         "n",
         "phase_only",
@@ -802,6 +843,7 @@ class DMP(_BaseDMP):
                 r.plans.clear()
             plan = r.plans[dt] = self._plan(dt, r.tau)
         r.P, r.m, r.decay, r.h, r.dt = plan.P, plan.m, plan.decay, plan.h, dt
+        r.C, r.kpow = plan.C, plan.kpow
         r.k = math.exp(-plan.decay)
 
     def set_offset(self, dy: ArrayLike | None = None, dyd: ArrayLike | None = None) -> None:
@@ -879,11 +921,18 @@ class DMP(_BaseDMP):
             fac *= 1.0 + r.alpha_s * float(np.dot(phase_error, phase_error))
             if not fac < math.inf:
                 raise ValueError("phase_error: expected a finite error vector")
+        inv = 1.0  # output scaling of velocity (inv) and acceleration (inv^2)
         if fac == 1.0:
             P, k = r.P, r.k
         else:
             k = math.exp(-r.decay / fac)
-            P = r.P if r.phase_only else _discretisation(r.h, r.tau * fac, r.az, r.bz)
+            if r.phase_only:
+                P = r.P
+            elif r.C is not None:  # nominal map over h / fac; outputs rescaled below
+                P = r.C.dot((r.h / fac) ** r.kpow).reshape(4, 5)
+                inv = 1.0 / fac
+            else:
+                P = _discretisation(r.h, r.tau * fac, r.az, r.bz)
         x = r.x
         n = r.n
         W3 = r.W3
@@ -902,12 +951,15 @@ class DMP(_BaseDMP):
         r.x = x
         r.t += dt
         y = res[0]
-        yd = res[2]
+        if inv == 1.0:
+            yd, ydd = res[2], res[3]
+        else:
+            yd, ydd = res[2] * inv, res[3] * (inv * inv)
         if r.dy is not None:
             y = y + r.dy
         if r.dyd is not None:
             yd = yd + r.dyd
-        return y, yd, res[3]
+        return y, yd, ydd
 
 
 # --------------------------------------------------------------------------- Cartesian
@@ -1113,11 +1165,18 @@ class CartesianDMP(_BaseDMP):
             fac *= 1.0 + r.alpha_s * float(np.dot(phase_error, phase_error))
             if not fac < math.inf:
                 raise ValueError("phase_error: expected a finite error vector")
+        inv = 1.0  # output scaling of velocity (inv) and acceleration (inv^2)
         if fac == 1.0:
             P, k = r.P, r.k
         else:
             k = math.exp(-r.decay / fac)
-            P = r.P if r.phase_only else _discretisation(r.h, r.tau * fac, r.az, r.bz)
+            if r.phase_only:
+                P = r.P
+            elif r.C is not None:  # nominal map over h / fac; outputs rescaled below
+                P = r.C.dot((r.h / fac) ** r.kpow).reshape(4, 5)
+                inv = 1.0 / fac
+            else:
+                P = _discretisation(r.h, r.tau * fac, r.az, r.bz)
         x = r.x
         v = r.v
         Q = r.Q
@@ -1172,7 +1231,10 @@ class CartesianDMP(_BaseDMP):
         r.q = (qw, qx, qy, qz)
         r.e = (ex, ey, ez)
         # acceleration with the exact orientation error instead of the linear prediction
-        acc = res[3]
+        if inv == 1.0:
+            acc, vel = res[3], res[2]
+        else:
+            acc, vel = res[3] * (inv * inv), res[2] * inv
         c = r.ab_tau2 if r.phase_only or fac == 1.0 else r.ab_tau2 / (fac * fac)
         acc[3:] += (c * (r0[3] + ex), c * (r0[4] + ey), c * (r0[5] + ez))
         if r.dy is None:
@@ -1182,7 +1244,6 @@ class CartesianDMP(_BaseDMP):
             pose = np.array(
                 (r0[0] + dx, r0[1] + dy, r0[2] + dz, *_qmul4(ow, ox, oy, oz, qw, qx, qy, qz))
             )
-        vel = res[2]
         if r.dyd is not None:
             vel = vel + r.dyd
         return pose, vel, acc

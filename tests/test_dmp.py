@@ -626,3 +626,14 @@ def test_discretisation_equals_matrix_exponential(beta_z, h_over_tau):
     np.testing.assert_allclose(P[2], P[1] / tau)
     row3 = (-ab * P[0] - alpha_z * P[1] + np.r_[0, 0, 0, 1, 1]) / tau**2
     np.testing.assert_allclose(P[3], row3, rtol=1e-12, atol=1e-12)
+
+
+def test_series_coefficients_reproduce_the_one_step_map():
+    from asm.dmp import _discretisation, _series_coefficients
+
+    for beta_z in (6.25, 3.0, 10.0):
+        C, k = _series_coefficients(0.002, 1.0, 25.0, beta_z)
+        for s in (0.002, 7e-4, 1e-5, 1e-9):
+            ref = _discretisation(s, 1.0, 25.0, beta_z)
+            got = (C @ s**k).reshape(4, 5)
+            np.testing.assert_allclose(got, ref, rtol=1e-8, atol=1e-13)
