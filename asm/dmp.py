@@ -256,7 +256,7 @@ def _series_coefficients(
 class _StepPlan:
     """Cached per-interval constants of the step integrator."""
 
-    __slots__ = ("C", "P", "decay", "h", "kpow", "m")
+    __slots__ = ("P", "_series", "decay", "h", "m", "tau", "z")
 
     def __init__(
         self, dt: float, tau: float, alpha_z: float, beta_z: float, alpha_x: float, n_basis: int
@@ -266,8 +266,15 @@ class _StepPlan:
         self.h = dt / self.m
         self.P = _discretisation(self.h, tau, alpha_z, beta_z)
         self.decay = alpha_x * self.h / tau
-        series = _series_coefficients(self.h, tau, alpha_z, beta_z)
-        self.C, self.kpow = (None, None) if series is None else series
+        self.tau = tau
+        self.z = (alpha_z, beta_z)
+        self._series = False  # computed on first use (phase stopping)
+
+    def series(self):
+        """Cached :func:`_series_coefficients` for this interval (None if unavailable)."""
+        if self._series is False:
+            self._series = _series_coefficients(self.h, self.tau, *self.z)
+        return self._series
 
 
 # --------------------------------------------------------------------------- base class
@@ -432,6 +439,7 @@ class _BaseDMP(BaseEstimator):
         self.times_ = times
         self.n_dims_ = int(W.shape[1])
         self._run = None
+        self._plan_cache = {}  # step plans keyed by (dt, tau); hyper-parameters fixed by fit
 
     # ----------------------------------------------------------------- persistence
 
@@ -516,7 +524,6 @@ class _Run:
     """Mutable state of a step-wise execution."""
 
     __slots__ = (
-        "C",
         "P",
         "Q",
         "W",
@@ -538,10 +545,10 @@ class _Run:
         "gq",
         "h",
         "k",
-        "kpow",
         "m",
         "n",
         "phase_only",
+        "plan",
         "plans",
         "q",
         "shape",
@@ -813,7 +820,7 @@ class DMP(_BaseDMP):
         r.x = 1.0
         r.t = 0.0
         r.dt = None
-        r.plans = {}
+        r.plans = self.__dict__.setdefault("_plan_cache", {})
         r.alpha_s = self._as
         r.az, r.bz = self._az, self._bz
         r.phase_only = self._mode == "phase"
@@ -837,13 +844,14 @@ class DMP(_BaseDMP):
         dt = _pos(dt, "dt")
         if r.dt is not None and abs(dt - r.dt) <= 1e-9 * r.dt:
             return  # rounding jitter of the same interval: keep the plan
-        plan = r.plans.get(dt)
+        key = (dt, r.tau)
+        plan = r.plans.get(key)
         if plan is None:
-            if len(r.plans) > 16:
+            if len(r.plans) > 64:
                 r.plans.clear()
-            plan = r.plans[dt] = self._plan(dt, r.tau)
+            plan = r.plans[key] = self._plan(dt, r.tau)
         r.P, r.m, r.decay, r.h, r.dt = plan.P, plan.m, plan.decay, plan.h, dt
-        r.C, r.kpow = plan.C, plan.kpow
+        r.plan = plan
         r.k = math.exp(-plan.decay)
 
     def set_offset(self, dy: ArrayLike | None = None, dyd: ArrayLike | None = None) -> None:
@@ -928,11 +936,13 @@ class DMP(_BaseDMP):
             k = math.exp(-r.decay / fac)
             if r.phase_only:
                 P = r.P
-            elif r.C is not None:  # nominal map over h / fac; outputs rescaled below
-                P = r.C.dot((r.h / fac) ** r.kpow).reshape(4, 5)
-                inv = 1.0 / fac
             else:
-                P = _discretisation(r.h, r.tau * fac, r.az, r.bz)
+                ser = r.plan.series()
+                if ser is not None:  # nominal map over h / fac; outputs rescaled below
+                    P = ser[0].dot((r.h / fac) ** ser[1]).reshape(4, 5)
+                    inv = 1.0 / fac
+                else:
+                    P = _discretisation(r.h, r.tau * fac, r.az, r.bz)
         x = r.x
         n = r.n
         W3 = r.W3
@@ -1172,11 +1182,13 @@ class CartesianDMP(_BaseDMP):
             k = math.exp(-r.decay / fac)
             if r.phase_only:
                 P = r.P
-            elif r.C is not None:  # nominal map over h / fac; outputs rescaled below
-                P = r.C.dot((r.h / fac) ** r.kpow).reshape(4, 5)
-                inv = 1.0 / fac
             else:
-                P = _discretisation(r.h, r.tau * fac, r.az, r.bz)
+                ser = r.plan.series()
+                if ser is not None:  # nominal map over h / fac; outputs rescaled below
+                    P = ser[0].dot((r.h / fac) ** ser[1]).reshape(4, 5)
+                    inv = 1.0 / fac
+                else:
+                    P = _discretisation(r.h, r.tau * fac, r.az, r.bz)
         x = r.x
         v = r.v
         Q = r.Q
