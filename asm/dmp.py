@@ -25,8 +25,9 @@ replaced by ``k tau``), so the DMP waits on its path; ``"phase"`` slows eq. 18 o
 
 Integration
 -----------
-Over each interval the linear transformation system is integrated *exactly* (matrix
-exponential) with the forcing term interpolated linearly in time between its values at the
+Over each interval the linear transformation system is integrated *exactly* (its matrix
+exponential, evaluated in closed form or by a truncated Taylor series accurate to rounding)
+with the forcing term interpolated linearly in time between its values at the
 ends of the interval (first-order hold) and the coupling term held (zero-order hold). The phase
 is advanced by its exact exponential update with the phase-stopping error held over the
 interval. Intervals longer than ``tau / (10 n_basis)`` are split into equal sub-steps. The
@@ -35,6 +36,15 @@ filter (:func:`scipy.signal.lfilter`), so it equals the step-wise closed loop wi
 coupling to rounding error. For the orientation the same update is applied to the goal error
 ``r = 2 log(g * conj(q))`` in the world frame; its increment over the interval is the rotation
 applied to ``q`` through the quaternion exponential, so ``q`` stays unit by construction.
+
+Execution
+---------
+``reset(start, goal, tau)`` starts at rest (``z = 0``) with ``x = 1``; ``step(dt, coupling=,
+phase_error=, slowdown=)`` advances one control period and returns fresh arrays; ``phase``,
+``progress`` (``-ln(x) / alpha_x`` clipped at 1) and ``time`` describe the execution.
+``set_offset(dy, dyd)`` adds position/velocity offsets (admittance adaptation) to what
+``step`` returns without touching the DMP's state. The step is the control-loop fast path:
+shapes are checked, finiteness is not.
 
 Imitation
 ---------
