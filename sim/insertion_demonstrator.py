@@ -62,6 +62,11 @@ class TeacherStyle:
         Length of the pause (s).
     slow_zone : float
         Distance above the bottom over which the teacher slows down (m).
+    drift : float
+        The hand pushes along a line tilted by this angle (rad) from the hole axis, towards
+        its aim offset: the aim moves sideways by ``drift`` per metre of insertion, so the
+        peg is pressed harder against the wall, and the friction along the bore grows, the
+        deeper it goes.
     """
 
     speed: float = 0.04
@@ -76,6 +81,7 @@ class TeacherStyle:
     pause_at: float = -1.0
     pause_time: float = 0.0
     slow_zone: float = 0.02
+    drift: float = 0.0
 
 
 def sample_style(
@@ -105,6 +111,7 @@ def sample_style(
     v0 = h.uniform(0.035, 0.05)
     f0 = h.uniform(8.0, 12.0)
     k0 = h.uniform(3000.0, 5000.0)
+    drift0 = h.uniform(0.008, 0.018)
     ang = ang0 + rng.normal(0.0, 0.15)
     r = r0 * float(np.clip(1.0 + rng.normal(0.0, 0.1), 0.7, 1.3))
     tang = tang0 + rng.normal(0.0, 0.3)
@@ -123,6 +130,7 @@ def sample_style(
         pause_at=float(rng.uniform(0.3, 0.7) * depth) if pause else -1.0,
         pause_time=float(rng.uniform(0.1, 0.2)) if pause else 0.0,
         slow_zone=float(rng.uniform(0.015, 0.022)),
+        drift=float(drift0 * np.clip(1.0 + rng.normal(0.0, 0.1), 0.7, 1.3)),
     )
 
 
@@ -204,7 +212,9 @@ def demonstrate(
     dt = env.control_dt
     entry = env.hole_entry_pose[:3]
     bottom_z = entry[2] - depth
-    aim = entry[:2] + np.asarray(st.offset)
+    aim0 = entry[:2] + np.asarray(st.offset)
+    off = np.asarray(st.offset, dtype=np.float64)
+    drift_dir = off / max(float(np.linalg.norm(off)), 1e-12)
     q_bias = _quat_from_rotvec(np.array([st.tilt[0], st.tilt[1], 0.0]))
     cmd = obs.tcp_pose.copy()
     cmd_q = cmd[3:].copy()
@@ -233,6 +243,7 @@ def demonstrate(
         tip_z = obs.tcp_pose[2]
         remaining = tip_z - bottom_z
         # lateral hand compliance
+        aim = aim0 + drift_dir * (st.drift * max(obs.insertion_depth, 0.0))
         cmd[:2] += dt * (c_lat * f[:2] + k_aim * (aim - cmd[:2]))
         # rotational compliance around the tilted hand
         werr = _qmul(q_bias, np.array([cmd_q[0], -cmd_q[1], -cmd_q[2], -cmd_q[3]]))
@@ -258,9 +269,9 @@ def demonstrate(
                 if pause_left <= 0:
                     paused_done = True
             # the hand yields to the axial resistance
-            dz = -v * dt + c_ax * max(f[2] - 2.0, 0.0) * dt
+            dz = -v * dt + c_ax * max(f[2] - 6.0, 0.0) * dt  # pushes through friction
             cmd[2] += min(dz, 0.0)
-            if f[2] > 0.5 * st.press_force and remaining < 0.003:
+            if f[2] > 0.5 * st.press_force and remaining < 0.0005:
                 phase = "press"
                 t_phase = t
         elif phase == "press":
