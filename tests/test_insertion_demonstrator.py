@@ -64,9 +64,17 @@ def test_forces_differ_qualitatively_with_depth(library):
     b = np.interp(s, np.asarray(shallow.t) / shallow.t[-1], np.asarray(shallow.wrench)[:, 2])
     k = (a @ b) / (b @ b)
     assert np.linalg.norm(a - k * b) / np.linalg.norm(a) > 0.3
-    # friction along the bore: sliding takes the deep insertion longer (s in [0.2, s_deep))
-    fric_deep = np.asarray(deep.wrench)[(np.asarray(deep.t) < t_deep - 0.2), 2]
-    assert np.mean(fric_deep[len(fric_deep) // 4 :]) > 0.2
+    # friction along the bore (axial force while sliding) grows with the insertion depth
+    t = np.asarray(deep.t)
+    z = np.asarray(deep.motion)[:, 2]
+    fz = np.asarray(deep.wrench)[:, 2]
+    entry_z = get_robot("lwr4").hole_entry[2]
+    inserted = entry_z - z
+    sliding = t < t_deep - 0.1
+    early = sliding & (inserted > 0.02) & (inserted < 0.04)
+    late = sliding & (inserted > 0.07) & (inserted < 0.09)
+    assert np.mean(fz[early]) > 0.3
+    assert np.mean(fz[late]) > 1.3 * np.mean(fz[early])
 
 
 def test_demonstration_is_reproducible(library):
