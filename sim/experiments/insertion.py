@@ -89,6 +89,8 @@ class ExperimentConfig:
     fig_depth: float = FIG_DEPTH
     seed: int = 0
     joint_k1: float = 0.05
+    dmp_alpha_z: float = 200.0
+    dmp_n_basis: int = 50
 
 
 def _make_model(name: str, sensory_model: Any = None):
@@ -131,10 +133,20 @@ def _record_library(robot: str, peg: str, depths, seed: int, n_jobs: int):
     return record_library(robot, peg, list(depths), seed=seed, n_jobs=n_jobs)
 
 
-def _fit_models(library, methods, sensory_model):
+def _fit_models(library, methods, sensory_model, cfg: ExperimentConfig):
+    """Movement generalization (seed 000 eq. 6) and one sensory model per method.
+
+    The recordings start at the first contact, i.e. in motion, while a DMP starts at rest:
+    the transformation system then lags the demonstration by roughly ``v0 tau / alpha_z``.
+    With the default ``alpha_z = 25`` that lag reached 6 mm along the bore and 2 mm
+    sideways (more than ten times the 0.15 mm radial clearance); ``alpha_z = 200``
+    (``beta_z = alpha_z / 4``, critically damped) keeps it below 1 mm.
+    """
+    from asm.dmp import CartesianDMP
     from asm.generalization import MovementGeneralizer
 
-    movement = MovementGeneralizer(out_of_range="nearest").fit(library)
+    template = CartesianDMP(n_basis=cfg.dmp_n_basis, alpha_z=cfg.dmp_alpha_z)
+    movement = MovementGeneralizer(out_of_range="nearest", dmp=template).fit(library)
     X, y, _ = library.to_table()
     models = {}
     for m in methods:
@@ -338,7 +350,7 @@ def run_insertion_experiment(
     for robot, peg in robots_pegs:
         libraries[(robot, peg)] = _record_library(robot, peg, cfg.library_depths, cfg.seed, n_jobs)
     # 2. models
-    fitted = {rp: _fit_models(lib, methods, sensory_model) for rp, lib in libraries.items()}
+    fitted = {rp: _fit_models(lib, methods, sensory_model, cfg) for rp, lib in libraries.items()}
     # 3. executions
     tasks = []
     for (robot, peg), (movement, models) in fitted.items():
