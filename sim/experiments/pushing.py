@@ -174,6 +174,7 @@ def run_generalization(
     skill_a: PushingSkill | None = None,
     quiet: bool = True,
     env_kwargs: dict[str, Any] | None = None,
+    duration: float | None = None,
 ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """§III-G: models at A and B, prediction at C, three measured executions at C.
 
@@ -192,7 +193,12 @@ def run_generalization(
             skills[name] = skill_a
         else:
             skills[name] = build_pushing_skill(
-                env, final_wrist_angle=w, n_demos=n_demos, seed=seed + 10 * ord(name), env_kwargs=kw
+                env,
+                final_wrist_angle=w,
+                n_demos=n_demos,
+                seed=seed + 10 * ord(name),
+                env_kwargs=kw,
+                duration=duration,
             )
     ab = skills["A"].demos + skills["B"].demos
     X, y = stack_table(
