@@ -18,8 +18,6 @@
   Tool: a closed electric parallel gripper below the hand: the closed fingers form a block
   4 cm wide (hand x), 2 cm thick (hand y, the opening direction) and 11 cm long (hand z).
   It pushes with its side: the 4 cm x 11 cm face whose outward normal is the hand +y axis.
-  The gripper geoms list contacts from 2 mm away (margin 0.002, gap 0.002: no force until
-  they touch), so that "touching the box" is robust to micro-separations.
   Sites: "right_ft_sensor" at the hand frame (the wrist flange, between right_wrist and
   right_hand: the force/torque sensors measure what the wrist exerts on hand + gripper);
   "right_ee" on the tool axis 9.5 cm below the flange (4 cm above the finger tips, the
@@ -39,7 +37,6 @@
       </default>
       <default class="baxter_gripper">
         <geom contype="1" conaffinity="1" group="3" condim="3" friction="0.6 0.005 0.0001"
-              margin="0.002" gap="0.002"
               solref="0.005 1" solimp="0.95 0.99 0.0005 0.5 2" rgba="0.25 0.25 0.28 1"/>
       </default>
     </default>

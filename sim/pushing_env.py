@@ -15,7 +15,7 @@ Baxter's base frame is at z = 0.93 m, the table top at z = 0.75 m. The end-effec
 ``right_ee`` lies on the gripper axis 4 cm above the finger tips; the gripper points down
 and pushes with its side (the face whose outward normal is the hand's +y axis). Wrenches are
 ``[Fx, Fy, Fz, Mx, My, Mz]`` in the world frame, moments about the end-effector site, exerted
-BY THE ENVIRONMENT ON THE END EFFECTOR (pushing the box in +y reads Fy < 0). Jacobians are
+BY THE ENVIRONMENT ON THE END EFFECTOR (pushing the box forward, +x, reads Fx < 0). Jacobians are
 world-frame ``[linear; angular]`` (6, 7) at the end-effector site. Quaternions are
 (w, x, y, z).
 
@@ -88,14 +88,16 @@ MU_GRIPPER_BOX = 0.6
 EE_HEIGHT = 0.05
 #: Distance from the gripper axis to its pushing face (m).
 FACE_OFFSET = 0.01
+#: Gripper-box distance below which they count as touching (m).
+CONTACT_DISTANCE = 0.001
 #: Mass of the hand and gripper below the wrist force/torque sensor (kg).
 TOOL_MASS = 0.491
 
 # Geometry of the taught push (all in the table plane, world frame).
-_EE_START = np.array([0.60, -0.55])  # end-effector start (m)
-_HEADING0 = 0.5 * np.pi  # initial push direction: +y (towards the robot's midline)
+_EE_START = np.array([0.50, -0.55])  # end-effector start (m)
+_HEADING0 = 0.0  # initial push direction: +x, away from the robot (the frontal direction)
 _PUSH_LENGTH = 0.25  # arc length travelled by the end effector (m)
-_TURN = -0.5  # total change of the push direction (rad), clockwise: curving forward
+_TURN = 0.8  # total change of the push direction (rad), counter-clockwise: curving left
 _GAP = 0.02  # initial gap between the pushing face and the box (m)
 # preferred posture for the IK's redundancy; no preference on right_w2, so that turning the
 # gripper about its (vertical) axis is done by right_w2 alone
@@ -124,7 +126,7 @@ class PushObservation:
     box_pose : ndarray of shape (3,)
         Box centre and heading in the table plane ``(x, y, yaw)`` (m, m, rad).
     contact : bool
-        Whether the box touches the gripper (closer than 2 mm).
+        Whether the box touches the gripper's fingers (closer than 1 mm).
     stop_reason : str or None
         ``None`` while running.
     saturated : bool
@@ -266,9 +268,9 @@ def default_push_path(
 ) -> PushPath:
     """The taught curved push of the box, ending at a chosen wrist angle.
 
-    The end effector starts 2 cm behind the box (the pushing face towards it), pushes it in
-    +y (towards the robot's midline) along an arc of 25 cm that turns 0.5 rad clockwise
-    (curving forward), with a minimum-jerk time law, the gripper pointing down and its face
+    The end effector starts 2 cm behind the box (the pushing face towards it), pushes it
+    forward (+x, away from the robot) along an arc of 25 cm that turns 1.2 rad to the left
+    (radius 0.21 m), with a minimum-jerk time law, the gripper pointing down and its face
     turning with the path. The final wrist angle (``right_w2``) is set by turning the
     gripper about its vertical axis progressively along the path (seed 002 §III-G varies the
     final wrist orientation: 0.7 rad (A), 0.2 rad (B), 0.45 rad (C, the taught push)).
@@ -458,6 +460,7 @@ class BaxterPushingEnv:
         self._box_body = m.body("box").id
         self._box_geom = m.geom("box_geom").id
         self._table_geom = m.geom("table_top").id
+        self._finger_geom = m.geom("right_gripper_fingers").id
         self._target = m.body("target").mocapid[0]
         self._box_qadr = m.joint("box_free").qposadr[0]
         self._box_dadr = m.joint("box_free").dofadr[0]
@@ -625,16 +628,14 @@ class BaxterPushingEnv:
         return F
 
     def _contact_with_box(self) -> bool:
-        """Box and gripper within 2 mm (the gripper geoms' contact margin)."""
-        d = self.data
-        n = d.ncon
-        if n == 0:
-            return False
-        box, table = self._box_geom, self._table_geom
-        for g1, g2 in d.contact.geom[:n].tolist():
-            if (g1 == box and g2 != table) or (g2 == box and g1 != table):
-                return True
-        return False
+        """Box and gripper fingers closer than 1 mm (a contact flag that does not flicker
+        with the micro-separations of a sliding contact)."""
+        return (
+            mujoco.mj_geomDistance(
+                self.model, self.data, self._finger_geom, self._box_geom, 0.002, None
+            )
+            < CONTACT_DISTANCE
+        )
 
     def _observe(self) -> PushObservation:
         d = self.data
