@@ -75,13 +75,20 @@ def run(quick: bool = False) -> list[dict]:
     from asm.dmp import DMP
 
     repeat = 2 if quick else 5
-    env = BaxterPushingEnv(control_dt=DT)
+    # no random parts, so that every repetition runs the same physics
+    env = BaxterPushingEnv(control_dt=DT, wrench_noise=0.0, placement_noise=0.0, yaw_noise=0.0)
     t, q = env.default_push_path()
     qd = np.gradient(q, t, axis=0)
     dmp = DMP(n_basis=50).fit(t, q)
-    # the stored force profile: the wrench of one uncoupled execution
-    env.reset()
-    f_des = np.array([env.step(q[k], qd[k]).wrench for k in range(len(t))])
+    # the stored force profile: the wrench of one uncoupled execution of the DMP
+    obs = env.reset()
+    dmp.reset()
+    f_des = []
+    for _ in range(len(t)):
+        y, yd, _ = dmp.step(DT)
+        obs = env.step(y, yd)
+        f_des.append(obs.wrench)
+    f_des = np.array(f_des)
     coupling = ForceCoupling(K1=10.0, K2=1.0, channels=(0, 1, 5))
     n = len(t)
 
