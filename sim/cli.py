@@ -239,8 +239,32 @@ def _common(p: argparse.ArgumentParser, *, out: bool = True, jobs: bool = True) 
             default=1,
             help="independent executions run in parallel with joblib (-1: all cores)",
         )
+        p.add_argument(
+            "--dask-scheduler",
+            default=None,
+            metavar="ADDRESS",
+            help="run the parallel executions on an existing Dask cluster, e.g. "
+            "tcp://scheduler:8786 (needs the 'cluster' extra)",
+        )
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     p.add_argument("--json", action="store_true", help="print the results table as JSON rows")
+
+
+def _on_dask(address: str, func: Callable[[argparse.Namespace], int], args) -> int:
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise CLIError(
+            "--dask-scheduler: dask.distributed is not installed; pip install 'asm[cluster]'"
+        ) from None
+    from joblib import parallel_config
+
+    try:
+        client = Client(address, timeout=10)
+    except OSError as exc:
+        raise CLIError(f"--dask-scheduler: cannot reach {address!r}: {exc}") from exc
+    with client, parallel_config(backend="dask"):
+        return int(func(args) or 0)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -374,6 +398,9 @@ def main(argv: list[str] | None = None) -> int:
         args.model = ["lwr", "nearest"]
     func: Callable[[argparse.Namespace], int] = args.func
     try:
+        address = getattr(args, "dask_scheduler", None)
+        if address:
+            return _on_dask(address, func, args)
         return int(func(args) or 0)
     except (CLIError, ValueError) as exc:
         print(f"asm {args.command}: error: {exc}", file=sys.stderr)

@@ -46,3 +46,13 @@ def test_asm_sources_never_mention_simulator_imports():
         src = path.read_text()
         for mod in ("sim", "mujoco", "pymunk"):
             assert not re.search(rf"^\s*(import|from)\s+{mod}\b", src, re.M), (path, mod)
+
+
+def test_readme_example_runs_and_lwr_beats_nearest(capsys):
+    text = (ROOT / "README.md").read_text()
+    example = re.findall(r"```python\n(.*?)```", text, re.S)[0]
+    exec(compile(example, "README example", "exec"), {})
+    out = capsys.readouterr().out
+    rmse = {m: float(v) for m, v in re.findall(r"(\w+Regressor) ([0-9.]+) N", out)}
+    assert rmse["LWRRBFRegressor"] < rmse["NearestDemoRegressor"]
+    assert "bandwidth" in out
