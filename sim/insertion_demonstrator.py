@@ -224,7 +224,7 @@ def demonstrate(
     c_rot = 0.05  # rad/(N m s)
     k_tilt = 3.0  # 1/s
     c_ax = 0.0015  # m/(N s): axial yield rate while sliding
-    c_press = 0.0008  # m/(N s): force control on the bottom
+    c_press = 0.0003  # m/(N s): force control on the bottom
     approach_speed = 0.02
     phase = "approach"
     start_tick = None

@@ -37,6 +37,7 @@ from typing import Any
 import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.signal import butter
 
 from sim.cartesian_control import DLSInverseKinematics
 from sim.faults import PhysicsGuard, SafetyLimits, SafetyStop, SimulationFault
@@ -201,7 +202,9 @@ class InsertionEnv:
     init_offset_std, init_tilt_std : float, default=0.0
         Standard deviations of a random lateral offset (m) and tilt (rad) of the reset pose.
     ft_cutoff : float, default=15.0
-        Cut-off of the first-order low-pass filter on the force/torque sensor (Hz).
+        Cut-off of the 2nd-order Butterworth low-pass on the force/torque sensor, run at the
+        physics rate (Hz; the real sensors are filtered too, and a stiff arm sliding along
+        the bore excites ~50 Hz friction chatter that a first-order filter passes).
     workspace_margin : float, default=0.15
         Half width of the workspace box around the hole (m); it reaches from 5 mm below the
         hole's bottom to 0.35 m above the entry.
@@ -322,7 +325,11 @@ class InsertionEnv:
         self._r_sensor_from_tcp = rs.T @ (ps - d0.site_xpos[self._tcp])  # tool frame
         self._com_from_sensor = rs.T @ (d0.subtree_com[tool] - ps)
         fc = float(ft_cutoff)
-        self._alpha = PHYSICS_DT / (PHYSICS_DT + 1.0 / (2.0 * np.pi * fc))
+        if not (np.isfinite(fc) and 0 < fc < 0.5 / PHYSICS_DT):
+            raise ValueError(f"ft_cutoff: expected 0 < ft_cutoff < 500 Hz, got {ft_cutoff!r}")
+        b, a = butter(2, fc, fs=1.0 / PHYSICS_DT)
+        self._fb = tuple(float(v) for v in b)
+        self._fa = tuple(float(v) for v in a[1:])
         self.ik = DLSInverseKinematics(m, "tcp", self._didx, self._qidx, damping=ik_damping)
         self._ik_iters = 1 if self._n_sub == 1 else 3
         self.guard = PhysicsGuard(m, self.data)
@@ -351,7 +358,10 @@ class InsertionEnv:
         self.q_preinsertion = q0
         self._rng = np.random.default_rng(self.seed)
         self._raw = np.zeros(6)
-        self._filt = np.zeros(6)
+        self._filt = np.zeros(6)  # filter output (y)
+        self._z1 = np.zeros(6)  # biquad states (direct form II transposed)
+        self._z2 = np.zeros(6)
+        self._ftmp = np.zeros(6)
         self._jacp = np.zeros((3, m.nv))
         self._jacr = np.zeros((3, m.nv))
         self._quat = np.zeros(4)
@@ -459,6 +469,31 @@ class InsertionEnv:
         ww[3:] = rmat @ w[3:]
         return w, ww
 
+    def _filter_init(self, x: NDArray) -> None:
+        """Start the F/T filter at steady state on the reading ``x``."""
+        _, b1, b2 = self._fb
+        a1, a2 = self._fa
+        self._filt[:] = x
+        self._z2[:] = (b2 - a2) * x
+        self._z1[:] = (b1 - a1) * x + self._z2
+
+    def _filter(self, x: NDArray) -> None:
+        """One step of the 2nd-order Butterworth low-pass on the raw F/T reading ``x``."""
+        b0, b1, b2 = self._fb
+        a1, a2 = self._fa
+        y = self._filt
+        np.multiply(x, b0, out=y)
+        y += self._z1
+        t = self._ftmp
+        # z1 = b1 x - a1 y + z2 ; z2 = b2 x - a2 y
+        np.multiply(x, b1, out=self._z1)
+        np.multiply(y, a1, out=t)
+        self._z1 -= t
+        self._z1 += self._z2
+        np.multiply(x, b2, out=self._z2)
+        np.multiply(y, a2, out=t)
+        self._z2 -= t
+
     def _setup_culling(self, on: bool) -> None:
         m = self.model
         self._cull_on = bool(on)
@@ -516,7 +551,7 @@ class InsertionEnv:
         mujoco.mj_forward(m, d)
         self.guard.reset()
         self.stop_reason = None
-        self._filt[:] = d.sensordata[self._sadr_f : self._sadr_f + 6]
+        self._filter_init(d.sensordata[self._sadr_f : self._sadr_f + 6])
         # let the servos take the (uncompensated) tool weight
         if self._cull_on:
             self._cull(force=True)
@@ -525,7 +560,7 @@ class InsertionEnv:
                 self._cull()
             mujoco.mj_step(m, d)
             self.guard.check()
-            self._filt += self._alpha * (d.sensordata[self._sadr_f : self._sadr_f + 6] - self._filt)
+            self._filter(d.sensordata[self._sadr_f : self._sadr_f + 6])
         self._t0 = float(d.time)
         self._log = []
         self._prev_quat = np.array([1.0, 0.0, 0.0, 0.0])
@@ -601,7 +636,7 @@ class InsertionEnv:
         sd = d.sensordata
         a0, a1 = self._sadr_f, self._sadr_f + 6
         filt = self._filt
-        alpha = self._alpha
+        ffilter = self._filter
         ctrl = d.ctrl
         qvel = d.qvel
         vmax = lim.max_joint_speed
@@ -620,7 +655,7 @@ class InsertionEnv:
                 cull()
             mujoco.mj_step(m, d)
             guard.check()
-            filt += alpha * (sd[a0:a1] - filt)
+            ffilter(sd[a0:a1])
             if n_sub == 1:
                 continue  # the tick-level check below sees the same sample
             f = filt[:3]
