@@ -66,7 +66,7 @@ __all__ = [
 GRAVITY = 9.81
 
 # Nominal scene (world frame, metres): where the box is placed for the taught push.
-NOMINAL_BOX_POSE = (0.50, -0.20, 0.0)
+NOMINAL_BOX_POSE = (0.50, -0.25, math.pi / 2)
 
 
 # --------------------------------------------------------------------------- kinematics
@@ -78,7 +78,7 @@ class PlanarArm:
     ----------
     lengths : tuple of 3 floats, default=(0.40, 0.40, 0.12)
         Shoulder→elbow, elbow→wrist, wrist→pushing-face centre (m).
-    hand_offset : float, default=1.7307
+    hand_offset : float, default=1.0669
         Angle of the pushing-face normal relative to the hand link's zero (rad): the gripper is
         mounted so that the wrist joint reads about 0.7 rad at the end of the taught push.
     joint_lower, joint_upper : tuple of 3 floats
@@ -88,7 +88,7 @@ class PlanarArm:
     """
 
     lengths: tuple[float, float, float] = (0.40, 0.40, 0.12)
-    hand_offset: float = 1.7307
+    hand_offset: float = 1.0669
     joint_lower: tuple[float, float, float] = (-2.6, -2.6, -3.059)
     joint_upper: tuple[float, float, float] = (2.6, 2.6, 3.059)
     max_speed: tuple[float, float, float] = (1.5, 1.5, 4.0)
@@ -179,9 +179,10 @@ def default_push_path(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The curved push taught once (scripted kinesthetic teaching), in joint space.
 
-    The gripper starts 1 cm behind the nominal box, closes the gap and pushes the box
-    along a left-turning arc of radius 0.15 m through 90° starting straight ahead (+x; box
-    path length 0.236 m), with its face normal along the path tangent, in ``duration`` seconds with
+    The gripper starts 1 cm behind the nominal box at (0.50, -0.25) m, closes the gap and
+    pushes the box laterally (+y, towards the robot's midline) along an arc of radius 0.20 m
+    that turns 60° clockwise, i.e. curves forward (+x) (box path length 0.209 m), with its
+    face normal along the path tangent, in ``duration`` seconds with
     a minimum-jerk time law. The wrist joint ends at 0.70 rad on this path; another
     ``final_wrist_angle`` adds a wrist offset growing with the same time law to
     ``final_wrist_angle - 0.70`` at the end (seed 002 §III-G sets different final wrist angles
@@ -223,10 +224,10 @@ def default_push_path(
 
 
 # Geometry of the taught path (box centre path), see default_push_path.
-_HEADING0 = 0.0  # initial push direction (rad, world frame)
+_HEADING0 = math.pi / 2  # initial push direction (rad, world frame): +y, lateral
 _STRAIGHT = 0.0
-_RADIUS = 0.15
-_TURN = math.radians(90.0)  # signed: positive turns left
+_RADIUS = 0.20
+_TURN = math.radians(-60.0)  # signed: positive turns left
 _GAP = 0.01  # initial gap between gripper face and box (m)
 _BOX_SIDE = 0.08
 

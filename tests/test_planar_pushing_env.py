@@ -8,6 +8,7 @@ import pytest
 from sim.faults import SafetyStop, SimulationFault
 from sim.planar_pushing_env import (
     GRAVITY,
+    NOMINAL_BOX_POSE,
     PlanarArm,
     PlanarPushingEnv,
     default_push_path,
@@ -49,15 +50,25 @@ def test_default_path_ends_at_requested_wrist_angle():
     np.testing.assert_allclose(q7[:, :2], q2[:, :2])
 
 
+BX, BY, BH = NOMINAL_BOX_POSE  # the box's back face looks towards -(cos BH, sin BH)
+E = np.array([np.cos(BH), np.sin(BH)])
+
+
+def _behind_box(distance: float) -> np.ndarray:
+    """Joints putting the pushing face ``distance`` behind the box centre, facing it."""
+    x, y = np.array([BX, BY]) - distance * E
+    return PlanarArm().ik([x, y, BH])
+
+
 def _push_straight(env: PlanarPushingEnv, speed: float, duration: float):
-    """Push the box straight ahead (+x) at constant speed with a Cartesian path."""
+    """Push the box straight along its heading at constant speed (Cartesian path)."""
     obs = env.reset()
-    x0, y0, _ = obs.ee_pose
+    p0 = obs.ee_pose[:2]
     n = int(duration / env.control_dt)
     t = np.arange(1, n + 1) * env.control_dt
     ramp = np.clip(t / 0.2, 0, 1)
-    x = x0 + np.cumsum(speed * ramp) * env.control_dt
-    poses = np.stack([x, np.full(n, y0), np.zeros(n)], axis=1)
+    d = np.cumsum(speed * ramp) * env.control_dt
+    poses = np.column_stack([p0[0] + d * E[0], p0[1] + d * E[1], np.full(n, BH)])
     q = env.ik(poses)
     W = []
     for k in range(n):
@@ -75,14 +86,16 @@ def test_sliding_box_needs_coulomb_friction_force(compliant):
         yaw_noise=0.0,
         support="center",
         wrist_stiffness=(3000.0, 30.0) if compliant else None,
-        q_home=PlanarArm().ik([0.45, -0.2, 0.0]),
+        q_home=_behind_box(0.05),
     )
     obs, W = _push_straight(env, 0.05, 1.5)
     fric = env.mu_table * env.box_mass * GRAVITY
     assert obs.contact
-    np.testing.assert_allclose(W[-300:, 0].mean(), -fric, rtol=0.02)
-    assert abs(W[-300:, 1].mean()) < 0.05 * fric
-    assert obs.box_pose[0] > 0.50 + 0.02  # the box moved forward
+    along = W[-300:, :2] @ E
+    across = W[-300:, :2] @ np.array([-E[1], E[0]])
+    np.testing.assert_allclose(along.mean(), -fric, rtol=0.02)
+    assert abs(across.mean()) < 0.05 * fric
+    assert (obs.box_pose[:2] - [BX, BY]) @ E > 0.02  # the box moved forward
 
 
 def test_four_point_support_gives_friction_close_to_mu_m_g():
@@ -91,12 +104,12 @@ def test_four_point_support_gives_friction_close_to_mu_m_g():
         placement_noise=0.0,
         yaw_noise=0.0,
         wrist_stiffness=None,
-        q_home=PlanarArm().ik([0.45, -0.2, 0.0]),
+        q_home=_behind_box(0.05),
     )
     _, W = _push_straight(env, 0.05, 1.2)
     fric = env.mu_table * env.box_mass * GRAVITY
     # the iterative solver's impulse clamping loses ~4 % (documented)
-    assert 0.93 * fric < -W[-300:, 0].mean() <= 1.001 * fric
+    assert 0.93 * fric < -(W[-300:, :2] @ E).mean() <= 1.001 * fric
 
 
 def test_jacobian_transpose_maps_wrench_to_joint_torques():
@@ -111,7 +124,7 @@ def test_seeded_reset_is_reproducible_and_misplacement_moves_box_frontally():
     b = PlanarPushingEnv(seed=3).reset().box_pose
     np.testing.assert_array_equal(a, b)
     m = PlanarPushingEnv(seed=3, misplacement=0.05).reset().box_pose
-    np.testing.assert_allclose(m - a, [0.05, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(m - a, [0.05, 0.0, 0.0], atol=1e-12)  # frontal = +x
 
 
 def test_replaying_taught_path_pushes_box_to_the_target_and_records():
@@ -151,9 +164,7 @@ def test_following_error_is_a_protective_stop():
 
 def test_force_threshold_is_a_protective_stop():
     # rigid gripper driven into the box fast: impact force above a 30 N threshold
-    env = PlanarPushingEnv(
-        wrist_stiffness=None, max_force=30.0, q_home=PlanarArm().ik([0.45, -0.2, 0.0])
-    )
+    env = PlanarPushingEnv(wrist_stiffness=None, max_force=30.0, q_home=_behind_box(0.05))
     with pytest.raises(SafetyStop, match="force"):
         _push_straight(env, 0.3, 1.0)
 
@@ -164,7 +175,7 @@ def test_penetration_blow_up_is_a_simulation_fault():
         placement_noise=0.0,
         yaw_noise=0.0,
         wrist_stiffness=None,
-        q_home=PlanarArm().ik([0.468, -0.2, 0.0]),
+        q_home=_behind_box(0.032),
     )
     obs = env.reset()
     with pytest.raises(SimulationFault, match="penetration"):
