@@ -36,7 +36,7 @@
         <geom type="capsule" rgba="0.6 0.12 0.12 1"/>
       </default>
       <default class="baxter_gripper">
-        <geom contype="1" conaffinity="1" group="3" condim="3" friction="0.6 0.005 0.0001"
+        <geom contype="1" conaffinity="1" group="3" condim="3" friction="1.0 0.005 0.0001"
               solref="0.005 1" solimp="0.95 0.99 0.0005 0.5 2" rgba="0.25 0.25 0.28 1"/>
       </default>
     </default>

@@ -6,7 +6,9 @@
 
   Friction (MuJoCo combines two geoms by taking the larger coefficient):
     box - table   mu = 0.35  (cardboard / wood on a laminated table top)
-    gripper - box mu = 0.60  (the gripper geoms carry 0.6, see baxter_arm.xml)
+    gripper - box mu = 1.0   (rubber finger pads; the gripper geoms carry 1.0, see
+                              baxter_arm.xml). With 0.6 the box followed the turning
+                              face only in some runs (final heading spread 0.3-1.1 rad).
   Contacts: elliptic cone, impratio 10, solimp 0.95 0.99 0.0005 (SIMULATION.md) with a
   5 ms time constant (solref 0.005 1): the sliding force of the box matches mu m g within
   0.1 % and the box chatters less on the table than with the 2 ms constant needed for

@@ -83,7 +83,7 @@ BOX_MASS = 5.0
 #: Coulomb friction coefficient box-table.
 MU_BOX_TABLE = 0.35
 #: Coulomb friction coefficient gripper-box.
-MU_GRIPPER_BOX = 0.6
+MU_GRIPPER_BOX = 1.0
 #: Height of the end-effector site above the table while pushing (m): finger tips 1 cm up.
 EE_HEIGHT = 0.05
 #: Distance from the gripper axis to its pushing face (m).
@@ -386,6 +386,8 @@ class BaxterPushingEnv:
 
     n_joints = 7
     joint_names = JOINT_NAMES
+    #: Final wrist angle of the taught push, whose end :attr:`box_target_pose` is (rad).
+    nominal_wrist_angle = NOMINAL_WRIST_ANGLE
     wrench_names = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 
     def __init__(

@@ -303,3 +303,20 @@ def test_taught_push_moves_the_box_to_the_target():
     push_dir /= np.linalg.norm(push_dir)
     F = env.wrench_history[len(t) // 2]
     assert F[:2] @ push_dir < -5.0
+
+
+def test_final_wrist_angle_orders_the_final_box_heading():
+    """Seed 002 §III-G: the wrist angle sets the final position; here the box ends turned
+    more the smaller the final right_w2 (the gripper turns it further left)."""
+    env = BaxterPushingEnv(**EXACT)
+    yaw = {}
+    for angle in (0.7, 0.45, 0.2):
+        t, q = env.default_push_path(angle)
+        qd = np.gradient(q, t, axis=0)
+        env.reset()
+        for k in range(len(t)):
+            obs = env.step(q[k], qd[k])
+        for _ in range(1000):  # settle: the servo catches up with the end of the path
+            obs = env.step(q[-1])
+        yaw[angle] = obs.box_pose[2]
+    assert yaw[0.7] + 0.2 < yaw[0.45] < yaw[0.2] - 0.1
