@@ -202,9 +202,13 @@ class InsertionEnv:
     init_offset_std, init_tilt_std : float, default=0.0
         Standard deviations of a random lateral offset (m) and tilt (rad) of the reset pose.
     ft_cutoff : float, default=15.0
-        Cut-off of the 2nd-order Butterworth low-pass on the force/torque sensor, run at the
-        physics rate (Hz; the real sensors are filtered too, and a stiff arm sliding along
-        the bore excites ~50 Hz friction chatter that a first-order filter passes).
+        Cut-off of the low-pass filter on the force/torque sensor, run at the physics rate
+        (Hz; the real sensors are filtered too).
+    ft_filter : {"first_order", "butterworth2"}, default="first_order"
+        First-order low-pass, or a 2nd-order Butterworth: the stiff arm sliding along the
+        bore excites ~50 Hz friction chatter, which the Butterworth attenuates 8x more at
+        15 Hz, at the price of more phase lag in force feedback loops (an admittance loop
+        on the hole's bottom tuned for the first-order filter can go unstable with it).
     workspace_margin : float, default=0.15
         Half width of the workspace box around the hole (m); it reaches from 5 mm below the
         hole's bottom to 0.35 m above the entry.
@@ -238,6 +242,7 @@ class InsertionEnv:
         init_offset_std: float = 0.0,
         init_tilt_std: float = 0.0,
         ft_cutoff: float = 15.0,
+        ft_filter: str = "first_order",
         workspace_margin: float = 0.15,
         ik_damping: float = 1e-3,
         hole_entry: ArrayLike | None = None,
@@ -327,7 +332,17 @@ class InsertionEnv:
         fc = float(ft_cutoff)
         if not (np.isfinite(fc) and 0 < fc < 0.5 / PHYSICS_DT):
             raise ValueError(f"ft_cutoff: expected 0 < ft_cutoff < 500 Hz, got {ft_cutoff!r}")
-        b, a = butter(2, fc, fs=1.0 / PHYSICS_DT)
+        if ft_filter == "butterworth2":
+            b, a = butter(2, fc, fs=1.0 / PHYSICS_DT)
+        elif ft_filter == "first_order":
+            # y_k = y_{k-1} + alpha (x_k - y_{k-1}), as a biquad
+            alpha = PHYSICS_DT / (PHYSICS_DT + 1.0 / (2.0 * np.pi * fc))
+            b, a = (alpha, 0.0, 0.0), (1.0, alpha - 1.0, 0.0)
+        else:
+            raise ValueError(
+                f"ft_filter: expected 'first_order' or 'butterworth2', got {ft_filter!r}"
+            )
+        self.ft_filter = ft_filter
         self._fb = tuple(float(v) for v in b)
         self._fa = tuple(float(v) for v in a[1:])
         self.ik = DLSInverseKinematics(m, "tcp", self._didx, self._qidx, damping=ik_damping)
