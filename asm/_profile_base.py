@@ -17,6 +17,7 @@ import numpy as np
 import scipy.sparse
 from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, RegressorMixin
+from sklearn.exceptions import NotFittedError
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from asm.persistence import require_array
@@ -31,6 +32,14 @@ class ProfileRegressorBase(RegressorMixin, BaseEstimator):
     def __sklearn_is_fitted__(self) -> bool:
         # cheap answer for check_is_fitted (the default scans every attribute)
         return hasattr(self, "n_recordings_")
+
+    def _require_fitted(self) -> None:
+        """``check_is_fitted`` for the query path (same error, a fraction of the cost)."""
+        if not hasattr(self, "n_recordings_"):
+            raise NotFittedError(
+                f"This {type(self).__name__} instance is not fitted yet. Call 'fit' with "
+                f"appropriate arguments before using this estimator."
+            )
 
     # ------------------------------------------------------------------ fitting helpers
     def _validate_fit_table(
@@ -108,7 +117,7 @@ class ProfileRegressorBase(RegressorMixin, BaseEstimator):
             it is **not** validated per call (speed); values outside ``[0, 1]`` give the
             model's extrapolation.
         """
-        check_is_fitted(self)
+        self._require_fitted()
         return self._make_profile(self._check_params(params))
 
     def _check_params(self, params: ArrayLike) -> NDArray[np.float64]:

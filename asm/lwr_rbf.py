@@ -441,7 +441,7 @@ class LWRRBFRegressor(ProfileRegressorBase):
             If the query has the wrong size, is not finite, or lies outside every kernel
             with ``out_of_range="raise"``.
         """
-        check_is_fitted(self)
+        self._require_fitted()
         return self._generalize(self._check_params(params))
 
     def _generalize(self, h: NDArray[np.float64]) -> NDArray[np.float64]:
