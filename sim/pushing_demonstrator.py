@@ -156,6 +156,7 @@ def execute_push(
     goal: NDArray[np.float64] | None = None,
     params: dict[str, float] | None = None,
     catch_stops: bool = True,
+    self_motion: Callable[[float], NDArray[np.float64]] | None = None,
 ) -> ExecutionResult:
     """Run the DMP on the environment, optionally with the force coupling term.
 
@@ -184,6 +185,11 @@ def execute_push(
         Task parameters stored in the recording.
     catch_stops : bool, default=True
         Report a protective stop or simulation fault in ``stop_reason`` instead of raising.
+    self_motion : callable, optional
+        ``r(s)`` -> the free-motion wrench (all of the environment's channels) at progress
+        ``s``, subtracted from the measured wrench before the coupling term, so that ``F``
+        and the compensated ``F_des`` are compared like with like (see
+        :meth:`PushingSkill.self_motion`). The recorded wrench stays raw.
     """
     from sim.faults import SafetyStop, SimulationFault
 
@@ -205,7 +211,10 @@ def execute_push(
                 fd = profile(dmp.progress)
                 fds.append(fd)
                 if coupling is not None:
-                    z = coupling(_get(obs, "jacobian"), _get(obs, "wrench"), fd)
+                    F = _get(obs, "wrench")
+                    if self_motion is not None:
+                        F = F - self_motion(dmp.progress)
+                    z = coupling(_get(obs, "jacobian"), F, fd)
             y, yd, _ = dmp.step(dt, coupling=z)
             obs = env.step(y, yd)
             ts.append(_get(obs, "t"))
@@ -274,6 +283,24 @@ class PushingSkill:
     target: NDArray[np.float64]
     final_wrist_angle: float
     extra: dict[str, Any] = field(default_factory=dict)
+
+    def self_motion(self, window_s: float = 0.030) -> Callable[[float], NDArray[np.float64]]:
+        """``r(s)``: the smoothed free-motion wrench (all channels) at progress ``s``.
+
+        The same 30 ms moving average as the offline compensation, linearly interpolated on
+        the progress axis; used online by :func:`execute_push` (``self_motion=``).
+        """
+        from asm.preprocessing import moving_average
+
+        ref = self.reference.recording
+        w = np.asarray(moving_average(ref.wrench, window_s, t=ref.t))
+        s_ref = np.asarray(ref.progress)
+        cols = [w[:, j] for j in range(w.shape[1])]
+
+        def r(s: float) -> NDArray[np.float64]:
+            return np.array([np.interp(s, s_ref, c) for c in cols])
+
+        return r
 
     def profile(self) -> Callable[[float], NDArray[np.float64]]:
         """``F_des(s)`` of the fitted model (task parameter: the final wrist angle if used)."""

@@ -98,8 +98,13 @@ def run_conditions(
     seed: int = 100,
     quiet: bool = True,
     env_kwargs: dict[str, Any] | None = None,
+    compensate_online: bool = True,
 ) -> tuple[list[dict[str, Any]], dict[str, list[Any]]]:
     """Table I: the four conditions x ``runs``.
+
+    With ``compensate_online`` the free-motion wrench of the demonstrations' reference run
+    is subtracted from the measured wrench before the coupling term (the model ``F_des`` was
+    fitted on compensated data, seed 002 §III-B).
 
     Returns the rows (one per run) and the execution results per condition.
     """
@@ -107,6 +112,7 @@ def run_conditions(
 
     model = sensory_model if sensory_model is not None else skill.model
     prof = _profile_fn(model, [skill.final_wrist_angle])
+    sm = skill.self_motion() if compensate_online else None
     rows, results = [], {}
     jobs = [(c, m, f, r) for c, m, f in CONDITIONS for r in range(runs)]
     for name, mis, force, r in tqdm(jobs, desc="Table I", disable=quiet, leave=False):
@@ -117,7 +123,9 @@ def run_conditions(
         if force:
             n_rows = 3 if env == "planar" else 6
             cp = _coupling(skill, K1, K2, n_rows)
-        res = execute_push(e, skill.dmp, profile=prof, coupling=cp)
+        res = execute_push(
+            e, skill.dmp, profile=prof, coupling=cp, self_motion=sm if force else None
+        )
         row = {"condition": name, "run": r, "K1": float(np.mean(K1)), **_metrics(res, skill)}
         rows.append(row)
         results.setdefault(name, []).append(res)
