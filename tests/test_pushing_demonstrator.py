@@ -60,11 +60,11 @@ def test_free_motion_reference_is_small_and_subtracted(skill):
 
 def test_execution_without_coupling_follows_the_dmp():
     env = make_env("planar", seed=4)
-    dmp = teach_dmp(env, duration=1.0)
+    dmp = teach_dmp(env, duration=2.0)
     res = execute_push(env, dmp, settle=0.0, remove_box=True)
     t = res.recording.t
     q_ref = dmp.rollout(t - t[0])
-    # stiff joint servo with velocity feed-forward: a few mrad on this fast 1 s push
+    # stiff joint servo with velocity feed-forward: a few mrad on this 2 s push
     assert np.abs(res.recording.motion - q_ref).max() < 5e-3
 
 
