@@ -343,6 +343,7 @@ class InsertionEnv:
                 f"ft_filter: expected 'first_order' or 'butterworth2', got {ft_filter!r}"
             )
         self.ft_filter = ft_filter
+        self._first_order = ft_filter == "first_order"
         self._fb = tuple(float(v) for v in b)
         self._fa = tuple(float(v) for v in a[1:])
         self.ik = DLSInverseKinematics(m, "tcp", self._didx, self._qidx, damping=ik_damping)
@@ -493,7 +494,13 @@ class InsertionEnv:
         self._z1[:] = (b1 - a1) * x + self._z2
 
     def _filter(self, x: NDArray) -> None:
-        """One step of the 2nd-order Butterworth low-pass on the raw F/T reading ``x``."""
+        """One step of the F/T low-pass on the raw reading ``x`` (biquad, DF2T)."""
+        if self._first_order:
+            t = self._ftmp
+            np.subtract(x, self._filt, out=t)
+            t *= self._fb[0]
+            self._filt += t
+            return
         b0, b1, b2 = self._fb
         a1, a2 = self._fa
         y = self._filt

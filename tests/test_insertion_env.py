@@ -206,3 +206,27 @@ def test_recording_is_a_cartesian_demonstration(lwr):
     assert np.asarray(rec.wrench).shape == (51, 6)
     assert rec.metadata["robot"] == "lwr4" and rec.metadata["peg"] == "round"
     np.testing.assert_allclose(np.asarray(rec.velocities)[-1, 2], -0.02, atol=2e-3)
+
+
+@pytest.mark.parametrize("kind", ["first_order", "butterworth2"])
+def test_ft_filter_matches_the_reference_filter(kind):
+    from scipy import signal
+
+    env = InsertionEnv(depth=0.04, ft_filter=kind, ft_cutoff=15.0)
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(400, 6)) + 3.0
+    env._filter_init(x[0])
+    out = []
+    for row in x[1:]:
+        env._filter(row)
+        out.append(env._filt.copy())
+    if kind == "butterworth2":
+        b, a = signal.butter(2, 15.0, fs=1000.0)
+    else:
+        alpha = 1e-3 / (1e-3 + 1.0 / (2 * np.pi * 15.0))
+        b, a = [alpha], [1.0, alpha - 1.0]
+    zi = signal.lfilter_zi(b, a)[:, None] * x[0]
+    ref, _ = signal.lfilter(b, a, x[1:], axis=0, zi=zi)
+    np.testing.assert_allclose(np.array(out), ref, atol=1e-10)
+    with pytest.raises(ValueError, match="ft_filter"):
+        InsertionEnv(depth=0.04, ft_filter="kalman")
