@@ -61,12 +61,14 @@ def default_adapter(robot: str) -> AdmittanceAdapter:
     100 N·m/rad, 20 N·m·s/rad (0.2 s) -- stiff in rotation because a tilt of about
     clearance / engagement (0.15 mm / 0.1 m = 1.5 mrad) wedges the peg in a 0.3 mm fit.
     UR5 at 50 Hz: the discrete loop against a contact stiffness ``k_c`` is stable only for a
-    damper above ``dt k_c / 2`` (about 1000 N·s/m at 20 ms and 1e5 N/m), so 4000 N/m and
-    3000 N·s/m (0.75 s) -- the UR5 adapts more slowly, as in the paper.
+    damper above ``dt k_c / 2`` (about 1000 N·s/m at 20 ms and 1e5 N/m), so 3000 N/m and
+    1500 N·s/m (0.5 s), rotation 100 N·m/rad and 40 N·m·s/rad -- the UR5 adapts more
+    slowly, as in the paper. Both were chosen on the 13 cm and 5 cm queries against the
+    environment's 15 Hz force/torque filter (a lagging filter calls for more damping).
     """
     if robot == "ur5":
         return AdmittanceAdapter(
-            stiffness=4000.0, damping=3000.0, rot_stiffness=100.0, rot_damping=75.0
+            stiffness=3000.0, damping=1500.0, rot_stiffness=100.0, rot_damping=40.0
         )
     return AdmittanceAdapter(stiffness=3000.0, damping=600.0, rot_stiffness=100.0, rot_damping=20.0)
 
