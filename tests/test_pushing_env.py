@@ -320,3 +320,35 @@ def test_final_wrist_angle_orders_the_final_box_heading():
             obs = env.step(q[-1])
         yaw[angle] = obs.box_pose[2]
     assert yaw[0.7] + 0.2 < yaw[0.45] < yaw[0.2] - 0.1
+
+
+def test_pushing_the_box_straight_at_constant_speed_reads_the_friction_force():
+    """The gripper pushes the box 12 cm forward at 5 cm/s: the measured pushing force is
+    the Coulomb friction of the box on the table, mu (m g + Fz), where Fz is the vertical
+    friction the gripper face exerts on the box (the box tilts minutely in its friction)."""
+    from scipy.interpolate import CubicSpline
+
+    readings = {}
+    for source in ("joint_torque", "wrist_sensor"):
+        env = BaxterPushingEnv(wrench_source=source, **EXACT)
+        p0 = env.fk(env.q_home)
+        t = np.arange(0.0, 3.0 + 1e-9, 0.01)
+        v, ramp = 0.05, 0.5
+        s = np.where(t < ramp, 0.5 * v * t**2 / ramp, v * (t - ramp / 2))
+        poses = np.tile(p0, (len(t), 1))
+        poses[:, 0] += s
+        spline = CubicSpline(t, env.ik(poses), axis=0)
+        tt = np.arange(0.0, 3.0 + 1e-9, 0.001)
+        Q, QD = spline(tt), spline(tt, 1)
+        env.reset()
+        W = np.array([env.step(Q[k], QD[k]).wrench for k in range(len(tt))])
+        steady = tt > 1.5
+        box_x = env.box_path[1:, 0]
+        assert np.all(env.contact_history[1:][steady])
+        np.testing.assert_allclose(np.gradient(box_x, 0.001)[steady].mean(), v, rtol=0.02)
+        F = W[steady].mean(axis=0)
+        expected = MU_BOX_TABLE * (BOX_MASS * G + F[2])
+        assert -F[0] == pytest.approx(expected, rel=0.05)
+        assert abs(F[1]) < 0.5
+        readings[source] = F
+    np.testing.assert_allclose(readings["joint_torque"][:3], readings["wrist_sensor"][:3], atol=0.3)
