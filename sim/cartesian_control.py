@@ -198,6 +198,40 @@ class DLSInverseKinematics:
             q += dq
         return q
 
+    def step_with_jacobian(self, q: NDArray, target: NDArray, jac: NDArray) -> NDArray[np.float64]:
+        """One DLS step from ``q`` towards ``target`` with a given (6, n) Jacobian.
+
+        The pose error is evaluated at ``q`` (forward kinematics on the private copy); the
+        Jacobian may come from a nearby configuration, e.g. the measured joint positions
+        of a stiff servo tracking ``q`` (a relative error of the servo deflection, ~1e-4).
+
+        Parameters
+        ----------
+        q : ndarray of shape (n,)
+            Commanded joint positions (rad).
+        target : ndarray of shape (7,)
+            Target site pose.
+        jac : ndarray of shape (6, n)
+            World-frame site Jacobian ``[linear; angular]``.
+
+        Returns
+        -------
+        ndarray of shape (n,)
+        """
+        self.data.qpos[self.qidx] = q
+        mujoco.mj_kinematics(self.model, self.data)
+        err = self.pose_error(target)
+        a = self._a
+        np.matmul(jac, jac.T, out=a)
+        a += self._damp_eye
+        mujoco.mju_cholFactor(a, 0.0)
+        mujoco.mju_cholSolve(self._y, a, err)
+        dq = jac.T @ self._y
+        big = float(np.max(np.abs(dq)))
+        if big > self.max_step:
+            dq *= self.max_step / big
+        return q + dq
+
     def solve(
         self,
         q0: NDArray,

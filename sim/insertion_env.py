@@ -610,7 +610,11 @@ class InsertionEnv:
             Non-finite command or a physics blow-up.
         """
         target = self._check_pose(pose_target)
-        q_new = self.ik.step(self._q_cmd, target, self._ik_iters)
+        if self._ik_iters == 1 and self.obs is not None:
+            # one DLS step per 1 ms tick, with the Jacobian of the last observation
+            q_new = self.ik.step_with_jacobian(self._q_cmd, target, self.obs.jacobian)
+        else:
+            q_new = self.ik.step(self._q_cmd, target, self._ik_iters)
         return self._advance(q_new)
 
     def step_joints(self, q_target: ArrayLike) -> InsertionObservation:
