@@ -688,11 +688,15 @@ class BaxterPushingEnv:
             raise RuntimeError(
                 f"the episode stopped ({self.stop_reason}); call reset() before stepping"
             )
-        ctrl = np.asarray(q_target, dtype=np.float64)
+        ctrl = q_target
+        if type(ctrl) is not np.ndarray or ctrl.dtype != np.float64:
+            ctrl = np.asarray(q_target, dtype=np.float64)
         if ctrl.shape != (7,):
             raise ValueError(f"q_target: expected shape (7,), got {ctrl.shape}")
         if qd_target is not None:
-            qd = np.asarray(qd_target, dtype=np.float64)
+            qd = qd_target
+            if type(qd) is not np.ndarray or qd.dtype != np.float64:
+                qd = np.asarray(qd_target, dtype=np.float64)
             if qd.shape != (7,):
                 raise ValueError(f"qd_target: expected shape (7,), got {qd.shape}")
             ctrl = ctrl + self._kv_over_kp * qd
@@ -730,8 +734,9 @@ class BaxterPushingEnv:
         x[:7] = d.qpos[:7]
         np.abs(d.qvel[:7], out=x[7:14])
         x[14:] = d.site_xpos[self._ee]
-        f2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
-        t2 = w[3] * w[3] + w[4] * w[4] + w[5] * w[5]
+        w0, w1, w2, w3, w4, w5 = w.tolist()
+        f2 = w0 * w0 + w1 * w1 + w2 * w2
+        t2 = w3 * w3 + w4 * w4 + w5 * w5
         if (
             f2 > s.max_force**2
             or t2 > s.max_torque**2
