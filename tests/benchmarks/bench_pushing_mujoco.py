@@ -5,10 +5,13 @@ repeated runs in this process:
 
 - ``BaxterPushingEnv`` executing the taught 4 s push with a joint-space ``asm.dmp.DMP``
   stepped in Python at 1 kHz and the coupling term ``asm.coupling.ForceCoupling``
-  (K1 = 10, K2 = I, channels Fx, Fy, Mz) against a stored force profile (the wrench of a
+  (K1 = 1, K2 = I, channels Fx, Fy, Mz) against a stored force profile (the wrench of a
   first execution, looked up per tick): the full control loop of seed 002's executions.
-  Goal: >= 10x real time. Peer: the raw ``mj_step`` rate of the same scene (arm + table +
-  box, servo targets held, no Python work per step), i.e. the ceiling of any Python loop.
+  (The cost does not depend on the gains; K1 = 10 drives the gripper into a protective stop
+  in this arm's joint space, see models/README_baxter.md.)
+  Goal: >= 10x real time. Peer: the raw ``mj_step`` rate of the same push (arm + table +
+  box, the servo targets written to ``ctrl``, no other Python work per step), i.e. the
+  ceiling of any Python loop.
 - ``BaxterPushingEnv.step`` alone (servo targets from a precomputed trajectory), to show
   what the environment costs without the DMP and the coupling term.
 
@@ -40,14 +43,15 @@ def _rates(sim_seconds: float, start: tuple[float, float]) -> tuple[float, float
     return sim_seconds / (wall - start[0]), sim_seconds / max(cpu - start[1], 1e-9)
 
 
-def _raw_rate(env: BaxterPushingEnv, n: int) -> tuple[float, float]:
+def _raw_rate(env: BaxterPushingEnv, q: np.ndarray) -> tuple[float, float]:
+    """Bare ``mj_step`` along the same push (the servo targets written to ``ctrl``)."""
     env.reset()
     m, d = env.model, env.data
-    d.ctrl[:7] = env.q_home
     t0 = _clocks()
-    for _ in range(n):
+    for k in range(len(q)):
+        d.ctrl[:7] = q[k]
         mujoco.mj_step(m, d)
-    return _rates(n * m.opt.timestep, t0)
+    return _rates(len(q) * m.opt.timestep, t0)
 
 
 def _env_only(env: BaxterPushingEnv, q: np.ndarray, qd: np.ndarray) -> tuple[float, float]:
@@ -89,12 +93,12 @@ def run(quick: bool = False) -> list[dict]:
         obs = env.step(y, yd)
         f_des.append(obs.wrench)
     f_des = np.array(f_des)
-    coupling = ForceCoupling(K1=10.0, K2=1.0, channels=(0, 1, 5))
+    coupling = ForceCoupling(K1=1.0, K2=1.0, channels=(0, 1, 5))
     n = len(t)
 
     raw, ours, bare = [], [], []
     for _ in range(repeat):  # interleaved, so that load changes hit all three alike
-        raw.append(_raw_rate(env, n))
+        raw.append(_raw_rate(env, q))
         ours.append(_dmp_coupled(env, dmp, coupling, f_des, n))
         bare.append(_env_only(env, q, qd))
     rows = []
