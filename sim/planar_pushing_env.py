@@ -586,7 +586,7 @@ class PlanarPushingEnv:
         self._t = 0.0
         self._tick = 0
         self._wf = [0.0, 0.0, 0.0]  # filtered wrench
-        self._noise = np.empty((0, 3))
+        self._noise: list[list[float]] = []
         self._noise_i = 0
         self._filter_a = self.control_dt / (self.sensor_tau + self.control_dt)
         self._log = _Log()
@@ -734,11 +734,10 @@ class PlanarPushingEnv:
     def _filter_wrench(self, fx: float, fy: float, mz: float) -> None:
         if self.wrench_noise > 0:
             if self._noise_i >= len(self._noise):
-                self._noise = self._rng.normal(size=(1024, 3)) * (
-                    self.wrench_noise,
-                    self.wrench_noise,
-                    0.02 * self.wrench_noise,
-                )
+                self._noise = (
+                    self._rng.normal(size=(1024, 3))
+                    * (self.wrench_noise, self.wrench_noise, 0.02 * self.wrench_noise)
+                ).tolist()
                 self._noise_i = 0
             n = self._noise[self._noise_i]
             self._noise_i += 1

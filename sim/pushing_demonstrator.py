@@ -204,16 +204,19 @@ def execute_push(
     n = n_tau + round(settle / dt)
     ts, ws, fds = [], [], []
     stop = None
+    inv_tau = 1.0 / dmp.tau_
     try:
-        for _ in range(n):
+        for k in range(n):
             z = None
             if profile is not None:
-                fd = profile(dmp.progress)
+                # the DMP's progress s = -ln(x) / alpha_x = t / tau (no phase stopping here)
+                s = min(k * dt * inv_tau, 1.0)
+                fd = profile(s)
                 fds.append(fd)
                 if coupling is not None:
                     F = _get(obs, "wrench")
                     if self_motion is not None:
-                        F = F - self_motion(dmp.progress)
+                        F = F - self_motion(s)
                     z = coupling(_get(obs, "jacobian"), F, fd)
             y, yd, _ = dmp.step(dt, coupling=z)
             obs = env.step(y, yd)

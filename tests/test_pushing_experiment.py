@@ -89,3 +89,9 @@ def test_bad_arguments():
         P.run_pushing_experiment("lego", out=None)
     with pytest.raises(ValueError, match="runs"):
         P.run_pushing_experiment("planar", runs=0, out=None)
+
+
+def test_parallel_runs_equal_sequential_runs(skill):
+    a, _ = P.run_conditions(skill, "planar", runs=1, K1=1.0)
+    b, _ = P.run_conditions(skill, "planar", runs=1, K1=1.0, n_jobs=2)
+    assert [r["final_pos_error_m"] for r in a] == [r["final_pos_error_m"] for r in b]

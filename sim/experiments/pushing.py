@@ -99,12 +99,15 @@ def run_conditions(
     quiet: bool = True,
     env_kwargs: dict[str, Any] | None = None,
     compensate_online: bool = True,
+    n_jobs: int = 1,
 ) -> tuple[list[dict[str, Any]], dict[str, list[Any]]]:
     """Table I: the four conditions x ``runs``.
 
     With ``compensate_online`` the free-motion wrench of the demonstrations' reference run
     is subtracted from the measured wrench before the coupling term (the model ``F_des`` was
     fitted on compensated data, seed 002 §III-B).
+
+    ``n_jobs`` > 1 runs the executions in parallel processes (joblib).
 
     Returns the rows (one per run) and the execution results per condition.
     """
@@ -113,23 +116,29 @@ def run_conditions(
     model = sensory_model if sensory_model is not None else skill.model
     prof = _profile_fn(model, [skill.final_wrist_angle])
     sm = skill.self_motion() if compensate_online else None
-    rows, results = [], {}
     jobs = [(c, m, f, r) for c, m, f in CONDITIONS for r in range(runs)]
-    for name, mis, force, r in tqdm(jobs, desc="Table I", disable=quiet, leave=False):
-        e = make_env(
-            env, misplacement=misplacement if mis else 0.0, seed=seed + r, **(env_kwargs or {})
-        )
-        cp = None
-        if force:
-            n_rows = 3 if env == "planar" else 6
-            cp = _coupling(skill, K1, K2, n_rows)
-        res = execute_push(
-            e, skill.dmp, profile=prof, coupling=cp, self_motion=sm if force else None
-        )
-        row = {"condition": name, "run": r, "K1": float(np.mean(K1)), **_metrics(res, skill)}
+    args = (skill, env, prof, sm, K1, K2, misplacement, seed, env_kwargs or {})
+    if n_jobs == 1:
+        outs = [
+            _one_run(*args, *job) for job in tqdm(jobs, desc="Table I", disable=quiet, leave=False)
+        ]
+    else:
+        from joblib import Parallel, delayed
+
+        outs = Parallel(n_jobs=n_jobs)(delayed(_one_run)(*args, *job) for job in jobs)
+    rows, results = [], {}
+    for (name, *_), (row, res) in zip(jobs, outs, strict=True):
         rows.append(row)
         results.setdefault(name, []).append(res)
     return rows, results
+
+
+def _one_run(skill, env, prof, sm, K1, K2, misplacement, seed, env_kwargs, name, mis, force, r):
+    e = make_env(env, misplacement=misplacement if mis else 0.0, seed=seed + r, **env_kwargs)
+    cp = _coupling(skill, K1, K2, 3 if env == "planar" else 6) if force else None
+    res = execute_push(e, skill.dmp, profile=prof, coupling=cp, self_motion=sm if force else None)
+    row = {"condition": name, "run": r, "K1": float(np.mean(K1)), **_metrics(res, skill)}
+    return row, res
 
 
 def summarize(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -424,7 +433,8 @@ def run_pushing_experiment(
     out : path or None
         Output folder.
     n_jobs : int, default=1
-        Reserved for parallel runs (the runs are executed sequentially).
+        Parallel processes for the Table I executions (joblib); the demonstrations and the
+        generalization run sequentially.
     quick : bool, default=False
         Short configuration (1 run per condition, no generalization) for tests.
     generalization : bool, default=True
@@ -460,7 +470,15 @@ def run_pushing_experiment(
             sensory_model.fit(X, y)
         model = sensory_model
     rows, results = run_conditions(
-        skill, env, runs=runs, K1=K1, K2=K2, sensory_model=model, quiet=quiet, env_kwargs=env_kwargs
+        skill,
+        env,
+        runs=runs,
+        K1=K1,
+        K2=K2,
+        sensory_model=model,
+        quiet=quiet,
+        env_kwargs=env_kwargs,
+        n_jobs=n_jobs,
     )
     summary = summarize(rows)
     gen_rows, gen_curves = [], None
@@ -521,6 +539,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--no-generalization", action="store_true")
     p.add_argument("--quick", action="store_true")
     p.add_argument("--quiet", action="store_true")
+    p.add_argument("--n-jobs", type=int, default=1, help="parallel processes for Table I")
     a = p.parse_args(argv)
     run_pushing_experiment(
         a.env,
@@ -529,6 +548,7 @@ def main(argv: list[str] | None = None) -> int:
         K2=a.K2,
         out=a.out,
         quick=a.quick,
+        n_jobs=a.n_jobs,
         generalization=not a.no_generalization,
         K1_sweep=a.sweep,
         quiet=a.quiet,
