@@ -863,3 +863,71 @@ class BaxterPushingEnv:
             channel_names=["Fx", "Fy", "Fz", "Mx", "My", "Mz"],
             metadata=meta,
         )
+
+
+def _box_outline(pose: NDArray[np.float64]) -> NDArray[np.float64]:
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    h = BOX_HALF_EXTENTS[0]
+    corners = np.array([[-h, -h], [h, -h], [h, h], [-h, h], [-h, -h]])
+    return pose[:2] + corners @ np.array([[c, s], [-s, c]])
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Execute the taught push at the three wrist angles and draw it (``--out`` folder)."""
+    import argparse
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    p = argparse.ArgumentParser(prog="python -m sim.pushing_env", description=main.__doc__)
+    p.add_argument("--out", default="baxter_push_output", help="output folder")
+    p.add_argument("--source", default="joint_torque", choices=("joint_torque", "wrist_sensor"))
+    a = p.parse_args(argv)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    env = BaxterPushingEnv(wrench_source=a.source)
+    fig, (ax0, ax1, ax2) = plt.subplots(1, 3, figsize=(15, 4.5))
+    lines = ["| final right_w2 (rad) | box final x, y (m), yaw (rad) | flush-face goal | contact |"]
+    lines.append("|---|---|---|---|")
+    for angle, color in ((0.7, "tab:red"), (0.45, "k"), (0.2, "tab:blue")):
+        path = default_push_path(angle)
+        t, q = path.resample(env.control_dt)
+        qd = np.gradient(q, t, axis=0)
+        env.reset()
+        for k in range(len(t)):
+            env.step(q[k], qd[k])
+        for _ in range(1000):
+            env.step(q[-1])
+        box, ee, W = env.box_path, env.ee_path, env.wrench_history
+        tt = np.arange(len(W)) * env.control_dt
+        label = f"w2 = {angle} rad"
+        ax0.plot(box[:, 0], box[:, 1], color=color, label=f"box, {label}")
+        ax0.plot(ee[:, 0], ee[:, 1], color=color, ls=":", lw=1)
+        ax0.plot(*_box_outline(box[-1]).T, color=color, lw=1)
+        ax1.plot(tt, W[:, 0], color=color, label=label)
+        ax2.plot(tt, W[:, 1], color=color, label=label)
+        lines.append(
+            f"| {angle} | {np.round(box[-1], 3).tolist()} | {np.round(path.box_goal, 3).tolist()} "
+            f"| {env.contact_history.mean():.2f} |"
+        )
+    ax0.plot(*_box_outline(env.box_start_pose).T, color="0.5", lw=1, label="box start")
+    ax0.set(xlabel="x (m, frontal)", ylabel="y (m)", title="Taught push (dotted: gripper)")
+    ax0.set_aspect("equal")
+    ax0.legend(fontsize=7)
+    for ax, name in ((ax1, "Fx"), (ax2, "Fy")):
+        ax.set(xlabel="t (s)", ylabel=f"{name} on the gripper (N)", title=f"{name} ({a.source})")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "baxter_push.png", dpi=120)
+    plt.close(fig)
+    (out / "baxter_push.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    print(f"wrote {out / 'baxter_push.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
