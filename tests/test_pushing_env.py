@@ -138,6 +138,12 @@ def test_observation_fields_and_interface(env):
     assert np.linalg.norm(to_box) == pytest.approx(0.04 + 0.01 + 0.02, abs=1e-4)
     np.testing.assert_allclose(face_normal[:2], to_box / np.linalg.norm(to_box), atol=1e-4)
     assert obs.ee_pose[2] == pytest.approx(TABLE_TOP + 0.05, abs=1e-5)
+    # IK of positions only keeps the start orientation
+    targets = obs.ee_pose[:3] + np.array([[0.0, 0.0, 0.0], [0.02, 0.01, 0.0], [0.04, 0.02, 0.01]])
+    qs = env.ik(targets)
+    poses = env.fk(qs)
+    np.testing.assert_allclose(poses[:, :3], targets, atol=1e-5)
+    np.testing.assert_allclose(np.abs(poses[:, 3:] @ obs.ee_pose[3:]), 1.0, atol=1e-6)
     # the Jacobian is the one of BaxterKinematics at the same joints
     np.testing.assert_allclose(obs.jacobian, env._kin.jacobian(obs.q), atol=1e-12)
     obs = env.step(env.q_home)
