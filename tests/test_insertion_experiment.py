@@ -73,6 +73,7 @@ def test_small_real_run_writes_tables_and_figures(tmp_path):
         library_depths=(0.06, 0.04),
         eval_depths=(0.05,),
         methods=("lwr", "nearest"),
+        scheme=("cartesian_admittance", "joint_coupling"),
         n_jobs=1,
         out=tmp_path,
         quiet=True,
@@ -80,18 +81,19 @@ def test_small_real_run_writes_tables_and_figures(tmp_path):
         ilc_depth=0.05,
         fig_depth=0.05,
     )
-    assert len(rows) == 2
-    by = {r["method"]: r for r in rows}
-    lwr = by["lwr"]
-    assert lwr["success"] and not lwr["protective_stop"]
-    assert lwr["depth_reached_cm"] == pytest.approx(5.0, abs=0.5)
-    assert 1.0 <= lwr["relative_duration"] < 1.5
-    assert 0 < lwr["force_rmse_N"] < 10
-    # the LWR run is measured against its own reference: the two RMSE columns agree
-    assert lwr["force_rmse_vs_lwr_N"] == pytest.approx(lwr["force_rmse_N"], rel=1e-9)
+    assert len(rows) == 4
+    by = {(r["scheme"], r["method"]): r for r in rows}
+    for scheme in ("cartesian_admittance", "joint_coupling"):
+        lwr = by[(scheme, "lwr")]
+        assert lwr["success"] and not lwr["protective_stop"], lwr
+        assert lwr["depth_reached_cm"] == pytest.approx(5.0, abs=0.5)
+        assert 1.0 <= lwr["relative_duration"] < 1.5
+        assert 0 < lwr["force_rmse_N"] < 10
+        # the LWR run is measured against its own reference: the two RMSE columns agree
+        assert lwr["force_rmse_vs_lwr_N"] == pytest.approx(lwr["force_rmse_N"], rel=1e-9)
     with open(tmp_path / "insertion_results.csv") as f:
         table = list(csv.DictReader(f))
-    assert len(table) == 2 and {t["method"] for t in table} == {"lwr", "nearest"}
+    assert len(table) == 4 and {t["method"] for t in table} == {"lwr", "nearest"}
     assert (tmp_path / "insertion_summary.md").read_text().startswith("| robot |")
     ilc = list(csv.DictReader(open(tmp_path / "insertion_ilc.csv")))
     assert [int(r["repetition"]) for r in ilc] == [1, 2]
@@ -106,6 +108,7 @@ def test_small_real_run_writes_tables_and_figures(tmp_path):
         assert (tmp_path / f"{name}_lwr4_round.png").stat().st_size > 10_000
     assert (tmp_path / "insertion_overview.png").exists()
     assert (tmp_path / "insertion_ilc.png").exists()
+    assert (tmp_path / "insertion_schemes.png").exists()
 
 
 def test_cli_rejects_unknown_scheme(capsys):
