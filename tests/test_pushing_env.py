@@ -168,6 +168,18 @@ def test_misplacement_moves_the_box_start_forward():
         BaxterPushingEnv(control_dt=0.0015)
 
 
+def test_slower_control_rate_holds_the_command_over_physics_steps():
+    env = BaxterPushingEnv(control_dt=0.004, sensor_tau=0.0, **EXACT)
+    env.reset()
+    hand = env.model.body("right_hand").id
+    env.data.xfrc_applied[hand, :3] = (0.0, 8.0, 0.0)  # at the hand's centre of mass
+    for _ in range(150):
+        obs = env.step(env.q_home)
+    env.data.xfrc_applied[hand] = 0
+    assert obs.t == pytest.approx(150 * 0.004)
+    np.testing.assert_allclose(obs.wrench[:3], [0.0, 8.0, 0.0], atol=0.02)
+
+
 def test_placement_and_sensor_noise_are_seeded():
     starts = [BaxterPushingEnv(seed=s).box_start_pose for s in (0, 0, 1)]
     np.testing.assert_array_equal(starts[0], starts[1])
