@@ -29,6 +29,7 @@ def _row(method, depth, rmse, rel, stop=False, vs=None):
         "force_rmse_N": rmse,
         "force_rmse_vs_lwr_N": rmse if vs is None else vs,
         "torque_rmse_Nm": 0.0,
+        "reference_gap_N": 0.0 if method == "lwr" else 1.5,
         "peak_force_N": 10 * rmse,
         "relative_duration": rel,
         "duration_s": rel,
@@ -56,6 +57,7 @@ def test_summary_ratio_durations_and_stops():
     assert s["rel_duration_nearest"] == pytest.approx(1.3)  # the stopped run has no duration
     assert s["stops_nearest"] == 1 and s["success_nearest"] == "1/2"
     assert s["peak_nearest_N"] == pytest.approx(40.0)
+    assert s["reference_gap_nearest_N"] == pytest.approx(1.5)
 
 
 def test_bad_arguments():
@@ -91,6 +93,7 @@ def test_small_real_run_writes_tables_and_figures(tmp_path):
         assert 0 < lwr["force_rmse_N"] < 10
         # the LWR run is measured against its own reference: the two RMSE columns agree
         assert lwr["force_rmse_vs_lwr_N"] == pytest.approx(lwr["force_rmse_N"], rel=1e-9)
+        assert lwr["reference_gap_N"] == pytest.approx(0.0, abs=1e-9)
     with open(tmp_path / "insertion_results.csv") as f:
         table = list(csv.DictReader(f))
     assert len(table) == 4 and {t["method"] for t in table} == {"lwr", "nearest"}

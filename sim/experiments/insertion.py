@@ -198,6 +198,9 @@ def _row(res: ExecutionResult, generalized_profile) -> dict:
         "depth_cm": round(100 * res.info["depth"], 2),
         "force_rmse_N": s["force_rmse_N"],
         "force_rmse_vs_lwr_N": res.force_rmse(ref),
+        "reference_gap_N": float(
+            np.sqrt(np.mean(np.sum((res.expected_wrench[:, :3] - ref[:, :3]) ** 2, axis=1)))
+        ),
         "torque_rmse_Nm": s["torque_rmse_Nm"],
         "peak_force_N": s["peak_force_N"],
         "relative_duration": s["relative_duration"],
@@ -414,6 +417,9 @@ def summarize(rows: list[dict], ilc_rows: list[dict] | None = None) -> list[dict
     ``rmse_ratio_lwr_over_nearest`` is mean RMSE (lwr) / mean RMSE (nearest), each measured
     against its own reference (force tracking); ``rmse_vs_lwr_*`` measures every method
     against the LWR-generalized forces (seed 000 Fig. 7's comparison);
+    ``reference_gap_*`` is the RMS difference between a method's reference and the
+    LWR-generalized forces along the executed progress (how different the two references
+    are in the first place);
     ``rel_duration_*`` is the mean execution time relative to the ideal duration over the
     runs that finished (a protectively stopped run has no duration; see ``stops_*``).
     """
@@ -428,6 +434,8 @@ def summarize(rows: list[dict], ilc_rows: list[dict] | None = None) -> list[dict
             done = [r for r in rs if not r["protective_stop"] and not r["stop_reason"]]
             row[f"rmse_{m}_N"] = float(np.mean([r["force_rmse_N"] for r in rs]))
             row[f"rmse_vs_lwr_{m}_N"] = float(np.mean([r["force_rmse_vs_lwr_N"] for r in rs]))
+            if m != "lwr":
+                row[f"reference_gap_{m}_N"] = float(np.mean([r["reference_gap_N"] for r in rs]))
             row[f"rel_duration_{m}"] = (
                 float(np.mean([r["relative_duration"] for r in done])) if done else float("nan")
             )
