@@ -352,7 +352,8 @@ class BaxterPushingEnv:
     control_dt : float, default=0.001
         Control period (s), a whole multiple of the 1 ms physics step.
     compensation : {"gravity", "dynamics"}, default="gravity"
-        Model torque subtracted with ``wrench_source="joint_torque"``.
+        Model torque subtracted with ``wrench_source="joint_torque"`` (``"dynamics"`` is
+        only valid there).
     wrench_noise : float, default=0.2
         Standard deviation of white sensor noise on the forces (N) and, scaled by 0.02 m,
         on the moments (N·m), as in ``PlanarPushingEnv``.
@@ -425,6 +426,11 @@ class BaxterPushingEnv:
         if compensation not in ("gravity", "dynamics"):
             raise ValueError(
                 f"compensation: expected 'gravity' or 'dynamics', got {compensation!r}"
+            )
+        if compensation == "dynamics" and wrench_source != "joint_torque":
+            raise ValueError(
+                "compensation: 'dynamics' applies to wrench_source='joint_torque'; the wrist "
+                "sensor removes the tool's static weight only"
             )
         if min(wrench_noise, sensor_tau, placement_noise, yaw_noise) < 0:
             raise ValueError(

@@ -162,6 +162,8 @@ def test_misplacement_moves_the_box_start_forward():
     np.testing.assert_allclose(b.reset().box_pose, b.box_start_pose, atol=1e-12)
     with pytest.raises(ValueError, match="wrench_source"):
         BaxterPushingEnv(wrench_source="magic")
+    with pytest.raises(ValueError, match="compensation"):
+        BaxterPushingEnv(wrench_source="wrist_sensor", compensation="dynamics")
     with pytest.raises(ValueError, match="placement_noise"):
         BaxterPushingEnv(placement_noise=-1.0)
     with pytest.raises(ValueError, match="control_dt"):
