@@ -13,7 +13,37 @@
   (C); three executions at C are measured; RMSE of each prediction (Fig. 6);
 - optionally a K1 sweep (:func:`sweep_gain`).
 
-Outputs: ``pushing_table.csv`` / ``.md``, ``pushing_generalization.csv`` / ``.md``, PNG figures.
+Outputs: ``pushing_table.csv`` / ``.md`` (mean ± std per condition), ``pushing_runs.csv`` /
+``.md`` (one row per run), ``pushing_generalization.csv`` / ``.md``, ``pushing_gain_sweep.*``
+(with ``--sweep``), ``fig3_force_deviation.png``, ``fig5_box_paths.png``,
+``fig6_generalization.png``.
+
+What was measured (2 cores shared with other jobs; planar ~65 s, Baxter ~60 s for the full
+command with a 4-5 value sweep)
+-------------------------------------------------------------------------------------------
+Planar (pymunk), K1 = 10, K2 = 1, 3 runs: Default-No-Force 0.22 cm, Default-With-Force 0.23 cm,
+Misplaced-No-Force 17.3 cm (the box slips off the gripper's end at the start, 3/3),
+Misplaced-With-Force 17.2 cm (3/3 slipped). The coupling does not make the default worse
+(K1 <= 30) but it does **not** rescue the misplaced box: the paper's >= 50 % reduction is not
+reproduced. What was tried (all measured, none helped): the push starting frontally (+x,
+along the misplacement; the box is then caught without coupling, misplaced error < 1 cm, and
+K1 >= 3 makes it worse by impact and bounce), laterally curving left or right, diagonally;
+K1 from 0.3 to 100; coupling on (Fx, Fy) only or (Fx, Fy, Mz); gripper widths 1-4 cm;
+gripper-box friction 0.15-0.5; online self-motion compensation. The reason, seen in the
+runs: ``K1 J^T (F - F_des)`` is a joint-space admittance. A missing expected force makes
+the arm move along ``J J^T (-F_des)``, i.e. further along the push direction (tilted by the
+arm's anisotropy), and an unexpected force makes it yield; neither moves the gripper
+sideways towards a box that overlaps its face by 1 cm, so it slides past; with the box
+straight ahead the catch-up works but is not needed, and high gains drive the gripper
+into the box (rigid contact, compliant 3 kN/m wrist) so that it bounces off.
+Generalization (§III-G), force RMSE (Fx, Fy) at C: interpolated GMR 0.56 N, LWR-RBF over the
+wrist angle 0.51 N, A's model alone 0.63 N, B's alone 0.97 N (Fy alone: interpolation 0.74
+N vs A's 0.60 N).
+
+Baxter (MuJoCo, ``sim.pushing_env`` as of this writing), K1 = 10: Default-No-Force 0.31 cm,
+Default-With-Force 8.6 cm, Misplaced-No-Force 6.0 cm, Misplaced-With-Force 7.0 cm; K1 = 0.3
+leaves the default at 0.37 cm. Generalization RMSE at C: interpolated GMR 1.23 N, LWR-RBF
+0.88 N, A alone 1.64 N, B alone 1.63 N.
 """
 
 from __future__ import annotations
