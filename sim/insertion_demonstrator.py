@@ -221,7 +221,7 @@ def demonstrate(
     # admittance parameters of the teacher's hand
     c_lat = 0.0003  # m/(N s): lateral yield rate (loop rate c_lat * servo stiffness < 100/s)
     k_aim = st.hand_stiffness * c_lat  # 1/s: pull to the aim -> stiffness K = k_aim / c_lat
-    c_rot = 0.05  # rad/(N m s)
+    c_rot = 0.01  # rad/(N m s): loop rate c_rot * wrist stiffness (~8e3 N m/rad) < 100/s
     k_tilt = 3.0  # 1/s
     c_ax = 0.0015  # m/(N s): axial yield rate while sliding
     c_press = 0.0003  # m/(N s): force control on the bottom

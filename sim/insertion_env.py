@@ -218,10 +218,10 @@ class InsertionEnv:
         World position of the hole's entry-plane centre (m); default per robot.
     contact_culling : bool, default=True
         Round holes only: before every physics step, switch off collision checks with the
-        64 chamfer and top-ring segments once the peg's full-radius part is below the
-        chamfer (tip more than a peg radius + 2 mm below it), where the peg cannot reach
-        them (a conservative broad phase, ~30 % of ``mj_step`` in the bore). The contact
-        set, and so the simulation, is identical with culling off (tested).
+        32 top-ring segments (inner face at bore radius + chamfer) once the peg's
+        full-radius part is below the chamfer (tip more than a peg radius + 2 mm below it),
+        where the peg cannot reach them (a conservative broad phase). The contact set, and
+        so the simulation, is identical with culling off (tested).
     """
 
     def __init__(
@@ -522,13 +522,13 @@ class InsertionEnv:
         if not on:
             return
         n = self.hole.n_segments
-        self._ring_ids = np.array(
-            [m.geom(f"hole_chamfer{i}").id for i in range(n)]
-            + [m.geom(f"hole_top{i}").id for i in range(n)]
-        )
+        # only the top ring (inner face at bore radius + chamfer): the chamfer's lower edge
+        # lies on the bore surface, so a peg touching the wall's top can touch it too
+        self._ring_ids = np.array([m.geom(f"hole_top{i}").id for i in range(n)])
         self._ring_on = True
-        # the capsule's hemispherical end is r tall: the rings stay on until its full-radius
-        # part is below the chamfer
+        # the capsule's hemispherical end is r tall: the ring stays on until the peg's
+        # full-radius part is below the chamfer; from then on the peg's lateral offset
+        # (< the radial gap plus the tilt over the bore) cannot reach bore radius + chamfer
         self._ring_depth = self.hole.chamfer + 0.5 * self.peg_diameter + 0.002
         self._entry_z = float(self.hole_entry_pose[2])
 
