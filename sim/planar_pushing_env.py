@@ -4,9 +4,18 @@ A three-joint planar arm (shoulder, elbow, wrist; all axes vertical) carries a c
 that pushes a 5 kg box (8 × 8 cm footprint) across a table with its side. The arm is
 position controlled and stiff, like a robot in joint position mode: each control tick a joint
 servo turns the commanded joint target (and optional feed-forward velocity) into a joint
-velocity, the joints integrate it, and the gripper -- a kinematic pymunk body -- is moved along
-with the forward kinematics by velocity, so pymunk resolves the contact with the box
-correctly. The box lies on the table with Coulomb support friction.
+velocity (saturated at the joint speed limits) and the joints integrate it. The gripper hangs
+on the arm's flange through a stiff spring-damper (3 kN/m, 30 N·m/rad, damping ratio 0.7),
+standing for Baxter's series-elastic compliance; its wrench is read from that spring like a
+wrist force/torque sensor, filtered (5 ms) and noisy (0.2 N). ``wrist_stiffness=None``
+makes the gripper a rigid kinematic body moved by velocity along the forward kinematics,
+its wrench then read from the contact impulses (impacts give force spikes of hundreds of
+newtons there). The box lies on the table with Coulomb support friction.
+
+Faults and protective stops: a non-finite state, a box faster than 3 m/s or a gripper-box
+penetration above 5 mm raise :class:`sim.faults.SimulationFault`; a contact force above
+120 N, a joint outside its limits or a following error above 0.3 rad raise
+:class:`sim.faults.SafetyStop`, each with the reason and the time.
 
 Frames and units
 ----------------
