@@ -454,6 +454,7 @@ class BaxterPushingEnv:
         self.wrench_noise = float(wrench_noise)
         self.sensor_tau = float(sensor_tau)
         self._alpha = self.control_dt / (self.sensor_tau + self.control_dt)
+        self._noise_scale = self.wrench_noise * np.array([1.0, 1.0, 1.0, 0.02, 0.02, 0.02])
         self.placement_noise = float(placement_noise)
         self.yaw_noise = float(yaw_noise)
         self.with_box = bool(with_box)
@@ -483,6 +484,7 @@ class BaxterPushingEnv:
         self._kv_over_kp = kv / kp
         self.effort_limits = EFFORT_LIMITS.copy()
         self._sat_level = self.effort_limits * (1.0 - 1e-9)
+        self._abs7 = np.empty(7)
         self._jac = np.zeros((6, m.nv))
         self._jjt = np.zeros((6, 6))
         self._eye6 = 1e-9 * np.eye(6)
@@ -624,15 +626,18 @@ class BaxterPushingEnv:
             mom = -t_w_about_e - np.cross(d.xipos[self._hand] - p_e, self._tool_weight)
             F = np.concatenate([f, mom])
         if self.wrench_noise > 0:
-            noise = self._rng.standard_normal(6) * self.wrench_noise
-            noise[3:] *= 0.02
-            F = F + noise
+            noise = self._rng.standard_normal(6)
+            noise *= self._noise_scale
+            F += noise  # F is a fresh array
         return F
 
     def _filtered_wrench(self, J: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
         F = self._estimate_wrench(J)
-        if self._alpha < 1.0:
-            F = self._wrench + self._alpha * (F - self._wrench)
+        if self._alpha < 1.0:  # F <- w + alpha (F - w), in place on the fresh F
+            w = self._wrench
+            F -= w
+            F *= self._alpha
+            F += w
         return F
 
     def _contact_with_box(self) -> bool:
@@ -723,7 +728,9 @@ class BaxterPushingEnv:
                     # the one at the state this step started from
                     J = self._obs.jacobian if self._n_sub == 1 else None
                     self._wrench = self._filtered_wrench(J)
-                sat = sat or bool((np.abs(d.qfrc_actuator[:7]) >= self._sat_level).any())
+                if not sat:
+                    np.abs(d.qfrc_actuator[:7], out=self._abs7)
+                    sat = bool((self._abs7 >= self._sat_level).any())
                 mujoco.mj_step1(m, d)
                 self.guard.check()
             self._saturated = sat
