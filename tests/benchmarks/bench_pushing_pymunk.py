@@ -13,8 +13,6 @@ from __future__ import annotations
 import statistics
 import time
 
-import numpy as np
-
 
 def _loop_rate(skill, repeats: int) -> float:
     from asm.coupling import ForceCoupling
@@ -29,7 +27,7 @@ def _loop_rate(skill, repeats: int) -> float:
         res = execute_push(env, skill.dmp, profile=prof, coupling=cp, settle=0.0)
         wall = time.perf_counter() - t0
         rates.append(res.t[-1] / wall)
-    return statistics.median(rates)
+    return float(statistics.median(rates))
 
 
 def _bare_rate(repeats: int, n_steps: int) -> float:
@@ -45,7 +43,7 @@ def _bare_rate(repeats: int, n_steps: int) -> float:
         for _ in range(n_steps):
             space.step(0.001)
         rates.append(n_steps * 0.001 / (time.perf_counter() - t0))
-    return statistics.median(rates)
+    return float(statistics.median(rates))
 
 
 def run(quick: bool = False) -> list[dict]:
@@ -75,4 +73,3 @@ if __name__ == "__main__":
             f"{row['benchmark']}: ours {row['ours']:.1f} {row['unit']}, bare pymunk "
             f"{row['peer']:.0f} {row['unit']}, ratio {row['ratio']:.3f} ({row['goal']})"
         )
-    _ = np
