@@ -86,7 +86,7 @@ def quat_exp(rotvec: ArrayLike) -> NDArray[np.float64]:
 
 def quat_to_matrix(q: ArrayLike) -> NDArray[np.float64]:
     """Rotation matrix of the unit quaternion ``q`` (w, x, y, z)."""
-    w, x, y, z = np.asarray(q, dtype=np.float64)
+    w, x, y, z = (float(v) for v in q)
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
@@ -164,10 +164,21 @@ def apply_offsets(pose: ArrayLike, dp: ArrayLike, drot: ArrayLike) -> NDArray[np
     ndarray of shape (7,)
         ``[p + dp, quat_exp(drot) * q]`` with the quaternion renormalised.
     """
-    pose = np.asarray(pose, dtype=np.float64)
-    q = quat_multiply(quat_exp(drot), pose[3:7])
-    q /= np.linalg.norm(q)
-    return np.concatenate([pose[:3] + np.asarray(dp, dtype=np.float64), q])
+    x, y, z, bw, bx, by, bz = (float(v) for v in pose)
+    dx, dy, dz = (float(v) for v in dp)
+    rx, ry, rz = (float(v) for v in drot)
+    angle = math.sqrt(rx * rx + ry * ry + rz * rz)
+    if angle < 1e-12:
+        aw, ax, ay, az = 1.0, 0.5 * rx, 0.5 * ry, 0.5 * rz
+    else:
+        k = math.sin(0.5 * angle) / angle
+        aw, ax, ay, az = math.cos(0.5 * angle), k * rx, k * ry, k * rz
+    qw = aw * bw - ax * bx - ay * by - az * bz
+    qx = aw * bx + ax * bw + ay * bz - az * by
+    qy = aw * by - ax * bz + ay * bw + az * bx
+    qz = aw * bz + ax * by - ay * bx + az * bw
+    n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    return np.array([x + dx, y + dy, z + dz, qw / n, qx / n, qy / n, qz / n])
 
 
 def _axis_gains(value: ArrayLike, name: str) -> NDArray[np.float64]:

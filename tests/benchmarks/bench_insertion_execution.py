@@ -1,0 +1,129 @@
+"""Adaptive LWR-4 insertion: simulated seconds per wall second with the whole controller.
+
+Run: ``python tests/benchmarks/bench_insertion_execution.py`` (or via ``run_all.py``).
+Medians over repeated runs in this process, interleaved.
+
+- One execution of the LWR-generalized skill at 13 cm with ``sim.insertion_execution.execute``
+  (Cartesian DMP step, the sensory model's profile, the rotated error of eqs. 14-15, the
+  admittance law, phase stopping, then ``InsertionEnv.step``: DLS IK, servos, physics at
+  1 kHz). Goal (issue 4): >= 10x real time. Peer: the same command sequence replayed through
+  ``InsertionEnv.step`` alone (no controller), i.e. what the environment costs by itself.
+- The controller's own time per tick (everything in ``execute`` except ``env.step``) next to
+  the environment's time per tick.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+DEPTH = 0.13
+
+
+def _skill():
+    from asm.skill import Skill
+    from sim.experiments.insertion import ExperimentConfig, _fit_models
+    from sim.insertion_demonstrator import record_library
+
+    lib = record_library("lwr4", "round", [0.14, 0.12], seed=0, n_jobs=1)
+    movement, models = _fit_models(lib, ("lwr",), None, ExperimentConfig())
+    return Skill(movement, models["lwr"], [DEPTH])
+
+
+def _execute(env, skill):
+    from sim.experiments.insertion import default_adapter
+    from sim.insertion_execution import execute
+
+    spent = {"env": 0.0}
+    sent = []
+    raw_step = env.step
+
+    def timed(pose):
+        sent.append(np.array(pose, dtype=float))
+        t = time.perf_counter()
+        out = raw_step(pose)
+        spent["env"] += time.perf_counter() - t
+        return out
+
+    env.step = timed
+    try:
+        t0 = time.perf_counter()
+        execute(env, skill, alpha_s=0.03, adapter=default_adapter("lwr4"), record=False)
+        wall = time.perf_counter() - t0
+    finally:
+        del env.step
+    n = len(sent)  # every control tick, the approach to the start pose included
+    return {
+        "rate": n * env.control_dt / wall,
+        "ctrl_us": (wall - spent["env"]) / n * 1e6,
+        "env_us": spent["env"] / n * 1e6,
+        "commands": np.array(sent),
+    }
+
+
+def _replay(env, commands):
+    env.reset()
+    t0 = time.perf_counter()
+    for p in commands:
+        env.step(p)
+    wall = time.perf_counter() - t0
+    return len(commands) * env.control_dt / wall
+
+
+def run(quick: bool = False) -> list[dict]:
+    from sim.insertion_env import InsertionEnv
+
+    repeat = 2 if quick else 5
+    skill = _skill()
+    env = InsertionEnv("lwr4", "round", depth=DEPTH)
+    first = _execute(env, skill)  # warm-up (plan caches) and the commands to replay
+    ex, rep = [], []
+    for _ in range(repeat):
+        ex.append(_execute(env, skill))
+        rep.append(_replay(env, first["commands"]))
+    rate = statistics.median(e["rate"] for e in ex)
+    peer = statistics.median(rep)
+    return [
+        {
+            "benchmark": f"LWR-4 adaptive insertion at {DEPTH * 100:.0f} cm: DMP + sensory model "
+            "+ eqs. 14-15 admittance + phase stopping + env at 1 kHz (peer: env.step alone "
+            "replaying the commands)",
+            "ours": rate,
+            "peer": peer,
+            "unit": "sim s / wall s",
+            "ratio": rate / peer,
+            "goal": ">= 10x real time",
+        },
+        {
+            "benchmark": "LWR-4 adaptive insertion per tick: controller (execute minus env.step)",
+            "ours": statistics.median(e["ctrl_us"] for e in ex),
+            "peer": None,
+            "unit": "µs / tick (wall)",
+            "ratio": None,
+            "goal": "orientation",
+        },
+        {
+            "benchmark": "LWR-4 adaptive insertion per tick: env.step (IK, servos, mj_step, "
+            "observation)",
+            "ours": statistics.median(e["env_us"] for e in ex),
+            "peer": None,
+            "unit": "µs / tick (wall)",
+            "ratio": None,
+            "goal": "orientation",
+        },
+    ]
+
+
+if __name__ == "__main__":
+    import sys
+
+    quick = "--quick" in sys.argv
+    for row in run(quick):
+        ratio = "—" if row["ratio"] is None else f"{row['ratio']:.3g}"
+        peer = "—" if row["peer"] is None else f"{row['peer']:.4g}"
+        print(
+            f"{row['benchmark']}: ours {row['ours']:.4g} {row['unit']}, peer {peer}, "
+            f"ratio {ratio} (goal {row['goal']})"
+        )
