@@ -570,7 +570,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quick", action="store_true")
     p.add_argument("--quiet", action="store_true")
     p.add_argument("--n-jobs", type=int, default=1, help="parallel processes for Table I")
+    p.add_argument(
+        "--wrench-source",
+        choices=("joint_torque", "wrist_sensor"),
+        default=None,
+        help="Baxter only: F from the joint torques (default) or a wrist F/T sensor",
+    )
     a = p.parse_args(argv)
+    if a.wrench_source is not None and a.env != "baxter":
+        p.error("--wrench-source: only for --env baxter")
+    env_kwargs = {"wrench_source": a.wrench_source} if a.wrench_source else None
     run_pushing_experiment(
         a.env,
         runs=a.runs,
@@ -581,6 +590,7 @@ def main(argv: list[str] | None = None) -> int:
         n_jobs=a.n_jobs,
         generalization=not a.no_generalization,
         K1_sweep=a.sweep,
+        env_kwargs=env_kwargs,
         quiet=a.quiet,
     )
     return 0
