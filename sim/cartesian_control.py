@@ -122,6 +122,8 @@ class DLSInverseKinematics:
         self._contiguous = bool(
             len(self.dofs) and np.all(np.diff(self.dofs) == 1) and np.all(np.diff(self.qidx) == 1)
         )
+        self._q0 = int(self.qidx[0]) if len(self.qidx) else 0
+        self._q1 = self._q0 + len(self.qidx)
 
     def forward(self, q: NDArray) -> None:
         """Set the kinematic copy to joint positions ``q`` and update positions/Jacobians."""
@@ -218,7 +220,10 @@ class DLSInverseKinematics:
         -------
         ndarray of shape (n,)
         """
-        self.data.qpos[self.qidx] = q
+        if self._contiguous:
+            self.data.qpos[self._q0 : self._q1] = q
+        else:
+            self.data.qpos[self.qidx] = q
         mujoco.mj_kinematics(self.model, self.data)
         err = self.pose_error(target)
         a = self._a
@@ -227,10 +232,12 @@ class DLSInverseKinematics:
         mujoco.mju_cholFactor(a, 0.0)
         mujoco.mju_cholSolve(self._y, a, err)
         dq = jac.T @ self._y
-        big = float(np.max(np.abs(dq)))
-        if big > self.max_step:
-            dq *= self.max_step / big
-        return q + dq
+        if float(dq @ dq) > self.max_step * self.max_step:  # cheap test before the max
+            big = float(np.abs(dq).max())
+            if big > self.max_step:
+                dq *= self.max_step / big
+        dq += q
+        return dq
 
     def solve(
         self,

@@ -329,6 +329,9 @@ class InsertionEnv:
         ps = d0.site_xpos[self._ft_site]
         self._r_sensor_from_tcp = rs.T @ (ps - d0.site_xpos[self._tcp])  # tool frame
         self._com_from_sensor = rs.T @ (d0.subtree_com[tool] - ps)
+        self._g_list = [float(v) for v in self._g]
+        self._com_list = [float(v) for v in self._com_from_sensor]
+        self._rtip_list = [float(v) for v in self._r_sensor_from_tcp]
         fc = float(ft_cutoff)
         if not (np.isfinite(fc) and 0 < fc < 0.5 / PHYSICS_DT):
             raise ValueError(f"ft_cutoff: expected 0 < ft_cutoff < 500 Hz, got {ft_cutoff!r}")
@@ -466,23 +469,34 @@ class InsertionEnv:
 
     def _tool_wrench(self, raw: NDArray) -> tuple[NDArray, NDArray]:
         """Environment-on-peg wrench (tool frame, about the peg tip) and its world version."""
-        rmat = self.data.site_xmat[self._ft_site].reshape(3, 3)
-        gx, gy, gz = rmat.T @ self._g  # gravity in the tool frame
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self.data.site_xmat[self._ft_site].tolist()
+        g0, g1, g2 = self._g_list
         mt = self._tool_mass
-        cx, cy, cz = self._com_from_sensor
-        rx, ry, rz = self._r_sensor_from_tcp
+        gx = (r00 * g0 + r10 * g1 + r20 * g2) * mt  # m g in the tool frame (R^T g)
+        gy = (r01 * g0 + r11 * g1 + r21 * g2) * mt
+        gz = (r02 * g0 + r12 * g1 + r22 * g2) * mt
+        cx, cy, cz = self._com_list
+        rx, ry, rz = self._rtip_list
+        s0, s1, s2, s3, s4, s5 = raw.tolist()
         # force of the parent on the tool is R f_s (world): F_env = -f_s - m g (tool frame)
-        fx = -raw[0] - mt * gx
-        fy = -raw[1] - mt * gy
-        fz = -raw[2] - mt * gz
+        fx = -s0 - gx
+        fy = -s1 - gy
+        fz = -s2 - gz
         # moment about the sensor: -tau_s - c x (m g); shifted to the tip: + r x F
-        mx = -raw[3] - mt * (cy * gz - cz * gy) + (ry * fz - rz * fy)
-        my = -raw[4] - mt * (cz * gx - cx * gz) + (rz * fx - rx * fz)
-        mz = -raw[5] - mt * (cx * gy - cy * gx) + (rx * fy - ry * fx)
+        mx = -s3 - (cy * gz - cz * gy) + (ry * fz - rz * fy)
+        my = -s4 - (cz * gx - cx * gz) + (rz * fx - rx * fz)
+        mz = -s5 - (cx * gy - cy * gx) + (rx * fy - ry * fx)
         w = np.array([fx, fy, fz, mx, my, mz])
-        ww = np.empty(6)
-        ww[:3] = rmat @ w[:3]
-        ww[3:] = rmat @ w[3:]
+        ww = np.array(
+            [
+                r00 * fx + r01 * fy + r02 * fz,
+                r10 * fx + r11 * fy + r12 * fz,
+                r20 * fx + r21 * fy + r22 * fz,
+                r00 * mx + r01 * my + r02 * mz,
+                r10 * mx + r11 * my + r12 * mz,
+                r20 * mx + r21 * my + r22 * mz,
+            ]
+        )
         return w, ww
 
     def _filter_init(self, x: NDArray) -> None:
@@ -661,38 +675,38 @@ class InsertionEnv:
         self._q_cmd = q_new
         sd = d.sensordata
         a0, a1 = self._sadr_f, self._sadr_f + 6
-        filt = self._filt
-        ffilter = self._filter
         ctrl = d.ctrl
-        qvel = d.qvel
-        vmax = lim.max_joint_speed
         n_sub = self._n_sub
-        fpre = self._force_prefilter**2
-        tpre = (0.5 * lim.max_torque) ** 2
-        guard = self.guard
-        cull = self._cull if self._cull_on else None
-        dq = (q_new - q_prev) / n_sub if n_sub > 1 else None
-        for k in range(n_sub):
-            if dq is None:
-                ctrl[:n] = q_new
-            else:
-                ctrl[:n] = q_prev + (k + 1) * dq
-            if cull is not None:
-                cull()
+        if n_sub == 1:  # fast path (1 kHz control): the tick-level checks below cover it
+            ctrl[:n] = q_new
+            if self._cull_on:
+                self._cull()
             mujoco.mj_step(m, d)
-            guard.check()
-            ffilter(sd[a0:a1])
-            if n_sub == 1:
-                continue  # the tick-level check below sees the same sample
-            f = filt[:3]
-            tq = filt[3:]
-            if float(f @ f) > fpre or float(tq @ tq) > tpre:
-                w, _ = self._tool_wrench(filt)
-                reason = lim.violation(wrench=w)
-                if reason is not None:
-                    self._stop(reason)
-            if n_sub > 1 and (np.abs(qvel[:n]) > vmax).any():
-                self._stop(lim.violation(qd=qvel[:n]) or "joint speed limit")
+            self.guard.check()
+            self._filter(sd[a0:a1])
+        else:
+            filt = self._filt
+            qvel = d.qvel
+            vmax = lim.max_joint_speed
+            fpre = self._force_prefilter**2
+            tpre = (0.5 * lim.max_torque) ** 2
+            dq = (q_new - q_prev) / n_sub
+            for k in range(n_sub):
+                ctrl[:n] = q_prev + (k + 1) * dq
+                if self._cull_on:
+                    self._cull()
+                mujoco.mj_step(m, d)
+                self.guard.check()
+                self._filter(sd[a0:a1])
+                f = filt[:3]
+                tq = filt[3:]
+                if float(f @ f) > fpre or float(tq @ tq) > tpre:
+                    w, _ = self._tool_wrench(filt)
+                    reason = lim.violation(wrench=w)
+                    if reason is not None:
+                        self._stop(reason)
+                if (np.abs(qvel[:n]) > vmax).any():
+                    self._stop(lim.violation(qd=qvel[:n]) or "joint speed limit")
         obs = self._observe()
         self._log.append(obs)
         w = obs.wrench

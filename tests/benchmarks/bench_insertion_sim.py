@@ -78,7 +78,16 @@ def _replay(env: InsertionEnv, poses: np.ndarray, split: bool = False):
             raw_step(m, d)
             timers["mj_step"] += time.perf_counter() - t
 
+        ik_step_j = env.ik.step_with_jacobian
+
+        def timed_ik_j(*a):
+            t = time.perf_counter()
+            out = ik_step_j(*a)
+            timers["ik"] += time.perf_counter() - t
+            return out
+
         env.ik.step = timed_ik
+        env.ik.step_with_jacobian = timed_ik_j
         mujoco.mj_step = timed_step
     try:
         t0 = _clocks()
@@ -90,6 +99,7 @@ def _replay(env: InsertionEnv, poses: np.ndarray, split: bool = False):
         if split:
             mujoco.mj_step = raw_step
             del env.ik.step
+            del env.ik.step_with_jacobian
     n = len(poses) - 1
     per_tick = {k: v / n * 1e6 for k, v in timers.items()}
     per_tick["total"] = total / n * 1e6
