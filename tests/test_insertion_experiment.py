@@ -118,3 +118,15 @@ def test_cli_rejects_unknown_scheme(capsys):
     with pytest.raises(SystemExit):
         main(["--scheme", "impedance", "--out", "unused"])
     assert "invalid choice" in capsys.readouterr().err
+
+
+def test_cli_robot_and_peg_selection():
+    from sim.experiments.insertion import ROBOTS_PEGS, _robots_pegs_from
+
+    assert _robots_pegs_from(None, None) == ROBOTS_PEGS
+    assert _robots_pegs_from(["lwr4"], None) == (("lwr4", "round"), ("lwr4", "square"))
+    assert _robots_pegs_from(["ur5", "lwr4"], ["round"]) == (("ur5", "round"), ("lwr4", "round"))
+    with pytest.raises(ValueError, match="--peg"):
+        _robots_pegs_from(["ur5"], ["round", "square"])
+    with pytest.raises(ValueError, match="--peg"):
+        _robots_pegs_from(None, ["round"])

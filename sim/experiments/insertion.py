@@ -495,6 +495,72 @@ def _write_table(rows: list[dict], stem: Path) -> None:
 
 
 # --------------------------------------------------------------------------------------------
+_CLI_MODELS = {
+    "lwr": None,
+    "nearest": ("asm.baselines", "NearestDemoRegressor", {}),
+    "stored": ("asm.baselines", "StoredProfileRegressor", {}),
+    "hmm-gmr": ("asm.hmm_gmr", "HMMGMRRegressor", {"random_state": 0}),
+    "interp-gmr": (
+        "asm.interpolated_gmr",
+        "InterpolatedGMRRegressor",
+        {"random_state": 0, "outside": "clamp"},
+    ),
+}
+
+
+def _robots_pegs_from(robots, pegs) -> tuple:
+    if not robots:
+        if pegs:
+            raise ValueError("--peg: give --robot as well")
+        return ROBOTS_PEGS
+    robots = list(robots)
+    if not pegs:
+        out = []
+        for r in robots:
+            out += [rp for rp in ROBOTS_PEGS if rp[0] == r] or [(r, "round")]
+        return tuple(out)
+    pegs = list(pegs)
+    if len(pegs) == 1:
+        pegs = pegs * len(robots)
+    if len(pegs) != len(robots):
+        raise ValueError(
+            f"--peg: expected one peg or one per --robot ({len(robots)}), got {len(pegs)}"
+        )
+    return tuple(zip(robots, pegs, strict=True))
+
+
+def main_from_cli(args: argparse.Namespace, out: Path) -> list[dict]:
+    """Run the experiment from the ``asm insertion`` command's arguments (see :mod:`sim.cli`)."""
+    import importlib
+
+    methods = tuple(m.strip() for m in str(args.methods).split(",") if m.strip())
+    model_name = getattr(args, "model", "lwr") or "lwr"
+    if model_name not in _CLI_MODELS:
+        raise ValueError(f"--model: unknown model {model_name!r}; choose from {list(_CLI_MODELS)}")
+    spec = _CLI_MODELS[model_name]
+    sensory = None
+    if spec is not None:
+        module, cls, kw = spec
+        sensory = getattr(importlib.import_module(module), cls)(**kw)
+    kwargs: dict[str, Any] = {}
+    if getattr(args, "library_depths", None):
+        kwargs["library_depths"] = tuple(args.library_depths)
+    if getattr(args, "eval_depths", None):
+        kwargs["eval_depths"] = tuple(args.eval_depths)
+    return run_insertion_experiment(
+        robots_pegs=_robots_pegs_from(getattr(args, "robot", None), getattr(args, "peg", None)),
+        methods=methods,
+        scheme=args.scheme,
+        sensory_model=sensory,
+        n_jobs=int(getattr(args, "jobs", 1)),
+        out=out,
+        quick=bool(getattr(args, "quick", False)),
+        quiet=bool(getattr(args, "quiet", False) or getattr(args, "json", False)),
+        seed=int(getattr(args, "seed", 0)),
+        **kwargs,
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="python -m sim.experiments.insertion",
