@@ -359,8 +359,10 @@ def _figures(
     import matplotlib.pyplot as plt
 
     names = skill.channels
-    # Fig. 3: predicted vs measured in the misplaced conditions
-    fig, axes = plt.subplots(2, len(names), figsize=(4 * len(names), 6), sharex=True)
+    # Fig. 3: predicted vs measured in the misplaced conditions (rows 1-2), and the gripper
+    # position against the taught one (row 3, seed 002 Fig. 3c-d)
+    ncol = max(len(names), 2)
+    fig, axes = plt.subplots(3, ncol, figsize=(4 * ncol, 8.5), sharex=True)
     for row, cond in enumerate(("Misplaced-No-Force", "Misplaced-With-Force")):
         for res in results.get(cond, []):
             t = res.t
@@ -377,6 +379,27 @@ def _figures(
                         alpha=0.2,
                     )
                 ax.set_title(f"{cond}: {c}", fontsize=9)
+    taught = skill.raw[0]
+    for j, lab in enumerate(("x", "y")):
+        ax = axes[2, j]
+        if len(taught.ee_path) > 1:
+            n = min(len(taught.t), len(taught.ee_path) - 1)
+            ax.plot(taught.t[:n], taught.ee_path[1 : n + 1, j], "r--", lw=1.2, label="taught")
+        for cond, col in (("Misplaced-No-Force", "tab:gray"), ("Misplaced-With-Force", "tab:blue")):
+            for i, res in enumerate(results.get(cond, [])):
+                n = min(len(res.t), len(res.ee_path) - 1)
+                if n > 0:
+                    ax.plot(
+                        res.t[:n],
+                        res.ee_path[1 : n + 1, j],
+                        color=col,
+                        lw=0.8,
+                        label=cond if i == 0 else None,
+                    )
+        ax.set_title(f"gripper {lab} (m)", fontsize=9)
+        ax.legend(fontsize=7)
+    for ax in axes[2, 2:]:
+        ax.axis("off")
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
     axes[0, 0].set_ylabel("N / N·m (blue measured, red predicted)")
