@@ -373,7 +373,7 @@ class InsertionEnv:
         nominal[2] += self.start_height
         q0, res = self.ik.solve(desc.home, nominal, lower=desc.lower, upper=desc.upper)
         if res > 1e-8:
-            raise RuntimeError(f"pre-insertion pose unreachable (IK residual {res:.3g})")
+            raise ValueError(f"hole_entry: pre-insertion pose unreachable (IK residual {res:.3g})")
         self.q_preinsertion = q0
         self._rng = np.random.default_rng(self.seed)
         self._raw = np.zeros(6)

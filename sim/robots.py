@@ -17,7 +17,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from sim.models import model_path
 
-__all__ = ["ROBOTS", "RobotDescription", "forward_kinematics", "get_robot"]
+__all__ = [
+    "ROBOTS",
+    "RobotDescription",
+    "forward_kinematics",
+    "get_robot",
+    "preinsertion_configuration",
+]
 
 
 @dataclass(frozen=True)
@@ -162,3 +168,42 @@ def forward_kinematics(
     if sid < 0:
         raise ValueError(f"site: no site named {sname!r} in {desc.model_file}")
     return d.site_xpos[sid].copy(), d.site_xmat[sid].reshape(3, 3).copy()
+
+
+def preinsertion_configuration(
+    robot: str | RobotDescription,
+    hole_entry: ArrayLike | None = None,
+    height: float = 0.005,
+) -> NDArray[np.float64]:
+    """Joint positions with the peg tip ``height`` above the hole entry, pointing down.
+
+    Solved by damped least squares from the robot's ``home`` configuration; the tool frame
+    (site ``tcp``) is then aligned with the world (identity orientation).
+
+    Parameters
+    ----------
+    robot : {"lwr4", "ur5"} or RobotDescription
+    hole_entry : array-like of shape (3,), optional
+        World position of the entry-plane centre (m); default ``robot.hole_entry``.
+    height : float, default=0.005
+        Peg tip above the entry plane (m).
+
+    Returns
+    -------
+    ndarray of shape (n_joints,)
+    """
+    from sim.cartesian_control import DLSInverseKinematics
+
+    desc = get_robot(robot)
+    entry = desc.hole_entry if hole_entry is None else np.asarray(hole_entry, dtype=np.float64)
+    if entry.shape != (3,) or not np.all(np.isfinite(entry)):
+        raise ValueError(f"hole_entry: expected 3 finite coordinates (m), got {hole_entry!r}")
+    m = _kin_model(desc.name)
+    qidx = [int(m.joint(n).qposadr[0]) for n in desc.joint_names]
+    didx = [int(m.joint(n).dofadr[0]) for n in desc.joint_names]
+    ik = DLSInverseKinematics(m, "tcp", didx, qidx, damping=1e-3)
+    target = np.array([entry[0], entry[1], entry[2] + float(height), 1.0, 0.0, 0.0, 0.0])
+    q, res = ik.solve(desc.home, target, lower=desc.lower, upper=desc.upper)
+    if res > 1e-8:
+        raise ValueError(f"hole_entry: pre-insertion pose unreachable (IK residual {res:.3g})")
+    return q

@@ -7,7 +7,7 @@ import pytest
 
 from sim.faults import PhysicsGuard
 from sim.insertion_env import InsertionEnv
-from sim.robots import ROBOTS, forward_kinematics, get_robot
+from sim.robots import ROBOTS, forward_kinematics, get_robot, preinsertion_configuration
 
 
 def _dh(theta, d, a, alpha):
@@ -129,3 +129,16 @@ def test_scene_stable_under_random_joint_targets(robot, peg):
             guard.check()  # raises SimulationFault on any MuJoCo warning or blow-up
     assert np.all(np.isfinite(d.qpos))
     assert d.time == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_preinsertion_configuration_puts_the_tip_above_the_hole(name):
+    desc = get_robot(name)
+    q = preinsertion_configuration(name, height=0.005)
+    assert np.all(q >= desc.lower) and np.all(q <= desc.upper)
+    p, r = forward_kinematics(name, q, site="tcp")
+    np.testing.assert_allclose(p, desc.hole_entry + np.array([0, 0, 0.005]), atol=1e-9)
+    np.testing.assert_allclose(r, np.eye(3), atol=1e-8)
+    # the peg points down: the flange is a peg length above the tip
+    pf, _ = forward_kinematics(name, q)
+    np.testing.assert_allclose(pf - p, [0, 0, desc.peg_length], atol=1e-9)

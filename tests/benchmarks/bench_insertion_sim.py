@@ -10,7 +10,8 @@ repeated runs in this process, interleaved so that load changes hit all variants
 - The same insertion replayed open loop through ``InsertionEnv.step`` (pose targets ->
   IK -> servos), with the per-tick time split into the IK, ``mj_step`` and the rest of the
   environment (observation, wrench, checks, contact culling).
-- The replay with contact culling off (what the 32 capsule-box narrow-phase tests cost).
+- The replay with contact culling off (the 32 top-ring segments kept in the collision
+  checks while the peg is in the bore).
 
 Every rate is given per wall second and per CPU second of this process
 (``time.process_time``), which stays meaningful when other jobs share the cores.
