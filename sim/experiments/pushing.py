@@ -28,7 +28,8 @@ Misplaced-With-Force 17.2 cm (3/3 slipped). The coupling does not make the defau
 reproduced. What was tried (all measured, none helped): the push starting frontally (+x,
 along the misplacement; the box is then caught without coupling, misplaced error < 1 cm, and
 K1 >= 3 makes it worse by impact and bounce), laterally curving left or right, diagonally;
-K1 from 0.3 to 100; coupling on (Fx, Fy) only or (Fx, Fy, Mz); gripper widths 1-4 cm;
+K1 from 0.3 to 100; coupling on (Fx, Fy, Mz), (Fx, Fy), (Fy, Mz), Fx or Fy alone (the best:
+Fy alone, K1 = 100-1000, misplaced 14 cm, -20 %, default 0.8-1.6 cm); gripper widths 1-4 cm;
 gripper-box friction 0.15-0.5; online self-motion compensation. The reason, seen in the
 runs: ``K1 J^T (F - F_des)`` is a joint-space admittance. A missing expected force makes
 the arm move along ``J J^T (-F_des)``, i.e. further along the push direction (tilted by the
