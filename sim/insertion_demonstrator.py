@@ -22,6 +22,7 @@ in the tool frame (environment on peg, see :mod:`sim.insertion_env`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -143,19 +144,6 @@ def _quat_from_rotvec(v: np.ndarray) -> np.ndarray:
     return np.concatenate([[np.cos(0.5 * a)], np.sin(0.5 * a) * v / a])
 
 
-def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return np.array(
-        [
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ]
-    )
-
-
 def demonstrate(
     robot: str = "lwr4",
     peg: str = "round",
@@ -217,7 +205,7 @@ def demonstrate(
     drift_dir = off / max(float(np.linalg.norm(off)), 1e-12)
     q_bias = _quat_from_rotvec(np.array([st.tilt[0], st.tilt[1], 0.0]))
     cmd = obs.tcp_pose.copy()
-    cmd_q = cmd[3:].copy()
+    cmd_q = tuple(cmd[3:].tolist())
     # admittance parameters of the teacher's hand
     c_lat = 0.0003  # m/(N s): lateral yield rate (loop rate c_lat * servo stiffness < 100/s)
     k_aim = st.hand_stiffness * c_lat  # 1/s: pull to the aim -> stiffness K = k_aim / c_lat
@@ -232,26 +220,41 @@ def demonstrate(
     tick = 0
     paused_done = st.pause_at < 0
     pause_left = st.pause_time
+    qb_w, qb_x, qb_y, qb_z = q_bias.tolist()
+    aim0x, aim0y = aim0.tolist()
+    dirx, diry = drift_dir.tolist()
     while True:
-        w = obs.wrench_world
-        f = w[:3]
+        fx, fy, fz, mx, my, mz = obs.wrench_world.tolist()
+        f = (fx, fy, fz)
         t = obs.t
         if start_tick is None and (
-            env.in_contact or float(np.linalg.norm(w[:3])) > contact_threshold
+            env.in_contact or math.sqrt(fx * fx + fy * fy + fz * fz) > contact_threshold
         ):
             start_tick = tick
         tip_z = obs.tcp_pose[2]
         remaining = tip_z - bottom_z
-        # lateral hand compliance
-        aim = aim0 + drift_dir * (st.drift * max(obs.insertion_depth, 0.0))
-        cmd[:2] += dt * (c_lat * f[:2] + k_aim * (aim - cmd[:2]))
-        # rotational compliance around the tilted hand
-        werr = _qmul(q_bias, np.array([cmd_q[0], -cmd_q[1], -cmd_q[2], -cmd_q[3]]))
-        if werr[0] < 0:
-            werr = -werr
-        omega = c_rot * w[3:] + k_tilt * 2.0 * werr[1:]
-        cmd_q = _qmul(_quat_from_rotvec(omega * dt), cmd_q)
-        cmd_q /= np.linalg.norm(cmd_q)
+        # lateral hand compliance around the (drifting) aim
+        shift = st.drift * max(obs.insertion_depth, 0.0)
+        cmd[0] += dt * (c_lat * fx + k_aim * (aim0x + dirx * shift - cmd[0]))
+        cmd[1] += dt * (c_lat * fy + k_aim * (aim0y + diry * shift - cmd[1]))
+        # rotational compliance around the tilted hand: omega = c_rot M + k_tilt log(qb q*)
+        cw, cx, cy, cz = cmd_q
+        ew = qb_w * cw + qb_x * cx + qb_y * cy + qb_z * cz  # q_bias * conj(cmd_q)
+        ex = -qb_w * cx + qb_x * cw - qb_y * cz + qb_z * cy
+        ey = -qb_w * cy + qb_x * cz + qb_y * cw - qb_z * cx
+        ez = -qb_w * cz - qb_x * cy + qb_y * cx + qb_z * cw
+        sgn = 2.0 * k_tilt if ew >= 0 else -2.0 * k_tilt
+        ox = c_rot * mx + sgn * ex
+        oy = c_rot * my + sgn * ey
+        oz = c_rot * mz + sgn * ez
+        # cmd_q <- exp(omega dt / 2) * cmd_q (first order; renormalised)
+        hx, hy, hz = 0.5 * dt * ox, 0.5 * dt * oy, 0.5 * dt * oz
+        nw = cw - hx * cx - hy * cy - hz * cz
+        nx = cx + hx * cw + hy * cz - hz * cy
+        ny = cy - hx * cz + hy * cw + hz * cx
+        nz = cz + hx * cy - hy * cx + hz * cw
+        inv = 1.0 / math.sqrt(nw * nw + nx * nx + ny * ny + nz * nz)
+        cmd_q = (nw * inv, nx * inv, ny * inv, nz * inv)
         # axial
         if phase == "approach":
             # the hand yields to the chamfer's reaction as well
@@ -259,7 +262,7 @@ def demonstrate(
             if obs.insertion_depth > 0.004:
                 phase = "insert"
         if phase == "insert":
-            wob = np.sin(2 * np.pi * st.wobble_freq * t + st.wobble_phase)
+            wob = math.sin(2 * math.pi * st.wobble_freq * t + st.wobble_phase)
             v = st.speed * (1.0 + st.speed_wobble * wob)
             if remaining < st.slow_zone:
                 v *= max(0.12, remaining / st.slow_zone)
