@@ -108,6 +108,8 @@ class ExecutionResult:
         The execution as a Cartesian recording (pose, wrench in the tool frame).
     wall_time : float
         Wall-clock time of the execution (s).
+    info : dict
+        Free labels added by the caller (e.g. robot, peg, depth, method in the experiment).
     """
 
     scheme: str
@@ -343,8 +345,8 @@ def execute(
     torque_weight : float, default=10.0
         Weight of the torque error in the phase-stopping error (N per N·m).
     adapter : AdmittanceAdapter, optional
-        The admittance law of the cartesian scheme (default ``AdmittanceAdapter()``). ``None``
-        with ``scheme="joint_coupling"`` means no Cartesian offsets.
+        The admittance law of the cartesian scheme (default ``AdmittanceAdapter()``); it is
+        reset here. The joint scheme does not use it (its adaptation is the coupling term).
     feedforward : IterativeOffsetLearner, optional
         Learned offsets added over the phase (cartesian scheme). It is *not* updated here:
         call ``feedforward.update(result.progress, result.adapter_offsets)`` after the run.
@@ -554,7 +556,7 @@ def execute(
         success=success,
         stop_reason=stop_reason,
         protective_stop=protective,
-        n_saturated=int(adapter.n_saturated_) if adapter is not None else 0,
+        n_saturated=int(adapter.n_saturated_) if jdmp is None else 0,
         wall_time=time.perf_counter() - wall0,
     )
     if record and n >= 2:
