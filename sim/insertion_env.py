@@ -16,10 +16,18 @@ Frames and conventions
   downward slide also gives ``Fz > 0``.
 
 Control: :meth:`InsertionEnv.step` takes a tool pose target for one control period; damped
-least squares IK (on the commanded joint positions, one iteration per period at 1 kHz) turns
-it into joint position targets for the robot's high-gain joint servos (MuJoCo position
-actuators). Physics runs at 1 ms; at control rates below 1 kHz the joint targets are
-interpolated linearly over the period, as a robot controller interpolates streamed targets.
+least squares IK turns it into joint position targets for the robot's high-gain joint servos
+(MuJoCo position actuators). The pose error is taken at the *commanded* joint positions (so
+a target inside an obstacle yields a contact force set by the servo stiffness, as on a
+position-controlled robot); at 1 kHz one DLS iteration per period uses the Jacobian of the
+last observation, at lower rates three iterations on the commanded configuration. Physics
+runs at 1 ms; at control rates below 1 kHz the joint targets are interpolated linearly over
+the period, as a robot controller interpolates streamed targets. The F/T reading is
+filtered at the physics rate (first order, 15 Hz by default).
+
+Speed: about 85-100 µs of CPU per 1 kHz tick on this machine (``mj_step`` about 33 µs of it),
+i.e. 10-12x real time for the environment alone; see
+``tests/benchmarks/bench_insertion_sim.py``.
 
 Faults: after every ``mj_step`` a :class:`sim.faults.PhysicsGuard` checks MuJoCo's warning
 counters and the state (raises :class:`sim.faults.SimulationFault`); safety limits (force and
