@@ -230,3 +230,16 @@ def test_ft_filter_matches_the_reference_filter(kind):
     np.testing.assert_allclose(np.array(out), ref, atol=1e-10)
     with pytest.raises(ValueError, match="ft_filter"):
         InsertionEnv(depth=0.04, ft_filter="kalman")
+
+
+def test_seeded_pre_insertion_variability():
+    env = InsertionEnv(depth=0.04, seed=5, init_offset_std=1e-3, init_tilt_std=0.01)
+    a = env.reset().tcp_pose
+    b = env.reset().tcp_pose
+    assert np.linalg.norm(a[:2] - b[:2]) > 1e-5  # a new draw at every reset
+    again = InsertionEnv(depth=0.04, seed=5, init_offset_std=1e-3, init_tilt_std=0.01)
+    np.testing.assert_allclose(again.reset().tcp_pose, a, atol=1e-12)  # reproducible
+    off = a[:2] - env.hole_entry_pose[:2]
+    assert np.linalg.norm(off) < 5e-3
+    tilt = 2 * np.arccos(min(1.0, abs(a[3])))
+    assert 1e-4 < tilt < 0.05
