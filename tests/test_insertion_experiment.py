@@ -94,6 +94,7 @@ def test_small_real_run_writes_tables_and_figures(tmp_path):
         # the LWR run is measured against its own reference: the two RMSE columns agree
         assert lwr["force_rmse_vs_lwr_N"] == pytest.approx(lwr["force_rmse_N"], rel=1e-9)
         assert lwr["reference_gap_N"] == pytest.approx(0.0, abs=1e-9)
+        assert 0 < lwr["prediction_rmse_N"] < 10  # against a held-out demonstration
     with open(tmp_path / "insertion_results.csv") as f:
         table = list(csv.DictReader(f))
     assert len(table) == 4 and {t["method"] for t in table} == {"lwr", "nearest"}
@@ -130,3 +131,21 @@ def test_cli_robot_and_peg_selection():
         _robots_pegs_from(["ur5"], ["round", "square"])
     with pytest.raises(ValueError, match="--peg"):
         _robots_pegs_from(None, ["round"])
+
+
+def test_prediction_rmse_known_answer():
+    from asm.data import Demonstration
+    from sim.experiments.insertion import prediction_rmse
+
+    t = np.linspace(0.0, 2.0, 201)
+    w = np.zeros((t.size, 6))
+    w[:, 2] = 4.0 * t  # Fz ramps 0 -> 8 N, progress s = t / 2
+    demo = Demonstration(t, np.zeros((t.size, 1)), w)
+
+    def p(s):
+        out = np.zeros((np.size(s), 6))
+        out[:, 2] = 8.0 * np.asarray(s) + 3.0  # 3 N too high everywhere
+        out[:, 0] = 4.0  # and 4 N sideways
+        return out
+
+    assert prediction_rmse(p, demo) == pytest.approx(5.0)

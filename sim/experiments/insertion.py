@@ -268,6 +268,7 @@ def run_insertion_experiment(
     ilc_depth: float = FIG_DEPTH,
     figures: bool = True,
     fig_depth: float = FIG_DEPTH,
+    heldout: bool = True,
     seed: int = 0,
 ) -> list[dict]:
     """Run the experiment and write the tables and figures.
@@ -308,6 +309,11 @@ def run_insertion_experiment(
         Write the figures.
     fig_depth : float, default=0.13
         Query depth of Figs. 3-8 (m); must be one of ``eval_depths`` for Figs. 7-8.
+    heldout : bool, default=True
+        Also record one demonstration per evaluation depth (same teacher session, new
+        variability) and report each method's offline prediction error against it
+        (``prediction_rmse_N``): how well the reference itself predicts the forces of an
+        insertion at that depth, separately from how well the execution tracks it.
     seed : int, default=0
         Seed of the demonstrator's variability.
 
@@ -368,15 +374,37 @@ def run_insertion_experiment(
     if cfg.ilc_repetitions > 0:
         for (robot, peg), (movement, models) in fitted.items():
             ilc_tasks.append((robot, peg, cfg.ilc_depth, movement, models["lwr"], cfg))
-    all_tasks = [("exec", t) for t in tasks] + [("ilc", t) for t in ilc_tasks]
+    # held-out demonstrations by the same teacher at the evaluation depths: the yardstick of
+    # the offline prediction error of each method's force profile
+    heldout_tasks = []
+    if heldout:
+        for robot, peg in fitted:
+            for k, h in enumerate(cfg.eval_depths):
+                heldout_tasks.append((robot, peg, h, cfg.seed, k))
+    all_tasks = (
+        [("exec", t) for t in tasks]
+        + [("ilc", t) for t in ilc_tasks]
+        + [("heldout", t) for t in heldout_tasks]
+    )
     results = _parallel(_dispatch, all_tasks, n_jobs, quiet, "insertions")
     exec_results = [r for kind, r in zip(all_tasks, results, strict=True) if kind[0] == "exec"]
     ilc_results = [r for kind, r in zip(all_tasks, results, strict=True) if kind[0] == "ilc"]
+    heldout_demos = {
+        (t[0], t[1], t[2]): r
+        for (kind, t), r in zip(all_tasks, results, strict=True)
+        if kind == "heldout"
+    }
 
     rows = []
     for res in exec_results:
         movement, models = fitted[(res.info["robot"], res.info["peg"])]
-        rows.append(_row(res, models["lwr"].profile([res.info["depth"]])))
+        row = _row(res, models["lwr"].profile([res.info["depth"]]))
+        demo = heldout_demos.get((res.info["robot"], res.info["peg"], res.info["depth"]))
+        if demo is not None:
+            row["prediction_rmse_N"] = prediction_rmse(
+                models[res.info["method"]].profile([res.info["depth"]]), demo
+            )
+        rows.append(row)
     ilc_rows = []
     for runs in ilc_results:
         for res in runs:
@@ -405,7 +433,31 @@ def run_insertion_experiment(
 def _dispatch(kind, task):
     if kind == "exec":
         return _run_one(*task)
+    if kind == "heldout":
+        return _heldout_demo(*task)
     return _ilc_run(*task)
+
+
+def _heldout_demo(robot: str, peg: str, depth: float, seed: int, k: int):
+    """A demonstration at an evaluation depth by the library's teacher (same session habits).
+
+    The library's demonstration ``i`` uses seed ``seed * 1000 + i``; held-out ones use
+    ``seed * 1000 + 500 + k``, so their human-like variability is new.
+    """
+    from sim.insertion_demonstrator import demonstrate
+
+    return demonstrate(robot, peg, depth, int(seed) * 1000 + 500 + k, habit_seed=int(seed))
+
+
+def prediction_rmse(profile, demo) -> float:
+    """Offline force prediction error ``sqrt(mean_s ||p(s) - F_demo(s)||^2)`` (N).
+
+    ``profile`` is a method's reference ``p(s)``; ``demo`` a held-out demonstration, compared
+    at its own progress values ``s = t / T``.
+    """
+    pred = np.asarray(profile(np.asarray(demo.progress)))
+    d = pred[:, :3] - np.asarray(demo.wrench)[:, :3]
+    return float(np.sqrt(np.mean(np.sum(d**2, axis=1))))
 
 
 # --------------------------------------------------------------------------------------------
@@ -436,6 +488,8 @@ def summarize(rows: list[dict], ilc_rows: list[dict] | None = None) -> list[dict
             row[f"rmse_vs_lwr_{m}_N"] = float(np.mean([r["force_rmse_vs_lwr_N"] for r in rs]))
             if m != "lwr":
                 row[f"reference_gap_{m}_N"] = float(np.mean([r["reference_gap_N"] for r in rs]))
+            if all("prediction_rmse_N" in r for r in rs):
+                row[f"prediction_rmse_{m}_N"] = float(np.mean([r["prediction_rmse_N"] for r in rs]))
             row[f"rel_duration_{m}"] = (
                 float(np.mean([r["relative_duration"] for r in done])) if done else float("nan")
             )
@@ -446,6 +500,10 @@ def summarize(rows: list[dict], ilc_rows: list[dict] | None = None) -> list[dict
             row["rmse_ratio_lwr_over_nearest"] = row["rmse_lwr_N"] / max(
                 row["rmse_nearest_N"], 1e-12
             )
+            if "prediction_rmse_lwr_N" in row and "prediction_rmse_nearest_N" in row:
+                row["prediction_ratio_lwr_over_nearest"] = row["prediction_rmse_lwr_N"] / max(
+                    row["prediction_rmse_nearest_N"], 1e-12
+                )
         if ilc_rows:
             il = sorted(
                 (r for r in ilc_rows if (r["robot"], r["peg"]) == (robot, peg)),
