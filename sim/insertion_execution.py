@@ -389,6 +389,8 @@ def execute(
         max_duration = 3.0 * tau
     if not (np.isfinite(max_duration) and max_duration > 0):
         raise ValueError(f"max_duration: expected a positive duration in s, got {max_duration!r}")
+    if not (np.isfinite(hold) and hold >= 0):
+        raise ValueError(f"hold: expected a non-negative duration in s, got {hold!r}")
     dt = float(env.control_dt)
     p_exp = _expected_fn(skill, expected)
     params = _skill_params(skill, env)
@@ -423,8 +425,6 @@ def execute(
         jdmp.fit(ts, qs)
         jdmp = _cached_copy(jdmp)
         jdmp.reset(start=np.asarray(_obs(obs, "q"), dtype=np.float64))
-    if not (np.isfinite(hold) and hold >= 0):
-        raise ValueError(f"hold: expected a non-negative duration in s, got {hold!r}")
     n_max = math.ceil((max_duration + hold) / dt)
     T_t = np.empty(n_max + 1)
     T_s = np.empty(n_max + 1)
