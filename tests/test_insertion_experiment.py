@@ -149,3 +149,18 @@ def test_prediction_rmse_known_answer():
         return out
 
     assert prediction_rmse(p, demo) == pytest.approx(5.0)
+
+
+def test_pluggable_sensory_models():
+    from asm.baselines import NearestDemoRegressor
+    from asm.interpolated_gmr import InterpolatedGMRRegressor
+    from asm.lwr_rbf import LWRRBFRegressor
+    from sim.experiments.insertion import _make_model
+
+    assert isinstance(_make_model("lwr"), LWRRBFRegressor)
+    assert isinstance(_make_model("nearest"), NearestDemoRegressor)
+    assert isinstance(_make_model("gmr"), InterpolatedGMRRegressor)
+    custom = NearestDemoRegressor(param_scale=2.0)
+    got = _make_model("lwr", custom)
+    assert isinstance(got, NearestDemoRegressor) and got is not custom
+    assert got.param_scale == 2.0
