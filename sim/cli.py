@@ -53,6 +53,16 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
 def _float_list(text: str) -> list[float]:
     try:
         values = [float(v) for v in text.replace(" ", "").split(",") if v]
@@ -210,6 +220,24 @@ def _cmd_cv(args: argparse.Namespace) -> int:
 def _cmd_insertion(args: argparse.Namespace) -> int:
     from sim.experiments import insertion
 
+    lib = args.library_depths or list(insertion.LIBRARY_DEPTHS)
+    ev = args.eval_depths or list(insertion.EVAL_DEPTHS)
+    for name, values in (("--library-depths", lib), ("--eval-depths", ev)):
+        bad = [v for v in values if not 0.01 <= v <= 0.30]
+        if bad:
+            raise CLIError(f"{name}: hole depths must lie in [0.01, 0.30] m, got {bad}")
+    if len(set(lib)) < 2:
+        raise CLIError("--library-depths: expected at least two distinct depths (m)")
+    outside = [v for v in ev if not min(lib) <= v <= max(lib)]
+    if outside:
+        raise CLIError(
+            f"--eval-depths: {outside} m outside the library's range "
+            f"[{min(lib):g}, {max(lib):g}] m (generalization does not extrapolate)"
+        )
+    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    unknown = [m for m in methods if m not in ("lwr", "nearest", "gmr", "stored")]
+    if unknown or not methods:
+        raise CLIError(f"--methods: unknown {unknown}; choose from lwr, nearest, gmr, stored")
     out = _output_dir(args.out)
     rows = insertion.main_from_cli(args, out)
     emit(rows, args, title="peg-in-hole experiment (seed 000 §IV)")
@@ -220,8 +248,25 @@ def _cmd_pushing(args: argparse.Namespace) -> int:
     from sim.experiments import pushing
 
     out = _output_dir(args.out)
-    rows = pushing.main_from_cli(args, out)
-    emit(rows, args, title="pushing experiment (seed 002 Table I)")
+    model = None if args.model == "hmm-gmr" else make_model(args.model)
+    result = pushing.run_pushing_experiment(
+        env=args.env,
+        runs=args.runs,
+        K1=args.K1,
+        K2=args.K2,
+        sensory_model=model,
+        out=out,
+        n_jobs=args.jobs,
+        quick=args.quick,
+        K1_sweep=args.sweep_K1,
+        quiet=args.quiet or args.json,
+        seed=args.seed,
+    )
+    emit(result["summary"], args, title="pushing experiment (seed 002 Table I)")
+    if result.get("generalization") and not args.json:
+        emit(result["generalization"], args, title="force prediction at C (0.45 rad)")
+    if result.get("sweep") and not args.json:
+        emit(result["sweep"], args, title="K1 sweep")
     return 0
 
 
@@ -267,12 +312,21 @@ def _on_dask(address: str, func: Callable[[argparse.Namespace], int], args) -> i
         return int(func(args) or 0)
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (no usage dump), exit code 2."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="asm",
         description="Associative skill memories: learned sensory models and force-coupled DMPs.",
     )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", parser_class=_Parser
+    )
 
     demo = sub.add_parser(
         "demo",
@@ -337,11 +391,15 @@ def build_parser() -> argparse.ArgumentParser:
     push.add_argument(
         "--env", choices=["planar", "baxter"], default="planar", help="pymunk or MuJoCo Baxter"
     )
-    push.add_argument("--runs", type=_positive_int, default=3, help="executions per condition")
-    push.add_argument("--K1", type=float, default=10.0, help="joint-space gain (K1 = value * I)")
-    push.add_argument("--K2", type=float, default=1.0, help="wrench gain (K2 = value * I)")
+    push.add_argument("--runs", type=_count, default=3, help="executions per condition")
     push.add_argument(
-        "--misplacement", type=float, default=0.05, help="frontal box offset in metres (0.05)"
+        "--K1",
+        type=float,
+        default=10.0,
+        help="joint-space gain, K1 = value·I (rad per N·m of J^T F; paper: 10)",
+    )
+    push.add_argument(
+        "--K2", type=float, default=1.0, help="wrench gain, K2 = value·I (dimensionless; paper: 1)"
     )
     push.add_argument(
         "--model", default="hmm-gmr", choices=list(MODELS), help="sensory model for F_des"

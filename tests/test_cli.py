@@ -1,0 +1,106 @@
+"""The ``asm`` command line: options, one-line errors, JSON output, end-to-end smoke runs."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sim.cli import main
+
+
+def _run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "sim.cli", *args], capture_output=True, text=True, timeout=120
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["insertion", "--robot", "kuka"], "invalid choice: 'kuka'"),
+        (["insertion", "--eval-depths", "0.2"], "outside the library's range"),
+        (["insertion", "--eval-depths", "abc"], "expected comma-separated numbers"),
+        (["insertion", "--methods", "magic"], "--methods: unknown ['magic']"),
+        (["pushing", "--runs", "0"], "expected a positive integer"),
+        (["cv", "no/such/library.npz"], "library: no such file or folder"),
+        (["frobnicate"], "invalid choice: 'frobnicate'"),
+    ],
+)
+def test_bad_input_gives_one_line_error_and_exit_2(args, needle):
+    proc = _run(*args)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert needle in lines[0]
+    assert "Traceback" not in proc.stderr
+
+
+def test_malformed_library_file(tmp_path, capsys):
+    bad = tmp_path / "lib.npz"
+    bad.write_bytes(b"definitely not an npz archive")
+    assert main(["cv", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "library: cannot read" in err
+
+
+def test_unwritable_output_folder(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert main(["demo", "--out", str(blocker / "sub")]) == 2
+    assert "--out: cannot write to" in capsys.readouterr().err
+
+
+def test_cv_json_rows_on_the_synthetic_library(capsys):
+    assert main(["cv", "--json", "--cv", "paper", "--model", "lwr", "--model", "nearest"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    mean = {r["model"]: r["rmse"] for r in rows if r["held_out"] == "mean"}
+    assert mean["lwr"] < 0.5 * mean["nearest"]
+    assert {r["held_out"] for r in rows} >= {0.05, 0.15, "mean"}
+
+
+def test_cv_on_a_saved_library_with_hyper_parameters(tmp_path, capsys):
+    from asm.data import DemonstrationLibrary
+    from asm.synthetic import make_insertion_like_library
+
+    X, y, _ = make_insertion_like_library(n_samples=120, noise=0.1, random_state=0)
+    path = tmp_path / "lib.npz"
+    DemonstrationLibrary.from_table(X, y, ["depth"]).save(path)
+    assert main(["cv", str(path), "--json", "--model", "lwr", "--set", "bandwidth=0.05"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert np.isfinite([r["rmse"] for r in rows]).all()
+    assert main(["cv", str(path), "--set", "no_such_param=1"]) == 2
+
+
+def test_insertion_quick_json(tmp_path, capsys):
+    assert main(["insertion", "--quick", "--json", "--out", str(tmp_path)]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    methods = {r["method"] for r in rows}
+    assert methods == {"lwr", "nearest"}
+    assert all(np.isfinite(r["force_rmse_N"]) for r in rows)
+    assert (tmp_path / "insertion_results.csv").is_file()
+
+
+def test_pushing_quick(tmp_path, capsys):
+    assert main(["pushing", "--quick", "--json", "--out", str(tmp_path)]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    conditions = {r["condition"] for r in rows}
+    assert conditions == {
+        "Default-No-Force",
+        "Default-With-Force",
+        "Misplaced-No-Force",
+        "Misplaced-With-Force",
+    }
+    assert (tmp_path / "pushing_table.csv").is_file()
+
+
+def test_demo_pipeline_small(tmp_path):
+    from sim.demos import pipeline
+
+    rows = pipeline.run(tmp_path, quiet=True, depths=(0.16, 0.12, 0.08), n_states=4)
+    by = {r["method"]: r for r in rows}
+    assert set(by) == {"lwr", "nearest"}
+    assert by["lwr"]["success"]
+    for name in ("demo_cv.csv", "demo_results.csv", "demo_execution.png", "library.npz"):
+        assert (tmp_path / name).is_file()
