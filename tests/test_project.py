@@ -56,3 +56,18 @@ def test_readme_example_runs_and_lwr_beats_nearest(capsys):
     rmse = {m: float(v) for m, v in re.findall(r"(\w+Regressor) ([0-9.]+) N", out)}
     assert rmse["LWRRBFRegressor"] < rmse["NearestDemoRegressor"]
     assert "bandwidth" in out
+
+
+def test_every_model_asset_is_packaged_for_a_wheel():
+    import fnmatch
+    import tomllib
+
+    cfg = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    assert cfg["package-dir"]["sim.models"] == "models"
+    patterns = cfg["package-data"]["sim.models"]
+    for path in (ROOT / "models").iterdir():
+        if path.is_file() and path.name != "__init__.py":
+            assert any(fnmatch.fnmatch(path.name, p) for p in patterns), path.name
+    from sim.models import model_path
+
+    assert model_path("lwr4.xml").is_file()
