@@ -70,6 +70,8 @@ class ForceCoupling:
         self.channels = None if channels is None else np.asarray(channels, dtype=int).ravel()
         m = None if self.channels is None else self.channels.size
         self.K2 = _gain(K2, m, "K2")
+        both_scalar = isinstance(self.K1, float) and isinstance(self.K2, float)
+        self._scalar_gain = self.K1 * self.K2 if both_scalar else None
 
     def error(self, F: ArrayLike, F_des: ArrayLike, n_rows: int) -> NDArray[np.float64]:
         """Wrench error ``F - F_des`` restricted to the selected channels.
@@ -101,20 +103,32 @@ class ForceCoupling:
         Returns
         -------
         ndarray of shape (n_joints,)
-            ``zeta``, in the units of the DMP's ``tau * dz/dt`` (rad/s² · s² = rad for a
-            joint-space DMP).
+            ``zeta``, in the units of the DMP's ``tau * dz/dt`` (rad for a joint-space DMP
+            whose ``z = tau * dq/dt``).
         """
-        J = np.asarray(J, dtype=np.float64)
+        nd = np.ndarray
+        J = J if type(J) is nd else np.asarray(J, dtype=np.float64)
+        F = F if type(F) is nd else np.asarray(F, dtype=np.float64)
+        F_des = F_des if type(F_des) is nd else np.asarray(F_des, dtype=np.float64)
         if J.ndim != 2:
             raise ValueError(f"J: expected a 2-D Jacobian (n_rows, n_joints), got shape {J.shape}")
-        e = self.error(F, F_des, J.shape[0])
-        Js = J if self.channels is None else J[self.channels]
-        if e.shape != (Js.shape[0],):
+        ch = self.channels
+        if ch is not None:
+            n_rows = J.shape[0]
+            if F.shape[0] == n_rows:
+                F = F[ch]
+            if F_des.shape[0] == n_rows:
+                F_des = F_des[ch]
+            J = J[ch]
+        e = F - F_des
+        if e.shape != (J.shape[0],):
             raise ValueError(
-                f"F, F_des: expected {Js.shape[0]} selected channels, got error of shape {e.shape}"
+                f"F, F_des: expected {J.shape[0]} selected channels, got error of shape {e.shape}"
             )
+        if self._scalar_gain is not None:
+            return (self._scalar_gain * e) @ J  # = K1 K2 J^T e
         w = self.K2 * e if isinstance(self.K2, float) else self.K2 @ e
-        z = Js.T @ w
+        z = w @ J
         return self.K1 * z if isinstance(self.K1, float) else self.K1 @ z
 
     def __repr__(self) -> str:
