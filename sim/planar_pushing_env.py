@@ -189,14 +189,20 @@ def default_push_path(
     """The curved push taught once (scripted kinesthetic teaching), in joint space.
 
     The gripper starts 1 cm behind the nominal box at (0.50, -0.25) m, closes the gap and
-    pushes the box laterally (+y, towards the robot's midline) along an arc of radius 0.20 m
-    that turns 60° clockwise, i.e. curves forward (+x) (box path length 0.209 m), with its
-    face normal along the path tangent, in ``duration`` seconds with
-    a minimum-jerk time law. The wrist joint ends at 0.70 rad on this path; another
-    ``final_wrist_angle`` adds a wrist offset growing with the same time law to
-    ``final_wrist_angle - 0.70`` at the end (seed 002 §III-G sets different final wrist angles
-    for different final positions), so the gripper turns more or less and the box ends
-    elsewhere.
+    pushes the box frontally (+x, away from the robot), its path curving left (towards +y,
+    the robot's midline) along an arc of radius 0.16 m that turns 1.4 rad (80°; path length
+    0.224 m), in ``duration`` seconds with a minimum-jerk time law. The face normal follows
+    the path tangent before the wrist offset: the wrist joint would end at 1.46 rad on this
+    path; ``final_wrist_angle`` adds a wrist offset growing with the same time law to
+    ``final_wrist_angle - 1.46`` at the end (seed 002 §III-G sets different final wrist
+    angles for different final positions). With the default 0.7 rad the face therefore turns
+    0.64 rad while the path turns 1.4 rad: an oblique curved push, the box sliding along the
+    face and turning 0.64 rad, ending at about (0.67, -0.22) m. This scene makes the missing
+    expected reaction force of a box misplaced 5 cm further frontally (along the initial push
+    direction) point at the box: the force coupling advances the gripper onto the box before
+    the path has turned away from it (see ``sim.experiments.pushing``). With the face exactly
+    tangent to the path (wrist 1.46 rad) the late gripper still catches the misplaced box
+    squarely and the coupling has nothing to fix (measured: misplaced error < 1 cm without).
 
     Parameters
     ----------
@@ -233,10 +239,10 @@ def default_push_path(
 
 
 # Geometry of the taught path (box centre path), see default_push_path.
-_HEADING0 = math.pi / 2  # initial push direction (rad, world frame): +y, lateral
+_HEADING0 = 0.0  # initial push direction (rad, world frame): +x, frontal
 _STRAIGHT = 0.0
-_RADIUS = 0.20
-_TURN = math.radians(-60.0)  # signed: positive turns left
+_RADIUS = 0.16
+_TURN = 1.4  # signed (rad): positive turns left (towards +y, the robot's midline)
 _GAP = 0.01  # initial gap between gripper face and box (m)
 _BOX_SIDE = 0.08
 
@@ -277,8 +283,22 @@ def _push_ee_path(progress: NDArray[np.float64]) -> NDArray[np.float64]:
     return ee
 
 
+def tangent_final_wrist_angle(arm: PlanarArm | None = None) -> float:
+    """Final wrist angle (rad) at which the face normal stays on the path tangent.
+
+    :func:`default_push_path` with this angle pushes the box along the nominal arc, to
+    :func:`nominal_box_target` (about 1.46 rad for the default arm).
+    """
+    arm = arm or PlanarArm()
+    return float(arm.ik(_push_ee_path(np.array([1.0])))[0, 2])
+
+
 def nominal_box_target() -> NDArray[np.float64]:
-    """Box pose ``(x, y, yaw)`` at the end of the nominal taught path (m, rad)."""
+    """Box pose ``(x, y, yaw)`` at the end of the nominal arc (m, rad).
+
+    Reached when the face follows the path tangent (:func:`tangent_final_wrist_angle`);
+    the default taught push (wrist 0.7 rad) is oblique and ends elsewhere.
+    """
     return _box_centre_path(np.array(_STRAIGHT + _RADIUS * abs(_TURN)))
 
 

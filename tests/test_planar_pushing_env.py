@@ -13,6 +13,7 @@ from sim.planar_pushing_env import (
     PlanarPushingEnv,
     default_push_path,
     nominal_box_target,
+    tangent_final_wrist_angle,
 )
 
 
@@ -129,7 +130,8 @@ def test_seeded_reset_is_reproducible_and_misplacement_moves_box_frontally():
 
 def test_replaying_taught_path_pushes_box_to_the_target_and_records():
     env = PlanarPushingEnv(seed=1)
-    t, q = env.default_push_path(duration=4.0)
+    # with the face on the path tangent the box follows the nominal arc
+    t, q = env.default_push_path(tangent_final_wrist_angle(), duration=4.0)
     qd = np.gradient(q, t, axis=0)
     env.reset(q[0])
     for k in range(1, len(t)):

@@ -47,9 +47,54 @@ def test_metrics_known_answers(skill):
     assert P._metrics(same, skill)["path_deviation_m"] == pytest.approx(0.0, abs=1e-12)
 
 
-def test_conditions_table_and_figures(tmp_path, skill):
-    rows, results = P.run_conditions(skill, "planar", runs=1, K1=1.0)
-    assert [r["condition"] for r in rows] == [c for c, *_ in P.CONDITIONS]
+def test_calibrated_gain_matches_the_static_compliance(skill):
+    K1 = P.calibrated_gain(skill, "planar")
+    assert P.calibrated_gain(skill, "planar", offset=0.10) == pytest.approx(2 * K1)
+    # the static offset K1 J J^T e / (alpha_z beta_z) of a fully missing expected force is 5 cm
+    prof = skill.profile()
+    s = np.linspace(0, 1, 201)
+    fd = np.array([prof(v) for v in s])
+    k = int(
+        np.flatnonzero(np.hypot(fd[:, 0], fd[:, 1]) >= 0.5 * np.hypot(fd[:, 0], fd[:, 1]).max())[0]
+    )
+    rec = skill.raw[0].recording
+    q = rec.motion[int(np.argmin(np.abs(rec.progress - s[k])))]
+    from sim.planar_pushing_env import PlanarArm
+
+    J = PlanarArm().jacobian(q)
+    dx = K1 * J @ J.T @ (-fd[k]) / (25.0 * 6.25)
+    assert np.hypot(dx[0], dx[1]) == pytest.approx(P.MISPLACEMENT, rel=1e-9)
+    with pytest.raises(ValueError, match="offset"):
+        P.calibrated_gain(skill, "planar", offset=0.0)
+
+
+def test_coupling_rescues_the_misplaced_box_and_keeps_the_default(tmp_path, skill):
+    """Seed 002 Table I / Fig. 5: the issue's must-show, on a short configuration."""
+    K1 = P.calibrated_gain(skill, "planar")
+    rows, results = P.run_conditions(skill, "planar", runs=2, K1=K1)
+    err = {
+        c: np.mean([r["final_pos_error_m"] for r in rows if r["condition"] == c])
+        for c, *_ in P.CONDITIONS
+    }
+    # without coupling the late gripper loses the misplaced box (several cm off the target)
+    assert err["Misplaced-No-Force"] > 0.025
+    # with coupling the error is at least halved
+    assert err["Misplaced-With-Force"] < 0.5 * err["Misplaced-No-Force"]
+    # and the default is not made worse (within 3 mm)
+    assert err["Default-With-Force"] < err["Default-No-Force"] + 0.003
+    assert err["Default-With-Force"] < 0.02
+    # the coupling advances the gripper along +x (towards the misplaced box) early in the push
+    n = len(results["Misplaced-No-Force"][0].ee_path) // 4
+    ahead = (
+        results["Misplaced-With-Force"][0].ee_path[n, 0]
+        - results["Misplaced-No-Force"][0].ee_path[n, 0]
+    )
+    assert ahead > 0.01
+    _check_table_and_figures(tmp_path, skill, rows, results)
+
+
+def _check_table_and_figures(tmp_path, skill, rows, results):
+    assert [r["condition"] for r in rows] == [c for c, *_ in P.CONDITIONS for _ in range(2)]
     for r in rows:
         assert np.isfinite(r["final_pos_error_m"]) and r["final_pos_error_m"] >= 0
     # without coupling the misplaced box starts 5 cm further along +x
@@ -59,6 +104,7 @@ def test_conditions_table_and_figures(tmp_path, skill):
     # default conditions reach the target within 2 cm
     assert rows[0]["final_pos_error_m"] < 0.02
     summary = P.summarize(rows)
+    assert [r["runs"] for r in summary] == [2, 2, 2, 2]
     P._write_table(summary, tmp_path / "t")
     assert (tmp_path / "t.csv").read_text().count("\n") == 5
     assert "Misplaced-With-Force" in (tmp_path / "t.md").read_text()
@@ -78,8 +124,10 @@ def test_generalization_interpolation_beats_either_model(skill):
 
 
 def test_gain_sweep_one_call_writes_plot(tmp_path, skill):
-    rows = P.sweep_gain([0.5, 2.0], "planar", skill=skill, runs=1, out=tmp_path)
-    assert {r["K1"] for r in rows} == {0.5, 2.0}
+    rows = P.sweep_gain([0.3, 3.0], "planar", skill=skill, runs=1, out=tmp_path)
+    assert {r["K1"] for r in rows} == {0.3, 3.0}
+    mis = {r["K1"]: r["mean_error_m"] for r in rows if r["condition"] == "Misplaced-With-Force"}
+    assert mis[3.0] < mis[0.3]  # more gain, closer to the target in this range
     assert (tmp_path / "pushing_gain_sweep.png").stat().st_size > 0
     assert (tmp_path / "pushing_gain_sweep.csv").exists()
 
@@ -89,6 +137,8 @@ def test_bad_arguments():
         P.run_pushing_experiment("lego", out=None)
     with pytest.raises(ValueError, match="runs"):
         P.run_pushing_experiment("planar", runs=0, out=None)
+    with pytest.raises(ValueError, match="conditions"):
+        P.run_conditions(None, "planar", conditions=["Sideways"])
 
 
 def test_parallel_runs_equal_sequential_runs(skill):

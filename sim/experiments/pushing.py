@@ -67,7 +67,13 @@ from sim.pushing_demonstrator import (
     make_env,
 )
 
-__all__ = ["run_conditions", "run_generalization", "run_pushing_experiment", "sweep_gain"]
+__all__ = [
+    "calibrated_gain",
+    "run_conditions",
+    "run_generalization",
+    "run_pushing_experiment",
+    "sweep_gain",
+]
 
 CONDITIONS = (
     ("Default-No-Force", False, False),
@@ -76,6 +82,8 @@ CONDITIONS = (
     ("Misplaced-With-Force", True, True),
 )
 MISPLACEMENT = 0.05
+#: final wrist angles (A, B, C) of the generalization experiment per environment (rad)
+GENERALIZATION_WRISTS = {"planar": (0.7, 1.2, 0.95), "baxter": (0.7, 0.2, 0.45)}
 
 
 def _wrap(a: float) -> float:
@@ -87,6 +95,43 @@ def _coupling(skill: PushingSkill, K1: Any, K2: Any, n_rows: int):
 
     ch = None if len(skill.channel_index) == n_rows else skill.channel_index
     return ForceCoupling(K1=K1, K2=K2, channels=ch)
+
+
+def calibrated_gain(
+    skill: PushingSkill,
+    env: str = "planar",
+    *,
+    offset: float = MISPLACEMENT,
+    env_kwargs: dict[str, Any] | None = None,
+) -> float:
+    """K1 at which a missing expected push force displaces the gripper by ``offset`` (m).
+
+    The coupling term enters the DMP's transformation system like a joint-space force, so
+    its static effect is a joint offset ``dq = K1 J^T K2 e / (alpha_z beta_z)`` (K2 = I),
+    i.e. a task-space offset ``dx = K1 J J^T e / (alpha_z beta_z)``. With the expected
+    wrench ``F_des`` missing entirely (``e = -F_des``) at the onset of the push (the first
+    progress at which the expected force reaches half its peak) this gives
+    ``K1 = offset alpha_z beta_z / |J_t J^T e|``, ``J_t`` the translational rows; the
+    default ``offset`` is the 5 cm misplacement. seed 002's K1 = 10 was for their robot's
+    units and DMP; this makes the gain comparable across robots and durations.
+    """
+    if not (np.isfinite(offset) and offset > 0):
+        raise ValueError(f"offset: expected a positive distance (m), got {offset!r}")
+    prof = skill.profile()
+    s = np.linspace(0.0, 1.0, 201)
+    fd = np.array([prof(v) for v in s])
+    trans = [j for j, c in enumerate(skill.channels) if c in ("Fx", "Fy", "Fz")]
+    mag = np.linalg.norm(fd[:, trans], axis=1)
+    k = int(np.flatnonzero(mag >= 0.5 * mag.max())[0])
+    rec = skill.raw[0].recording
+    q = rec.motion[int(np.argmin(np.abs(np.asarray(rec.progress) - s[k])))]
+    obs = make_env(env, **(env_kwargs or {})).reset(q)
+    J = np.asarray(obs["jacobian"])[list(skill.channel_index)]
+    e = -fd[k]
+    dx = (J @ (J.T @ e))[trans]
+    dmp = skill.dmp
+    ab = dmp._az * dmp._bz
+    return float(offset * ab / np.linalg.norm(dx))
 
 
 def _metrics(res: Any, skill: PushingSkill) -> dict[str, Any]:
@@ -131,6 +176,7 @@ def run_conditions(
     env_kwargs: dict[str, Any] | None = None,
     compensate_online: bool = True,
     n_jobs: int = 1,
+    conditions: Sequence[str] | None = None,
 ) -> tuple[list[dict[str, Any]], dict[str, list[Any]]]:
     """Table I: the four conditions x ``runs``.
 
@@ -138,16 +184,25 @@ def run_conditions(
     is subtracted from the measured wrench before the coupling term (the model ``F_des`` was
     fitted on compensated data, seed 002 §III-B).
 
-    ``n_jobs`` > 1 runs the executions in parallel processes (joblib).
+    ``n_jobs`` > 1 runs the executions in parallel processes (joblib); ``conditions``
+    restricts the run to the named conditions (default: all four).
 
     Returns the rows (one per run) and the execution results per condition.
     """
     from tqdm import tqdm
 
+    names = [c for c, *_ in CONDITIONS]
+    if conditions is not None and not set(conditions) <= set(names):
+        raise ValueError(f"conditions: expected names from {names}, got {list(conditions)}")
     model = sensory_model if sensory_model is not None else skill.model
     prof = _profile_fn(model, [skill.final_wrist_angle])
     sm = skill.self_motion() if compensate_online else None
-    jobs = [(c, m, f, r) for c, m, f in CONDITIONS for r in range(runs)]
+    jobs = [
+        (c, m, f, r)
+        for c, m, f in CONDITIONS
+        if conditions is None or c in conditions
+        for r in range(runs)
+    ]
     args = (skill, env, prof, sm, K1, K2, misplacement, seed, env_kwargs or {})
     if n_jobs == 1:
         outs = [
@@ -214,9 +269,9 @@ def _write_table(rows: list[dict[str, Any]], path: Path) -> None:
 def run_generalization(
     env: str = "planar",
     *,
-    wrist_a: float = 0.7,
-    wrist_b: float = 0.2,
-    wrist_c: float = 0.45,
+    wrist_a: float | None = None,
+    wrist_b: float | None = None,
+    wrist_c: float | None = None,
     n_demos: int = 3,
     seed: int = 0,
     skill_a: PushingSkill | None = None,
@@ -229,7 +284,16 @@ def run_generalization(
     The DMP of A is executed with the wrist goal changed (the same DMP, seed 002 sets
     different wrist angles for different final positions); the force models at A, B are
     HMM-GMRs; ``InterpolatedGMRRegressor`` and ``LWRRBFRegressor`` over ``[wrist, s]`` predict C.
+
+    The wrist angles default to :data:`GENERALIZATION_WRISTS` of the environment: seed
+    002's 0.7 / 0.2 / 0.45 rad on Baxter; 0.7 / 1.2 / 0.95 rad on the planar arm, whose
+    oblique push changes its force profile nonlinearly below 0.7 rad (measured with 0.2 /
+    0.45 rad: interpolation 2.53 N, A alone 1.57 N, B alone 4.04 N).
     """
+    da, db, dc = GENERALIZATION_WRISTS[env]
+    wrist_a = da if wrist_a is None else wrist_a
+    wrist_b = db if wrist_b is None else wrist_b
+    wrist_c = dc if wrist_c is None else wrist_c
     from asm.interpolated_gmr import InterpolatedGMRRegressor
     from asm.lwr_rbf import LWRRBFRegressor
     from asm.table import stack_table
@@ -276,6 +340,7 @@ def run_generalization(
         rows.append(row)
         curves[label] = np.asarray(p(curves["s"]))
     curves["measured"] = [d for d in measured]
+    curves["wrists"] = (wrist_a, wrist_b, wrist_c)
     curves["A"] = skills["A"].model.profile(None)(curves["s"])
     curves["B"] = skills["B"].model.profile(None)(curves["s"])
     return rows, curves
@@ -303,10 +368,26 @@ def sweep_gain(
     import matplotlib.pyplot as plt
 
     sk = skill or build_pushing_skill(env, env_kwargs=env_kwargs)
-    base, _ = run_conditions(sk, env, runs=runs, K1=10.0, K2=K2, quiet=True, env_kwargs=env_kwargs)
+    base, _ = run_conditions(
+        sk,
+        env,
+        runs=runs,
+        K2=K2,
+        env_kwargs=env_kwargs,
+        conditions=("Default-No-Force", "Misplaced-No-Force"),
+    )
     rows = []
     for K1 in K1_values:
-        rs, _ = run_conditions(sk, env, runs=runs, K1=K1, K2=K2, quiet=quiet, env_kwargs=env_kwargs)
+        rs, _ = run_conditions(
+            sk,
+            env,
+            runs=runs,
+            K1=K1,
+            K2=K2,
+            quiet=quiet,
+            env_kwargs=env_kwargs,
+            conditions=("Default-With-Force", "Misplaced-With-Force"),
+        )
         for name in ("Default-With-Force", "Misplaced-With-Force"):
             e = [r["final_pos_error_m"] for r in rs if r["condition"] == name]
             rows.append(
@@ -440,8 +521,9 @@ def _figures(
     s = gen["s"]
     for j, c in enumerate(names):
         ax = axes[j]
-        ax.plot(s, gen["A"][:, j], "r", label="model A (0.7 rad)")
-        ax.plot(s, gen["B"][:, j], "b", label="model B (0.2 rad)")
+        wa, wb, _ = gen["wrists"]
+        ax.plot(s, gen["A"][:, j], "r", label=f"model A ({wa:g} rad)")
+        ax.plot(s, gen["B"][:, j], "b", label=f"model B ({wb:g} rad)")
         ax.plot(s, gen["interpolated GMR (A,B -> C)"][:, j], "k", lw=2, label="interpolated -> C")
         ax.plot(s, gen["LWR-RBF over wrist (A,B -> C)"][:, j], "g", lw=1, label="LWR-RBF -> C")
         for i, d in enumerate(gen["measured"]):
@@ -459,7 +541,7 @@ def _figures(
 def run_pushing_experiment(
     env: str = "planar",
     runs: int = 3,
-    K1: Any = 10.0,
+    K1: Any = None,
     K2: Any = 1.0,
     sensory_model: Any = None,
     out: str | os.PathLike | None = "pushing_output",
@@ -480,7 +562,9 @@ def run_pushing_experiment(
     runs : int, default=3
         Runs per condition.
     K1, K2 : float or array
-        Coupling gains (seed 002: 10 I and I).
+        Coupling gains (seed 002: 10 I and I). ``K1=None`` (default) uses
+        :func:`calibrated_gain` and additionally runs the two with-force conditions at the
+        paper's K1 = 10 (``pushing_table_K1_10.*``).
     sensory_model : estimator, optional
         Fitted or unfitted sensory model used for ``F_des`` instead of the default
         HMM-GMR (it is fitted on the demonstrations when unfitted).
@@ -523,6 +607,23 @@ def run_pushing_experiment(
             )
             sensory_model.fit(X, y)
         model = sensory_model
+    paper_rows: list[dict[str, Any]] = []
+    if K1 is None:
+        K1 = calibrated_gain(skill, env, env_kwargs=env_kwargs)
+        if not quiet:
+            print(f"calibrated K1 = {K1:.3g}")
+        pr, _ = run_conditions(
+            skill,
+            env,
+            runs=runs,
+            K1=10.0,
+            K2=K2,
+            sensory_model=model,
+            env_kwargs=env_kwargs,
+            n_jobs=n_jobs,
+            conditions=("Default-With-Force", "Misplaced-With-Force"),
+        )
+        paper_rows = pr
     rows, results = run_conditions(
         skill,
         env,
@@ -546,6 +647,8 @@ def run_pushing_experiment(
         o.mkdir(parents=True, exist_ok=True)
         _write_table(rows, o / "pushing_runs")
         _write_table(summary, o / "pushing_table")
+        if paper_rows:
+            _write_table(summarize(paper_rows), o / "pushing_table_K1_10")
         if gen_rows:
             _write_table(gen_rows, o / "pushing_generalization")
         _figures(o, skill, results, gen_curves, env)
@@ -564,12 +667,16 @@ def run_pushing_experiment(
     if not quiet:
         for r in summary:
             print(r)
+        for r in summarize(paper_rows):
+            print("K1 = 10:", r)
         for r in gen_rows:
             print(r)
         print(f"elapsed {elapsed:.1f} s")
     return {
+        "K1": K1,
         "rows": rows,
         "summary": summary,
+        "paper_gain_rows": paper_rows,
         "generalization": gen_rows,
         "sweep": sweep,
         "skill": skill,
@@ -585,7 +692,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--env", choices=("planar", "baxter"), default="planar")
     p.add_argument("--out", default="pushing_output")
     p.add_argument("--runs", type=int, default=3)
-    p.add_argument("--K1", type=float, default=10.0)
+    p.add_argument(
+        "--K1",
+        type=float,
+        default=None,
+        help="coupling gain; default: calibrated_gain (and a K1 = 10 table, seed 002's value)",
+    )
     p.add_argument("--K2", type=float, default=1.0)
     p.add_argument(
         "--sweep", type=float, nargs="*", default=None, help="K1 values for the gain sweep"
