@@ -8,6 +8,14 @@ Sign convention: ``F`` is the wrench the environment exerts on the end effector 
 force/torque sensor measures once the weight of the tool is removed), expressed in the frame
 of the rows of ``J``. With positive-definite gains the term therefore yields to an unexpected
 contact force and pushes towards an expected one that is missing.
+
+``mapping="damped_pinv"`` is an optional departure from eq. 5, not in the paper: the wrench
+error is mapped by ``J^T (J J^T + lambda I)^-1`` (the damped pseudo-inverse, the full ``J``
+with zero error on the dropped channels) instead of ``J^T``. Its static joint offset
+``dq ~ zeta / (alpha_z beta_z)`` then moves the sensor frame along the error itself,
+``J dq ~ K1 e / (alpha_z beta_z)``, and not along ``J J^T e``: on a redundant 7-DoF arm
+a table-plane force error no longer turns into vertical motion or tilt. ``J^T`` stays the
+default.
 """
 
 from __future__ import annotations
@@ -53,6 +61,13 @@ class ForceCoupling:
     channels : sequence of int, optional
         Rows of the wrench (and of ``J``) used, e.g. ``(0, 1, 5)`` to drop Fz, Mx and My as in
         seed 002 §III-C. Default: all rows of ``J``.
+    mapping : {"transpose", "damped_pinv"}, default="transpose"
+        ``"transpose"``: seed 002 eq. 5, ``zeta = K1 J^T K2 e``. ``"damped_pinv"`` (not in
+        the paper, see the module notes): ``zeta = K1 J^T (J J^T + damping I)^-1 E``, ``J``
+        all rows, ``E`` the error ``K2 e`` on the selected rows and 0 on the dropped ones.
+    damping : float, default=1e-3
+        ``lambda`` of ``"damped_pinv"`` (units of ``J J^T``: m² for translational rows);
+        keeps the mapping bounded near singularities.
 
     Notes
     -----
@@ -65,7 +80,15 @@ class ForceCoupling:
         K1: ArrayLike = 10.0,
         K2: ArrayLike = 1.0,
         channels: ArrayLike | None = None,
+        mapping: str = "transpose",
+        damping: float = 1e-3,
     ) -> None:
+        if mapping not in ("transpose", "damped_pinv"):
+            raise ValueError(f"mapping: expected 'transpose' or 'damped_pinv', got {mapping!r}")
+        if not (np.isfinite(damping) and damping > 0):
+            raise ValueError(f"damping: expected a positive number, got {damping!r}")
+        self.mapping = mapping
+        self.damping = float(damping)
         self.K1 = _gain(K1, None, "K1")
         self.channels = None if channels is None else np.asarray(channels, dtype=int).ravel()
         m = None if self.channels is None else self.channels.size
@@ -113,6 +136,7 @@ class ForceCoupling:
         if J.ndim != 2:
             raise ValueError(f"J: expected a 2-D Jacobian (n_rows, n_joints), got shape {J.shape}")
         ch = self.channels
+        J_full = J
         if ch is not None:
             n_rows = J.shape[0]
             if F.shape[0] == n_rows:
@@ -125,11 +149,26 @@ class ForceCoupling:
             raise ValueError(
                 f"F, F_des: expected {J.shape[0]} selected channels, got error of shape {e.shape}"
             )
+        if self.mapping == "damped_pinv":
+            return self._damped_pinv(J_full, e)
         if self._scalar_gain is not None:
             return (self._scalar_gain * e) @ J  # = K1 K2 J^T e
         w = self.K2 * e if isinstance(self.K2, float) else self.K2 @ e
         z = w @ J
         return self.K1 * z if isinstance(self.K1, float) else self.K1 @ z
 
+    def _damped_pinv(self, J: NDArray[np.float64], e: NDArray[np.float64]) -> NDArray[np.float64]:
+        w = self.K2 * e if isinstance(self.K2, float) else self.K2 @ e
+        if self.channels is not None:
+            E = np.zeros(J.shape[0])
+            E[self.channels] = w
+        else:
+            E = w
+        A = J @ J.T
+        A[np.diag_indices_from(A)] += self.damping
+        z = J.T @ np.linalg.solve(A, E)
+        return self.K1 * z if isinstance(self.K1, float) else self.K1 @ z
+
     def __repr__(self) -> str:
-        return f"ForceCoupling(K1={self.K1!r}, K2={self.K2!r}, channels={self.channels!r})"
+        extra = "" if self.mapping == "transpose" else f", mapping={self.mapping!r}"
+        return f"ForceCoupling(K1={self.K1!r}, K2={self.K2!r}, channels={self.channels!r}{extra})"

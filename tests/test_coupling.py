@@ -59,3 +59,27 @@ def test_shape_mismatch_raises():
         ForceCoupling()(np.eye(6)[:, :3], np.zeros(5), np.zeros(5))
     with pytest.raises(ValueError, match="J: expected a 2-D"):
         ForceCoupling()(np.zeros(6), np.zeros(6), np.zeros(6))
+
+
+def test_damped_pinv_mode_moves_the_sensor_along_the_error_only():
+    rng = np.random.default_rng(5)
+    J = rng.normal(size=(6, 7))
+    F = rng.normal(size=6)
+    keep = (0, 1, 5)
+    lam = 1e-9
+    c = ForceCoupling(K1=2.0, channels=keep, mapping="damped_pinv", damping=lam)
+    z = c(J, F, np.zeros(6))
+    E = np.zeros(6)
+    E[list(keep)] = F[list(keep)]
+    # closed form, and J zeta = K1 E: no motion along the dropped rows (vz, wx, wy)
+    assert np.allclose(z, 2.0 * J.T @ np.linalg.solve(J @ J.T + lam * np.eye(6), E), atol=1e-10)
+    assert np.allclose(J @ z, 2.0 * E, atol=1e-6)
+    # the paper's J^T mapping does move along the dropped rows
+    zt = ForceCoupling(K1=2.0, channels=keep)(J, F, np.zeros(6))
+    assert np.abs((J @ zt)[[2, 3, 4]]).max() > 0.1
+    # the default stays eq. 5
+    assert ForceCoupling().mapping == "transpose"
+    with pytest.raises(ValueError, match="mapping"):
+        ForceCoupling(mapping="inverse")
+    with pytest.raises(ValueError, match="damping"):
+        ForceCoupling(mapping="damped_pinv", damping=0.0)
