@@ -152,10 +152,21 @@ def _cell(v: Any) -> str:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
+    import os
+
+    if args.video:
+        os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering without a screen
+        try:
+            import imageio_ffmpeg  # noqa: F401
+            import mediapy  # noqa: F401
+        except ImportError:
+            raise CLIError("--video: needs the 'video' extra: pip install 'asm[video]'") from None
     from sim.demos import pipeline
 
     out = _output_dir(args.out)
-    rows = pipeline.run(out, quiet=args.quiet or args.json, seed=args.seed, n_jobs=args.jobs)
+    rows = pipeline.run(
+        out, quiet=args.quiet or args.json, seed=args.seed, n_jobs=args.jobs, video=args.video
+    )
     emit(rows, args, title="generalized skill at held-out depth")
     return 0
 
@@ -334,6 +345,11 @@ def build_parser() -> argparse.ArgumentParser:
         description="Record a peg-in-hole library in simulation (KUKA LWR-4, round peg), fit the "
         "sensory models, cross-validate them over held-out depths, execute the generalized skill "
         "at a new depth with adaptation, print a results table and write figures.",
+    )
+    demo.add_argument(
+        "--video",
+        action="store_true",
+        help="also write demo_execution.mp4 (needs the 'video' extra; renders with MUJOCO_GL=egl)",
     )
     _common(demo)
     demo.set_defaults(func=_cmd_demo)

@@ -52,6 +52,7 @@ def run(
     depths: tuple[float, ...] | None = None,
     query_depth: float = QUERY_DEPTH,
     n_states: int = 10,
+    video: bool = False,
 ) -> list[dict]:
     """Run the pipeline and return the execution table (one row per method).
 
@@ -71,6 +72,9 @@ def run(
         Held-out depth at which the generalized skill is executed (m).
     n_states : int, default=10
         HMM states of the interpolated HMM-GMR.
+    video : bool, default=False
+        Also write ``demo_execution.mp4`` of the generalized execution (needs the ``video``
+        extra and offscreen rendering, e.g. ``MUJOCO_GL=egl``).
 
     Returns
     -------
@@ -133,11 +137,12 @@ def run(
         "lwr": LWRRBFRegressor(out_of_range="nearest").fit(X, y),
         "nearest": NearestDemoRegressor().fit(X, y),
     }
-    results = {}
+    results, envs = {}, {}
     for name, model in fitted.items():
         env = InsertionEnv("lwr4", "round", depth=query_depth, seed=seed)
         skill = Skill(movement, model, [query_depth])
         results[name] = execute(env, skill, alpha_s=0.005, adapter=default_adapter("lwr4"))
+        envs[name] = env
     lwr_profile = fitted["lwr"].profile([query_depth])
     rows = []
     for name, res in results.items():
@@ -158,6 +163,11 @@ def run(
 
     _say(quiet, "[4/4] writing figures ...")
     _figures(out, library, fitted, results, query_depth)
+    if video:
+        from sim.video import insertion_video
+
+        path = insertion_video(envs["lwr"], out / "demo_execution.mp4")
+        _say(quiet, f"      video: {path}")
     _say(quiet, f"done in {time.perf_counter() - t0:.0f} s; outputs in {out}/")
     return rows
 
