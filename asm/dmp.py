@@ -919,40 +919,7 @@ class DMP(_BaseDMP):
         if dt != r.dt:
             self._set_dt(r, dt)
         W = r.W
-        if coupling is None:
-            if r.coupled:
-                r.W4[:] = r.abg
-                r.coupled = False
-        else:
-            if type(coupling) is not np.ndarray:
-                coupling = np.asarray(coupling, dtype=np.float64)
-            if coupling.shape != r.shape:
-                raise ValueError(f"coupling: expected shape {r.shape}, got {coupling.shape}")
-            np.add(r.abg, coupling, out=r.W4)
-            r.coupled = True
-        fac = slowdown
-        if fac != 1.0 and not 0.0 < fac < math.inf:
-            raise ValueError(f"slowdown: expected a finite positive factor, got {slowdown!r}")
-        if phase_error is not None:
-            if type(phase_error) is not np.ndarray:
-                phase_error = np.asarray(phase_error, dtype=np.float64)
-            fac *= 1.0 + r.alpha_s * float(np.dot(phase_error, phase_error))
-            if not fac < math.inf:
-                raise ValueError("phase_error: expected a finite error vector")
-        inv = 1.0  # output scaling of velocity (inv) and acceleration (inv^2)
-        if fac == 1.0:
-            P, k = r.P, r.k
-        else:
-            k = math.exp(-r.decay / fac)
-            if r.phase_only:
-                P = r.P
-            else:
-                ser = r.plan.series()
-                if ser is not None:  # nominal map over h / fac; outputs rescaled below
-                    P = ser[0].dot((r.h / fac) ** ser[1]).reshape(4, 5)
-                    inv = 1.0 / fac
-                else:
-                    P = _discretisation(r.h, r.tau * fac, r.az, r.bz)
+        P, k, inv, _ = _prepare_step(r, r.shape, coupling, phase_error, slowdown)
         x = r.x
         n = r.n
         W3 = r.W3
@@ -1165,40 +1132,7 @@ class CartesianDMP(_BaseDMP):
         if dt != r.dt:
             self._set_dt(r, dt)
         W = r.W
-        if coupling is None:
-            if r.coupled:
-                r.W4[:] = r.abg
-                r.coupled = False
-        else:
-            if type(coupling) is not np.ndarray:
-                coupling = np.asarray(coupling, dtype=np.float64)
-            if coupling.shape != (6,):
-                raise ValueError(f"coupling: expected shape (6,), got {coupling.shape}")
-            np.add(r.abg, coupling, out=r.W4)
-            r.coupled = True
-        fac = slowdown
-        if fac != 1.0 and not 0.0 < fac < math.inf:
-            raise ValueError(f"slowdown: expected a finite positive factor, got {slowdown!r}")
-        if phase_error is not None:
-            if type(phase_error) is not np.ndarray:
-                phase_error = np.asarray(phase_error, dtype=np.float64)
-            fac *= 1.0 + r.alpha_s * float(np.dot(phase_error, phase_error))
-            if not fac < math.inf:
-                raise ValueError("phase_error: expected a finite error vector")
-        inv = 1.0  # output scaling of velocity (inv) and acceleration (inv^2)
-        if fac == 1.0:
-            P, k = r.P, r.k
-        else:
-            k = math.exp(-r.decay / fac)
-            if r.phase_only:
-                P = r.P
-            else:
-                ser = r.plan.series()
-                if ser is not None:  # nominal map over h / fac; outputs rescaled below
-                    P = ser[0].dot((r.h / fac) ** ser[1]).reshape(4, 5)
-                    inv = 1.0 / fac
-                else:
-                    P = _discretisation(r.h, r.tau * fac, r.az, r.bz)
+        P, k, inv, fac = _prepare_step(r, (6,), coupling, phase_error, slowdown)
         x = r.x
         v = r.v
         Q = r.Q
@@ -1316,3 +1250,41 @@ class CartesianDMP(_BaseDMP):
             Y[k], Yd[k], Ydd[k] = step(dt)
         self._run = saved
         return Y[off:], Yd[off:], Ydd[off:]
+
+
+def _prepare_step(r, shape, coupling, phase_error, slowdown):
+    """Shared preamble of :meth:`DMP.step` and :meth:`CartesianDMP.step`.
+
+    Loads the coupling term into the run's right-hand side, folds phase stopping and the
+    slow-down into one speed factor and returns the one-step map ``P``, the phase decay ``k``
+    the output scaling ``inv`` of velocity (acceleration: ``inv**2``) and the speed factor.
+    """
+    if coupling is None:
+        if r.coupled:
+            r.W4[:] = r.abg
+            r.coupled = False
+    else:
+        if type(coupling) is not np.ndarray:
+            coupling = np.asarray(coupling, dtype=np.float64)
+        if coupling.shape != shape:
+            raise ValueError(f"coupling: expected shape {shape}, got {coupling.shape}")
+        np.add(r.abg, coupling, out=r.W4)
+        r.coupled = True
+    fac = slowdown
+    if fac != 1.0 and not 0.0 < fac < math.inf:
+        raise ValueError(f"slowdown: expected a finite positive factor, got {slowdown!r}")
+    if phase_error is not None:
+        if type(phase_error) is not np.ndarray:
+            phase_error = np.asarray(phase_error, dtype=np.float64)
+        fac *= 1.0 + r.alpha_s * float(np.dot(phase_error, phase_error))
+        if not fac < math.inf:
+            raise ValueError("phase_error: expected a finite error vector")
+    if fac == 1.0:
+        return r.P, r.k, 1.0, fac
+    k = math.exp(-r.decay / fac)
+    if r.phase_only:
+        return r.P, k, 1.0, fac
+    ser = r.plan.series()
+    if ser is not None:  # nominal map over h / fac; outputs rescaled by the caller
+        return ser[0].dot((r.h / fac) ** ser[1]).reshape(4, 5), k, 1.0 / fac, fac
+    return _discretisation(r.h, r.tau * fac, r.az, r.bz), k, 1.0, fac
