@@ -14,10 +14,14 @@ seeded, human-like variability:
   in the last ``slow_zone`` before the bottom it knows is there, and
 - presses lightly on the bottom (``press_force``, N, force-controlled) for ``press_time`` s.
 
-The recording starts at the first contact between the peg and the hole fixture (the
-approach is segmented away, as in the paper) and holds the tool pose (position + unit
-quaternion w, x, y, z), its velocity ``[v; omega]`` and acceleration, and the filtered wrench
-in the tool frame (environment on peg, see :mod:`sim.insertion_env`).
+The recording starts when the peg engages the bore -- the first filtered contact force above
+``contact_threshold`` (2 N) -- so the approach is segmented away, as in the paper. (The peg's
+rounded nose grazes the chamfer first with a fraction of a newton, 5-10 mm and about 0.2 s
+before the cylindrical part meets the bore's wall; segmenting at that graze put the wall
+impact at a different progress in every demonstration, and the generalized profiles blurred
+it. ``segment_at_first_contact=True`` restores it.) The recording holds the tool pose
+(position + unit quaternion w, x, y, z), its velocity ``[v; omega]`` and acceleration, and
+the filtered wrench in the tool frame (environment on peg, see :mod:`sim.insertion_env`).
 """
 
 from __future__ import annotations
@@ -33,6 +37,11 @@ from sim.insertion_env import InsertionEnv
 __all__ = ["TeacherStyle", "demonstrate", "record_library", "sample_style"]
 
 LIBRARY_DEPTHS = (0.16, 0.14, 0.12, 0.10, 0.08, 0.06, 0.04)
+DRIFT_HABIT = (0.008, 0.018)
+DRIFT_SPREAD = 0.1
+PAUSE_PROBABILITY = 0.1
+SPEED_SPREAD = 0.04
+WOBBLE_RANGE = (0.03, 0.08)
 
 
 @dataclass(frozen=True)
@@ -91,9 +100,16 @@ def sample_style(
     """Human-like variability of one demonstration at hole depth ``depth`` (m).
 
     A teacher has habits that persist over a session (the side it misjudges the hole to, how
-    far, how it tilts the peg, its pace, how hard it presses), drawn from ``habit_rng``, and
-    varies a little from one demonstration to the next (drawn from ``rng``): the paper's
-    library needs recordings that change smoothly with the query.
+    far, how it tilts the peg, its pace, where it starts to slow down before the bottom, how
+    hard and how long it presses), drawn from ``habit_rng``, and varies a little from one
+    demonstration to the next (drawn from ``rng``): the paper's library needs recordings that
+    change smoothly with the query. The timing habits matter most: the progress ``s`` at
+    which the peg lands on the bottom (the step of ``Fz`` from friction to the press) is
+    ``1 - (press time) / T``; when the slow-down zone and the press time were drawn afresh
+    for every demonstration (and a pause in 30 % of them), that step jumped back and forth
+    between neighbouring depths and the generalized profile blurred it into two half steps.
+    Now they are habits with a few per cent of per-demonstration spread (speed 4 %, speed
+    modulation 3-8 %, pauses in 10 % of the demonstrations).
 
     Parameters
     ----------
@@ -112,26 +128,28 @@ def sample_style(
     v0 = h.uniform(0.035, 0.05)
     f0 = h.uniform(8.0, 12.0)
     k0 = h.uniform(3000.0, 5000.0)
-    drift0 = h.uniform(0.008, 0.018)
+    drift0 = h.uniform(DRIFT_HABIT[0], DRIFT_HABIT[1])
+    sz0 = h.uniform(0.015, 0.022)
+    tp0 = h.uniform(0.3, 0.45)
     ang = ang0 + rng.normal(0.0, 0.15)
     r = r0 * float(np.clip(1.0 + rng.normal(0.0, 0.1), 0.7, 1.3))
     tang = tang0 + rng.normal(0.0, 0.3)
     tmag = tmag0 * float(np.clip(1.0 + rng.normal(0.0, 0.2), 0.5, 1.5))
-    pause = rng.random() < 0.3
+    pause = rng.random() < PAUSE_PROBABILITY
     return TeacherStyle(
-        speed=float(v0 * np.clip(1.0 + rng.normal(0.0, 0.08), 0.8, 1.2)),
-        speed_wobble=float(rng.uniform(0.05, 0.15)),
+        speed=float(v0 * np.clip(1.0 + rng.normal(0.0, SPEED_SPREAD), 0.8, 1.2)),
+        speed_wobble=float(rng.uniform(*WOBBLE_RANGE)),
         wobble_freq=float(rng.uniform(0.4, 1.0)),
         wobble_phase=float(rng.uniform(0.0, 2.0 * np.pi)),
         offset=(float(r * np.cos(ang)), float(r * np.sin(ang))),
         tilt=(float(tmag * np.cos(tang)), float(tmag * np.sin(tang))),
         hand_stiffness=float(k0 * np.clip(1.0 + rng.normal(0.0, 0.05), 0.85, 1.15)),
         press_force=float(f0 * np.clip(1.0 + rng.normal(0.0, 0.08), 0.8, 1.2)),
-        press_time=float(rng.uniform(0.3, 0.45)),
+        press_time=float(tp0 * np.clip(1.0 + rng.normal(0.0, 0.05), 0.85, 1.15)),
         pause_at=float(rng.uniform(0.3, 0.7) * depth) if pause else -1.0,
         pause_time=float(rng.uniform(0.1, 0.2)) if pause else 0.0,
-        slow_zone=float(rng.uniform(0.015, 0.022)),
-        drift=float(drift0 * np.clip(1.0 + rng.normal(0.0, 0.1), 0.7, 1.3)),
+        slow_zone=float(sz0 * np.clip(1.0 + rng.normal(0.0, 0.03), 0.9, 1.1)),
+        drift=float(drift0 * np.clip(1.0 + rng.normal(0.0, DRIFT_SPREAD), 0.7, 1.3)),
     )
 
 
@@ -153,7 +171,8 @@ def demonstrate(
     style: TeacherStyle | None = None,
     habit_seed: int | None = None,
     env: InsertionEnv | None = None,
-    contact_threshold: float = 0.5,
+    contact_threshold: float = 2.0,
+    segment_at_first_contact: bool = False,
     max_time: float = 15.0,
     return_env: bool = False,
     **env_kwargs,
@@ -174,9 +193,12 @@ def demonstrate(
         Seeds the teacher's session habits (:func:`sample_style`); default: ``seed``.
     env : InsertionEnv, optional
         Reuse an environment (its robot/peg/depth win over the arguments).
-    contact_threshold : float, default=0.5
-        The recording starts at the first contact between peg and fixture (a MuJoCo
-        contact, or a filtered force above this magnitude in N, whichever comes first).
+    contact_threshold : float, default=2.0
+        The recording starts at the first filtered contact force above this magnitude (N):
+        the peg engaging the bore.
+    segment_at_first_contact : bool, default=False
+        Start instead at the first MuJoCo contact between peg and fixture (or the force
+        threshold, whichever comes first): the nose grazing the chamfer.
     max_time : float, default=15.0
         Give up after this long (s): raises ``RuntimeError``.
     return_env : bool, default=False
@@ -228,7 +250,8 @@ def demonstrate(
         f = (fx, fy, fz)
         t = obs.t
         if start_tick is None and (
-            env.in_contact or math.sqrt(fx * fx + fy * fy + fz * fz) > contact_threshold
+            (segment_at_first_contact and env.in_contact)
+            or math.sqrt(fx * fx + fy * fy + fz * fz) > contact_threshold
         ):
             start_tick = tick
         tip_z = obs.tcp_pose[2]
