@@ -22,8 +22,19 @@ The admittance law here is, per Cartesian axis ``i`` (three translational, three
 
 with the sign ``sigma`` fixed by the sensor convention (see :class:`AdmittanceAdapter`). With
 ``m_i = 0`` it is a damper-spring (first order, time constant ``d_i / k_i``), with ``k_i = 0``
-a pure damper (the offset integrates the error, as a velocity-resolved admittance does). The
-law is discretised exactly under a zero-order hold of the error over each control period, so
+a pure damper (the offset integrates the error, as a velocity-resolved admittance does).
+
+An optional integral term adds ``delta_I`` with ``d delta_I / dt = sigma k_I e`` to the
+offset, so the commanded offset is ``delta + delta_I``. Against a stiff constraint (the bore's
+wall) a spring-type law leaves a steady force error ``k delta_ss``: the offset must push the
+nominal path ``delta_ss`` into the wall (the path's distance from the wall plus the
+robot's servo compliance), and the spring needs an error to hold it there. The integral term
+removes that steady error (first-order decay at the rate ``k_I k_c k / (k + k_c)`` against a
+contact stiffness ``k_c``). It is the part of the adaptation law of eqs. 14-15 that makes
+the measured force converge to the generalized one where the task constrains the motion
+(Abu-Dakka et al. 2015 integrate the force error in the same spirit); it is off by default.
+
+The law is discretised exactly under a zero-order hold of the error over each control period, so
 a step response is exact at the sample instants whatever the control rate (1 kHz LWR-4 or
 50 Hz UR5).
 
@@ -216,6 +227,11 @@ class AdmittanceAdapter:
         Rotational damper (N·m·s/rad).
     rot_mass : float or array of shape (3,), default=0.0
         Rotational virtual inertia (kg·m²).
+    integral_gain : float or array of shape (3,), default=0.0
+        Translational integral gain ``k_I`` (m/(N·s)): a constant force error of 1 N moves the
+        offset by ``k_I`` m per second. ``0`` switches it off.
+    rot_integral_gain : float or array of shape (3,), default=0.0
+        Rotational integral gain (rad/(N·m·s)).
     wrench_on : {"tool", "environment"}, default="tool"
         What the measured wrench describes. Seed 000 writes ``e = F_gen - F_mes`` for a robot
         whose force estimate is the wrench the *tool applies to the environment*; then the
@@ -231,7 +247,9 @@ class AdmittanceAdapter:
     Attributes
     ----------
     offset_ : ndarray of shape (6,)
-        Current offsets ``[dp (m), drot (rad)]``.
+        Current offsets ``[dp (m), drot (rad)]`` (spring-damper part plus integral part).
+    integral_ : ndarray of shape (6,)
+        The integral part of :attr:`offset_`.
     velocity_ : ndarray of shape (6,)
         Their time derivatives (m/s, rad/s).
     n_saturated_ : int
@@ -253,6 +271,8 @@ class AdmittanceAdapter:
         rot_damping: ArrayLike = 2.0,
         rot_mass: ArrayLike = 0.0,
         *,
+        integral_gain: ArrayLike = 0.0,
+        rot_integral_gain: ArrayLike = 0.0,
         wrench_on: str = "tool",
         max_offset: float = 0.02,
     ) -> None:
@@ -263,6 +283,12 @@ class AdmittanceAdapter:
             [_axis_gains(damping, "damping"), _axis_gains(rot_damping, "rot_damping")]
         )
         m = np.concatenate([_axis_gains(mass, "mass"), _axis_gains(rot_mass, "rot_mass")])
+        self.ki = np.concatenate(
+            [
+                _axis_gains(integral_gain, "integral_gain"),
+                _axis_gains(rot_integral_gain, "rot_integral_gain"),
+            ]
+        )
         for i in range(6):
             if m[i] == 0.0 and d[i] == 0.0:
                 raise ValueError(
@@ -285,6 +311,8 @@ class AdmittanceAdapter:
         """Zero the offsets and their velocities."""
         self.offset_ = np.zeros(6)
         self.velocity_ = np.zeros(6)
+        self.integral_ = np.zeros(6)
+        self._sd = np.zeros(6)  # spring-damper part of the offset
         self.n_saturated_ = 0
 
     def time_constant(self) -> NDArray[np.float64]:
@@ -371,28 +399,37 @@ class AdmittanceAdapter:
             raise ValueError("e_force, e_torque: expected finite errors")
         e *= self.sign
         a00, a01, a10, a11, b0, b1, first = self._discrete(float(dt))
-        x = self.offset_
+        x = self._sd
         v = self.velocity_
         new_x = a00 * x + a01 * v + b0 * e
         new_v = a10 * x + a11 * v + b1 * e
         if first.any():
             new_v[first] = (new_x[first] - x[first]) / dt
-        # saturation (a physical command bound), counted, never silent
+        integ = self.integral_ + (self.ki * dt) * e
+        total = new_x + integ
+        # saturation (a physical command bound), counted, never silent; both parts are
+        # scaled, so the integral part cannot wind up beyond the bound
         for lo, bound in ((0, self.max_offset), (3, 10.0 * self.max_offset)):
-            seg = new_x[lo : lo + 3]
+            seg = total[lo : lo + 3]
             n = math.sqrt(float(seg @ seg))
             if n > bound:
-                new_x[lo : lo + 3] = seg * (bound / n)
+                f = bound / n
+                total[lo : lo + 3] *= f
+                new_x[lo : lo + 3] *= f
+                integ[lo : lo + 3] *= f
                 new_v[lo : lo + 3] = 0.0
                 self.n_saturated_ += 1
-        self.offset_ = new_x
+        self._sd = new_x
+        self.integral_ = integ
+        self.offset_ = total
         self.velocity_ = new_v
-        return new_x[:3].copy(), new_x[3:].copy()
+        return total[:3].copy(), total[3:].copy()
 
     def __repr__(self) -> str:
         return (
             f"AdmittanceAdapter(stiffness={self.k[:3].tolist()}, damping={self.d[:3].tolist()}, "
             f"mass={self.m[:3].tolist()}, rot_stiffness={self.k[3:].tolist()}, "
             f"rot_damping={self.d[3:].tolist()}, rot_mass={self.m[3:].tolist()}, "
+            f"integral_gain={self.ki[:3].tolist()}, rot_integral_gain={self.ki[3:].tolist()}, "
             f"wrench_on={self.wrench_on!r})"
         )

@@ -214,3 +214,47 @@ def test_bad_step_input():
         ad.step(1e-3, Z3, Z3, np.array([2.0, 0, 0, 0]))
     with pytest.raises(ValueError, match="q"):
         tool_error(np.zeros(6), np.zeros(6), np.eye(3))
+
+
+@pytest.mark.parametrize("dt", [1e-3, 0.02])
+def test_integral_term_adds_the_integrated_error(dt):
+    # constant error: spring-damper part e/k (1 - exp(-t k/d)) plus integral part k_I e t
+    k, d, ki, e = 2000.0, 200.0, 1e-3, 3.0
+    ad = AdmittanceAdapter(
+        stiffness=k, damping=d, integral_gain=[ki, 0.0, 0.0], wrench_on="environment"
+    )
+    n = int(0.6 / dt)
+    for _ in range(n):
+        dp, _ = ad.step(dt, np.array([e, e, 0.0]), Z3)
+    t = n * dt
+    sd = e / k * (1.0 - np.exp(-t * k / d))
+    np.testing.assert_allclose(dp, [sd + ki * e * t, sd, 0.0], rtol=1e-10)
+    np.testing.assert_allclose(ad.integral_[:3], [ki * e * t, 0.0, 0.0], rtol=1e-10)
+
+
+def test_integral_term_removes_a_steady_error_against_a_stiff_wall():
+    # closed loop against a wall of stiffness kc pushing back: F_mes = kc * (offset - gap).
+    # A spring-type law settles with error k (gap + F_ref / kc) / (1 + k / kc); with the
+    # integral term the error goes to zero.
+    kc, gap, f_ref, dt = 5e4, 2e-4, 4.0, 1e-3
+
+    def settle(ki):
+        ad = AdmittanceAdapter(stiffness=3000.0, damping=600.0, integral_gain=ki)
+        x = 0.0
+        for _ in range(5000):
+            f_mes = kc * max(x - gap, 0.0)
+            # force on the tool is -f_mes along +x when pushed into the wall at +x
+            dp, _ = ad.step(dt, np.array([-f_ref + f_mes, 0.0, 0.0]), Z3)
+            x = dp[0]
+        return f_ref - kc * max(x - gap, 0.0)
+
+    spring_err = settle(0.0)
+    assert spring_err == pytest.approx(3000.0 * (gap + f_ref / kc) / (1 + 3000.0 / kc), rel=1e-3)
+    assert abs(settle(2e-3)) < 1e-3
+
+
+def test_integral_gain_validated():
+    with pytest.raises(ValueError, match="integral_gain"):
+        AdmittanceAdapter(integral_gain=-1.0)
+    with pytest.raises(ValueError, match="rot_integral_gain"):
+        AdmittanceAdapter(rot_integral_gain=[1.0, 2.0])
