@@ -164,3 +164,34 @@ def test_pluggable_sensory_models():
     got = _make_model("lwr", custom)
     assert isinstance(got, NearestDemoRegressor) and got is not custom
     assert got.param_scale == 2.0
+
+
+@pytest.mark.parametrize("robot", ["lwr4", "ur5"])
+def test_generalized_forces_are_tracked_better_than_the_nearest_demonstration(robot):
+    """Seed 000 §IV in a short configuration: library 16/14/12 cm, query 13 cm.
+
+    Both methods execute the same generalized trajectory with the same adaptation; each is
+    measured against its own reference. The nearest demonstration (14 or 12 cm) is 1 cm off
+    the query, so its forces disagree with what the 13 cm hole produces: it is tracked worse
+    and slows the phase more. Measured: RMSE ratio 0.88 (LWR-4) and 0.85 (UR5), relative
+    durations 1.06 vs 1.08 and 1.20 vs 1.28.
+    """
+    rows = run_insertion_experiment(
+        robots_pegs=((robot, "round"),),
+        library_depths=(0.16, 0.14, 0.12),
+        eval_depths=(0.13,),
+        n_jobs=1,
+        quiet=True,
+        ilc_repetitions=0,
+        figures=False,
+        heldout=False,
+    )
+    by = {r["method"]: r for r in rows}
+    lwr, nn = by["lwr"], by["nearest"]
+    assert lwr["success"] and nn["success"]
+    assert not lwr["protective_stop"]
+    assert lwr["force_rmse_N"] < 0.93 * nn["force_rmse_N"], (lwr, nn)
+    assert lwr["relative_duration"] <= nn["relative_duration"], (lwr, nn)
+    assert lwr["relative_duration"] < 1.25
+    # the references differ by more than the LWR tracking error's excess over the floor
+    assert nn["reference_gap_N"] > 0.5
