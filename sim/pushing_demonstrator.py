@@ -157,6 +157,7 @@ def execute_push(
     params: dict[str, float] | None = None,
     catch_stops: bool = True,
     self_motion: Callable[[float], NDArray[np.float64]] | None = None,
+    couple_settle: bool = False,
 ) -> ExecutionResult:
     """Run the DMP on the environment, optionally with the force coupling term.
 
@@ -190,6 +191,12 @@ def execute_push(
         ``s``, subtracted from the measured wrench before the coupling term, so that ``F``
         and the compensated ``F_des`` are compared like with like (see
         :meth:`PushingSkill.self_motion`). The recorded wrench stays raw.
+    couple_settle : bool, default=False
+        Keep the coupling term during the ``settle`` seconds after the DMP's duration (with
+        ``F_des`` held at its final value). By default the coupling acts while the movement
+        runs (progress ``s < 1``), as in seed 002, and the arm then settles at the DMP's goal:
+        a final expected contact force that is missing would otherwise keep driving the
+        gripper past the end of the taught path.
     """
     from sim.faults import SafetyStop, SimulationFault
 
@@ -213,7 +220,7 @@ def execute_push(
                 s = min(k * dt * inv_tau, 1.0)
                 fd = profile(s)
                 fds.append(fd)
-                if coupling is not None:
+                if coupling is not None and (k < n_tau or couple_settle):
                     F = _get(obs, "wrench")
                     if self_motion is not None:
                         F = F - self_motion(s)

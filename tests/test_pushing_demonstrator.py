@@ -95,6 +95,33 @@ def test_missing_expected_force_drives_the_gripper_towards_it():
     assert b.ee_path[-1, 0] - a.ee_path[-1, 0] > 0.005
 
 
+class _CountingCoupling:
+    def __init__(self):
+        self.calls = 0
+
+    def __call__(self, J, F, F_des):
+        self.calls += 1
+        return np.zeros(3)
+
+
+def test_coupling_acts_while_the_dmp_runs_unless_asked_to_settle_with_it():
+    dmp = teach_dmp(make_env("planar"), duration=0.5)
+    prof = lambda s: np.array([-5.0, 0.0, 0.0])  # noqa: E731
+    n_tau, n_settle = round(dmp.tau_ / 0.001), 100
+    for settle_too, expected in ((False, n_tau), (True, n_tau + n_settle)):
+        c = _CountingCoupling()
+        res = execute_push(
+            make_env("planar", seed=2),
+            dmp,
+            profile=prof,
+            coupling=c,
+            settle=0.1,
+            couple_settle=settle_too,
+        )
+        assert c.calls == expected
+        assert len(res.t) == n_tau + n_settle
+
+
 def test_bad_arguments():
     with pytest.raises(ValueError, match="env"):
         make_env("lego")

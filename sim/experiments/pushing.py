@@ -90,11 +90,11 @@ def _wrap(a: float) -> float:
     return float((a + np.pi) % (2 * np.pi) - np.pi)
 
 
-def _coupling(skill: PushingSkill, K1: Any, K2: Any, n_rows: int):
+def _coupling(skill: PushingSkill, K1: Any, K2: Any, n_rows: int, mapping: str = "transpose"):
     from asm.coupling import ForceCoupling
 
     ch = None if len(skill.channel_index) == n_rows else skill.channel_index
-    return ForceCoupling(K1=K1, K2=K2, channels=ch)
+    return ForceCoupling(K1=K1, K2=K2, channels=ch, mapping=mapping)
 
 
 def calibrated_gain(
@@ -102,33 +102,38 @@ def calibrated_gain(
     env: str = "planar",
     *,
     offset: float = MISPLACEMENT,
+    mapping: str = "transpose",
     env_kwargs: dict[str, Any] | None = None,
 ) -> float:
     """K1 at which a missing expected push force displaces the gripper by ``offset`` (m).
 
     The coupling term enters the DMP's transformation system like a joint-space force, so
-    its static effect is a joint offset ``dq = K1 J^T K2 e / (alpha_z beta_z)`` (K2 = I),
-    i.e. a task-space offset ``dx = K1 J J^T e / (alpha_z beta_z)``. With the expected
-    wrench ``F_des`` missing entirely (``e = -F_des``) at the onset of the push (the first
-    progress at which the expected force reaches half its peak) this gives
-    ``K1 = offset alpha_z beta_z / |J_t J^T e|``, ``J_t`` the translational rows; the
-    default ``offset`` is the 5 cm misplacement. seed 002's K1 = 10 was for their robot's
-    units and DMP; this makes the gain comparable across robots and durations.
+    its static effect is a joint offset ``dq = zeta / (alpha_z beta_z)``, i.e. a task-space
+    offset ``dx = J zeta / (alpha_z beta_z)``; for seed 002's ``zeta = K1 J^T K2 e``
+    (K2 = I) that is ``K1 J J^T e / (alpha_z beta_z)``. With the expected wrench ``F_des``
+    missing entirely (``e = -F_des``) at the onset of the push (the first progress at which
+    the expected force reaches half its peak), at the demonstrated joints there, this
+    gives ``K1 = offset alpha_z beta_z / |J_t J^T e|``, ``J_t`` the translational rows
+    (with ``mapping="damped_pinv"``, ``|J_t zeta| / K1`` is used the same way). The default
+    ``offset`` is the 5 cm misplacement. seed 002's K1 = 10 was for their robot's units and
+    DMP; this makes the gain comparable across robots and push durations.
     """
     if not (np.isfinite(offset) and offset > 0):
         raise ValueError(f"offset: expected a positive distance (m), got {offset!r}")
     prof = skill.profile()
     s = np.linspace(0.0, 1.0, 201)
     fd = np.array([prof(v) for v in s])
-    trans = [j for j, c in enumerate(skill.channels) if c in ("Fx", "Fy", "Fz")]
-    mag = np.linalg.norm(fd[:, trans], axis=1)
+    trans_sel = [j for j, c in enumerate(skill.channels) if c in ("Fx", "Fy", "Fz")]
+    mag = np.linalg.norm(fd[:, trans_sel], axis=1)
     k = int(np.flatnonzero(mag >= 0.5 * mag.max())[0])
     rec = skill.raw[0].recording
     q = rec.motion[int(np.argmin(np.abs(np.asarray(rec.progress) - s[k])))]
-    obs = make_env(env, **(env_kwargs or {})).reset(q)
-    J = np.asarray(obs["jacobian"])[list(skill.channel_index)]
-    e = -fd[k]
-    dx = (J @ (J.T @ e))[trans]
+    J = np.asarray(make_env(env, **(env_kwargs or {})).reset(q)["jacobian"])
+    full = rec.channel_names
+    cp = _coupling(skill, 1.0, 1.0, J.shape[0], mapping)
+    zeta = cp(J, np.zeros(J.shape[0]), fd[k])
+    trans = [j for j, c in enumerate(full) if c in ("Fx", "Fy", "Fz")]
+    dx = (J @ zeta)[trans]
     dmp = skill.dmp
     ab = dmp._az * dmp._bz
     return float(offset * ab / np.linalg.norm(dx))
@@ -177,6 +182,7 @@ def run_conditions(
     compensate_online: bool = True,
     n_jobs: int = 1,
     conditions: Sequence[str] | None = None,
+    mapping: str = "transpose",
 ) -> tuple[list[dict[str, Any]], dict[str, list[Any]]]:
     """Table I: the four conditions x ``runs``.
 
@@ -185,7 +191,8 @@ def run_conditions(
     fitted on compensated data, seed 002 §III-B).
 
     ``n_jobs`` > 1 runs the executions in parallel processes (joblib); ``conditions``
-    restricts the run to the named conditions (default: all four).
+    restricts the run to the named conditions (default: all four); ``mapping`` is the
+    :class:`asm.coupling.ForceCoupling` mapping (``"transpose"``: seed 002 eq. 5).
 
     Returns the rows (one per run) and the execution results per condition.
     """
@@ -203,7 +210,7 @@ def run_conditions(
         if conditions is None or c in conditions
         for r in range(runs)
     ]
-    args = (skill, env, prof, sm, K1, K2, misplacement, seed, env_kwargs or {})
+    args = (skill, env, prof, sm, K1, K2, mapping, misplacement, seed, env_kwargs or {})
     if n_jobs == 1:
         outs = [
             _one_run(*args, *job) for job in tqdm(jobs, desc="Table I", disable=quiet, leave=False)
@@ -219,9 +226,11 @@ def run_conditions(
     return rows, results
 
 
-def _one_run(skill, env, prof, sm, K1, K2, misplacement, seed, env_kwargs, name, mis, force, r):
+def _one_run(
+    skill, env, prof, sm, K1, K2, mapping, misplacement, seed, env_kwargs, name, mis, force, r
+):
     e = make_env(env, misplacement=misplacement if mis else 0.0, seed=seed + r, **env_kwargs)
-    cp = _coupling(skill, K1, K2, 3 if env == "planar" else 6) if force else None
+    cp = _coupling(skill, K1, K2, 3 if env == "planar" else 6, mapping) if force else None
     res = execute_push(e, skill.dmp, profile=prof, coupling=cp, self_motion=sm if force else None)
     row = {"condition": name, "run": r, "K1": float(np.mean(K1)), **_metrics(res, skill)}
     return row, res
@@ -356,6 +365,7 @@ def sweep_gain(
     out: str | os.PathLike | None = None,
     quiet: bool = True,
     env_kwargs: dict[str, Any] | None = None,
+    mapping: str = "transpose",
 ) -> list[dict[str, Any]]:
     """Final box error against the coupling gain K1 (seed 002 §III-F's open question).
 
@@ -387,6 +397,7 @@ def sweep_gain(
             quiet=quiet,
             env_kwargs=env_kwargs,
             conditions=("Default-With-Force", "Misplaced-With-Force"),
+            mapping=mapping,
         )
         for name in ("Default-With-Force", "Misplaced-With-Force"):
             e = [r["final_pos_error_m"] for r in rs if r["condition"] == name]
@@ -416,7 +427,7 @@ def sweep_gain(
     ax.set_xscale("log")
     ax.set_xlabel("K1 (K2 = I)")
     ax.set_ylabel("final box position error (cm)")
-    ax.set_title(f"Force-coupling gain sweep ({env})")
+    ax.set_title(f"Force-coupling gain sweep ({env}, {mapping})")
     ax.legend(fontsize=7)
     fig.tight_layout()
     if out is not None:
@@ -553,6 +564,8 @@ def run_pushing_experiment(
     quiet: bool = False,
     seed: int = 0,
     env_kwargs: dict[str, Any] | None = None,
+    mapping: str = "transpose",
+    gain_offset: float = MISPLACEMENT,
 ) -> dict[str, Any]:
     """Run the whole pushing experiment and write tables and figures to ``out``.
 
@@ -565,6 +578,10 @@ def run_pushing_experiment(
         Coupling gains (seed 002: 10 I and I). ``K1=None`` (default) uses
         :func:`calibrated_gain` and additionally runs the two with-force conditions at the
         paper's K1 = 10 (``pushing_table_K1_10.*``).
+    mapping : {"transpose", "damped_pinv"}, default="transpose"
+        :class:`asm.coupling.ForceCoupling` mapping; ``"transpose"`` is seed 002 eq. 5.
+    gain_offset : float, default=0.05
+        ``offset`` of :func:`calibrated_gain` (m) when ``K1`` is None.
     sensory_model : estimator, optional
         Fitted or unfitted sensory model used for ``F_des`` instead of the default
         HMM-GMR (it is fitted on the demonstrations when unfitted).
@@ -609,7 +626,7 @@ def run_pushing_experiment(
         model = sensory_model
     paper_rows: list[dict[str, Any]] = []
     if K1 is None:
-        K1 = calibrated_gain(skill, env, env_kwargs=env_kwargs)
+        K1 = calibrated_gain(skill, env, offset=gain_offset, mapping=mapping, env_kwargs=env_kwargs)
         if not quiet:
             print(f"calibrated K1 = {K1:.3g}")
         pr, _ = run_conditions(
@@ -622,6 +639,7 @@ def run_pushing_experiment(
             env_kwargs=env_kwargs,
             n_jobs=n_jobs,
             conditions=("Default-With-Force", "Misplaced-With-Force"),
+            mapping=mapping,
         )
         paper_rows = pr
     rows, results = run_conditions(
@@ -634,6 +652,7 @@ def run_pushing_experiment(
         quiet=quiet,
         env_kwargs=env_kwargs,
         n_jobs=n_jobs,
+        mapping=mapping,
     )
     summary = summarize(rows)
     gen_rows, gen_curves = [], None
@@ -662,6 +681,7 @@ def run_pushing_experiment(
             out=out,
             quiet=quiet,
             env_kwargs=env_kwargs,
+            mapping=mapping,
         )
     elapsed = time.perf_counter() - t0
     if not quiet:
@@ -674,6 +694,7 @@ def run_pushing_experiment(
         print(f"elapsed {elapsed:.1f} s")
     return {
         "K1": K1,
+        "mapping": mapping,
         "rows": rows,
         "summary": summary,
         "paper_gain_rows": paper_rows,
@@ -699,6 +720,18 @@ def main(argv: list[str] | None = None) -> int:
         help="coupling gain; default: calibrated_gain (and a K1 = 10 table, seed 002's value)",
     )
     p.add_argument("--K2", type=float, default=1.0)
+    p.add_argument(
+        "--mapping",
+        choices=("transpose", "damped_pinv"),
+        default="transpose",
+        help="coupling mapping: J^T (seed 002 eq. 5) or the damped pseudo-inverse",
+    )
+    p.add_argument(
+        "--gain-offset",
+        type=float,
+        default=MISPLACEMENT,
+        help="offset (m) of the calibrated K1 when --K1 is not given",
+    )
     p.add_argument(
         "--sweep", type=float, nargs="*", default=None, help="K1 values for the gain sweep"
     )
@@ -728,6 +761,8 @@ def main(argv: list[str] | None = None) -> int:
         K1_sweep=a.sweep,
         env_kwargs=env_kwargs,
         quiet=a.quiet,
+        mapping=a.mapping,
+        gain_offset=a.gain_offset,
     )
     return 0
 
