@@ -42,6 +42,7 @@ DRIFT_SPREAD = 0.1
 PAUSE_PROBABILITY = 0.1
 SPEED_SPREAD = 0.04
 WOBBLE_RANGE = (0.03, 0.08)
+PRESS_TIME_HABIT = (0.15, 0.22)
 
 
 @dataclass(frozen=True)
@@ -109,7 +110,10 @@ def sample_style(
     for every demonstration (and a pause in 30 % of them), that step jumped back and forth
     between neighbouring depths and the generalized profile blurred it into two half steps.
     Now they are habits with a few per cent of per-demonstration spread (speed 4 %, speed
-    modulation 3-8 %, pauses in 10 % of the demonstrations).
+    modulation 3-8 %, pauses in 10 % of the demonstrations), and the press on the bottom
+    is a short seating push (0.15-0.22 s; it was 0.3-0.45 s): between the 4 and 6 cm
+    demonstrations that step moved by 0.05 in ``s``, and the generalized profile at 5 cm,
+    two half steps, was tracked worse than the nearest demonstration's single step.
 
     Parameters
     ----------
@@ -130,7 +134,7 @@ def sample_style(
     k0 = h.uniform(3000.0, 5000.0)
     drift0 = h.uniform(DRIFT_HABIT[0], DRIFT_HABIT[1])
     sz0 = h.uniform(0.015, 0.022)
-    tp0 = h.uniform(0.3, 0.45)
+    tp0 = h.uniform(*PRESS_TIME_HABIT)
     ang = ang0 + rng.normal(0.0, 0.15)
     r = r0 * float(np.clip(1.0 + rng.normal(0.0, 0.1), 0.7, 1.3))
     tang = tang0 + rng.normal(0.0, 0.3)

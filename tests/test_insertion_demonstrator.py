@@ -38,9 +38,10 @@ def test_library_holds_complete_segmented_recordings(library):
         assert np.asarray(demo.velocities).shape == (T, 6)
         assert np.asarray(demo.accelerations).shape == (T, 6)
         np.testing.assert_allclose(np.linalg.norm(pose[:, 3:], axis=1), 1.0, atol=1e-9)
-        # approach segmented away: starts at the first contact, above the bottom
+        # approach segmented away: starts where the peg engages the bore (the last sample
+        # below the 2 N contact threshold, the next one above it), above the bottom
         assert demo.metadata["segmented_at"] > 0.1
-        assert np.linalg.norm(wrench[0, :3]) < 0.5
+        assert np.linalg.norm(wrench[0, :3]) < 2.0 < np.linalg.norm(wrench[2, :3])
         assert pose[0, 2] > entry_z - 0.02
         # ends pressed on the bottom with the teacher's force
         assert pose[-1, 2] == pytest.approx(entry_z - depth, abs=5e-4)
@@ -55,9 +56,10 @@ def test_forces_differ_qualitatively_with_depth(library):
     deep, shallow = library[0], library[1]
     s_deep, t_deep = _bottom_onset(deep)
     s_shallow, t_shallow = _bottom_onset(shallow)
-    # the bottom is reached later, absolutely and relative to the whole recording
+    # the bottom is reached later, absolutely and relative to the whole recording (the
+    # press of 0.15-0.22 s takes a larger share of the shorter recording)
     assert t_deep > t_shallow + 1.0
-    assert s_deep > s_shallow + 0.1
+    assert s_deep > s_shallow + 0.05
     # the axial force profiles over progress are not rescaled copies of each other
     s = np.linspace(0, 1, 400)
     a = np.interp(s, np.asarray(deep.t) / deep.t[-1], np.asarray(deep.wrench)[:, 2])

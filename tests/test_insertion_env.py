@@ -243,3 +243,24 @@ def test_seeded_pre_insertion_variability():
     assert np.linalg.norm(off) < 5e-3
     tilt = 2 * np.arccos(min(1.0, abs(a[3])))
     assert 1e-4 < tilt < 0.05
+
+
+def test_fixture_mounting_is_a_lateral_spring():
+    import mujoco
+
+    rigid = InsertionEnv(depth=0.04, fixture_stiffness=None)
+    assert rigid.model.nq == rigid.n_joints
+    env = InsertionEnv(depth=0.04, fixture_stiffness=2e4)
+    m, d = env.model, env.data
+    assert m.nq == env.n_joints + 2
+    env.reset()
+    body = m.body("hole").id
+    jx = m.joint("fixture_x").qposadr[0]
+    jy = m.joint("fixture_y").qposadr[0]
+    d.xfrc_applied[body, :3] = [10.0, -5.0, 0.0]  # N on the block, the peg not touching it
+    for _ in range(1500):
+        mujoco.mj_step(m, d)
+    # static deflection F / k (the arm holds the peg above the hole)
+    np.testing.assert_allclose([d.qpos[jx], d.qpos[jy]], [10.0 / 2e4, -5.0 / 2e4], rtol=1e-3)
+    with pytest.raises(ValueError, match="fixture_stiffness"):
+        InsertionEnv(depth=0.04, fixture_stiffness=-1.0)
