@@ -250,7 +250,7 @@ def execute_push(
         recording=rec,
         t=np.asarray(ts),
         wrench=np.asarray(ws),
-        f_des=np.asarray(fds) if fds else None,
+        f_des=np.asarray(fds[: len(ts)]) if fds else None,  # a stop may follow F_des
         box_path=box_path,
         ee_path=ee_path,
         box_final=box_path[-1].copy(),

@@ -122,6 +122,15 @@ def test_coupling_acts_while_the_dmp_runs_unless_asked_to_settle_with_it():
         assert len(res.t) == n_tau + n_settle
 
 
+def test_a_protective_stop_keeps_the_logs_aligned():
+    dmp = teach_dmp(make_env("planar"), duration=1.0)
+    prof = lambda s: np.array([-5.0, 0.0, 0.0])  # noqa: E731
+    env = make_env("planar", seed=2, max_force=2.0)  # stops at the first contact
+    res = execute_push(env, dmp, profile=prof, coupling=ForceCoupling(K1=1.0), settle=0.0)
+    assert res.stop_reason and "force" in res.stop_reason
+    assert len(res.f_des) == len(res.t) == len(res.wrench)
+
+
 def test_bad_arguments():
     with pytest.raises(ValueError, match="env"):
         make_env("lego")

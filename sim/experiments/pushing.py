@@ -18,33 +18,75 @@ Outputs: ``pushing_table.csv`` / ``.md`` (mean ± std per condition), ``pushing_
 (with ``--sweep``), ``fig3_force_deviation.png``, ``fig5_box_paths.png``,
 ``fig6_generalization.png``.
 
-What was measured (2 cores shared with other jobs; planar ~65 s, Baxter ~60 s for the full
-command with a 4-5 value sweep)
--------------------------------------------------------------------------------------------
-Planar (pymunk), K1 = 10, K2 = 1, 3 runs: Default-No-Force 0.22 cm, Default-With-Force 0.23 cm,
-Misplaced-No-Force 17.3 cm (the box slips off the gripper's end at the start, 3/3),
-Misplaced-With-Force 17.2 cm (3/3 slipped). The coupling does not make the default worse
-(K1 <= 30) but it does **not** rescue the misplaced box: the paper's >= 50 % reduction is not
-reproduced. What was tried (all measured, none helped): the push starting frontally (+x,
-along the misplacement; the box is then caught without coupling, misplaced error < 1 cm, and
-K1 >= 3 makes it worse by impact and bounce), laterally curving left or right, diagonally;
-K1 from 0.3 to 100; coupling on (Fx, Fy, Mz), (Fx, Fy), (Fy, Mz), Fx or Fy alone (the best:
-Fy alone, K1 = 100-1000, misplaced 14 cm, -20 %, default 0.8-1.6 cm); gripper widths 1-4 cm;
-gripper-box friction 0.15-0.5; online self-motion compensation. The reason, seen in the
-runs: ``K1 J^T (F - F_des)`` is a joint-space admittance. A missing expected force makes
-the arm move along ``J J^T (-F_des)``, i.e. further along the push direction (tilted by the
-arm's anisotropy), and an unexpected force makes it yield; neither moves the gripper
-sideways towards a box that overlaps its face by 1 cm, so it slides past; with the box
-straight ahead the catch-up works but is not needed, and high gains drive the gripper
-into the box (rigid contact, compliant 3 kN/m wrist) so that it bounces off.
-Generalization (§III-G), force RMSE (Fx, Fy) at C: interpolated GMR 0.56 N, LWR-RBF over the
-wrist angle 0.51 N, A's model alone 0.63 N, B's alone 0.97 N (Fy alone: interpolation 0.74
-N vs A's 0.60 N).
+Commands and what was measured (2 cores shared with other jobs)
+------------------------------------------------------------------
+Planar: ``python -m sim.experiments.pushing --env planar --out DIR --sweep 0.5 1 2 4 10 30
+100`` (about 55 s wall). Baxter: ``python -m sim.experiments.pushing --env baxter --out DIR
+--sweep 0.1 0.3 1 3 10`` (seed 002's J^T, ~90 s) and ``... --env baxter --mapping
+damped_pinv --gain-offset 0.2 --out DIR --sweep 0.3 1 2.5 5 10`` (~90 s). 3 runs per
+condition, seeds 100-102; final box position error to the target (mean ± std).
 
-Baxter (MuJoCo, ``sim.pushing_env`` as of this writing), K1 = 10: Default-No-Force 0.31 cm,
-Default-With-Force 8.6 cm, Misplaced-No-Force 6.0 cm, Misplaced-With-Force 7.0 cm; K1 = 0.3
-leaves the default at 0.37 cm. Generalization RMSE at C: interpolated GMR 1.23 N, LWR-RBF
-0.88 N, A alone 1.64 N, B alone 1.63 N.
+The scene (:func:`sim.planar_pushing_env.default_push_path`): the push starts frontally
+(+x) and curves left, the face turning less than the path (final wrist 0.7 rad), so the box
+slides along the face while it turns. The misplaced box lies 5 cm further along +x, i.e.
+along the initial push direction: without coupling the gripper reaches it late, when the
+path has already turned, hits it off-centre and the box turns away from the path. With the
+coupling the expected reaction force (-x on the gripper) is missing from the onset of the
+push, ``J^T (F - F_des)`` drives the gripper forward (+x) while its lateral motion stalls
+(Fig. 3, row 3: "x increases following the predicted trajectory, y remains the same", as in
+seed 002 Fig. 3c-d) and the gripper engages the box ~0.4 s earlier, squarely, so the box
+follows the taught curve. K1 defaults to :func:`calibrated_gain` (the gain at which a
+fully missing expected force displaces the gripper by the 5 cm misplacement: K1 = 3.94 on
+the planar arm, 0.69 on Baxter with J^T, 0.61 with the damped pseudo-inverse); the K1 = 10
+table is written as well.
+
+Planar (pymunk), K1 = 3.94 (calibrated), K2 = 1, J^T (eq. 5):
+
+=====================  ===============  ===========  =======
+condition              final pos (cm)   yaw (deg)    slipped
+=====================  ===============  ===========  =======
+Default-No-Force       0.38 ± 0.18      0.1 ± 0.0    0/3
+Default-With-Force     0.36 ± 0.14      0.2 ± 0.1    0/3
+Misplaced-No-Force     4.67 ± 1.64      23.4 ± 6.8   0/3
+Misplaced-With-Force   0.40 ± 0.17      0.3 ± 0.2    0/3
+=====================  ===============  ===========  =======
+
+The misplaced error falls by 91 % and the default is unchanged. K1 = 10: default 2.36 ±
+2.93 cm (one run of three 6.5 cm: the gripper bounces the box), misplaced 0.41 cm. Sweep
+(misplaced / default with coupling, cm): K1 0.5: 3.33 / 0.36, 1: 2.29 / 0.34, 2: 1.08 /
+0.31, 4: 0.40 / 0.36, 10: 0.41 / 2.36, 30: 4.15 / 3.36, 100: 10.6 / 4.6 — falling, a
+plateau around 4-10, then rising as the stiff catch-up bounces the box. The box is not lost
+entirely without coupling here (it ends 2.4-6.3 cm off, turned 23° wrong); with the face
+exactly on the path tangent the late gripper still catches it squarely (misplaced error
+< 1 cm without coupling, and the coupling only adds overshoot), and with the earlier
+lateral push (+y, misplacement across the push) the box slipped off the face's end in
+both conditions (17 cm) because a missing force along the push moves the gripper along
+the push, not across it.
+
+Baxter (MuJoCo), seed 002's J^T, K1 = 0.69 (calibrated): Default-No-Force 0.31 ± 0.04,
+Default-With-Force 0.50 ± 0.13, Misplaced-No-Force 6.04 ± 1.36, Misplaced-With-Force 10.06
+± 0.89 cm (3/3 protective stops); K1 = 10: default 8.57, misplaced 6.98 cm. Sweep
+(misplaced / default): K1 0.1: 6.3 / 0.34, 0.3: 7.0 / 0.37, 1: 10.8 / 1.3, 3: 5.0 / 3.5,
+10: 7.0 / 8.6. On the 7-DoF arm ``J J^T e`` of a table-plane error has vertical and tilt
+components: the gripper lifts or presses a finger into the box/table (torque stops).
+With the documented departure ``mapping="damped_pinv"`` (``J^T (J J^T + 1e-3 I)^-1``, zero
+error on Fz, Mx, My), K1 = 2.45 (calibrated with a 0.2 m offset): Default-With-Force 0.14 ±
+0.04 cm (better than without), Misplaced-With-Force 4.19 ± 2.49 cm (-31 %, 1/3 stop);
+sweep: K1 0.3: 7.2 / 0.35, 1: 7.8 / 0.26, 2.5: 4.5 / 0.09, 5: 4.6 / 0.83, 10: 10.2 / 8.4.
+**The >= 50 % reduction is not reached on Baxter.** Seen in the runs: once the misplaced
+box is caught, the force needed to slide it (mu (m g + Fz) = 18-19 N) is about |F_des|,
+so the coupling has no restoring component and the gripper and box run ahead of the taught
+path together; when the box then slides off the turning face, the missing expected force
+drives the gripper on past it. Also tried on Baxter (1-3 runs each, none reached 50 %):
+final wrist 0.45, 0.2, 0.9 rad (0.9, damped_pinv at 4x the calibrated gain: -36..-42 %,
+1/3 stops), the planar scene's geometry (turn 1.4 rad over 22.4 cm, 1 cm gap: default
+1.9 cm without coupling, misplaced -24..-46 % at 3-6x the calibrated gain, with stops),
+the wrist F/T sensor instead of the joint torques (no better).
+
+Generalization (§III-G), force RMSE (Fx, Fy) at C, 3 measured executions: planar (A = 0.7,
+B = 1.2, C = 0.95 rad, see :func:`run_generalization`): interpolated GMR 0.80 N, LWR-RBF
+over the wrist angle 0.67 N, A's model alone 1.78 N, B's alone 2.06 N. Baxter (0.7 / 0.2 /
+0.45 rad): interpolated GMR 1.23 N, LWR-RBF 0.88 N, A alone 1.64 N, B alone 1.63 N.
 """
 
 from __future__ import annotations
