@@ -372,3 +372,29 @@ def test_pushing_the_box_straight_at_constant_speed_reads_the_friction_force():
         assert abs(F[1]) < 0.5
         readings[source] = F
     np.testing.assert_allclose(readings["joint_torque"][:3], readings["wrist_sensor"][:3], atol=0.3)
+
+
+def test_damped_pinv_coupling_keeps_the_correction_in_the_table_plane():
+    """A missing expected -x force (-10 N, no box): J^T (seed 002 eq. 5) also lifts the
+    gripper on this 7-DoF arm; the optional damped pseudo-inverse mapping moves it along +x
+    only (static offset K1 * 10 N / (alpha_z beta_z) = 1.3 cm for K1 = 0.2)."""
+    from asm.coupling import ForceCoupling
+    from sim.pushing_demonstrator import execute_push, make_env, teach_dmp
+
+    dmp = teach_dmp(make_env("baxter"), duration=1.0)
+    prof = lambda s: np.array([-10.0, 0.0, 0.0])  # noqa: E731  (Fx, Fy, Mz)
+    free = execute_push(make_env("baxter", seed=2), dmp, remove_box=True, settle=0.0)
+    d = {}
+    for mapping in ("transpose", "damped_pinv"):
+        res = execute_push(
+            make_env("baxter", seed=2),
+            dmp,
+            profile=prof,
+            coupling=ForceCoupling(K1=0.2, channels=(0, 1, 5), mapping=mapping),
+            remove_box=True,
+            settle=0.0,
+        )
+        assert res.stop_reason is None
+        d[mapping] = res.ee_path[:, :3] - free.ee_path[:, :3]
+    assert d["transpose"][-1, 0] > 0.01 and np.abs(d["transpose"][:, 2]).max() > 0.005
+    assert d["damped_pinv"][-1, 0] > 0.015 and np.abs(d["damped_pinv"][:, 2]).max() < 0.002
