@@ -49,6 +49,8 @@ EVAL_DEPTHS = tuple(round(0.16 + d, 4) for d in (-0.01, -0.03, -0.05, -0.07, -0.
 ROBOTS_PEGS = (("lwr4", "round"), ("lwr4", "square"), ("ur5", "round"))
 FIG_DEPTH = 0.13
 CHANNELS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+#: integral gain of the admittance law across the bore (world x, y), m/(N·s)
+LATERAL_INTEGRAL_GAIN = 1e-3
 
 
 # --------------------------------------------------------------------------------------------
@@ -65,12 +67,27 @@ def default_adapter(robot: str) -> AdmittanceAdapter:
     1500 N·s/m (0.5 s), rotation 100 N·m/rad and 40 N·m·s/rad -- the UR5 adapts more
     slowly, as in the paper. Both were chosen on the 13 cm and 5 cm queries against the
     environment's 15 Hz force/torque filter (a lagging filter calls for more damping).
+
+    Both add an integral term in the lateral directions (world x, y: across the bore),
+    ``LATERAL_INTEGRAL_GAIN`` = 1e-3 m/(N·s): against the bore's wall the spring alone leaves
+    a steady error ``k delta`` (the offset must push the path through the clearance and the
+    fixture's and servos' compliance), measured 0.5-0.6 N per axis while sliding; the
+    integral removes it (sliding-phase error of the LWR-4 at 13 cm 0.64 -> 0.28 N). Not
+    along the bore: there, while sliding, the axial force is friction, which no offset
+    along the axis can change, and an integrator would only wind up.
     """
+    ki = (LATERAL_INTEGRAL_GAIN, LATERAL_INTEGRAL_GAIN, 0.0)
     if robot == "ur5":
         return AdmittanceAdapter(
-            stiffness=3000.0, damping=1500.0, rot_stiffness=100.0, rot_damping=40.0
+            stiffness=3000.0,
+            damping=1500.0,
+            rot_stiffness=100.0,
+            rot_damping=40.0,
+            integral_gain=ki,
         )
-    return AdmittanceAdapter(stiffness=3000.0, damping=600.0, rot_stiffness=100.0, rot_damping=20.0)
+    return AdmittanceAdapter(
+        stiffness=3000.0, damping=600.0, rot_stiffness=100.0, rot_damping=20.0, integral_gain=ki
+    )
 
 
 @dataclass
