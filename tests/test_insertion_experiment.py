@@ -173,8 +173,8 @@ def test_generalized_forces_are_tracked_better_than_the_nearest_demonstration(ro
     Both methods execute the same generalized trajectory with the same adaptation; each is
     measured against its own reference. The nearest demonstration (14 or 12 cm) is 1 cm off
     the query, so its forces disagree with what the 13 cm hole produces: it is tracked worse
-    and slows the phase more. Measured: RMSE ratio 0.88 (LWR-4) and 0.85 (UR5), relative
-    durations 1.06 vs 1.08 and 1.20 vs 1.28.
+    and slows the phase more. Measured: RMSE 0.47 vs 0.57 N (ratio 0.82, LWR-4) and 0.95 vs
+    1.11 N (0.86, UR5), relative durations 1.009 vs 1.013 and 1.045 vs 1.052.
     """
     rows = run_insertion_experiment(
         robots_pegs=((robot, "round"),),
@@ -190,7 +190,7 @@ def test_generalized_forces_are_tracked_better_than_the_nearest_demonstration(ro
     lwr, nn = by["lwr"], by["nearest"]
     assert lwr["success"] and nn["success"]
     assert not lwr["protective_stop"]
-    assert lwr["force_rmse_N"] < 0.93 * nn["force_rmse_N"], (lwr, nn)
+    assert lwr["force_rmse_N"] < 0.9 * nn["force_rmse_N"], (lwr, nn)
     assert lwr["relative_duration"] <= nn["relative_duration"], (lwr, nn)
     assert lwr["relative_duration"] < 1.25
     # the references differ by more than the LWR tracking error's excess over the floor
