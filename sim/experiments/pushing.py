@@ -8,15 +8,17 @@
   from the demonstrated box path), and whether the box slipped away from the gripper (no
   contact over the last half of the push while the box is more than 2 cm from the target);
 - Fig. 3: predicted vs measured force in the misplaced conditions; Fig. 5: box paths;
-- generalization (§III-G): force models at final wrist angles 0.7 rad (A) and 0.2 rad (B),
-  ``InterpolatedGMRRegressor`` (and ``LWRRBFRegressor`` over the wrist angle) predicts 0.45 rad
-  (C); three executions at C are measured; RMSE of each prediction (Fig. 6);
+- generalization (§III-G): force models at two final wrist angles A and B (Baxter: seed
+  002's 0.7 and 0.2 rad; planar: 0.7 and 1.2 rad, :data:`GENERALIZATION_WRISTS`),
+  ``InterpolatedGMRRegressor`` (and ``LWRRBFRegressor`` over the wrist angle) predicts the
+  midpoint C (0.45 / 0.95 rad); three executions at C are measured; RMSE of each prediction
+  (Fig. 6);
 - optionally a K1 sweep (:func:`sweep_gain`).
 
 Outputs: ``pushing_table.csv`` / ``.md`` (mean ± std per condition), ``pushing_runs.csv`` /
 ``.md`` (one row per run), ``pushing_generalization.csv`` / ``.md``, ``pushing_gain_sweep.*``
-(with ``--sweep``), ``fig3_force_deviation.png``, ``fig5_box_paths.png``,
-``fig6_generalization.png``.
+(with ``--sweep``), ``pushing_table_K1_10.*`` (when K1 is calibrated),
+``fig3_force_deviation.png``, ``fig5_box_paths.png``, ``fig6_generalization.png``.
 
 Commands and what was measured (2 cores shared with other jobs)
 ------------------------------------------------------------------
