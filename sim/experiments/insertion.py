@@ -30,7 +30,7 @@ UR5 round     0.96 / 1.21    0.79   1.040 / 1.054         0.95 -> 0.73
 ============  =============  =====  ====================  ======================
 
 The generalized forces are tracked better at every one of the 18 (condition, depth) pairs,
-with less phase stopping; offline, the LWR profile predicts a held-out demonstration
+with less phase stopping at 17 (equal within 0.1 % at the 18th); offline, the LWR profile predicts a held-out demonstration
 better too (``prediction_ratio`` 0.84-0.90). The goal ratio <= 0.5 is *not* reached. What
 limits it: the nearest demonstration, 1 cm off the query, differs from the generalized
 profile by about 1 N RMS (``reference_gap_nearest_N`` 0.97), mostly in the amplitude of
