@@ -83,7 +83,10 @@ drives the gripper on past it. Also tried on Baxter (1-3 runs each, none reached
 final wrist 0.45, 0.2, 0.9 rad (0.9, damped_pinv at 4x the calibrated gain: -36..-42 %,
 1/3 stops), the planar scene's geometry (turn 1.4 rad over 22.4 cm, 1 cm gap: default
 1.9 cm without coupling, misplaced -24..-46 % at 3-6x the calibrated gain, with stops),
-the wrist F/T sensor instead of the joint torques (no better).
+the wrist F/T sensor instead of the joint torques (no better). Closest: the damped pinv on
+Fx alone (``K2=[1.0, 0.0, 0.0]``), K1 = 1.84 (3x calibrated), ``run_pushing_experiment(
+"baxter", K1=1.84, K2=[1.0, 0.0, 0.0], mapping="damped_pinv")``: default 0.30 ± 0.01 cm,
+misplaced 3.15 ± 1.16 cm (-48 %, no stops).
 
 Generalization (§III-G), force RMSE (Fx, Fy) at C, 3 measured executions: planar (A = 0.7,
 B = 1.2, C = 0.95 rad, see :func:`run_generalization`): interpolated GMR 0.80 N, LWR-RBF
