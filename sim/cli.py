@@ -265,6 +265,7 @@ def _cmd_pushing(args: argparse.Namespace) -> int:
         runs=args.runs,
         K1=args.K1,
         K2=args.K2,
+        mapping=args.mapping,
         sensory_model=model,
         out=out,
         n_jobs=args.jobs,
@@ -275,7 +276,7 @@ def _cmd_pushing(args: argparse.Namespace) -> int:
     )
     emit(result["summary"], args, title="pushing experiment (seed 002 Table I)")
     if result.get("generalization") and not args.json:
-        emit(result["generalization"], args, title="force prediction at C (0.45 rad)")
+        emit(result["generalization"], args, title="force prediction at the novel wrist angle C")
     if result.get("sweep") and not args.json:
         emit(result["sweep"], args, title="K1 sweep")
     return 0
@@ -411,8 +412,15 @@ def build_parser() -> argparse.ArgumentParser:
     push.add_argument(
         "--K1",
         type=float,
-        default=10.0,
-        help="joint-space gain, K1 = value·I (rad per N·m of J^T F; paper: 10)",
+        default=None,
+        help="joint-space gain, K1 = value·I (rad per N·m of J^T F); default: calibrated so that "
+        "a missing expected push force moves the gripper 5 cm (the paper used 10)",
+    )
+    push.add_argument(
+        "--mapping",
+        choices=["transpose", "damped_pinv"],
+        default="transpose",
+        help="J^T as in seed 002 eq. 5, or the damped pseudo-inverse (a documented departure)",
     )
     push.add_argument(
         "--K2", type=float, default=1.0, help="wrench gain, K2 = value·I (dimensionless; paper: 1)"
