@@ -30,32 +30,37 @@ UR5 round     0.96 / 1.21    0.79   1.040 / 1.054         0.95 -> 0.73
 ============  =============  =====  ====================  ======================
 
 The generalized forces are tracked better at every one of the 18 (condition, depth) pairs,
-with less phase stopping at 17 (equal within 0.1 % at the 18th); offline, the LWR profile predicts a held-out demonstration
-better too (``prediction_ratio`` 0.84-0.90). The goal ratio <= 0.5 is *not* reached. What
-limits it: the nearest demonstration, 1 cm off the query, differs from the generalized
-profile by about 1 N RMS (``reference_gap_nearest_N`` 0.97), mostly in the amplitude of
-the lateral force against the wall and of the friction it causes (both grow with the
-engaged length ``z(s) = depth m(s)``, so 1 cm changes them by ``1 cm / depth``, 7-20 %).
-Across the bore the admittance law sets the contact force: it tracks the nearest
-demonstration's lateral force as well as the generalized one (what remains of the gap in
-the nearest method's tracking error is ~0.4 N), so only the features an offset cannot
-enforce separate the two -- the friction along the bore and the moment the peg lands on
-the bottom. What changed the numbers (each measured on this experiment, each a physical
-choice documented where it is made): the teacher's recordings start where the peg engages
-the bore rather than where its rounded nose grazes the chamfer, and its timing (slow-down
-zone, a short seating press) is a session habit (:mod:`sim.insertion_demonstrator`); the
-hole fixture sits on a lateral spring (:class:`sim.insertion_env.InsertionEnv`,
+with less phase stopping at 17 (equal within 0.1 % at the 18th); offline, the LWR profile
+predicts a held-out demonstration better too (``prediction_ratio`` 0.84-0.90). The goal
+ratio <= 0.5 is *not* reached. What limits it: the nearest demonstration, 1 cm off the
+query, differs from the generalized profile by about 1 N RMS (``reference_gap_nearest_N``
+0.97), mostly in the amplitude of the lateral force against the wall and of the friction it
+causes (both grow with the engaged length ``z(s) = depth m(s)``, so 1 cm changes them by ``1
+cm / depth``, 7-20 %). Across the bore the admittance law sets the contact force: it tracks
+the nearest demonstration's lateral force as well as the generalized one (what remains of
+the gap in the nearest method's tracking error is ~0.4 N), so only the features an offset
+cannot enforce separate the two -- the friction along the bore and the moment the peg lands
+on the bottom. The landing is also the generalized profile's weak spot: LWR interpolates at
+fixed ``s``, and the step of ``Fz`` sits at ``s = 1 - (press time) / T``, which moves by
+0.02-0.05 between neighbouring shallow depths, so at 5 cm the generalized profile has two
+half steps and most of its error is in the last 15 % of the movement.
+
+What changed the numbers (each measured on this experiment, each a physical choice
+documented where it is made): the teacher's recordings start where the peg engages the bore
+rather than where its rounded nose grazes the chamfer, and its timing (slow-down zone, a
+short seating press) is a session habit (:mod:`sim.insertion_demonstrator`); the hole
+fixture sits on a lateral spring (:class:`sim.insertion_env.InsertionEnv`,
 ``fixture_stiffness``), which removed a ~12 Hz oscillation of the stiff arm against a rigid
 wall under force feedback; and the admittance law integrates the lateral force error
 (:func:`default_adapter`). Together they lowered the tracking RMSE from 1.37/1.60/1.43 N to
-0.56/0.55/0.96 N and the ratio from 0.92/0.84/0.86 to 0.84/0.81/0.79. Tried and not kept:
-a stronger, more consistent sideways drift of the teacher (a larger gap, but the chatter
-grew with the force: ratio 0.82 instead of 0.83 at a higher floor), a 2nd-order
-Butterworth sensor filter (limit cycles of the rotational admittance on the bottom), a
-virtual mass in the admittance (oscillates against the wall), an integral term along the
-bore (it winds up while the axial force is friction; it did widen the ratio to 0.76 only by
-making the nearest method overshoot on the bottom), and a weaker lateral admittance
-(ratio 0.77-0.80 with a rising LWR error).
+0.56/0.55/0.96 N and the ratio from 0.92/0.84/0.86 to 0.84/0.81/0.79. Tried and not kept: a
+stronger, more consistent sideways drift of the teacher (a larger gap, but the chatter grew
+with the force: ratio 0.82 instead of 0.83 at a higher floor), a 2nd-order Butterworth
+sensor filter (tried with the rigid fixture only: the rotational admittance limit-cycled on
+the bottom even with 2-3x its damping), a virtual mass in the admittance (oscillates against
+the wall), an integral term along the bore (it winds up while the axial force is friction;
+it did widen the ratio to 0.76 only by making the nearest method overshoot on the bottom),
+and a weaker lateral admittance (ratio 0.77-0.80 with a rising LWR error).
 """
 
 from __future__ import annotations
