@@ -26,7 +26,7 @@ from sim.insertion_env import InsertionEnv
 from sim.insertion_execution import execute
 
 QUICK = bool(os.environ.get("ASM_QUICK"))
-DEPTHS = (0.16, 0.12, 0.08) if QUICK else tuple(PAPER_LIBRARY_DEPTHS)
+DEPTHS = (0.16, 0.12, 0.08) if QUICK else tuple(float(d) for d in PAPER_LIBRARY_DEPTHS)
 QUERY = 0.13  # m, not in the library
 print("library depths (m):", DEPTHS, " query:", QUERY)
 

@@ -12,8 +12,9 @@
 # feels departs from what it expects — e.g. when the box is misplaced.
 #
 # This notebook uses the fast planar pushing environment (pymunk: a 3-joint arm whose side
-# of a closed gripper pushes the box, table friction under the box); the same code runs the
-# MuJoCo Baxter arm with `env="baxter"`.
+# of a closed gripper pushes the box, table friction under the box). The taught push starts
+# frontally (+x) and curves left; the misplaced box sits 5 cm further along the initial push
+# direction. The same code runs the MuJoCo Baxter arm with `env="baxter"`.
 
 # %%
 import os
@@ -22,7 +23,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from asm.coupling import ForceCoupling
-from sim.experiments.pushing import run_conditions, run_generalization, summarize, sweep_gain
+from sim.experiments.pushing import (
+    calibrated_gain,
+    run_conditions,
+    run_generalization,
+    summarize,
+    sweep_gain,
+)
 from sim.pushing_demonstrator import build_pushing_skill, execute_push, make_env
 
 QUICK = bool(os.environ.get("ASM_QUICK"))
@@ -60,10 +67,15 @@ fig.tight_layout()
 # %% [markdown]
 # ## 2. Table I: default or misplaced box, without or with force coupling
 #
-# The misplaced box starts 5 cm further away in the frontal direction.
+# The misplaced box starts 5 cm further away in the frontal direction. The paper's K1 = 10
+# was for its robot and DMP units; `calibrated_gain` picks the K1 at which a fully missing
+# expected push force moves the gripper by the 5 cm of the misplacement (the DMP's static
+# response `zeta / (alpha_z beta_z)`). Section 3 sweeps K1 around it.
 
 # %%
-rows, results = run_conditions(skill, "planar", runs=RUNS, K1=10.0, K2=1.0)
+K1 = calibrated_gain(skill, "planar")
+print(f"calibrated K1 = {K1:.2f}")
+rows, results = run_conditions(skill, "planar", runs=RUNS, K1=K1, K2=1.0)
 for r in summarize(rows):
     print(r)
 
@@ -89,7 +101,7 @@ _ = ax.set_title("box paths (seed 002 Fig. 5)")
 # with-force conditions for each K1 and plots the final error against the gain.
 
 # %%
-gains = [1.0, 10.0] if QUICK else [0.3, 1.0, 3.0, 10.0, 30.0]
+gains = [1.0, 4.0] if QUICK else [0.5, 1.0, 2.0, 4.0, 10.0, 30.0]
 out = os.environ.get("ASM_NOTEBOOK_OUT", "pushing_output")
 sweep = sweep_gain(gains, "planar", skill=skill, runs=RUNS, out=out)
 for r in sweep:
@@ -103,11 +115,11 @@ if os.path.isfile(os.path.join(out, "pushing_gain_sweep.png")):
 # ## 4. Your own coupling experiment
 #
 # Gains, channels and the sensory model are plain arguments: here a single execution with
-# the misplaced box, K1 = 3 on the in-plane force channels only.
+# the misplaced box and the calibrated gain on the in-plane channels (Fx, Fy, Mz).
 
 # %%
 env = make_env("planar", misplacement=0.05, seed=7)
-coupling = ForceCoupling(K1=3.0, K2=1.0, channels=skill.channel_index)
+coupling = ForceCoupling(K1=K1, K2=1.0, channels=skill.channel_index)
 res = execute_push(env, skill.dmp, profile=skill.profile(), coupling=coupling,
                    self_motion=skill.self_motion())
 final = np.asarray(res.box_path)[-1]
@@ -117,8 +129,10 @@ print("final box pose:", np.round(final, 3), " error (cm): %.1f"
 # %% [markdown]
 # ## 5. Generalizing the force model to a new wrist angle (§III-G)
 #
-# Force models at final wrist angles 0.7 rad (A) and 0.2 rad (B) are interpolated to predict
-# 0.45 rad (C); three executions at C are measured. The same is done with `LWRRBFRegressor`
+# Force models at two final wrist angles (A, B) are interpolated to predict a third (C);
+# three executions at C are measured. The Baxter arm uses the paper's 0.7 / 0.2 / 0.45 rad;
+# the planar arm's frontal push uses 0.7 / 1.2 / 0.95 rad, where its forces change smoothly
+# with the angle (see `sim.experiments.pushing`). The same is done with `LWRRBFRegressor`
 # over the wrist angle.
 
 # %%
