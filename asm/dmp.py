@@ -60,7 +60,7 @@ Orientation uses the angular velocity of :func:`asm.quaternion.angular_velocity`
 from __future__ import annotations
 
 import math
-from typing import Any, Self
+from typing import Self
 
 import numpy as np
 import scipy.linalg
@@ -71,6 +71,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from asm.persistence import require_array
 from asm.phase import CanonicalSystem
+from asm.phase import _positive as _pos
 from asm.quaternion import (
     _qmul4,
     angular_velocity,
@@ -119,17 +120,6 @@ def _check_array(a: ArrayLike, name: str, shape: tuple[int | None, ...]) -> NDAr
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name}: values must be finite (found NaN or inf)")
     return a
-
-
-def _pos(value: Any, name: str, *, strict: bool = True) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected a real number, got {value!r}") from exc
-    if not math.isfinite(v) or (v <= 0.0 if strict else v < 0.0):
-        kind = "positive" if strict else "non-negative"
-        raise ValueError(f"{name}: expected a finite {kind} number, got {value!r}")
-    return v
 
 
 # --------------------------------------------------------------------------- numerics
