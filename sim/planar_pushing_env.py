@@ -56,7 +56,7 @@ points. That is exact for a single contact point and for a symmetric face contac
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -124,6 +124,21 @@ class PlanarArm:
             l1 * math.sin(a1) + l2 * math.sin(a2) + l3 * math.sin(a3),
             a3 + self.hand_offset,
         )
+
+    def _fk_jac(self, q0: float, q1: float, q2: float) -> tuple[float, ...]:
+        """Scalar forward kinematics and Jacobian terms (control-loop fast path).
+
+        Returns ``(x, y, phi, s23, s3, c23, c3)``: the Jacobian is
+        ``[[-y, -s23, -s3], [x, c23, c3], [1, 1, 1]]``, the same floats as :meth:`jacobian`
+        and :meth:`fk_fast`.
+        """
+        l1, l2, l3 = self.lengths
+        a1 = q0
+        a2 = a1 + q1
+        a3 = a2 + q2
+        s1, s2, s3 = l1 * math.sin(a1), l2 * math.sin(a2), l3 * math.sin(a3)
+        c1, c2, c3 = l1 * math.cos(a1), l2 * math.cos(a2), l3 * math.cos(a3)
+        return (c1 + c2 + c3, s1 + s2 + s3, a3 + self.hand_offset, s2 + s3, s3, c2 + c3, c3)
 
     def jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
         """Jacobian (3, 3) of ``[vx, vy, wz]`` of the end-effector point w.r.t. the joints."""
@@ -322,14 +337,9 @@ class PlanarObservation:
         return getattr(self, key)
 
 
-@dataclass
-class _Log:
-    t: list[float] = field(default_factory=list)
-    q: list[NDArray[np.float64]] = field(default_factory=list)
-    wrench: list[NDArray[np.float64]] = field(default_factory=list)
-    box: list[tuple[float, float, float]] = field(default_factory=list)
-    ee: list[tuple[float, float, float]] = field(default_factory=list)
-    contact: list[bool] = field(default_factory=list)
+# log rows: t, q (3), wrench (3), box pose (3), end-effector pose (3), contact
+_LOG_COLS = 14
+_F64 = np.dtype(np.float64)
 
 
 # --------------------------------------------------------------------------- environment
@@ -526,7 +536,8 @@ class PlanarPushingEnv:
         # with the compliant wrist the penetration check probes the contact every 10 ticks
         self._probe_every = 10
         self.box_start_pose = np.array(NOMINAL_BOX_POSE)
-        self._log = _Log()
+        self._rows: list[tuple[float, ...]] = []
+        self._rows_cache: NDArray[np.float64] | None = None
         self._n_contacts = 0
 
     # ---------------------------------------------------------------- scene
@@ -618,7 +629,10 @@ class PlanarPushingEnv:
         self._noise: list[list[float]] = []
         self._noise_i = 0
         self._filter_a = self.control_dt / (self.sensor_tau + self.control_dt)
-        self._log = _Log()
+        self._kin = self.arm._fk_jac(*self._q)
+        self._contact = self._saturated = False
+        self._rows = []
+        self._rows_cache = None
         obs = self._observe(False, False)
         self._record(obs)
         return obs
@@ -642,16 +656,50 @@ class PlanarPushingEnv:
         SimulationFault
             Non-finite state, excessive penetration or a box speed blow-up.
         """
+        self._tick_fast(q_target, qd_target)
+        return self._observe(self._contact, self._saturated)
+
+    # execute_push may call _tick_fast() instead of step() (a subclass overriding step does not
+    # inherit this mark and gets step())
+    step._tick_fast_equivalent = True  # type: ignore[attr-defined]
+
+    def _tick_fast(self, q_target: ArrayLike, qd_target: ArrayLike | None = None) -> None:
+        """:meth:`step` without building the observation (the control-loop fast path).
+
+        Same checks, physics and log as :meth:`step`; the new state is in ``_q``, ``_qd``,
+        ``_wf`` (filtered wrench), ``_t``, ``_contact``, ``_saturated`` and ``_kin``
+        (forward kinematics and Jacobian terms of ``_q``, see :meth:`_jacobian_now`).
+        """
         if self._space is None:
             raise RuntimeError("step: call reset() first")
+        isfinite = math.isfinite
         qt = q_target if isinstance(q_target, np.ndarray) else np.asarray(q_target, float)
-        if qt.shape != (3,) or not np.isfinite(qt).all():
+        if qt.shape != (3,):
+            raise ValueError(f"q_target: expected 3 finite joint angles (rad), got {q_target!r}")
+        if qt.dtype == _F64:
+            t0, t1, t2 = qt.tolist()
+            ok = isfinite(t0) and isfinite(t1) and isfinite(t2)
+        else:
+            ok = bool(np.isfinite(qt).all())
+            if ok:
+                t0, t1, t2 = float(qt[0]), float(qt[1]), float(qt[2])
+        if not ok:
             raise ValueError(f"q_target: expected 3 finite joint angles (rad), got {q_target!r}")
         if qd_target is None:
-            qdt = (0.0, 0.0, 0.0)
+            d0 = d1 = d2 = 0.0
         else:
             qdt = qd_target if isinstance(qd_target, np.ndarray) else np.asarray(qd_target, float)
-            if qdt.shape != (3,) or not np.isfinite(qdt).all():
+            if qdt.shape == (3,):
+                if qdt.dtype == _F64:
+                    d0, d1, d2 = qdt.tolist()
+                    ok = isfinite(d0) and isfinite(d1) and isfinite(d2)
+                else:
+                    ok = bool(np.isfinite(qdt).all())
+                    if ok:
+                        d0, d1, d2 = float(qdt[0]), float(qdt[1]), float(qdt[2])
+            else:
+                ok = False
+            if not ok:
                 raise ValueError(
                     f"qd_target: expected 3 finite joint velocities (rad/s), got {qd_target!r}"
                 )
@@ -661,16 +709,18 @@ class PlanarPushingEnv:
         t_now = self._t
         qd = [0.0, 0.0, 0.0]
         saturated = False
-        for i in range(3):
-            e = float(qt[i]) - q[i]
-            if abs(e) > self.max_tracking_error:
+        max_err = self.max_tracking_error
+        max_speed = self._max_speed
+        for i, qt_i, qdt_i in ((0, t0, d0), (1, t1, d1), (2, t2, d2)):
+            e = qt_i - q[i]
+            if abs(e) > max_err:
                 raise SafetyStop(
                     f"{self.joint_names[i]} following error {abs(e):.3f} rad exceeds "
-                    f"{self.max_tracking_error:.3f} rad",
+                    f"{max_err:.3f} rad",
                     t_now,
                 )
-            v = float(qdt[i]) + kp * e
-            vmax = self._max_speed[i]
+            v = qdt_i + kp * e
+            vmax = max_speed[i]
             if v > vmax:
                 v, saturated = vmax, True
             elif v < -vmax:
@@ -683,23 +733,32 @@ class PlanarPushingEnv:
         h = dt / n_sub
         impulse_x = impulse_y = moment = 0.0
         penetration = 0.0
-        x0, y0, phi0 = fk(q[0], q[1], q[2])
+        # forward kinematics of the current joints (kept from the previous tick)
+        x0, y0, phi0 = self._kin[:3]
         compliant = self.wrist_stiffness is not None
+        if compliant:
+            kl, kr = self.wrist_stiffness
+            cl, cr = self._wrist_damping
         self._tick += 1
         probe = not compliant or self._tick % self._probe_every == 0
+        qd0, qd1, qd2 = qd
+        q0, q1, q2 = q
         for k in range(1, n_sub + 1):
             f = dt * k / n_sub
-            x1, y1, phi1 = fk(q[0] + qd[0] * f, q[1] + qd[1] * f, q[2] + qd[2] * f)
+            if k == n_sub:
+                kin = self.arm._fk_jac(q0 + qd0 * f, q1 + qd1 * f, q2 + qd2 * f)
+                x1, y1, phi1 = kin[:3]
+            else:
+                x1, y1, phi1 = fk(q0 + qd0 * f, q1 + qd1 * f, q2 + qd2 * f)
             vx, vy, w = (x1 - x0) / h, (y1 - y0) / h, (phi1 - phi0) / h
             if compliant:
-                kl, kr = self.wrist_stiffness
-                cl, cr = self._wrist_damping
                 gp = grip.position
                 gv = grip.velocity
-                fx = kl * (x1 - gp.x) + cl * (vx - gv.x)
-                fy = kl * (y1 - gp.y) + cl * (vy - gv.y)
+                gpx, gpy = gp
+                fx = kl * (x1 - gpx) + cl * (vx - gv.x)
+                fy = kl * (y1 - gpy) + cl * (vy - gv.y)
                 tz = kr * (phi1 - grip.angle) + cr * (w - grip.angular_velocity)
-                grip.apply_force_at_world_point((fx, fy), gp)
+                grip.apply_force_at_world_point((fx, fy), (gpx, gpy))
                 grip.torque += tz
                 space.step(h)
                 # the environment's wrench on the end effector balances the wrist spring
@@ -725,16 +784,62 @@ class PlanarPushingEnv:
                         moment += acc[2]
                         penetration = max(penetration, acc[3])
             x0, y0, phi0 = x1, y1, phi1
-        q = [q[0] + qd[0] * dt, q[1] + qd[1] * dt, q[2] + qd[2] * dt]
+        q = [q0 + qd0 * dt, q1 + qd1 * dt, q2 + qd2 * dt]
+        # the last substep's kinematics are those of the new joints when dt * n / n == dt
+        self._kin = kin if f == dt else self.arm._fk_jac(q[0], q[1], q[2])
         self._q = q
         self._qd = qd
-        self._t = t_now + dt
+        t_new = t_now + dt
+        self._t = t_new
         contact = self._n_contacts > 0
+        self._contact = contact
+        self._saturated = saturated
         self._filter_wrench(impulse_x / dt, impulse_y / dt, moment / dt)
-        self._check(penetration)
-        obs = self._observe(contact, saturated)
-        self._record(obs)
-        return obs
+        wf = self._wf
+        box = self._box
+        bpx, bpy = box.position
+        bvx, bvy = box.velocity
+        ba = box.angle
+        # x * 0.0 is 0 for a finite x and nan for inf or nan
+        if (
+            bpx * 0.0
+            + bpy * 0.0
+            + ba * 0.0
+            + bvx * 0.0
+            + bvy * 0.0
+            + q[0] * 0.0
+            + q[1] * 0.0
+            + q[2] * 0.0
+            + wf[0] * 0.0
+            + wf[1] * 0.0
+            + wf[2] * 0.0
+        ) != 0.0:
+            raise SimulationFault("non-finite box, arm or wrench state", t_new)
+        self._check(penetration, bvx, bvy)
+        gx, gy = grip.position
+        self._rows.append(
+            (
+                t_new,
+                q[0],
+                q[1],
+                q[2],
+                wf[0],
+                wf[1],
+                wf[2],
+                bpx,
+                bpy,
+                ba,
+                gx,
+                gy,
+                grip.angle,
+                contact,
+            )
+        )
+
+    def _jacobian_now(self) -> NDArray[np.float64]:
+        """Jacobian (3, 3) of the current joints (a fresh array, as in the observation)."""
+        x, y, _, s23, s3, c23, c3 = self._kin
+        return np.array([[-y, -s23, -s3], [x, c23, c3], [1.0, 1.0, 1.0]])
 
     def _contact_impulse(self, x: float, y: float) -> tuple[float, float, float, float] | None:
         out: list[tuple[float, float, float, float]] = []
@@ -785,30 +890,24 @@ class PlanarPushingEnv:
     def _observe(self, contact: bool, saturated: bool) -> PlanarObservation:
         box = self._box
         grip = self._grip
-        q = self._q
         bp = box.position
         gp = grip.position
         return PlanarObservation(
             t=self._t,
-            q=np.array(q),
+            q=np.array(self._q),
             qd=np.array(self._qd),
             ee_pose=np.array((gp.x, gp.y, grip.angle)),
             wrench=np.array(self._wf),
-            jacobian=self.arm.jacobian(q),
+            jacobian=self._jacobian_now(),
             box_pose=np.array((bp.x, bp.y, box.angle)),
             contact=contact,
             saturated=saturated,
         )
 
-    def _check(self, penetration: float) -> None:
-        box = self._box
+    def _check(self, penetration: float, bvx: float, bvy: float) -> None:
+        """Box speed, penetration, force and joint-limit checks (finiteness: in the tick)."""
         t = self._t
-        bp, bv = box.position, box.velocity
-        q = self._q
-        state = (bp.x, bp.y, box.angle, bv.x, bv.y, q[0], q[1], q[2])
-        if not all(math.isfinite(v) for v in state) or not all(math.isfinite(v) for v in self._wf):
-            raise SimulationFault("non-finite box, arm or wrench state", t)
-        speed = math.hypot(bv.x, bv.y)
+        speed = math.hypot(bvx, bvy)
         if speed > self.max_box_speed:
             raise SimulationFault(
                 f"box speed {speed:.3g} m/s exceeds {self.max_box_speed:g} m/s (physics blow-up)",
@@ -820,21 +919,41 @@ class PlanarPushingEnv:
                 f"{self.max_penetration * 1e3:.2f} mm",
                 t,
             )
+        q = self._q
         f = math.hypot(self._wf[0], self._wf[1])
         lo, hi = self.arm.joint_lower, self.arm.joint_upper
-        if f > self.safety.max_force or any(q[i] < lo[i] or q[i] > hi[i] for i in range(3)):
+        if (
+            f > self.safety.max_force
+            or q[0] < lo[0]
+            or q[0] > hi[0]
+            or q[1] < lo[1]
+            or q[1] > hi[1]
+            or q[2] < lo[2]
+            or q[2] > hi[2]
+        ):
             reason = self.safety.violation(wrench=self._wf[:2], q=np.array(q))
             if reason is not None:
                 raise SafetyStop(reason, t)
 
     def _record(self, obs: PlanarObservation) -> None:
-        log = self._log
-        log.t.append(obs.t)
-        log.q.append(obs.q)
-        log.wrench.append(obs.wrench)
-        log.box.append(obs.box_pose)
-        log.ee.append(obs.ee_pose)
-        log.contact.append(obs.contact)
+        q, w, b, e = obs.q, obs.wrench, obs.box_pose, obs.ee_pose
+        row = (obs.t, q[0], q[1], q[2], w[0], w[1], w[2], b[0], b[1], b[2], e[0], e[1], e[2])
+        self._rows.append((*row, obs.contact))
+
+    def _log_array(self) -> NDArray[np.float64]:
+        """The log since the last reset as one (T, 14) array (cached until the next tick).
+
+        Columns: t, q (3), wrench (3), box pose (3), end-effector pose (3), contact.
+        """
+        rows = self._rows
+        if self._rows_cache is None or self._rows_cache.shape[0] != len(rows):
+            self._rows_cache = np.array(rows, dtype=np.float64).reshape(len(rows), _LOG_COLS)
+        return self._rows_cache
+
+    def _log_columns(self, lo: int, hi: int) -> NDArray[np.float64]:
+        if not self._rows:
+            return np.array([])
+        return self._log_array()[:, lo:hi].copy()
 
     # ---------------------------------------------------------------- helpers
     @property
@@ -848,17 +967,19 @@ class PlanarPushingEnv:
     @property
     def box_path(self) -> NDArray[np.float64]:
         """Box poses ``(x, y, yaw)`` since the last reset, shape (T, 3)."""
-        return np.array(self._log.box)
+        return self._log_columns(7, 10)
 
     @property
     def ee_path(self) -> NDArray[np.float64]:
         """End-effector poses ``(x, y, phi)`` since the last reset, shape (T, 3)."""
-        return np.array(self._log.ee)
+        return self._log_columns(10, 13)
 
     @property
     def contact_history(self) -> NDArray[np.bool_]:
         """Whether the gripper touched the box at each recorded tick, shape (T,)."""
-        return np.array(self._log.contact, dtype=bool)
+        if not self._rows:
+            return np.array([], dtype=bool)
+        return self._log_array()[:, 13] != 0.0
 
     @property
     def box_target_pose(self) -> NDArray[np.float64]:
@@ -896,22 +1017,21 @@ class PlanarPushingEnv:
         """
         from asm.data import Demonstration
 
-        log = self._log
-        if len(log.t) < 2:
+        if len(self._rows) < 2:
             raise ValueError("recording: fewer than 2 samples since reset")
         meta = {
             "env": "planar",
             "misplacement": self.misplacement,
             "seed": self.seed,
             "box_start_pose": self.box_start_pose.tolist(),
-            "box_final_pose": [float(v) for v in log.box[-1]],
+            "box_final_pose": [float(v) for v in self._rows[-1][7:10]],
             "joint_names": list(self.joint_names),
         }
         meta.update(metadata)
         return Demonstration(
-            np.array(log.t),
-            np.array(log.q),
-            np.array(log.wrench),
+            self._log_columns(0, 1)[:, 0],
+            self._log_columns(1, 4),
+            self._log_columns(4, 7),
             kind="joint",
             params=params,
             channel_names=self.wrench_names,

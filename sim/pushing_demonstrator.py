@@ -212,27 +212,53 @@ def execute_push(
     ts, ws, fds = [], [], []
     stop = None
     inv_tau = 1.0 / dmp.tau_
+    # environments whose step() is their _tick_fast() plus an observation object (the planar
+    # one) run the same loop without building observations: wrench and Jacobian are read
+    # from the environment's state, time and wrench from its log afterwards
+    tick = getattr(env, "_tick_fast", None)
+    if tick is not None and getattr(type(env).step, "_tick_fast_equivalent", False) is not True:
+        tick = None
     try:
-        for k in range(n):
-            z = None
-            if profile is not None:
-                # the DMP's progress s = -ln(x) / alpha_x = t / tau (no phase stopping here)
-                s = min(k * dt * inv_tau, 1.0)
-                fd = profile(s)
-                fds.append(fd)
-                if coupling is not None and (k < n_tau or couple_settle):
-                    F = _get(obs, "wrench")
-                    if self_motion is not None:
-                        F = F - self_motion(s)
-                    z = coupling(_get(obs, "jacobian"), F, fd)
-            y, yd, _ = dmp.step(dt, coupling=z)
-            obs = env.step(y, yd)
-            ts.append(_get(obs, "t"))
-            ws.append(_get(obs, "wrench"))
+        if tick is not None:
+            _fast_loop(
+                env,
+                dmp,
+                tick,
+                n,
+                n_tau,
+                dt,
+                inv_tau,
+                profile,
+                coupling,
+                self_motion,
+                couple_settle,
+                fds,
+            )
+        else:
+            for k in range(n):
+                z = None
+                if profile is not None:
+                    # the DMP's progress s = -ln(x) / alpha_x = t / tau (no phase stopping)
+                    s = min(k * dt * inv_tau, 1.0)
+                    fd = profile(s)
+                    fds.append(fd)
+                    if coupling is not None and (k < n_tau or couple_settle):
+                        F = _get(obs, "wrench")
+                        if self_motion is not None:
+                            F = F - self_motion(s)
+                        z = coupling(_get(obs, "jacobian"), F, fd)
+                y, yd, _ = dmp.step(dt, coupling=z)
+                obs = env.step(y, yd)
+                ts.append(_get(obs, "t"))
+                ws.append(_get(obs, "wrench"))
     except (SafetyStop, SimulationFault) as exc:
         if not catch_stops:
             raise
         stop = str(exc)
+    if tick is not None:
+        log = env._log_array()  # row 0: the reset, then one row per completed tick
+        if log.shape[0] > 1:
+            ts, ws = log[1:, 0].copy(), log[1:, 4:7].copy()
     rec = env.recording(params or {})
     k = min(n_tau + 1, len(rec.t))
     if k >= 2:
@@ -257,6 +283,45 @@ def execute_push(
         contact=contact,
         stop_reason=stop,
     )
+
+
+def _fast_loop(
+    env: Any,
+    dmp: Any,
+    tick: Callable[..., None],
+    n: int,
+    n_tau: int,
+    dt: float,
+    inv_tau: float,
+    profile: Callable[[float], NDArray[np.float64]] | None,
+    coupling: Any,
+    self_motion: Callable[[float], NDArray[np.float64]] | None,
+    couple_settle: bool,
+    fds: list[NDArray[np.float64]],
+) -> None:
+    """The control loop of :func:`execute_push` on an environment with ``_tick_fast``.
+
+    The same operations in the same order as the generic loop; the wrench ``F`` is a fresh
+    array of the environment's filtered wrench and ``J`` its ``_jacobian_now()``, equal to
+    the observation's fields.
+    """
+    dmp_step = dmp.step
+    jacobian = env._jacobian_now
+    array = np.array
+    for k in range(n):
+        z = None
+        if profile is not None:
+            # the DMP's progress s = -ln(x) / alpha_x = t / tau (no phase stopping here)
+            s = min(k * dt * inv_tau, 1.0)
+            fd = profile(s)
+            fds.append(fd)
+            if coupling is not None and (k < n_tau or couple_settle):
+                F = array(env._wf)
+                if self_motion is not None:
+                    F = F - self_motion(s)
+                z = coupling(jacobian(), F, fd)
+        y, yd, _ = dmp_step(dt, coupling=z)
+        tick(y, yd)
 
 
 @dataclass
