@@ -124,6 +124,13 @@ class DLSInverseKinematics:
         )
         self._q0 = int(self.qidx[0]) if len(self.qidx) else 0
         self._q1 = self._q0 + len(self.qidx)
+        # persistent views (MuJoCo never reallocates the MjData buffers)
+        self._v_qpos = self.data.qpos[self._q0 : self._q1]
+        self._v_xpos = self.data.site_xpos[self.site_id]
+        self._v_xmat = self.data.site_xmat[self.site_id]
+        self._err_p = self._err[:3]
+        self._err_r = self._err[3:]
+        self._max_step2 = self.max_step * self.max_step
 
     def forward(self, q: NDArray) -> None:
         """Set the kinematic copy to joint positions ``q`` and update positions/Jacobians."""
@@ -154,18 +161,16 @@ class DLSInverseKinematics:
     def pose_error(self, target: NDArray) -> NDArray[np.float64]:
         """World-frame error ``[dp; rotation vector]`` (6,) of ``target`` relative to the
         site pose at the last :meth:`forward` (a view into a buffer, copy to keep)."""
-        err = self._err
-        err[:3] = target[:3]
-        err[:3] -= self.data.site_xpos[self.site_id]
-        mujoco.mju_mat2Quat(self._quat, self.data.site_xmat[self.site_id])
+        np.subtract(target[:3], self._v_xpos, out=self._err_p)
+        mujoco.mju_mat2Quat(self._quat, self._v_xmat)
         mujoco.mju_negQuat(self._qc, self._quat)
         self._qt[:] = target[3:]
-        mujoco.mju_mulQuat(self._qe, self._qt, self._qc)
-        if self._qe[0] < 0.0:
-            self._qe *= -1.0
-        mujoco.mju_quat2Vel(self._rv, self._qe, 1.0)
-        err[3:] = self._rv
-        return err
+        qe = self._qe
+        mujoco.mju_mulQuat(qe, self._qt, self._qc)
+        if qe[0] < 0.0:
+            qe *= -1.0
+        mujoco.mju_quat2Vel(self._err_r, qe, 1.0)
+        return self._err
 
     def step(self, q: NDArray, target: NDArray, n_iter: int = 1) -> NDArray[np.float64]:
         """Joint positions that move the site from ``q`` towards ``target`` (7,).
@@ -221,18 +226,20 @@ class DLSInverseKinematics:
         ndarray of shape (n,)
         """
         if self._contiguous:
-            self.data.qpos[self._q0 : self._q1] = q
+            self._v_qpos[:] = q
         else:
             self.data.qpos[self.qidx] = q
         mujoco.mj_kinematics(self.model, self.data)
         err = self.pose_error(target)
         a = self._a
-        np.matmul(jac, jac.T, out=a)
+        jt = jac.T
+        np.matmul(jac, jt, out=a)
         a += self._damp_eye
         mujoco.mju_cholFactor(a, 0.0)
-        mujoco.mju_cholSolve(self._y, a, err)
-        dq = jac.T @ self._y
-        if float(dq @ dq) > self.max_step * self.max_step:  # cheap test before the max
+        y = self._y
+        mujoco.mju_cholSolve(y, a, err)
+        dq = jt @ y
+        if float(dq @ dq) > self._max_step2:  # cheap test before the max
             big = float(np.abs(dq).max())
             if big > self.max_step:
                 dq *= self.max_step / big

@@ -57,6 +57,8 @@ from sim.holes import MATERIALS, HoleSpec, add_hole, configure_contacts
 from sim.models import model_path
 from sim.robots import get_robot
 
+_count_nonzero = np.count_nonzero
+
 __all__ = ["InsertionEnv", "InsertionObservation", "build_insertion_model"]
 
 PHYSICS_DT = 0.001
@@ -436,27 +438,36 @@ class InsertionEnv:
         self._z1 = np.zeros(6)  # biquad states (direct form II transposed)
         self._z2 = np.zeros(6)
         self._ftmp = np.zeros(6)
-        self._jacp = np.zeros((3, m.nv))
-        self._jacr = np.zeros((3, m.nv))
         self._quat = np.zeros(4)
         self._q_cmd = q0.copy()
-        self._prev_quat = np.array([1.0, 0.0, 0.0, 0.0])
+        self._prev_quat = (1.0, 0.0, 0.0, 0.0)
         self._force_prefilter = self.safety.max_force - self._tool_mass * np.linalg.norm(self._g)
-        # one vector for the per-tick limit check: [q, |qd|, tcp position, |F|^2, |M|^2]
+        # one vector for the per-tick limit check: [q, |qd|, tcp position]
         n = self.n_joints
         lim = self.safety
-        self._state_buf = np.zeros(2 * n + 5)
-        self._state_lo = np.concatenate(
-            [lim.joint_lower, np.full(n, -np.inf), lim.workspace_lower, [-np.inf, -np.inf]]
-        )
-        self._state_hi = np.concatenate(
-            [
-                lim.joint_upper,
-                lim.max_joint_speed,
-                lim.workspace_upper,
-                [lim.max_force**2, lim.max_torque**2],
-            ]
-        )
+        self._state_buf = np.zeros(2 * n + 3)
+        self._state_lo = np.concatenate([lim.joint_lower, np.full(n, -np.inf), lim.workspace_lower])
+        self._state_hi = np.concatenate([lim.joint_upper, lim.max_joint_speed, lim.workspace_upper])
+        # conservative pre-filter of the wrench limits on |F|^2, |M|^2 (the authoritative
+        # test is SafetyLimits.violation, run whenever the pre-filter fires)
+        self._f2_pre = lim.max_force**2 * (1.0 - 1e-6)
+        self._m2_pre = lim.max_torque**2 * (1.0 - 1e-6)
+        self._lo_list = lim.joint_lower.tolist()
+        self._hi_list = lim.joint_upper.tolist()
+        self._entry_z0 = float(self.hole_entry_pose[2])
+        # (6, nv) Jacobian buffer: its row blocks are the contiguous (3, nv) outputs
+        self._jac6 = np.zeros((6, m.nv))
+        self._jac6p = self._jac6[:3]
+        self._jac6r = self._jac6[3:]
+        # persistent views into the MjData buffers (MuJoCo never reallocates them)
+        d = self.data
+        self._v_qpos = d.qpos[:n]
+        self._v_qvel = d.qvel[:n]
+        self._v_ctrl = d.ctrl[:n]
+        self._v_ft = d.sensordata[self._sadr_f : self._sadr_f + 6]
+        self._v_tcp_xpos = d.site_xpos[self._tcp]
+        self._v_tcp_xmat = d.site_xmat[self._tcp]
+        self._v_ft_xmat = d.site_xmat[self._ft_site]
         self.stop_reason: str | None = None
         self._log: list[tuple] = []
         self._t0 = 0.0
@@ -504,12 +515,13 @@ class InsertionEnv:
             raise ValueError(f"pose_target: expected shape (7,) [x,y,z,qw,qx,qy,qz], got {p.shape}")
         if not math.isfinite(float(p.sum())):  # NaN and +-inf propagate into the sum
             raise SimulationFault(f"pose_target contains non-finite values: {p.tolist()}", self.t)
-        n2 = float(p[3:] @ p[3:])
+        q = p[3:]
+        n2 = float(q @ q)
         if abs(n2 - 1.0) > 2e-3:
             raise ValueError(
                 f"pose_target: quaternion must have unit norm, got norm {math.sqrt(n2):.6f}"
             )
-        p[3:] /= math.sqrt(n2)
+        q /= math.sqrt(n2)
         return p
 
     @property
@@ -524,7 +536,7 @@ class InsertionEnv:
 
     def _tool_wrench(self, raw: NDArray) -> tuple[NDArray, NDArray]:
         """Environment-on-peg wrench (tool frame, about the peg tip) and its world version."""
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self.data.site_xmat[self._ft_site].tolist()
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._v_ft_xmat.tolist()
         g0, g1, g2 = self._g_list
         mt = self._tool_mass
         gx = (r00 * g0 + r10 * g1 + r20 * g2) * mt  # m g in the tool frame (R^T g)
@@ -541,9 +553,14 @@ class InsertionEnv:
         mx = -s3 - (cy * gz - cz * gy) + (ry * fz - rz * fy)
         my = -s4 - (cz * gx - cx * gz) + (rz * fx - rx * fz)
         mz = -s5 - (cx * gy - cy * gx) + (rx * fy - ry * fx)
-        w = np.array([fx, fy, fz, mx, my, mz])
-        ww = np.array(
+        both = np.array(
             [
+                fx,
+                fy,
+                fz,
+                mx,
+                my,
+                mz,
                 r00 * fx + r01 * fy + r02 * fz,
                 r10 * fx + r11 * fy + r12 * fz,
                 r20 * fx + r21 * fy + r22 * fz,
@@ -552,7 +569,9 @@ class InsertionEnv:
                 r20 * mx + r21 * my + r22 * mz,
             ]
         )
-        return w, ww
+        # |F|^2 and |M|^2 for the per-tick limit pre-filter
+        self._fm2 = (fx * fx + fy * fy + fz * fz, mx * mx + my * my + mz * mz)
+        return both[:6], both[6:]
 
     def _filter_init(self, x: NDArray) -> None:
         """Start the F/T filter at steady state on the reading ``x``."""
@@ -602,7 +621,7 @@ class InsertionEnv:
         self._entry_z = float(self.hole_entry_pose[2])
 
     def _cull(self, force: bool = False) -> None:
-        ring = (self._entry_z - self.data.site_xpos[self._tcp, 2]) < self._ring_depth
+        ring = (self._entry_z - self._v_tcp_xpos[2]) < self._ring_depth
         if ring != self._ring_on or force:
             self.model.geom_conaffinity[self._ring_ids] = int(ring)
             self._ring_on = ring
@@ -654,7 +673,7 @@ class InsertionEnv:
             self._filter(d.sensordata[self._sadr_f : self._sadr_f + 6])
         self._t0 = float(d.time)
         self._log = []
-        self._prev_quat = np.array([1.0, 0.0, 0.0, 0.0])
+        self._prev_quat = (1.0, 0.0, 0.0, 0.0)
         obs = self._observe()
         self._log.append(obs)
         return obs
@@ -717,8 +736,13 @@ class InsertionEnv:
         if self.stop_reason is not None:
             raise SafetyStop(f"robot is stopped ({self.stop_reason}); call reset()", self.t)
         lim = self.safety
-        lo, hi = lim.joint_lower, lim.joint_upper
-        if (q_new < lo).any() or (q_new > hi).any():
+        for v, lo_i, hi_i in zip(q_new.tolist(), self._lo_list, self._hi_list, strict=True):
+            if v < lo_i or v > hi_i:
+                break
+        else:
+            v = None
+        if v is not None:
+            lo, hi = lim.joint_lower, lim.joint_upper
             i = int(np.flatnonzero((q_new < lo) | (q_new > hi))[0])
             self._stop(
                 f"commanded {self.joint_names[i]} = {q_new[i]:.4f} rad outside the joint limits "
@@ -728,18 +752,17 @@ class InsertionEnv:
         n = self.n_joints
         q_prev = self._q_cmd
         self._q_cmd = q_new
-        sd = d.sensordata
-        a0, a1 = self._sadr_f, self._sadr_f + 6
-        ctrl = d.ctrl
+        ft = self._v_ft
         n_sub = self._n_sub
         if n_sub == 1:  # fast path (1 kHz control): the tick-level checks below cover it
-            ctrl[:n] = q_new
+            self._v_ctrl[:] = q_new
             if self._cull_on:
                 self._cull()
             mujoco.mj_step(m, d)
             self.guard.check()
-            self._filter(sd[a0:a1])
+            self._filter(ft)
         else:
+            ctrl = d.ctrl
             filt = self._filt
             qvel = d.qvel
             vmax = lim.max_joint_speed
@@ -752,7 +775,7 @@ class InsertionEnv:
                     self._cull()
                 mujoco.mj_step(m, d)
                 self.guard.check()
-                self._filter(sd[a0:a1])
+                self._filter(ft)
                 f = filt[:3]
                 tq = filt[3:]
                 if float(f @ f) > fpre or float(tq @ tq) > tpre:
@@ -768,10 +791,14 @@ class InsertionEnv:
         x = self._state_buf
         x[:n] = obs.q
         np.abs(obs.qd, out=x[n : 2 * n])
-        x[2 * n : 2 * n + 3] = obs.tcp_pose[:3]
-        x[-2] = float(w[:3] @ w[:3])
-        x[-1] = float(w[3:] @ w[3:])
-        if (x < self._state_lo).any() or (x > self._state_hi).any():
+        x[2 * n :] = obs.tcp_pose[:3]
+        f2, m2 = self._fm2
+        if (
+            f2 > self._f2_pre
+            or m2 > self._m2_pre
+            or _count_nonzero(x < self._state_lo)
+            or _count_nonzero(x > self._state_hi)
+        ):
             reason = lim.violation(wrench=w, q=obs.q, qd=obs.qd, tcp=obs.tcp_pose[:3])
             if reason is not None:
                 self._stop(reason)
@@ -782,29 +809,31 @@ class InsertionEnv:
         n = self.n_joints
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
-        mujoco.mj_jacSite(m, d, self._jacp, self._jacr, self._tcp)
-        jac = np.empty((6, n))
-        jac[:3] = self._jacp[:, :n]
-        jac[3:] = self._jacr[:, :n]
-        qd = d.qvel[:n].copy()
+        j6 = self._jac6
+        mujoco.mj_jacSite(m, d, self._jac6p, self._jac6r, self._tcp)
+        jac = j6[:, :n].copy()
+        qd = self._v_qvel.copy()
         pose = np.empty(7)
-        pose[:3] = d.site_xpos[self._tcp]
-        mujoco.mju_mat2Quat(self._quat, d.site_xmat[self._tcp])
-        if float(self._quat @ self._prev_quat) < 0.0:
-            self._quat *= -1.0
-        pose[3:] = self._quat
-        self._prev_quat = self._quat.copy()
+        pose[:3] = self._v_tcp_xpos
+        quat = self._quat
+        mujoco.mju_mat2Quat(quat, self._v_tcp_xmat)
+        qw, qx, qy, qz = quat.tolist()
+        pw, px, py, pz = self._prev_quat
+        if qw * pw + qx * px + qy * py + qz * pz < 0.0:  # keep the hemisphere
+            qw, qx, qy, qz = -qw, -qx, -qy, -qz
+        pose[3:] = (qw, qx, qy, qz)
+        self._prev_quat = (qw, qx, qy, qz)
         w, ww = self._tool_wrench(self._filt)
         obs = InsertionObservation(
             t=float(d.time - self._t0),
-            q=d.qpos[:n].copy(),
+            q=self._v_qpos.copy(),
             qd=qd,
             tcp_pose=pose,
             tcp_velocity=jac @ qd,
             wrench=w,
             wrench_world=ww,
             jacobian=jac,
-            insertion_depth=float(self.hole_entry_pose[2] - pose[2]),
+            insertion_depth=self._entry_z0 - float(pose[2]),
             stop_reason=self.stop_reason,
         )
         self.obs = obs
