@@ -61,6 +61,11 @@ from typing import Any
 
 import numpy as np
 import pymunk
+
+try:  # pymunk's cffi functions: the control tick calls them directly, skipping the wrappers
+    from pymunk._chipmunk import lib as _cp
+except ImportError:  # pragma: no cover - other pymunk layouts use the public API only
+    _cp = None
 from numpy.typing import ArrayLike, NDArray
 
 from sim.faults import SafetyLimits, SafetyStop, SimulationFault
@@ -539,6 +544,7 @@ class PlanarPushingEnv:
         self._rows: list[tuple[float, ...]] = []
         self._rows_cache: NDArray[np.float64] | None = None
         self._n_contacts = 0
+        self._direct = False
 
     # ---------------------------------------------------------------- scene
     def _build(self, box_pose: NDArray[np.float64], q: NDArray[np.float64]) -> None:
@@ -595,6 +601,20 @@ class PlanarPushingEnv:
 
         space.on_collision(1, 2, begin=begin, separate=separate)
         self._space, self._box, self._grip, self._grip_shape = space, box, grip, grip_shape
+        self._direct = (
+            _cp is not None
+            and all(hasattr(b, "_body") for b in (box, grip))
+            and all(
+                hasattr(space, a)
+                for a in (
+                    "_space",
+                    "_bodies_to_check",
+                    "_add_later",
+                    "_remove_later",
+                    "_post_step_callbacks",
+                )
+            )
+        )
 
     # ---------------------------------------------------------------- API
     def reset(self, q0: ArrayLike | None = None) -> PlanarObservation:
@@ -736,9 +756,23 @@ class PlanarPushingEnv:
         # forward kinematics of the current joints (kept from the previous tick)
         x0, y0, phi0 = self._kin[:3]
         compliant = self.wrist_stiffness is not None
+        # pymunk's C functions directly (same calls as its Python wrappers, whose Space.step
+        # extras - deferred adds/removes, post-step callbacks, the first step's body checks -
+        # have nothing to do here; otherwise the wrappers are used)
+        direct = self._direct and not (
+            space._bodies_to_check
+            or space._add_later
+            or space._remove_later
+            or space._post_step_callbacks
+        )
         if compliant:
             kl, kr = self.wrist_stiffness
             cl, cr = self._wrist_damping
+            if direct:
+                cp = _cp
+                gb = grip._body
+                get_pos, get_vel = cp.cpBodyGetPosition, cp.cpBodyGetVelocity
+                get_angle, get_avel = cp.cpBodyGetAngle, cp.cpBodyGetAngularVelocity
         self._tick += 1
         probe = not compliant or self._tick % self._probe_every == 0
         qd0, qd1, qd2 = qd
@@ -751,7 +785,25 @@ class PlanarPushingEnv:
             else:
                 x1, y1, phi1 = fk(q0 + qd0 * f, q1 + qd1 * f, q2 + qd2 * f)
             vx, vy, w = (x1 - x0) / h, (y1 - y0) / h, (phi1 - phi0) / h
-            if compliant:
+            if compliant and direct:
+                gp = get_pos(gb)
+                gv = get_vel(gb)
+                gpx, gpy = gp.x, gp.y
+                fx = kl * (x1 - gpx) + cl * (vx - gv.x)
+                fy = kl * (y1 - gpy) + cl * (vy - gv.y)
+                tz = kr * (phi1 - get_angle(gb)) + cr * (w - get_avel(gb))
+                cp.cpBodyApplyForceAtWorldPoint(gb, (fx, fy), (gpx, gpy))
+                cp.cpBodySetTorque(gb, cp.cpBodyGetTorque(gb) + tz)
+                cp.cpSpaceStep(space._space, h)
+                impulse_x -= fx * h
+                impulse_y -= fy * h
+                moment -= tz * h
+                if probe and k == n_sub and self._n_contacts:
+                    gp = get_pos(gb)
+                    acc = self._contact_impulse(gp.x, gp.y)
+                    if acc is not None:
+                        penetration = max(penetration, acc[3])
+            elif compliant:
                 gp = grip.position
                 gv = grip.velocity
                 gpx, gpy = gp
@@ -797,9 +849,17 @@ class PlanarPushingEnv:
         self._filter_wrench(impulse_x / dt, impulse_y / dt, moment / dt)
         wf = self._wf
         box = self._box
-        bpx, bpy = box.position
-        bvx, bvy = box.velocity
-        ba = box.angle
+        if self._direct:
+            bb = box._body
+            v = _cp.cpBodyGetPosition(bb)
+            bpx, bpy = v.x, v.y
+            v = _cp.cpBodyGetVelocity(bb)
+            bvx, bvy = v.x, v.y
+            ba = _cp.cpBodyGetAngle(bb)
+        else:
+            bpx, bpy = box.position
+            bvx, bvy = box.velocity
+            ba = box.angle
         # x * 0.0 is 0 for a finite x and nan for inf or nan
         if (
             bpx * 0.0
@@ -816,7 +876,12 @@ class PlanarPushingEnv:
         ) != 0.0:
             raise SimulationFault("non-finite box, arm or wrench state", t_new)
         self._check(penetration, bvx, bvy)
-        gx, gy = grip.position
+        if self._direct:
+            v = _cp.cpBodyGetPosition(grip._body)
+            gx, gy, ga = v.x, v.y, _cp.cpBodyGetAngle(grip._body)
+        else:
+            gx, gy = grip.position
+            ga = grip.angle
         self._rows.append(
             (
                 t_new,
@@ -831,7 +896,7 @@ class PlanarPushingEnv:
                 ba,
                 gx,
                 gy,
-                grip.angle,
+                ga,
                 contact,
             )
         )
