@@ -446,17 +446,25 @@ def execute(
     ad_off = np.zeros(6)
     if pre_stop is not None:
         stop_reason, protective = pre_stop, True
+    tw2 = torque_weight**2
+    asarray, f64 = np.asarray, np.float64
     while True:
-        tcp = np.asarray(_obs(obs, "tcp_pose"), dtype=np.float64)
-        w = np.asarray(_obs(obs, "wrench"), dtype=np.float64)
+        if isinstance(obs, dict):
+            tcp, w = obs["tcp_pose"], obs["wrench"]
+            t_obs, depth_obs = obs["t"], obs["insertion_depth"]
+        else:
+            tcp, w = obs.tcp_pose, obs.wrench
+            t_obs, depth_obs = obs.t, obs.insertion_depth
+        tcp = asarray(tcp, dtype=f64)
+        w = asarray(w, dtype=f64)
         s = float(dmp.progress) if jdmp is None else float(jdmp.progress)
-        f_exp = np.asarray(p_exp(s), dtype=np.float64)
-        T_t[i] = float(_obs(obs, "t")) - t0
+        f_exp = asarray(p_exp(s), dtype=f64)
+        T_t[i] = float(t_obs) - t0
         T_s[i] = s
         T_exp[i] = f_exp
         T_mes[i] = w
         T_tcp[i] = tcp
-        T_depth[i] = float(_obs(obs, "insertion_depth"))
+        T_depth[i] = float(depth_obs)
         T_ad[i] = ad_off
         if pre_stop is not None:
             T_cmd[i] = tcp
@@ -475,21 +483,24 @@ def execute(
             break
         err = f_exp - w
         if phase_stopping and alpha_s > 0:
-            e2 = float(err[:3] @ err[:3]) + torque_weight**2 * float(err[3:] @ err[3:])
+            e2 = float(err[:3] @ err[:3]) + tw2 * float(err[3:] @ err[3:])
             slowdown = _quantise(1.0 + alpha_s * e2)
         else:
             slowdown = 1.0
         dt_dmp = dt / slowdown
         try:
             if jdmp is None:
-                R = quat_to_matrix(tcp[3:7])
+                # lists: the same float arithmetic, without numpy-scalar iteration
+                R = quat_to_matrix(tcp[3:7].tolist())
                 dp, drot = adapter.step(dt, err[:3], err[3:], R)
                 ad_off = np.concatenate([dp, drot])
-                off = ad_off.copy()
-                if feedforward is not None:
-                    off = off + feedforward(s)
+                # never modified in place below, so no copy is needed
+                off = ad_off if feedforward is None else ad_off + feedforward(s)
                 pose_d, _, _ = dmp.step(dt_dmp)
-                cmd = apply_offsets(pose_d, off[:3], off[3:])
+                ol = off.tolist()
+                cmd = apply_offsets(
+                    pose_d.tolist() if type(pose_d) is np.ndarray else pose_d, ol[:3], ol[3:]
+                )
                 T_cmd[i] = cmd
                 T_off[i] = off
                 obs = env.step(cmd)
@@ -511,7 +522,10 @@ def execute(
             stop_reason = f"simulation fault: {exc.reason}"
             break
         i += 1
-        env_stop = _obs(obs, "stop_reason") if _has(obs, "stop_reason") else None
+        if isinstance(obs, dict):
+            env_stop = obs.get("stop_reason")
+        else:
+            env_stop = getattr(obs, "stop_reason", None)
         if env_stop:
             stop_reason = str(env_stop)
             protective = protective or "protective" in stop_reason
