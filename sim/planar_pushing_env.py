@@ -727,25 +727,35 @@ class PlanarPushingEnv:
         dt = self.control_dt
         kp = self.servo_gain
         t_now = self._t
-        qd = [0.0, 0.0, 0.0]
         saturated = False
         max_err = self.max_tracking_error
-        max_speed = self._max_speed
-        for i, qt_i, qdt_i in ((0, t0, d0), (1, t1, d1), (2, t2, d2)):
-            e = qt_i - q[i]
-            if abs(e) > max_err:
-                raise SafetyStop(
-                    f"{self.joint_names[i]} following error {abs(e):.3f} rad exceeds "
-                    f"{max_err:.3f} rad",
-                    t_now,
-                )
-            v = qdt_i + kp * e
-            vmax = max_speed[i]
-            if v > vmax:
-                v, saturated = vmax, True
-            elif v < -vmax:
-                v, saturated = -vmax, True
-            qd[i] = v
+        q0, q1, q2 = q
+        e0, e1, e2 = t0 - q0, t1 - q1, t2 - q2
+        if abs(e0) > max_err or abs(e1) > max_err or abs(e2) > max_err:
+            for i, e in enumerate((e0, e1, e2)):
+                if abs(e) > max_err:
+                    raise SafetyStop(
+                        f"{self.joint_names[i]} following error {abs(e):.3f} rad exceeds "
+                        f"{max_err:.3f} rad",
+                        t_now,
+                    )
+        # joint servo, saturated at the speed limits
+        vmax0, vmax1, vmax2 = self._max_speed
+        qd0 = d0 + kp * e0
+        if qd0 > vmax0:
+            qd0, saturated = vmax0, True
+        elif qd0 < -vmax0:
+            qd0, saturated = -vmax0, True
+        qd1 = d1 + kp * e1
+        if qd1 > vmax1:
+            qd1, saturated = vmax1, True
+        elif qd1 < -vmax1:
+            qd1, saturated = -vmax1, True
+        qd2 = d2 + kp * e2
+        if qd2 > vmax2:
+            qd2, saturated = vmax2, True
+        elif qd2 < -vmax2:
+            qd2, saturated = -vmax2, True
         grip = self._grip
         space = self._space
         fk = self.arm.fk_fast
@@ -775,8 +785,6 @@ class PlanarPushingEnv:
                 get_angle, get_avel = cp.cpBodyGetAngle, cp.cpBodyGetAngularVelocity
         self._tick += 1
         probe = not compliant or self._tick % self._probe_every == 0
-        qd0, qd1, qd2 = qd
-        q0, q1, q2 = q
         for k in range(1, n_sub + 1):
             f = dt * k / n_sub
             if k == n_sub:
@@ -840,14 +848,34 @@ class PlanarPushingEnv:
         # the last substep's kinematics are those of the new joints when dt * n / n == dt
         self._kin = kin if f == dt else self.arm._fk_jac(q[0], q[1], q[2])
         self._q = q
-        self._qd = qd
+        self._qd = [qd0, qd1, qd2]
         t_new = t_now + dt
         self._t = t_new
         contact = self._n_contacts > 0
         self._contact = contact
         self._saturated = saturated
-        self._filter_wrench(impulse_x / dt, impulse_y / dt, moment / dt)
+        # wrist sensor: white noise, first-order low-pass filter
+        fx, fy, mz = impulse_x / dt, impulse_y / dt, moment / dt
+        if self.wrench_noise > 0:
+            if self._noise_i >= len(self._noise):
+                self._noise = (
+                    self._rng.normal(size=(1024, 3))
+                    * (self.wrench_noise, self.wrench_noise, 0.02 * self.wrench_noise)
+                ).tolist()
+                self._noise_i = 0
+            n0, n1, n2 = self._noise[self._noise_i]
+            self._noise_i += 1
+            fx += n0
+            fy += n1
+            mz += n2
         wf = self._wf
+        if self.sensor_tau > 0:
+            a = self._filter_a
+            wf[0] += a * (fx - wf[0])
+            wf[1] += a * (fy - wf[1])
+            wf[2] += a * (mz - wf[2])
+        else:
+            wf[0], wf[1], wf[2] = fx, fy, mz
         box = self._box
         if self._direct:
             bb = box._body
@@ -875,7 +903,15 @@ class PlanarPushingEnv:
             + wf[2] * 0.0
         ) != 0.0:
             raise SimulationFault("non-finite box, arm or wrench state", t_new)
-        self._check(penetration, bvx, bvy)
+        lo, hi = self.arm.joint_lower, self.arm.joint_upper
+        q0, q1, q2 = q
+        if (
+            math.hypot(bvx, bvy) > self.max_box_speed
+            or penetration > self.max_penetration
+            or math.hypot(wf[0], wf[1]) > self.safety.max_force
+            or not (lo[0] <= q0 <= hi[0] and lo[1] <= q1 <= hi[1] and lo[2] <= q2 <= hi[2])
+        ):
+            self._check(penetration, bvx, bvy)  # raises with the reason
         if self._direct:
             v = _cp.cpBodyGetPosition(grip._body)
             gx, gy, ga = v.x, v.y, _cp.cpBodyGetAngle(grip._body)
@@ -929,28 +965,6 @@ class PlanarPushingEnv:
             sum(o[2] for o in out),
             max(o[3] for o in out),
         )
-
-    def _filter_wrench(self, fx: float, fy: float, mz: float) -> None:
-        if self.wrench_noise > 0:
-            if self._noise_i >= len(self._noise):
-                self._noise = (
-                    self._rng.normal(size=(1024, 3))
-                    * (self.wrench_noise, self.wrench_noise, 0.02 * self.wrench_noise)
-                ).tolist()
-                self._noise_i = 0
-            n = self._noise[self._noise_i]
-            self._noise_i += 1
-            fx += n[0]
-            fy += n[1]
-            mz += n[2]
-        wf = self._wf
-        if self.sensor_tau > 0:
-            a = self._filter_a
-            wf[0] += a * (fx - wf[0])
-            wf[1] += a * (fy - wf[1])
-            wf[2] += a * (mz - wf[2])
-        else:
-            wf[0], wf[1], wf[2] = fx, fy, mz
 
     def _observe(self, contact: bool, saturated: bool) -> PlanarObservation:
         box = self._box
