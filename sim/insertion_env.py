@@ -29,8 +29,9 @@ runs at 1 ms; at control rates below 1 kHz the joint targets are interpolated li
 the period, as a robot controller interpolates streamed targets. The F/T reading is
 filtered at the physics rate (first order, 15 Hz by default).
 
-Speed: about 85-100 µs of CPU per 1 kHz tick on this machine (``mj_step`` about 33 µs of it),
-i.e. 10-12x real time for the environment alone; see
+Speed: about 95 µs per 1 kHz tick of the LWR-4 insertion on this machine (``mj_step`` about
+43 µs of it, the DLS IK about 13 µs, observation, wrench, checks and culling about 36 µs),
+i.e. about 11x real time for the environment alone; see
 ``tests/benchmarks/bench_insertion_sim.py``.
 
 Faults: after every ``mj_step`` a :class:`sim.faults.PhysicsGuard` checks MuJoCo's warning
