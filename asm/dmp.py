@@ -514,10 +514,12 @@ class _BaseDMP(BaseEstimator):
         return self._running().t
 
     def _running(self):
-        self._check_fitted()
-        if getattr(self, "_run", None) is None:
+        r = self._run  # a run exists only after fit (fit clears it) and reset
+        if r is None:
+            self._check_fitted()
             self.reset()
-        return self._run
+            r = self._run
+        return r
 
 
 class _Run:
