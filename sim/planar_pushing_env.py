@@ -55,6 +55,7 @@ points. That is exact for a single contact point and for a symmetric face contac
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -940,7 +941,7 @@ class PlanarPushingEnv:
     def _jacobian_now(self) -> NDArray[np.float64]:
         """Jacobian (3, 3) of the current joints (a fresh array, as in the observation)."""
         x, y, _, s23, s3, c23, c3 = self._kin
-        return np.array([[-y, -s23, -s3], [x, c23, c3], [1.0, 1.0, 1.0]])
+        return np.array((-y, -s23, -s3, x, c23, c3, 1.0, 1.0, 1.0)).reshape(3, 3)
 
     def _contact_impulse(self, x: float, y: float) -> tuple[float, float, float, float] | None:
         out: list[tuple[float, float, float, float]] = []
@@ -1026,7 +1027,9 @@ class PlanarPushingEnv:
         """
         rows = self._rows
         if self._rows_cache is None or self._rows_cache.shape[0] != len(rows):
-            self._rows_cache = np.array(rows, dtype=np.float64).reshape(len(rows), _LOG_COLS)
+            n = len(rows)
+            flat = itertools.chain.from_iterable(rows)
+            self._rows_cache = np.fromiter(flat, np.float64, n * _LOG_COLS).reshape(n, _LOG_COLS)
         return self._rows_cache
 
     def _log_columns(self, lo: int, hi: int) -> NDArray[np.float64]:
