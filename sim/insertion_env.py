@@ -265,10 +265,11 @@ class InsertionEnv:
         oscillation against a rigid wall under force feedback.
     contact_culling : bool, default=True
         Round holes only: before every physics step, switch off collision checks with the
-        32 top-ring segments (inner face at bore radius + chamfer) once the peg's
-        full-radius part is below the chamfer (tip more than a peg radius + 2 mm below it),
-        where the peg cannot reach them (a conservative broad phase). The contact set, and
-        so the simulation, is identical with culling off (tested).
+        side, chamfer and top-ring segments of the hole that the peg cannot reach, by a
+        separating-plane test per segment (a conservative broad phase, see ``_cull``): with
+        the peg in the bore only the few segments on the side it leans to stay on, which
+        halves ``mj_step``. The contact set, and so the simulation, is identical with
+        culling off (tested, at 1 kHz and with sub-steps).
     """
 
     def __init__(
@@ -606,26 +607,103 @@ class InsertionEnv:
         self._z2 -= t
 
     def _setup_culling(self, on: bool) -> None:
+        """Precompute the separating planes of the conservative broad phase (see ``_cull``)."""
         m = self.model
         self._cull_on = bool(on)
+        self.n_culled = 0  # pairs switched off in the last physics step (diagnostics)
         if not on:
             return
-        n = self.hole.n_segments
-        # only the top ring (inner face at bore radius + chamfer): the chamfer's lower edge
-        # lies on the bore surface, so a peg touching the wall's top can touch it too
-        self._ring_ids = np.array([m.geom(f"hole_top{i}").id for i in range(n)])
-        self._ring_on = True
-        # the capsule's hemispherical end is r tall: the ring stays on until the peg's
-        # full-radius part is below the chamfer; from then on the peg's lateral offset
-        # (< the radial gap plus the tilt over the bore) cannot reach bore radius + chamfer
-        self._ring_depth = self.hole.chamfer + 0.5 * self.peg_diameter + 0.002
-        self._entry_z = float(self.hole_entry_pose[2])
+        peg = m.geom("peg")
+        if peg.type[0] == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            radius, half = float(peg.size[0]), float(peg.size[1])
+        else:  # box peg: the cylinder around its axis through the cross-section's corners
+            radius, half = float(np.hypot(peg.size[0], peg.size[1])), float(peg.size[2])
+        self._peg_gid = peg.id
+        self._peg_half = half
+        body = m.body("hole").id
+        self._hole_bid = body
+        ids, normals, reach = [], [], []
+        signs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
+        for g in range(m.ngeom):
+            if m.geom_bodyid[g] != body or m.geom_type[g] != mujoco.mjtGeom.mjGEOM_BOX:
+                continue
+            centre = m.geom_pos[g]
+            if np.hypot(centre[0], centre[1]) < 1e-9:
+                continue  # the bottom plate, centred on the axis: always on
+            rot = np.empty(9)
+            mujoco.mju_quat2Mat(rot, m.geom_quat[g])
+            verts = centre + (signs * m.geom_size[g]) @ rot.reshape(3, 3).T  # body frame
+            n = centre[:2] / np.hypot(centre[0], centre[1])  # horizontal, away from the axis
+            ids.append(g)
+            normals.append(n)
+            # the box lies in {x : x . n >= min over its corners}; the peg reaches that
+            # half-space only if an end of its axis does, within the peg's radius
+            reach.append(float((verts[:, :2] @ n).min()) - radius)
+        self._cull_ids = np.array(ids, dtype=np.intp)
+        self._cull_n = np.array(normals).T.copy()  # (2, k)
+        self._cull_reach = np.array(reach)
+        self._cull_mask = np.ones(len(ids), dtype=bool)
+        self._cull_ends = np.zeros((2, 2))
+        self._v_peg_xpos = self.data.geom_xpos[self._peg_gid]
+        self._v_peg_xmat = self.data.geom_xmat[self._peg_gid]
+        self._v_hole_xpos = self.data.xpos[body]
+        self._v_hole_xmat = self.data.xmat[body]
+        # bound on the distance of any point of the peg from any joint (m): the chain's
+        # body offsets plus the peg, for the pose lag bound below
+        chain, b = 0.0, int(m.geom_bodyid[self._peg_gid])
+        while b > 0:
+            chain += float(np.linalg.norm(m.body_pos[b]))
+            b = int(m.body_parentid[b])
+        peg_reach = float(np.linalg.norm(m.geom_pos[self._peg_gid])) + half + radius
+        self._cull_lever = max(1.0, chain) + peg_reach
+        self._cull_lag = float(m.opt.timestep) * self._cull_lever
+        self._cull_min_reach = float(self._cull_reach.min())
+        self._poses_fresh = False
+
+    #: slack of the culling test (m) when the geom poses are those of the current state
+    _cull_tolerance = 1e-5
 
     def _cull(self, force: bool = False) -> None:
-        ring = (self._entry_z - self._v_tcp_xpos[2]) < self._ring_depth
-        if ring != self._ring_on or force:
-            self.model.geom_conaffinity[self._ring_ids] = int(ring)
-            self._ring_on = ring
+        """Switch off collision checks with hole segments the peg cannot touch.
+
+        For every side and chamfer box of the hole, the plane through its corner nearest the
+        bore axis, normal to the horizontal direction from the axis to the box, separates the
+        box from the bore. The peg (its axis end points, from the geom poses of the last
+        kinematics pass, in the fixture's frame, plus its radius and a 2 mm slack) is tested
+        against each plane; a box it cannot reach is excluded from the next physics step's
+        collision detection. When the geom poses lag the state by a physics step (between the
+        sub-steps of a control period below 1 kHz, and while settling in ``reset``), the slack
+        grows by a bound on how far the peg moved in that step (joint speeds times the
+        chain's length, times the time step). Pairs that are excluded would produce no contact,
+        so the contact set, its order and the simulation are the same as with every check on.
+        """
+        px, py, pz = self._v_peg_xpos.tolist()
+        ax, ay, az = self._v_peg_xmat[2::3].tolist()  # the peg's axis (geom z) in the world
+        hx, hy, hz = self._v_hole_xpos.tolist()
+        r0, r1, _, r3, r4, _, r6, r7, _ = self._v_hole_xmat.tolist()
+        h = self._peg_half
+        wx, wy, wz = px - hx, py - hy, pz - hz
+        cx, cy = r0 * wx + r3 * wy + r6 * wz, r1 * wx + r4 * wy + r7 * wz  # R^T w: fixture frame
+        dx, dy = h * (r0 * ax + r3 * ay + r6 * az), h * (r1 * ax + r4 * ay + r7 * az)
+        ex0, ey0, ex1, ey1 = cx + dx, cy + dy, cx - dx, cy - dy  # the axis' end points
+        tol = self._cull_tolerance
+        if not self._poses_fresh:
+            tol += self._cull_lag * float(np.abs(self.data.qvel).sum())
+        # both ends closer to the axis than every plane: nothing to check (the peg in the bore)
+        lim = self._cull_min_reach - tol
+        if lim > 0.0 and ex0 * ex0 + ey0 * ey0 < lim * lim and ex1 * ex1 + ey1 * ey1 < lim * lim:
+            if self.n_culled != self._cull_ids.size or force:
+                self.model.geom_conaffinity[self._cull_ids] = 0
+                self._cull_mask[:] = False
+                self.n_culled = int(self._cull_ids.size)
+            return
+        e = self._cull_ends
+        e[0, 0], e[0, 1], e[1, 0], e[1, 1] = ex0, ey0, ex1, ey1
+        mask = (e @ self._cull_n).max(axis=0) >= self._cull_reach - tol
+        if force or not np.array_equal(mask, self._cull_mask):
+            self.model.geom_conaffinity[self._cull_ids] = mask
+            self._cull_mask = mask
+            self.n_culled = int(mask.size - np.count_nonzero(mask))
 
     # ------------------------------------------------------------------ API
     def reset(self, seed: int | None = None) -> InsertionObservation:
@@ -660,6 +738,7 @@ class InsertionEnv:
         d.ctrl[: self.n_joints] = q
         self._q_cmd = q.copy()
         mujoco.mj_forward(m, d)
+        self._poses_fresh = True
         self.guard.reset()
         self.stop_reason = None
         self._filter_init(d.sensordata[self._sadr_f : self._sadr_f + 6])
@@ -670,6 +749,7 @@ class InsertionEnv:
             if self._cull_on:
                 self._cull()
             mujoco.mj_step(m, d)
+            self._poses_fresh = False
             self.guard.check()
             self._filter(d.sensordata[self._sadr_f : self._sadr_f + 6])
         self._t0 = float(d.time)
@@ -760,6 +840,7 @@ class InsertionEnv:
             if self._cull_on:
                 self._cull()
             mujoco.mj_step(m, d)
+            self._poses_fresh = False
             self.guard.check()
             self._filter(ft)
         else:
@@ -775,6 +856,7 @@ class InsertionEnv:
                 if self._cull_on:
                     self._cull()
                 mujoco.mj_step(m, d)
+                self._poses_fresh = False
                 self.guard.check()
                 self._filter(ft)
                 f = filt[:3]
@@ -809,6 +891,7 @@ class InsertionEnv:
         m, d = self.model, self.data
         n = self.n_joints
         mujoco.mj_kinematics(m, d)
+        self._poses_fresh = True
         mujoco.mj_comPos(m, d)
         j6 = self._jac6
         mujoco.mj_jacSite(m, d, self._jac6p, self._jac6r, self._tcp)

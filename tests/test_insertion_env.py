@@ -181,16 +181,32 @@ def test_bad_arguments():
         env.step(np.r_[env.hole_entry_pose[:3], 2.0, 0, 0, 0])
 
 
-def test_contact_culling_does_not_change_the_simulation():
+@pytest.mark.parametrize("robot", ["lwr4", "ur5"])  # 1 kHz, and 50 Hz with 20 sub-steps
+def test_contact_culling_does_not_change_the_simulation(robot):
     style = TeacherStyle(offset=(0.0008, 0.0004), tilt=(0.002, 0.0), press_time=0.2)
-    out = []
+    out, culled = [], []
     for culling in (True, False):
-        env = InsertionEnv(robot="lwr4", depth=0.04, contact_culling=culling)
+        env = InsertionEnv(robot=robot, depth=0.04, contact_culling=culling)
+        seen = []
+        step = env.step
+
+        def counting(pose, env=env, step=step, seen=seen):
+            obs = step(pose)
+            seen.append(env.n_culled)
+            return obs
+
+        env.step = counting
         demo = demonstrate(env=env, style=style)
         out.append(np.asarray(demo.wrench))
+        culled.append(np.array(seen))
     assert out[0].shape == out[1].shape
     assert np.abs(out[0]).max() > 1.0  # there was contact
     np.testing.assert_array_equal(out[0], out[1])
+    n_segments = 3 * 32  # side, chamfer and top ring
+    assert culled[1].max() == 0  # culling off: every pair checked
+    # culling on: most pairs skipped on average, and all of them at some point
+    assert culled[0].mean() > 0.5 * n_segments
+    assert culled[0].max() == n_segments
 
 
 def test_recording_is_a_cartesian_demonstration(lwr):

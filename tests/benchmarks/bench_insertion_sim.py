@@ -6,12 +6,13 @@ repeated runs in this process, interleaved so that load changes hit all variants
 - One scripted insertion at 13 cm (``sim.insertion_demonstrator.demonstrate``: the teacher's
   admittance law in Python, DLS IK, the joint servos and physics at 1 kHz, F/T filtering,
   fault and safety checks). Goal: >= 10x real time. Peer: the raw ``mj_step`` rate of the
-  same scene with the peg held inside the bore (no Python work per step).
+  same scene with the peg held inside the bore (no Python work per step, every collision
+  check on).
 - The same insertion replayed open loop through ``InsertionEnv.step`` (pose targets ->
   IK -> servos), with the per-tick time split into the IK, ``mj_step`` and the rest of the
   environment (observation, wrench, checks, contact culling).
-- The replay with contact culling off (the 32 top-ring segments kept in the collision
-  checks while the peg is in the bore).
+- The replay with contact culling off (all 96 side, chamfer and top-ring segments kept in the
+  collision checks, instead of only those the peg can reach).
 
 Every rate is given per wall second and per CPU second of this process
 (``time.process_time``), which stays meaningful when other jobs share the cores.
@@ -117,7 +118,7 @@ def run(quick: bool = False) -> list[dict]:
     )
     raw, demo, replay, nocull, split = [], [], [], [], []
     for _ in range(repeat):
-        raw.append(_raw_rate(env, q_in_bore, 3000))
+        raw.append(_raw_rate(env_nocull, q_in_bore, 3000))
         demo.append(_demo(env, 0)[0])
         replay.append(_replay(env, poses)[0])
         nocull.append(_replay(env_nocull, poses)[0])
