@@ -309,11 +309,28 @@ class AdmittanceAdapter:
     # ---------------------------------------------------------------------------------------
     def reset(self) -> None:
         """Zero the offsets and their velocities."""
-        self.offset_ = np.zeros(6)
-        self.velocity_ = np.zeros(6)
-        self.integral_ = np.zeros(6)
-        self._sd = np.zeros(6)  # spring-damper part of the offset
+        # the state is kept as Python floats (the law is per axis, element-wise); the fitted
+        # attributes below are read-only array views of it
+        self._x = [0.0] * 6  # spring-damper part of the offset
+        self._v = [0.0] * 6
+        self._i = [0.0] * 6  # integral part
+        self._total = [0.0] * 6
         self.n_saturated_ = 0
+
+    @property
+    def offset_(self) -> NDArray[np.float64]:
+        """Current offsets ``[dp (m), drot (rad)]``, shape (6,)."""
+        return np.array(self._total)
+
+    @property
+    def velocity_(self) -> NDArray[np.float64]:
+        """Time derivatives of the offsets (m/s, rad/s), shape (6,)."""
+        return np.array(self._v)
+
+    @property
+    def integral_(self) -> NDArray[np.float64]:
+        """The integral part of :attr:`offset_`, shape (6,)."""
+        return np.array(self._i)
 
     def time_constant(self) -> NDArray[np.float64]:
         """First-order time constants ``d / k`` (s) per axis (inf where ``k = 0``)."""
@@ -350,8 +367,9 @@ class AdmittanceAdapter:
                 else:
                     a00[i] = 1.0
                     b0[i] = dt / d
-        first = self.m == 0
-        got = (a00, a01, a10, a11, b0, b1, first)
+        first = (self.m == 0).tolist()
+        kidt = (self.ki * dt).tolist()
+        got = (*(a.tolist() for a in (a00, a01, a10, a11, b0, b1)), first, kidt)
         self._cache[dt] = got
         return got
 
@@ -387,43 +405,47 @@ class AdmittanceAdapter:
             raise ValueError(
                 f"e_force, e_torque: expected shape (3,), got {ef.shape} and {et.shape}"
             )
-        e = np.empty(6)
         if R is not None:
             Rm = _rotation(R)
-            e[:3] = Rm @ ef
-            e[3:] = Rm @ et
+            e = (Rm @ ef).tolist() + (Rm @ et).tolist()
         else:
-            e[:3] = ef
-            e[3:] = et
-        if not math.isfinite(float(e @ e)):
+            e = ef.tolist() + et.tolist()
+        if not all(map(math.isfinite, e)):
             raise ValueError("e_force, e_torque: expected finite errors")
-        e *= self.sign
-        a00, a01, a10, a11, b0, b1, first = self._discrete(float(dt))
-        x = self._sd
-        v = self.velocity_
-        new_x = a00 * x + a01 * v + b0 * e
-        new_v = a10 * x + a11 * v + b1 * e
-        if first.any():
-            new_v[first] = (new_x[first] - x[first]) / dt
-        integ = self.integral_ + (self.ki * dt) * e
-        total = new_x + integ
+        sign = self.sign
+        e = [sign * v for v in e]
+        a00, a01, a10, a11, b0, b1, first, kidt = self._discrete(float(dt))
+        x, v, ig = self._x, self._v, self._i
+        # per axis, in the same floating-point order as the array form
+        # new_x = a00 x + a01 v + b0 e, new_v = a10 x + a11 v + b1 e, integ = i + (ki dt) e
+        new_x = [a00[j] * x[j] + a01[j] * v[j] + b0[j] * e[j] for j in range(6)]
+        new_v = [
+            (new_x[j] - x[j]) / dt if first[j] else a10[j] * x[j] + a11[j] * v[j] + b1[j] * e[j]
+            for j in range(6)
+        ]
+        integ = [ig[j] + kidt[j] * e[j] for j in range(6)]
+        total = [new_x[j] + integ[j] for j in range(6)]
         # saturation (a physical command bound), counted, never silent; both parts are
         # scaled, so the integral part cannot wind up beyond the bound
         for lo, bound in ((0, self.max_offset), (3, 10.0 * self.max_offset)):
-            seg = total[lo : lo + 3]
+            t0, t1, t2 = total[lo : lo + 3]
+            if t0 * t0 + t1 * t1 + t2 * t2 <= bound * bound * (1.0 - 1e-9):
+                continue  # clearly inside (the exact norm below is only needed near the bound)
+            seg = np.array(total[lo : lo + 3])
             n = math.sqrt(float(seg @ seg))
             if n > bound:
                 f = bound / n
-                total[lo : lo + 3] *= f
-                new_x[lo : lo + 3] *= f
-                integ[lo : lo + 3] *= f
-                new_v[lo : lo + 3] = 0.0
+                for j in range(lo, lo + 3):
+                    total[j] *= f
+                    new_x[j] *= f
+                    integ[j] *= f
+                    new_v[j] = 0.0
                 self.n_saturated_ += 1
-        self._sd = new_x
-        self.integral_ = integ
-        self.offset_ = total
-        self.velocity_ = new_v
-        return total[:3].copy(), total[3:].copy()
+        self._x = new_x
+        self._i = integ
+        self._total = total
+        self._v = new_v
+        return np.array(total[:3]), np.array(total[3:])
 
     def __repr__(self) -> str:
         return (
