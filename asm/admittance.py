@@ -406,25 +406,30 @@ class AdmittanceAdapter:
                 f"e_force, e_torque: expected shape (3,), got {ef.shape} and {et.shape}"
             )
         if R is not None:
-            Rm = _rotation(R)
+            Rm = R if type(R) is np.ndarray and R.shape == (3, 3) else _rotation(R)
             e = (Rm @ ef).tolist() + (Rm @ et).tolist()
         else:
             e = ef.tolist() + et.tolist()
         if not all(map(math.isfinite, e)):
+            if R is not None:
+                _rotation(R)  # a non-finite rotation matrix is named as such
             raise ValueError("e_force, e_torque: expected finite errors")
         sign = self.sign
         e = [sign * v for v in e]
         a00, a01, a10, a11, b0, b1, first, kidt = self._discrete(float(dt))
-        x, v, ig = self._x, self._v, self._i
+        x, v = self._x, self._v
         # per axis, in the same floating-point order as the array form
         # new_x = a00 x + a01 v + b0 e, new_v = a10 x + a11 v + b1 e, integ = i + (ki dt) e
-        new_x = [a00[j] * x[j] + a01[j] * v[j] + b0[j] * e[j] for j in range(6)]
-        new_v = [
-            (new_x[j] - x[j]) / dt if first[j] else a10[j] * x[j] + a11[j] * v[j] + b1[j] * e[j]
-            for j in range(6)
+        new_x = [
+            p * xj + q * vj + r * ej
+            for p, q, r, xj, vj, ej in zip(a00, a01, b0, x, v, e, strict=True)
         ]
-        integ = [ig[j] + kidt[j] * e[j] for j in range(6)]
-        total = [new_x[j] + integ[j] for j in range(6)]
+        new_v = [
+            (nj - xj) / dt if fj else p * xj + q * vj + r * ej
+            for p, q, r, xj, vj, ej, nj, fj in zip(a10, a11, b1, x, v, e, new_x, first, strict=True)
+        ]
+        integ = [ij + k * ej for ij, k, ej in zip(self._i, kidt, e, strict=True)]
+        total = [a + b for a, b in zip(new_x, integ, strict=True)]
         # saturation (a physical command bound), counted, never silent; both parts are
         # scaled, so the integral part cannot wind up beyond the bound
         for lo, bound in ((0, self.max_offset), (3, 10.0 * self.max_offset)):

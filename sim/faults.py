@@ -64,7 +64,12 @@ class PhysicsGuard:
         if disable_autoreset:
             model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
         self._names = [mujoco.mjtWarning(i).name for i in range(int(mujoco.mjtWarning.mjNWARNING))]
-        self._counts = self._read()
+        # persistent views (MuJoCo never reallocates an MjData's buffers)
+        self._warn = data.warning.number
+        self._qvel = data.qvel
+        self._qpos = data.qpos
+        self._max_qvel2 = self.max_abs_qvel**2
+        self.reset()
 
     def _read(self) -> NDArray[np.int64]:
         # vectorised read (a per-item list comprehension cost ~250 µs per call)
@@ -73,18 +78,21 @@ class PhysicsGuard:
     def reset(self) -> None:
         """Re-read the warning counters (call after ``mj_resetData``)."""
         self._counts = self._read()
+        self._count_sum = int(self._counts.sum())
 
     def check(self) -> None:
         """Raise :class:`SimulationFault` if a warning fired or the state is invalid."""
-        d = self.data
-        # fast path (a few µs): counters unchanged, state finite and below the speed bound
-        if not (d.warning.number != self._counts).any():
-            vmax = float(np.abs(d.qvel).max()) if d.qvel.size else 0.0
-            if vmax <= self.max_abs_qvel and math.isfinite(float(d.qpos.sum())):
+        # fast path (about 2 µs): the counters only grow, so an unchanged sum means no warning;
+        # |qvel|^2 <= bound^2 implies every speed is finite and below the bound; a finite
+        # |qpos|^2 implies finite positions (an overflow only sends it to the full test)
+        if int(self._warn.sum()) == self._count_sum:
+            qv, qp = self._qvel, self._qpos
+            if float(qv @ qv) <= self._max_qvel2 and math.isfinite(float(qp @ qp)):
                 return
         counts = self._read()
         fired = np.flatnonzero(counts > self._counts)
         self._counts = counts
+        self._count_sum = int(counts.sum())
         t = float(self.data.time)
         if fired.size:
             names = ", ".join(self._names[i] for i in fired)

@@ -643,7 +643,10 @@ class InsertionEnv:
         self._cull_n = np.array(normals).T.copy()  # (2, k)
         self._cull_reach = np.array(reach)
         self._cull_mask = np.ones(len(ids), dtype=bool)
+        self._cull_key = self._cull_mask.tobytes()
         self._cull_ends = np.zeros((2, 2))
+        self._cull_proj = np.zeros((2, len(ids)))
+        self._cull_reach_fresh = self._cull_reach - self._cull_tolerance
         self._v_peg_xpos = self.data.geom_xpos[self._peg_gid]
         self._v_peg_xmat = self.data.geom_xmat[self._peg_gid]
         self._v_hole_xpos = self.data.xpos[body]
@@ -694,15 +697,21 @@ class InsertionEnv:
         if lim > 0.0 and ex0 * ex0 + ey0 * ey0 < lim * lim and ex1 * ex1 + ey1 * ey1 < lim * lim:
             if self.n_culled != self._cull_ids.size or force:
                 self.model.geom_conaffinity[self._cull_ids] = 0
-                self._cull_mask[:] = False
+                self._cull_mask = np.zeros(self._cull_ids.size, dtype=bool)
+                self._cull_key = self._cull_mask.tobytes()
                 self.n_culled = int(self._cull_ids.size)
             return
         e = self._cull_ends
         e[0, 0], e[0, 1], e[1, 0], e[1, 1] = ex0, ey0, ex1, ey1
-        mask = (e @ self._cull_n).max(axis=0) >= self._cull_reach - tol
-        if force or not np.array_equal(mask, self._cull_mask):
+        proj = self._cull_proj
+        np.matmul(e, self._cull_n, out=proj)  # both ends on every plane normal
+        reach = self._cull_reach_fresh if tol == self._cull_tolerance else self._cull_reach - tol
+        mask = np.maximum(proj[0], proj[1]) >= reach
+        key = mask.tobytes()
+        if force or key != self._cull_key:
             self.model.geom_conaffinity[self._cull_ids] = mask
             self._cull_mask = mask
+            self._cull_key = key
             self.n_culled = int(mask.size - np.count_nonzero(mask))
 
     # ------------------------------------------------------------------ API
