@@ -78,21 +78,21 @@ class PhysicsGuard:
     def reset(self) -> None:
         """Re-read the warning counters (call after ``mj_resetData``)."""
         self._counts = self._read()
-        self._count_sum = int(self._counts.sum())
+        self._count_bytes = self._warn.tobytes()
 
     def check(self) -> None:
         """Raise :class:`SimulationFault` if a warning fired or the state is invalid."""
-        # fast path (about 2 µs): the counters only grow, so an unchanged sum means no warning;
-        # |qvel|^2 <= bound^2 implies every speed is finite and below the bound; a finite
-        # |qpos|^2 implies finite positions (an overflow only sends it to the full test)
-        if int(self._warn.sum()) == self._count_sum:
+        # fast path (about 1.5 µs): counters unchanged (compared as bytes); |qvel|^2 <= bound^2
+        # implies every speed is finite and below the bound; a finite |qpos|^2 implies finite
+        # positions (an overflow only sends it to the full test)
+        if self._warn.tobytes() == self._count_bytes:
             qv, qp = self._qvel, self._qpos
             if float(qv @ qv) <= self._max_qvel2 and math.isfinite(float(qp @ qp)):
                 return
         counts = self._read()
         fired = np.flatnonzero(counts > self._counts)
         self._counts = counts
-        self._count_sum = int(counts.sum())
+        self._count_bytes = self._warn.tobytes()
         t = float(self.data.time)
         if fired.size:
             names = ", ".join(self._names[i] for i in fired)

@@ -59,6 +59,7 @@ from sim.models import model_path
 from sim.robots import get_robot
 
 _count_nonzero = np.count_nonzero
+_add_reduce = np.add.reduce  # ndarray.sum without the Python-level wrapper
 
 __all__ = ["InsertionEnv", "InsertionObservation", "build_insertion_model"]
 
@@ -515,7 +516,7 @@ class InsertionEnv:
         p = np.array(pose, dtype=np.float64)
         if p.shape != (7,):
             raise ValueError(f"pose_target: expected shape (7,) [x,y,z,qw,qx,qy,qz], got {p.shape}")
-        if not math.isfinite(float(p.sum())):  # NaN and +-inf propagate into the sum
+        if not math.isfinite(float(_add_reduce(p))):  # NaN and +-inf propagate into the sum
             raise SimulationFault(f"pose_target contains non-finite values: {p.tolist()}", self.t)
         q = p[3:]
         n2 = float(q @ q)
