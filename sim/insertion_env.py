@@ -29,9 +29,10 @@ runs at 1 ms; at control rates below 1 kHz the joint targets are interpolated li
 the period, as a robot controller interpolates streamed targets. The F/T reading is
 filtered at the physics rate (first order, 15 Hz by default).
 
-Speed: about 95 µs per 1 kHz tick of the LWR-4 insertion on this machine (``mj_step`` about
-43 µs of it, the DLS IK about 13 µs, observation, wrench, checks and culling about 36 µs),
-i.e. about 11x real time for the environment alone; see
+Speed: about 70 µs per 1 kHz tick of the LWR-4 insertion on this machine when replaying a
+scripted insertion (``mj_step`` about 20 µs of it with the contact culling below, 44 µs
+without; the DLS IK about 12 µs; observation, wrench, checks and culling about 35 µs), i.e.
+about 15x real time for the environment alone; see
 ``tests/benchmarks/bench_insertion_sim.py``.
 
 Faults: after every ``mj_step`` a :class:`sim.faults.PhysicsGuard` checks MuJoCo's warning
