@@ -151,16 +151,22 @@ def _cell(v: Any) -> str:
 # --------------------------------------------------------------------------- subcommands
 
 
-def _cmd_demo(args: argparse.Namespace) -> int:
+def _check_video(args: argparse.Namespace) -> None:
+    """Fail early, in one line, when ``--video`` is asked for without the extra."""
     import os
 
-    if args.video:
-        os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering without a screen
-        try:
-            import imageio_ffmpeg  # noqa: F401
-            import mediapy  # noqa: F401
-        except ImportError:
-            raise CLIError("--video: needs the 'video' extra: pip install 'asm[video]'") from None
+    if not getattr(args, "video", False):
+        return
+    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering without a screen
+    try:
+        import imageio_ffmpeg  # noqa: F401
+        import mediapy  # noqa: F401
+    except ImportError:
+        raise CLIError("--video: needs the 'video' extra: pip install 'asm[video]'") from None
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    _check_video(args)
     from sim.demos import pipeline
 
     out = _output_dir(args.out)
@@ -229,6 +235,7 @@ def _cmd_cv(args: argparse.Namespace) -> int:
 
 
 def _cmd_insertion(args: argparse.Namespace) -> int:
+    _check_video(args)
     from sim.experiments import insertion
 
     lib = args.library_depths or list(insertion.LIBRARY_DEPTHS)
@@ -256,6 +263,7 @@ def _cmd_insertion(args: argparse.Namespace) -> int:
 
 
 def _cmd_pushing(args: argparse.Namespace) -> int:
+    _check_video(args)
     from sim.experiments import pushing
 
     out = _output_dir(args.out)
@@ -273,6 +281,7 @@ def _cmd_pushing(args: argparse.Namespace) -> int:
         K1_sweep=args.sweep_K1,
         quiet=args.quiet or args.json,
         seed=args.seed,
+        video=args.video,
     )
     emit(result["summary"], args, title="pushing experiment (seed 002 Table I)")
     if result.get("generalization") and not args.json:
@@ -396,6 +405,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--model", default="lwr", choices=list(MODELS), help="sensory model for the 'lwr' method"
     )
     ins.add_argument("--quick", action="store_true", help="short configuration (for smoke tests)")
+    ins.add_argument(
+        "--video",
+        action="store_true",
+        help="also write insertion_ROBOT_PEG_13cm.mp4 per condition: the generalized skill at "
+        "13 cm (needs the 'video' extra; renders with MUJOCO_GL=egl)",
+    )
     _common(ins)
     ins.set_defaults(func=_cmd_insertion)
 
@@ -435,6 +450,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="comma-separated K1 values: also plot final error against gain",
     )
     push.add_argument("--quick", action="store_true", help="short configuration (for smoke tests)")
+    push.add_argument(
+        "--video",
+        action="store_true",
+        help="also write pushing_misplaced.mp4 and pushing_default.mp4: without and with "
+        "force coupling side by side, seen from above (needs the 'video' extra)",
+    )
     _common(push)
     push.set_defaults(func=_cmd_pushing)
 

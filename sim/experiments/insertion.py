@@ -331,6 +331,7 @@ def run_insertion_experiment(
     fig_depth: float = FIG_DEPTH,
     heldout: bool = True,
     seed: int = 0,
+    video: bool = False,
 ) -> list[dict]:
     """Run the experiment and write the tables and figures.
 
@@ -377,6 +378,11 @@ def run_insertion_experiment(
         insertion at that depth, separately from how well the execution tracks it.
     seed : int, default=0
         Seed of the demonstrator's variability.
+    video : bool, default=False
+        Also write ``insertion_{robot}_{peg}_{depth}cm.mp4`` to ``out`` per condition: one
+        more execution of the generalized skill at ``fig_depth``, rendered offscreen
+        (:func:`sim.video.insertion_video`; needs the ``video`` extra and an OpenGL context,
+        e.g. ``MUJOCO_GL=egl``).
 
     Returns
     -------
@@ -400,6 +406,8 @@ def run_insertion_experiment(
         ilc_repetitions = min(ilc_repetitions, 2)
     if "lwr" not in methods:
         raise ValueError("methods: 'lwr' (the generalized reference) is required")
+    if video and out is None:
+        raise ValueError("video: needs an output folder (out)")
     cfg = ExperimentConfig(
         robots_pegs=robots_pegs,
         library_depths=tuple(library_depths),
@@ -485,10 +493,32 @@ def run_insertion_experiment(
 
             figs.write_all(out_dir, cfg, libraries, fitted, exec_results, ilc_results)
         (out_dir / "insertion_wall_time.txt").write_text(f"{wall:.1f} s\n")
+        if video:
+            for (robot, peg), (movement, models) in fitted.items():
+                path = _video_run(robot, peg, cfg, movement, models["lwr"], out_dir)
+                if not quiet:
+                    print(f"video: {path}")
     if not quiet:
         print(_markdown(summary))
         print(f"wall time {wall:.1f} s")
     return rows
+
+
+def _video_run(robot, peg, cfg: ExperimentConfig, movement, model, out_dir: Path) -> Path:
+    """One more execution of the generalized skill at the figure depth, rendered to MP4."""
+    from sim.insertion_env import InsertionEnv
+    from sim.video import insertion_video
+
+    depth = cfg.fig_depth
+    env = InsertionEnv(robot, peg, depth=depth, seed=cfg.seed)
+    execute(
+        env,
+        _skill(movement, model, depth),
+        alpha_s=cfg.alpha_s,
+        adapter=default_adapter(robot),
+        record=False,
+    )
+    return insertion_video(env, out_dir / f"insertion_{robot}_{peg}_{100 * depth:.0f}cm.mp4")
 
 
 def _dispatch(kind, task):
@@ -676,6 +706,7 @@ def main_from_cli(args: argparse.Namespace, out: Path) -> list[dict]:
         quick=bool(getattr(args, "quick", False)),
         quiet=bool(getattr(args, "quiet", False) or getattr(args, "json", False)),
         seed=int(getattr(args, "seed", 0)),
+        video=bool(getattr(args, "video", False)),
         **kwargs,
     )
 

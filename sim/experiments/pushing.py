@@ -18,7 +18,8 @@
 Outputs: ``pushing_table.csv`` / ``.md`` (mean ± std per condition), ``pushing_runs.csv`` /
 ``.md`` (one row per run), ``pushing_generalization.csv`` / ``.md``, ``pushing_gain_sweep.*``
 (with ``--sweep``), ``pushing_table_K1_10.*`` (when K1 is calibrated),
-``fig3_force_deviation.png``, ``fig5_box_paths.png``, ``fig6_generalization.png``.
+``fig3_force_deviation.png``, ``fig5_box_paths.png``, ``fig6_generalization.png``; with
+``video=True`` (``--video``) ``pushing_misplaced.mp4`` and ``pushing_default.mp4``.
 
 Commands and what was measured (2 cores shared with other jobs)
 ------------------------------------------------------------------
@@ -596,6 +597,37 @@ def _figures(
     plt.close(fig)
 
 
+def _videos(
+    out: Path,
+    skill: PushingSkill,
+    results: dict[str, list[Any]],
+    env: str,
+    env_kwargs: dict[str, Any] | None,
+    quiet: bool,
+) -> None:
+    from sim.video import push_video
+
+    probe = make_env(env, **(env_kwargs or {}))
+    side = float(getattr(probe, "box_side", 0.08))
+    for stem, pair in (
+        ("pushing_misplaced", ("Misplaced-No-Force", "Misplaced-With-Force")),
+        ("pushing_default", ("Default-No-Force", "Default-With-Force")),
+    ):
+        shown = {c: results[c][0] for c in pair if results.get(c)}
+        if not shown:
+            continue
+        path = push_video(
+            shown,
+            out / f"{stem}.mp4",
+            control_dt=float(probe.control_dt),
+            target=skill.target,
+            taught_box_path=skill.raw[0].box_path,
+            box_side=side,
+        )
+        if not quiet:
+            print(f"video: {path}")
+
+
 def run_pushing_experiment(
     env: str = "planar",
     runs: int = 3,
@@ -613,6 +645,7 @@ def run_pushing_experiment(
     env_kwargs: dict[str, Any] | None = None,
     mapping: str = "transpose",
     gain_offset: float = MISPLACEMENT,
+    video: bool = False,
 ) -> dict[str, Any]:
     """Run the whole pushing experiment and write tables and figures to ``out``.
 
@@ -645,8 +678,15 @@ def run_pushing_experiment(
         Also run :func:`sweep_gain` over these gains.
     quiet : bool, default=False
         No progress bars or prints.
+    video : bool, default=False
+        Also write ``pushing_misplaced.mp4`` and ``pushing_default.mp4`` to ``out``: the first
+        run of each condition without and with force coupling side by side, seen from above
+        (:func:`sim.video.push_video`; needs the ``video`` extra, no OpenGL).
     """
     from sklearn.utils.validation import check_is_fitted
+
+    if video and out is None:
+        raise ValueError("video: needs an output folder (out)")
 
     if env not in ("planar", "baxter"):
         raise ValueError(f"env: expected 'planar' or 'baxter', got {env!r}")
@@ -718,6 +758,8 @@ def run_pushing_experiment(
         if gen_rows:
             _write_table(gen_rows, o / "pushing_generalization")
         _figures(o, skill, results, gen_curves, env)
+        if video:
+            _videos(o, skill, results, env, env_kwargs, quiet)
     if K1_sweep:
         sweep = sweep_gain(
             K1_sweep,
