@@ -18,6 +18,7 @@ list ``metadata["preprocessing"]`` of the result, so a recording carries its his
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -207,6 +208,12 @@ def _uniform_rate(d: Demonstration, what: str) -> float:
     return 1.0 / mean
 
 
+@functools.lru_cache(maxsize=64)
+def _butter_sos(order: int, cutoff_hz: float, fs_hz: float) -> NDArray[np.float64]:
+    """Butterworth low-pass sections (a pure function of its arguments, so designed once)."""
+    return signal.butter(order, cutoff_hz, btype="low", fs=fs_hz, output="sos")
+
+
 def lowpass(demo: Demo, cutoff_hz: float, order: int = 2) -> Demo:
     """Zero-phase Butterworth low-pass filter of the wrench.
 
@@ -241,7 +248,7 @@ def lowpass(demo: Demo, cutoff_hz: float, order: int = 2) -> Demo:
                 f"cutoff_hz: {cutoff:g} Hz must be below the Nyquist frequency {fs / 2:g} Hz "
                 f"(sampling rate {fs:g} Hz)"
             )
-        sos = signal.butter(int(order), cutoff, btype="low", fs=fs, output="sos")
+        sos = _butter_sos(int(order), float(cutoff), float(fs)).copy()  # the cache's stays intact
         try:
             out = signal.sosfiltfilt(sos, w, axis=0)
         except ValueError as exc:
