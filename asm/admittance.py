@@ -248,6 +248,7 @@ class AdmittanceAdapter:
     ----------
     offset_ : ndarray of shape (6,)
         Current offsets ``[dp (m), drot (rad)]`` (spring-damper part plus integral part).
+        This and the next two are read-only copies of the state (a new array per access).
     integral_ : ndarray of shape (6,)
         The integral part of :attr:`offset_`.
     velocity_ : ndarray of shape (6,)
