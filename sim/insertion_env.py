@@ -271,7 +271,8 @@ class InsertionEnv:
         separating-plane test per segment (a conservative broad phase, see ``_cull``): with
         the peg in the bore only the few segments on the side it leans to stay on, which
         halves ``mj_step``. The contact set, and so the simulation, is identical with
-        culling off (tested, at 1 kHz and with sub-steps).
+        culling off (tested, at 1 kHz and with sub-steps). ``env.n_culled`` tells how many
+        segments the last physics step skipped.
     """
 
     def __init__(
