@@ -660,6 +660,7 @@ class InsertionEnv:
         while b > 0:
             chain += float(np.linalg.norm(m.body_pos[b]))
             b = int(m.body_parentid[b])
+        chain += float(np.linalg.norm(m.jnt_pos, axis=1).sum())  # joints off their body origin
         peg_reach = float(np.linalg.norm(m.geom_pos[self._peg_gid])) + half + radius
         self._cull_lever = max(1.0, chain) + peg_reach
         self._cull_lag = float(m.opt.timestep) * self._cull_lever
