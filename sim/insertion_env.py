@@ -624,7 +624,6 @@ class InsertionEnv:
         self._peg_gid = peg.id
         self._peg_half = half
         body = m.body("hole").id
-        self._hole_bid = body
         ids, normals, reach = [], [], []
         signs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
         for g in range(m.ngeom):
@@ -645,8 +644,8 @@ class InsertionEnv:
         self._cull_ids = np.array(ids, dtype=np.intp)
         self._cull_n = np.array(normals).T.copy()  # (2, k)
         self._cull_reach = np.array(reach)
-        self._cull_mask = np.ones(len(ids), dtype=bool)
-        self._cull_key = self._cull_mask.tobytes()
+        self._cull_key = np.ones(len(ids), dtype=bool).tobytes()  # mask now set in the model
+        self._cull_none = np.zeros(len(ids), dtype=bool).tobytes()  # every segment off
         self._cull_ends = np.zeros((2, 2))
         self._cull_proj = np.zeros((2, len(ids)))
         self._cull_reach_fresh = self._cull_reach - self._cull_tolerance
@@ -662,8 +661,7 @@ class InsertionEnv:
             b = int(m.body_parentid[b])
         chain += float(np.linalg.norm(m.jnt_pos, axis=1).sum())  # joints off their body origin
         peg_reach = float(np.linalg.norm(m.geom_pos[self._peg_gid])) + half + radius
-        self._cull_lever = max(1.0, chain) + peg_reach
-        self._cull_lag = float(m.opt.timestep) * self._cull_lever
+        self._cull_lag = float(m.opt.timestep) * (max(1.0, chain) + peg_reach)
         self._cull_min_reach = float(self._cull_reach.min())
         self._poses_fresh = False
 
@@ -676,7 +674,7 @@ class InsertionEnv:
         For every side and chamfer box of the hole, the plane through its corner nearest the
         bore axis, normal to the horizontal direction from the axis to the box, separates the
         box from the bore. The peg (its axis end points, from the geom poses of the last
-        kinematics pass, in the fixture's frame, plus its radius and a 2 mm slack) is tested
+        kinematics pass, in the fixture's frame, plus its radius and a 10 µm slack) is tested
         against each plane; a box it cannot reach is excluded from the next physics step's
         collision detection. When the geom poses lag the state by a physics step (between the
         sub-steps of a control period below 1 kHz, and while settling in ``reset``), the slack
@@ -699,10 +697,9 @@ class InsertionEnv:
         # both ends closer to the axis than every plane: nothing to check (the peg in the bore)
         lim = self._cull_min_reach - tol
         if lim > 0.0 and ex0 * ex0 + ey0 * ey0 < lim * lim and ex1 * ex1 + ey1 * ey1 < lim * lim:
-            if self.n_culled != self._cull_ids.size or force:
+            if force or self._cull_key != self._cull_none:
                 self.model.geom_conaffinity[self._cull_ids] = 0
-                self._cull_mask = np.zeros(self._cull_ids.size, dtype=bool)
-                self._cull_key = self._cull_mask.tobytes()
+                self._cull_key = self._cull_none
                 self.n_culled = int(self._cull_ids.size)
             return
         e = self._cull_ends
@@ -714,7 +711,6 @@ class InsertionEnv:
         key = mask.tobytes()
         if force or key != self._cull_key:
             self.model.geom_conaffinity[self._cull_ids] = mask
-            self._cull_mask = mask
             self._cull_key = key
             self.n_culled = int(mask.size - np.count_nonzero(mask))
 

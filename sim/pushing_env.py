@@ -878,9 +878,10 @@ class BaxterPushingEnv:
         )
 
 
-def _box_outline(pose: NDArray[np.float64]) -> NDArray[np.float64]:
+def _box_outline(pose: NDArray[np.float64], side: float | None = None) -> NDArray[np.float64]:
+    """Closed outline (5, 2) of the square box (``side`` m, default this scene's) at (x, y, yaw)."""
     c, s = math.cos(pose[2]), math.sin(pose[2])
-    h = BOX_HALF_EXTENTS[0]
+    h = BOX_HALF_EXTENTS[0] if side is None else 0.5 * side
     corners = np.array([[-h, -h], [h, -h], [h, h], [-h, h], [-h, -h]])
     return pose[:2] + corners @ np.array([[c, s], [-s, c]])
 

@@ -137,14 +137,6 @@ def insertion_video(env, path: str | os.PathLike, **kwargs) -> Path:
     return write_replay_video(env.model, t[keep], q, idx, path, **kwargs)
 
 
-def _square(pose: NDArray[np.float64], side: float) -> NDArray[np.float64]:
-    """Closed outline (5, 2) of a square of ``side`` (m) at the planar pose (x, y, yaw)."""
-    c, s = np.cos(pose[2]), np.sin(pose[2])
-    h = 0.5 * side
-    corners = np.array([[-h, -h], [h, -h], [h, h], [-h, h], [-h, -h]])
-    return np.asarray(pose[:2]) + corners @ np.array([[c, s], [-s, c]])
-
-
 def push_frames(
     executions: dict[str, Any],
     *,
@@ -186,6 +178,8 @@ def push_frames(
     matplotlib.use("Agg")
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+
+    from sim.pushing_env import _box_outline
 
     if not executions:
         raise ValueError("executions: expected at least one execution to draw")
@@ -231,7 +225,7 @@ def push_frames(
             tp = np.asarray(taught_box_path, dtype=np.float64)
             ax.plot(tp[:, 0], tp[:, 1], "r--", lw=0.8, label="taught box path")
         if target is not None:
-            ax.plot(*_square(np.asarray(target, dtype=np.float64), box_side).T, "r--", lw=1.0)
+            ax.plot(*_box_outline(np.asarray(target, dtype=np.float64), box_side).T, "r--", lw=1.0)
         (trail,) = ax.plot([], [], color="tab:blue", lw=0.8, label="box path")
         (outline,) = ax.plot([], [], color="tab:blue", lw=1.6)
         (grip_trail,) = ax.plot([], [], color="0.4", lw=0.6, label="gripper")
@@ -246,7 +240,7 @@ def push_frames(
         for b, e, trail, outline, grip_trail, grip, clock in artists:
             k = min(r, b.shape[0] - 1)
             trail.set_data(b[: k + 1, 0], b[: k + 1, 1])
-            outline.set_data(*_square(b[k], box_side).T)
+            outline.set_data(*_box_outline(b[k], box_side).T)
             if len(e):
                 j = min(r, len(e) - 1)
                 grip_trail.set_data(e[: j + 1, 0], e[: j + 1, 1])
