@@ -75,6 +75,19 @@ def _float_list(text: str) -> list[float]:
     return values
 
 
+_SCHEMES = ("cartesian_admittance", "joint_coupling")
+
+
+def _scheme_list(text: str) -> list[str]:
+    names = [v.strip() for v in text.split(",") if v.strip()]
+    bad = [v for v in names if v not in _SCHEMES]
+    if not names or bad:
+        raise argparse.ArgumentTypeError(
+            f"expected comma-separated schemes from {', '.join(_SCHEMES)}, got {text!r}"
+        )
+    return list(dict.fromkeys(names))  # each once, in the given order
+
+
 def _parse_value(text: str) -> Any:
     try:
         return json.loads(text)
@@ -268,11 +281,12 @@ def _cmd_pushing(args: argparse.Namespace) -> int:
 
     out = _output_dir(args.out)
     model = None if args.model == "hmm-gmr" else make_model(args.model)
+    K2 = args.K2[0] if len(args.K2) == 1 else args.K2  # sizes are checked by the experiment
     result = pushing.run_pushing_experiment(
         env=args.env,
         runs=args.runs,
         K1=args.K1,
-        K2=args.K2,
+        K2=K2,
         mapping=args.mapping,
         sensory_model=model,
         out=out,
@@ -397,9 +411,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ins.add_argument(
         "--scheme",
-        choices=["cartesian_admittance", "joint_coupling"],
-        default="cartesian_admittance",
-        help="execution scheme: seed 000 admittance + phase stopping, or seed 002 coupling term",
+        type=_scheme_list,
+        default=["cartesian_admittance"],
+        help="execution scheme(s), comma-separated: cartesian_admittance (seed 000 admittance + "
+        "phase stopping), joint_coupling (seed 002 coupling term); several are run on the same "
+        "library and compared side by side in the tables",
     )
     ins.add_argument(
         "--model", default="lwr", choices=list(MODELS), help="sensory model for the 'lwr' method"
@@ -438,7 +454,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="J^T as in seed 002 eq. 5, or the damped pseudo-inverse (a documented departure)",
     )
     push.add_argument(
-        "--K2", type=float, default=1.0, help="wrench gain, K2 = value·I (dimensionless; paper: 1)"
+        "--K2",
+        type=_float_list,
+        default=[1.0],
+        help="wrench gain (dimensionless; paper: 1): one value, K2 = value·I, or one per kept "
+        "channel Fx,Fy,Mz, e.g. 1,0,0 to couple on Fx alone",
     )
     push.add_argument(
         "--model", default="hmm-gmr", choices=list(MODELS), help="sensory model for F_des"

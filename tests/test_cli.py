@@ -24,6 +24,8 @@ def _run(*args: str) -> subprocess.CompletedProcess:
         (["insertion", "--eval-depths", "abc"], "expected comma-separated numbers"),
         (["insertion", "--methods", "magic"], "--methods: unknown ['magic']"),
         (["pushing", "--runs", "0"], "expected a positive integer"),
+        (["pushing", "--quick", "--K2", "1,0"], "K2: expected a scalar, 3 diagonal gains"),
+        (["insertion", "--scheme", "magic"], "expected comma-separated schemes"),
         (["cv", "no/such/library.npz"], "library: no such file or folder"),
         (["frobnicate"], "invalid choice: 'frobnicate'"),
     ],
@@ -80,6 +82,19 @@ def test_insertion_quick_json(tmp_path, capsys):
     assert methods == {"lwr", "nearest"}
     assert all(np.isfinite(r["force_rmse_N"]) for r in rows)
     assert (tmp_path / "insertion_results.csv").is_file()
+
+
+def test_insertion_compares_two_schemes_side_by_side(tmp_path, capsys):
+    args = ["insertion", "--quick", "--json", "--out", str(tmp_path)]
+    assert main([*args, "--scheme", "cartesian_admittance,joint_coupling"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    by_scheme = {}
+    for r in rows:
+        by_scheme.setdefault(r["scheme"], set()).add((r["method"], r["depth_cm"]))
+    assert set(by_scheme) == {"cartesian_admittance", "joint_coupling"}
+    assert by_scheme["cartesian_admittance"] == by_scheme["joint_coupling"]  # same executions
+    summary = (tmp_path / "insertion_summary.csv").read_text()
+    assert "cartesian_admittance" in summary and "joint_coupling" in summary
 
 
 def test_pushing_quick(tmp_path, capsys):

@@ -145,3 +145,30 @@ def test_parallel_runs_equal_sequential_runs(skill):
     a, _ = P.run_conditions(skill, "planar", runs=1, K1=1.0)
     b, _ = P.run_conditions(skill, "planar", runs=1, K1=1.0, n_jobs=2)
     assert [r["final_pos_error_m"] for r in a] == [r["final_pos_error_m"] for r in b]
+
+
+def test_per_channel_K2_reaches_the_coupling(skill):
+    # K2 = diag(0, 0, 0): a zero wrench gain makes the coupling term exactly zero, so the
+    # with-force runs must reproduce the no-force runs bit for bit
+    rows, _ = P.run_conditions(skill, "planar", runs=1, K1=4.0, K2=[0.0, 0.0, 0.0])
+    err = {r["condition"]: r["final_pos_error_m"] for r in rows}
+    assert err["Default-With-Force"] == err["Default-No-Force"]
+    assert err["Misplaced-With-Force"] == err["Misplaced-No-Force"]
+    # coupling on Fx alone is a different controller: the misplaced run changes
+    fx, _ = P.run_conditions(
+        skill, "planar", runs=1, K1=4.0, K2=[1.0, 0.0, 0.0], conditions=("Misplaced-With-Force",)
+    )
+    assert fx[0]["final_pos_error_m"] != err["Misplaced-No-Force"]
+
+
+def test_K2_of_the_wrong_size_fails_before_running(skill):
+    with pytest.raises(ValueError, match=r"K2: expected a scalar, 3 diagonal gains"):
+        P.sweep_gain([1.0], "planar", skill=skill, runs=1, K2=[1.0, 0.0])
+    with pytest.raises(ValueError, match=r"K2: .*got shape \(2, 2\)"):
+        P.run_pushing_experiment("planar", K1=1.0, K2=np.eye(2), quick=True, out=None)
+
+
+def test_sweep_plot_names_a_per_channel_K2():
+    assert P._gain_label(1.0) == "I"
+    assert P._gain_label(0.5) == "0.5 I"
+    assert P._gain_label([1.0, 0.0, 0.0]) == "diag(1, 0, 0)"

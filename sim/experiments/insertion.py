@@ -699,7 +699,7 @@ def main_from_cli(args: argparse.Namespace, out: Path) -> list[dict]:
     return run_insertion_experiment(
         robots_pegs=_robots_pegs_from(getattr(args, "robot", None), getattr(args, "peg", None)),
         methods=methods,
-        scheme=args.scheme,
+        scheme=args.scheme if isinstance(args.scheme, str) else tuple(args.scheme),
         sensory_model=sensory,
         n_jobs=int(getattr(args, "jobs", 1)),
         out=out,

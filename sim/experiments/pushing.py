@@ -138,6 +138,27 @@ def _wrap(a: float) -> float:
     return float((a + np.pi) % (2 * np.pi) - np.pi)
 
 
+def _gain_label(K2: Any) -> str:
+    """``I``, ``k I`` or ``diag(a, b, c)`` for a plot label."""
+    a = np.asarray(K2, dtype=np.float64)
+    if a.ndim == 0:
+        return "I" if float(a) == 1.0 else f"{float(a):g} I"
+    if a.ndim == 1:
+        return "diag(" + ", ".join(f"{v:g}" for v in a) + ")"
+    return "matrix"
+
+
+def _check_K2(K2: Any, m: int) -> None:
+    """Fail before any execution if ``K2`` does not fit the ``m`` kept wrench channels."""
+    a = np.asarray(K2, dtype=np.float64)
+    if a.ndim == 0 or (a.ndim == 1 and a.size == m) or (a.ndim == 2 and a.shape == (m, m)):
+        return
+    raise ValueError(
+        f"K2: expected a scalar, {m} diagonal gains or a ({m}, {m}) matrix for the {m} kept "
+        f"wrench channels, got shape {a.shape}"
+    )
+
+
 def _coupling(skill: PushingSkill, K1: Any, K2: Any, n_rows: int, mapping: str = "transpose"):
     from asm.coupling import ForceCoupling
 
@@ -426,6 +447,7 @@ def sweep_gain(
     import matplotlib.pyplot as plt
 
     sk = skill or build_pushing_skill(env, env_kwargs=env_kwargs)
+    _check_K2(K2, len(sk.channel_index))
     base, _ = run_conditions(
         sk,
         env,
@@ -473,7 +495,7 @@ def sweep_gain(
         e = np.mean([r["final_pos_error_m"] for r in base if r["condition"] == name])
         ax.axhline(100 * e, color=col, ls="--", lw=1, label=f"{name} (no coupling)")
     ax.set_xscale("log")
-    ax.set_xlabel("K1 (K2 = I)")
+    ax.set_xlabel(f"K1 (K2 = {_gain_label(K2)})")
     ax.set_ylabel("final box position error (cm)")
     ax.set_title(f"Force-coupling gain sweep ({env}, {mapping})")
     ax.legend(fontsize=7)
@@ -697,6 +719,7 @@ def run_pushing_experiment(
         runs = 1
         generalization = False
     skill = build_pushing_skill(env, seed=seed, env_kwargs=env_kwargs)
+    _check_K2(K2, len(skill.channel_index))
     model = None
     if sensory_model is not None:
         try:
@@ -808,7 +831,13 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="coupling gain; default: calibrated_gain (and a K1 = 10 table, seed 002's value)",
     )
-    p.add_argument("--K2", type=float, default=1.0)
+    p.add_argument(
+        "--K2",
+        type=float,
+        nargs="+",
+        default=[1.0],
+        help="wrench gain: one value (K2 = value I) or one per kept channel (Fx Fy Mz)",
+    )
     p.add_argument(
         "--mapping",
         choices=("transpose", "damped_pinv"),
@@ -842,7 +871,7 @@ def main(argv: list[str] | None = None) -> int:
         a.env,
         runs=a.runs,
         K1=a.K1,
-        K2=a.K2,
+        K2=a.K2[0] if len(a.K2) == 1 else a.K2,
         out=a.out,
         quick=a.quick,
         n_jobs=a.n_jobs,
