@@ -94,6 +94,12 @@ class NearestDemoRegressor(ProfileRegressorBase):
     param_scale : None, float or array-like of shape (n_params,), default=None
         Divisor of each task parameter's offset in the distance (units of that parameter);
         ``None`` means 1 (plain Euclidean distance in the data's units).
+    ties : {"first", "lower", "upper"}, default="first"
+        Which recording a query equally near to several gets (e.g. 13 cm between the 12 and
+        14 cm recordings): the first in table order, or the one with the lowest / highest
+        task parameters (compared in column order). Distances within a relative ``1e-9`` of
+        the nearest count as equal, so a query halfway between two supports is a tie
+        whatever the rounding of its decimal value.
 
     Attributes
     ----------
@@ -109,12 +115,14 @@ class NearestDemoRegressor(ProfileRegressorBase):
     Notes
     -----
     Between its samples a recording is interpolated linearly over ``s``; outside its first
-    and last progress value its end values are held. Ties in distance go to the recording
-    that comes first in the table.
+    and last progress value its end values are held.
     """
 
-    def __init__(self, param_scale: Any = None) -> None:
+    _TIES = ("first", "lower", "upper")
+
+    def __init__(self, param_scale: Any = None, ties: str = "first") -> None:
         self.param_scale = param_scale
+        self.ties = ties
 
     def _scale(self, p: int) -> NDArray[np.float64]:
         if self.param_scale is None:
@@ -145,6 +153,8 @@ class NearestDemoRegressor(ProfileRegressorBase):
         """
         if self.param_scale is not None:
             self._scale(np.shape(X)[1] - 1 if np.ndim(X) == 2 else 0)
+        if not isinstance(self.ties, str) or self.ties not in self._TIES:
+            raise ValueError(f"ties: expected one of {self._TIES}, got {self.ties!r}")
         Xa, ya, bounds = self._validate_fit_table(X, y)
         self.scale_ = self._scale(self.n_params_)
         self.supports_ = np.array([Xa[a, :-1] for a, _ in bounds]).reshape(
@@ -156,14 +166,20 @@ class NearestDemoRegressor(ProfileRegressorBase):
         return self
 
     def nearest(self, params: ArrayLike) -> int:
-        """Index of the recording nearest to ``params`` (ties: first in table order)."""
+        """Index of the recording nearest to ``params`` (ties resolved by ``ties``)."""
         check_is_fitted(self)
         return self._nearest(self._check_params(params))
 
     def _nearest(self, h: NDArray[np.float64]) -> int:
         if self.n_params_ == 0:
             return 0
-        return int(np.argmin(scaled_distance(h, self.supports_, self.scale_)))
+        d = scaled_distance(h, self.supports_, self.scale_)
+        tied = np.flatnonzero(d <= d.min() * (1.0 + 1e-9))
+        if tied.size == 1 or self.ties == "first":
+            return int(tied[0])
+        # lexicographic over the parameter columns, the first column deciding first
+        order = np.lexsort(self.supports_[tied].T[::-1])
+        return int(tied[order[0] if self.ties == "lower" else order[-1]])
 
     def _make_profile(self, h: NDArray[np.float64]) -> ProfileFn:
         i = self._nearest(h)

@@ -266,9 +266,10 @@ def _cmd_insertion(args: argparse.Namespace) -> int:
             f"[{min(lib):g}, {max(lib):g}] m (generalization does not extrapolate)"
         )
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
-    unknown = [m for m in methods if m not in ("lwr", "nearest", "gmr", "stored")]
+    known = ("lwr", "nearest", "nearest_lower", "nearest_upper", "gmr", "stored")
+    unknown = [m for m in methods if m not in known]
     if unknown or not methods:
-        raise CLIError(f"--methods: unknown {unknown}; choose from lwr, nearest, gmr, stored")
+        raise CLIError(f"--methods: unknown {unknown}; choose from {', '.join(known)}")
     out = _output_dir(args.out)
     rows = insertion.main_from_cli(args, out)
     emit(rows, args, title="peg-in-hole experiment (seed 000 §IV)")
@@ -407,7 +408,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="held-out hole depths in metres, comma-separated (default 0.15,0.13,...,0.05)",
     )
     ins.add_argument(
-        "--methods", default="lwr,nearest", help="comma-separated: lwr, nearest (default both)"
+        "--methods",
+        default="lwr,nearest",
+        help="comma-separated reference force models (default lwr,nearest): lwr, nearest (the "
+        "nearest demonstration; halfway between two, the first in the library's order), "
+        "nearest_lower / nearest_upper (halfway: the shallower / deeper one), gmr, stored",
     )
     ins.add_argument(
         "--scheme",

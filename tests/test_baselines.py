@@ -76,6 +76,50 @@ def test_nearest_ties_go_first_and_param_scale_changes_the_choice():
     assert scaled.nearest([0.9, 6.0]) == 1 and nn.nearest([0.9, 6.0]) == 2
 
 
+@pytest.mark.parametrize("order", ["descending", "ascending"])
+def test_nearest_ties_halfway_between_depths_follow_the_rule(order):
+    """A query halfway between two library depths is a tie whatever its decimal rounding."""
+    depths = [0.04, 0.06, 0.08, 0.12, 0.14]
+    if order == "descending":
+        depths = depths[::-1]
+    s = np.linspace(0, 1, 5)
+    X, y = stack_table([[d] for d in depths], [s] * 5, [np.full((5, 1), d) for d in depths])
+    for query, (below, above) in {
+        0.05: (0.04, 0.06),
+        0.07: (0.06, 0.08),
+        0.13: (0.12, 0.14),
+    }.items():
+        first = above if order == "descending" else below  # the earlier one in the table
+        for ties, want in (("first", first), ("lower", below), ("upper", above)):
+            nn = NearestDemoRegressor(ties=ties).fit(X, y)
+            assert nn.supports_[nn.nearest([query]), 0] == want, (ties, query)
+            np.testing.assert_array_equal(nn.profile([query])(s), np.full((5, 1), want))
+        # off the midpoint, the nearer recording wins under every rule
+        for ties in ("first", "lower", "upper"):
+            nn = NearestDemoRegressor(ties=ties).fit(X, y)
+            assert nn.supports_[nn.nearest([query + 1e-4]), 0] == above
+
+
+def test_nearest_ties_over_two_parameters_compare_columns_in_order():
+    s = np.linspace(0, 1, 3)
+    params = [[1.0, 0.0], [0.0, 1.0], [0.0, -1.0]]  # all at distance 1 from the origin
+    X, y = stack_table(params, [s] * 3, [np.full((3, 1), float(i)) for i in range(3)])
+    assert NearestDemoRegressor(ties="first").fit(X, y).nearest([0.0, 0.0]) == 0
+    assert NearestDemoRegressor(ties="lower").fit(X, y).nearest([0.0, 0.0]) == 2  # (0, -1)
+    assert NearestDemoRegressor(ties="upper").fit(X, y).nearest([0.0, 0.0]) == 0  # (1, 0)
+
+
+def test_nearest_tie_rule_survives_save_and_load(tmp_path):
+    from asm import load, save
+
+    s = np.linspace(0, 1, 3)
+    X, y = stack_table([[0.14], [0.12]], [s, s], [np.full((3, 1), 14.0), np.full((3, 1), 12.0)])
+    save(NearestDemoRegressor(ties="lower").fit(X, y), tmp_path / "nn.npz")
+    loaded = load(tmp_path / "nn.npz")
+    assert loaded.ties == "lower"
+    np.testing.assert_array_equal(loaded.profile([0.13])(s), np.full((3, 1), 12.0))
+
+
 def test_stored_profile_is_the_mean_and_ignores_the_query():
     X, y, _ = make_insertion_like_library(
         PAPER_LIBRARY_DEPTHS, n_samples=101, wrench=linear_in_depth
@@ -127,6 +171,9 @@ def test_invalid_hyper_parameters_are_named():
     for bad in (0.0, [1.0, 2.0], "x"):
         with pytest.raises(ValueError, match="param_scale"):
             NearestDemoRegressor(param_scale=bad).fit(X, y)
+    for bad in ("nearest", None, 1):
+        with pytest.raises(ValueError, match="ties: expected one of"):
+            NearestDemoRegressor(ties=bad).fit(X, y)
     for bad in (1, 2.5, True):
         with pytest.raises(ValueError, match="n_grid"):
             StoredProfileRegressor(n_grid=bad).fit(X, y)

@@ -18,32 +18,44 @@ Figures in the style of seed 000 Figs. 3-10 are written for the 13 cm query.
 
 Run ``python -m sim.experiments.insertion --out DIR`` (``--quick`` for a small smoke run).
 
-Results (full protocol, seed 0, 2 cores, ~50 s): force-tracking RMSE, each method against
+Results (full protocol, seed 0, 2 cores, ~30 s): force-tracking RMSE, each method against
 its own reference, averaged over the 6 held-out depths, LWR / nearest:
 
 ============  =============  =====  ====================  ======================
 condition     RMSE (N)       ratio  duration / ideal      ILC RMSE, 4 runs (N)
 ============  =============  =====  ====================  ======================
-LWR-4 round   0.56 / 0.67    0.84   1.010 / 1.014         0.47 -> 0.40
-LWR-4 square  0.55 / 0.67    0.81   1.012 / 1.018         0.48 -> 0.40
-UR5 round     0.96 / 1.21    0.79   1.040 / 1.054         0.95 -> 0.73
+LWR-4 round   0.56 / 0.65    0.87   1.010 / 1.013         0.47 -> 0.40
+LWR-4 square  0.55 / 0.65    0.84   1.012 / 1.019         0.48 -> 0.40
+UR5 round     0.96 / 1.11    0.87   1.040 / 1.050         0.95 -> 0.73
 ============  =============  =====  ====================  ======================
 
-The generalized forces are tracked better at every one of the 18 (condition, depth) pairs,
-with less phase stopping at 17 (equal within 0.1 % at the 18th); offline, the LWR profile
-predicts a held-out demonstration better too (``prediction_ratio`` 0.84-0.90). The goal
-ratio <= 0.5 is *not* reached. What limits it: the nearest demonstration, 1 cm off the
-query, differs from the generalized profile by about 1 N RMS (``reference_gap_nearest_N``
-0.97), mostly in the amplitude of the lateral force against the wall and of the friction it
-causes (both grow with the engaged length ``z(s) = depth m(s)``, so 1 cm changes them by ``1
-cm / depth``, 7-20 %). Across the bore the admittance law sets the contact force: it tracks
-the nearest demonstration's lateral force as well as the generalized one (what remains of
-the gap in the nearest method's tracking error is ~0.4 N), so only the features an offset
-cannot enforce separate the two -- the friction along the bore and the moment the peg lands
-on the bottom. The landing is also the generalized profile's weak spot: LWR interpolates at
-fixed ``s``, and the step of ``Fz`` sits at ``s = 1 - (press time) / T``, which moves by
-0.02-0.05 between neighbouring shallow depths, so at 5 cm the generalized profile has two
-half steps and most of its error is in the last 15 % of the movement.
+Every held-out depth lies halfway between two library depths, so "the nearest
+demonstration" is a tie at each of them. ``"nearest"`` takes the first recording in the
+library's order (16 -> 4 cm: the deeper one, :data:`NEAREST_TIES`); ``"nearest_lower"``
+takes the shallower one: ``asm insertion --methods lwr,nearest,nearest_lower`` gives
+0.77 / 0.76 / 1.31 N and ratios 0.73 / 0.72 / 0.73 for it (durations 1.016 / 1.018 /
+1.047). (Until 2026-12-16 the tie was left to the rounding of the decimal depths, which
+picked the shallower recording at 15 and 9 cm and the deeper one elsewhere; the ratios
+then read 0.84 / 0.81 / 0.79.)
+The generalized forces are tracked better at every one of the 18 (condition, depth) pairs
+under either tie rule, and the generalized skill is never slower than the nearest one by
+more than 0.1 %; offline, the LWR profile predicts a held-out demonstration better too
+(``prediction_ratio`` 0.82-0.86 against the deeper, 0.69-0.74 against the shallower
+neighbour). The UR5's peak force stays at 15-17 N under either rule (protective stop at 150
+N): the paper's stop with nearest-neighbour forces is not reproduced. The goal ratio <= 0.5
+is *not* reached. What limits it: the nearest demonstration, 1 cm off the query, differs
+from the generalized profile by about 1 N RMS (``reference_gap_nearest_N`` 0.92-0.96,
+0.97-1.03 for the shallower neighbour), mostly in the amplitude of the lateral force against
+the wall and of the friction it causes (both grow with the engaged length ``z(s) = depth
+m(s)``, so 1 cm changes them by ``1 cm / depth``, 7-20 %). Across the bore the admittance
+law sets the contact force: it tracks the nearest demonstration's lateral force as well as
+the generalized one (what remains of the gap in the nearest method's tracking error is ~0.4
+N), so only the features an offset cannot enforce separate the two -- the friction along the
+bore and the moment the peg lands on the bottom. The landing is also the generalized
+profile's weak spot: LWR interpolates at fixed ``s``, and the step of ``Fz`` sits at ``s = 1
+- (press time) / T``, which moves by 0.02-0.05 between neighbouring shallow depths, so at 5
+cm the generalized profile has two half steps and most of its error is in the last 15 % of
+the movement.
 
 What changed the numbers (each measured on this experiment, each a physical choice
 documented where it is made): the teacher's recordings start where the peg engages the bore
@@ -53,7 +65,8 @@ fixture sits on a lateral spring (:class:`sim.insertion_env.InsertionEnv`,
 ``fixture_stiffness``), which removed a ~12 Hz oscillation of the stiff arm against a rigid
 wall under force feedback; and the admittance law integrates the lateral force error
 (:func:`default_adapter`). Together they lowered the tracking RMSE from 1.37/1.60/1.43 N to
-0.56/0.55/0.96 N and the ratio from 0.92/0.84/0.86 to 0.84/0.81/0.79. Tried and not kept: a
+0.56/0.55/0.96 N and the ratio from 0.92/0.84/0.86 to 0.84/0.81/0.79 (with the tie rule
+of that time). Tried and not kept: a
 stronger, more consistent sideways drift of the teacher (a larger gap, but the chatter grew
 with the force: ratio 0.82 instead of 0.83 at a higher floor), a 2nd-order Butterworth
 sensor filter (tried with the rigid fixture only: the rotational admittance limit-cycled on
@@ -93,6 +106,10 @@ EVAL_DEPTHS = tuple(round(0.16 + d, 4) for d in (-0.01, -0.03, -0.05, -0.07, -0.
 ROBOTS_PEGS = (("lwr4", "round"), ("lwr4", "square"), ("ur5", "round"))
 FIG_DEPTH = 0.13
 CHANNELS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+#: nearest-demonstration baselines and their rule for a query halfway between two library
+#: depths (every held-out depth of the protocol is): "nearest" takes the first recording in
+#: the library's order, i.e. the deeper one for the 16 -> 4 cm order
+NEAREST_TIES = {"nearest": "first", "nearest_lower": "lower", "nearest_upper": "upper"}
 #: integral gain of the admittance law across the bore (world x, y), m/(N·s)
 LATERAL_INTEGRAL_GAIN = 1e-3
 
@@ -166,10 +183,10 @@ def _make_model(name: str, sensory_model: Any = None):
         from asm.lwr_rbf import LWRRBFRegressor
 
         return LWRRBFRegressor(out_of_range="nearest")
-    if name == "nearest":
+    if name in NEAREST_TIES:
         from asm.baselines import NearestDemoRegressor
 
-        return NearestDemoRegressor()
+        return NearestDemoRegressor(ties=NEAREST_TIES[name])
     if name == "gmr":
         from asm.interpolated_gmr import InterpolatedGMRRegressor
 
@@ -178,7 +195,10 @@ def _make_model(name: str, sensory_model: Any = None):
         from asm.baselines import StoredProfileRegressor
 
         return StoredProfileRegressor()
-    raise ValueError(f"methods: unknown method {name!r}; expected lwr, nearest, gmr or stored")
+    raise ValueError(
+        f"methods: unknown method {name!r}; expected lwr, nearest, nearest_lower, "
+        "nearest_upper, gmr or stored"
+    )
 
 
 def _skill(movement, model, depth: float):
@@ -587,13 +607,11 @@ def summarize(rows: list[dict], ilc_rows: list[dict] | None = None) -> list[dict
             row[f"peak_{m}_N"] = float(np.max([r["peak_force_N"] for r in rs]))
             row[f"success_{m}"] = f"{sum(bool(r['success']) for r in rs)}/{len(rs)}"
             row[f"stops_{m}"] = int(sum(bool(r["protective_stop"]) for r in rs))
-        if "nearest" in methods:
-            row["rmse_ratio_lwr_over_nearest"] = row["rmse_lwr_N"] / max(
-                row["rmse_nearest_N"], 1e-12
-            )
-            if "prediction_rmse_lwr_N" in row and "prediction_rmse_nearest_N" in row:
-                row["prediction_ratio_lwr_over_nearest"] = row["prediction_rmse_lwr_N"] / max(
-                    row["prediction_rmse_nearest_N"], 1e-12
+        for m in (m for m in NEAREST_TIES if m in methods):
+            row[f"rmse_ratio_lwr_over_{m}"] = row["rmse_lwr_N"] / max(row[f"rmse_{m}_N"], 1e-12)
+            if "prediction_rmse_lwr_N" in row and f"prediction_rmse_{m}_N" in row:
+                row[f"prediction_ratio_lwr_over_{m}"] = row["prediction_rmse_lwr_N"] / max(
+                    row[f"prediction_rmse_{m}_N"], 1e-12
                 )
         if ilc_rows:
             il = sorted(
