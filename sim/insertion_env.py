@@ -53,6 +53,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import butter
 
+from sim import insertion_kernels as _kernels
 from sim.cartesian_control import DLSInverseKinematics
 from sim.faults import PhysicsGuard, SafetyLimits, SafetyStop, SimulationFault
 from sim.holes import MATERIALS, HoleSpec, add_hole, configure_contacts
@@ -273,6 +274,14 @@ class InsertionEnv:
         halves ``mj_step``. The contact set, and so the simulation, is identical with
         culling off (tested, at 1 kHz and with sub-steps). ``env.n_culled`` tells how many
         segments the last physics step skipped.
+    compiled : bool or None, default=None
+        Run the per-tick work between physics steps (pose check, IK step, culling, fault
+        and limit screens, filter, wrench, observation) as the numba kernels of
+        :mod:`sim.insertion_kernels` (``pip install ".[fast]"``): ``None`` uses them when
+        numba is installed and the configuration has them (1 kHz control, first-order
+        filter), ``True`` requires them, ``False`` uses the NumPy implementation. The two
+        agree to round-off; errors and stops are raised by the same code with the same
+        messages. ``env.compiled`` tells which one runs.
     """
 
     def __init__(
@@ -299,6 +308,7 @@ class InsertionEnv:
         hole_entry: ArrayLike | None = None,
         contact_culling: bool = True,
         fixture_stiffness: float | None = FIXTURE_STIFFNESS,
+        compiled: bool | None = None,
     ) -> None:
         desc = get_robot(robot)
         self.robot = desc.name
@@ -445,7 +455,7 @@ class InsertionEnv:
         self._ftmp = np.zeros(6)
         self._quat = np.zeros(4)
         self._q_cmd = q0.copy()
-        self._prev_quat = (1.0, 0.0, 0.0, 0.0)
+        self._prev_quat = np.array([1.0, 0.0, 0.0, 0.0])  # hemisphere of the last pose
         self._force_prefilter = self.safety.max_force - self._tool_mass * np.linalg.norm(self._g)
         # one vector for the per-tick limit check: [q, |qd|, tcp position]
         n = self.n_joints
@@ -477,6 +487,54 @@ class InsertionEnv:
         self._log: list[tuple] = []
         self._t0 = 0.0
         self.obs: InsertionObservation | None = None
+        self._setup_kernels(compiled)
+
+    def _setup_kernels(self, compiled: bool | None) -> None:
+        """Choose the compiled or the NumPy per-tick path and allocate the kernels' buffers."""
+        if compiled not in (None, True, False):
+            raise ValueError(f"compiled: expected None, True or False, got {compiled!r}")
+        fits = self._n_sub == 1 and self._first_order and self.ik._contiguous
+        if compiled and not _kernels.AVAILABLE:
+            raise ValueError(
+                'compiled: numba is not installed (pip install ".[fast]"), or ASM_NO_NUMBA is set'
+            )
+        if compiled and not fits:
+            raise ValueError(
+                "compiled: the kernels cover 1 kHz control with the first-order F/T filter; "
+                f"this environment runs at {self.control_rate:g} Hz with {self.ft_filter!r}"
+            )
+        self.compiled = bool(_kernels.AVAILABLE and fits and compiled is not False)
+        if not self.compiled:
+            return
+        n = self.n_joints
+        self._k_p = np.zeros(7)
+        self._k_work = np.zeros(52)
+        self._k_A = np.zeros((6, 6))
+        self._k_lo = np.ascontiguousarray(self.safety.joint_lower, dtype=np.float64)
+        self._k_hi = np.ascontiguousarray(self.safety.joint_upper, dtype=np.float64)
+        self._k_alpha = float(self._fb[0])
+        self._k_conaff = self.model.geom_conaffinity
+        if not self._cull_on:  # placeholders of the right types
+            self._k_cull = (
+                np.zeros(3), np.zeros(9), np.zeros(3), np.zeros(9), 0.0, 0.0,
+                np.zeros((2, 0)), np.zeros(0), np.zeros(0, dtype=np.intp),
+            )  # fmt: skip
+        self._k_jac_n = n
+
+    def _kernel_cull_args(self) -> tuple:
+        if not self._cull_on:
+            return self._k_cull
+        return (
+            self._v_peg_xpos,
+            self._v_peg_xmat,
+            self._v_hole_xpos,
+            self._v_hole_xmat,
+            self._peg_half,
+            self._cull_min_reach - self._cull_tolerance,
+            self._cull_n,
+            self._cull_reach_fresh,
+            self._cull_ids,
+        )
 
     # ------------------------------------------------------------------ helpers
     @property
@@ -763,7 +821,7 @@ class InsertionEnv:
             self._filter(d.sensordata[self._sadr_f : self._sadr_f + 6])
         self._t0 = float(d.time)
         self._log = []
-        self._prev_quat = (1.0, 0.0, 0.0, 0.0)
+        self._prev_quat[:] = (1.0, 0.0, 0.0, 0.0)
         obs = self._observe()
         self._log.append(obs)
         return obs
@@ -787,6 +845,8 @@ class InsertionEnv:
         SimulationFault
             Non-finite command or a physics blow-up.
         """
+        if self.compiled:
+            return self._step_compiled(pose_target)
         target = self._check_pose(pose_target)
         if self._ik_iters == 1 and self.obs is not None:
             # one DLS step per 1 ms tick, with the Jacobian of the last observation
@@ -794,6 +854,100 @@ class InsertionEnv:
         else:
             q_new = self.ik.step(self._q_cmd, target, self._ik_iters)
         return self._advance(q_new)
+
+    def _step_compiled(self, pose_target: ArrayLike) -> InsertionObservation:
+        """:meth:`step` with the numba kernels (same order of operations and checks)."""
+        pose = pose_target
+        if type(pose) is not np.ndarray or pose.dtype != np.float64 or pose.shape != (7,):
+            pose = np.asarray(pose_target, dtype=np.float64)
+            if pose.shape != (7,):
+                self._check_pose(pose)  # raises the shape error
+        m, d, ik, n = self.model, self.data, self.ik, self.n_joints
+        ik._v_qpos[:] = self._q_cmd
+        mujoco.mj_kinematics(ik.model, ik.data)
+        q_new = np.empty(n)
+        code, n_off = _kernels.pre_step(
+            pose,
+            self._k_p,
+            self._q_cmd,
+            ik._v_xpos,
+            ik._v_xmat,
+            self._jac6,
+            ik.damping2,
+            ik.max_step,
+            self._k_lo,
+            self._k_hi,
+            q_new,
+            self._k_work,
+            self._k_A,
+            self._cull_on,
+            *self._kernel_cull_args(),
+            self._k_conaff,
+        )
+        if code == 1 or code == 2:
+            self._check_pose(pose)  # raises the error of the NumPy path
+        if code == 3 or self.stop_reason is not None:
+            return self._advance(q_new)  # records the joint-limit stop, or refuses to move
+        if n_off >= 0:
+            self.n_culled = n_off
+            self._cull_key = None  # the model's mask changed behind _cull's back
+        self._q_cmd = q_new
+        self._v_ctrl[:] = q_new
+        mujoco.mj_step(m, d)
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_jacSite(m, d, self._jac6p, self._jac6r, self._tcp)
+        self._poses_fresh = True
+        guard = self.guard
+        out = np.empty(31)
+        flags = _kernels.post_step(
+            guard._warn,
+            guard._counts,
+            d.qvel,
+            d.qpos,
+            guard._max_qvel2,
+            self._v_ft,
+            self._filt,
+            self._k_alpha,
+            self._v_tcp_xpos,
+            self._v_tcp_xmat,
+            self._v_ft_xmat,
+            self._g,
+            self._tool_mass,
+            self._com_from_sensor,
+            self._r_sensor_from_tcp,
+            self._prev_quat,
+            self._jac6,
+            n,
+            out,
+            self._state_lo,
+            self._state_hi,
+            self._f2_pre,
+            self._m2_pre,
+        )
+        if flags & _kernels.GUARD:
+            guard.check()  # raises SimulationFault, or clears a false alarm of the screen
+        obs = InsertionObservation(
+            t=float(d.time - self._t0),
+            q=self._v_qpos.copy(),
+            qd=self._v_qvel.copy(),
+            tcp_pose=out[0:7],
+            tcp_velocity=out[7:13],
+            wrench=out[13:19],
+            wrench_world=out[19:25],
+            jacobian=self._jac6[:, :n].copy(),
+            insertion_depth=self._entry_z0 - float(out[2]),
+            stop_reason=self.stop_reason,
+        )
+        self.obs = obs
+        self._log.append(obs)
+        if flags & _kernels.SCREEN:
+            reason = self.safety.violation(
+                wrench=obs.wrench, q=obs.q, qd=obs.qd, tcp=obs.tcp_pose[:3]
+            )
+            if reason is not None:
+                self._stop(reason)
+        return obs
 
     def step_joints(self, q_target: ArrayLike) -> InsertionObservation:
         """Command joint position targets directly for one control period.
@@ -911,11 +1065,11 @@ class InsertionEnv:
         quat = self._quat
         mujoco.mju_mat2Quat(quat, self._v_tcp_xmat)
         qw, qx, qy, qz = quat.tolist()
-        pw, px, py, pz = self._prev_quat
+        pw, px, py, pz = self._prev_quat.tolist()
         if qw * pw + qx * px + qy * py + qz * pz < 0.0:  # keep the hemisphere
             qw, qx, qy, qz = -qw, -qx, -qy, -qz
         pose[3:] = (qw, qx, qy, qz)
-        self._prev_quat = (qw, qx, qy, qz)
+        self._prev_quat[:] = pose[3:]
         w, ww = self._tool_wrench(self._filt)
         obs = InsertionObservation(
             t=float(d.time - self._t0),

@@ -8,6 +8,8 @@ Medians over repeated runs in this process, interleaved.
   admittance law, phase stopping, then ``InsertionEnv.step``: DLS IK, servos, physics at
   1 kHz). Goal (issue 4): >= 10x real time. Peer: the same command sequence replayed through
   ``InsertionEnv.step`` alone (no controller), i.e. what the environment costs by itself.
+- The same with the environment's NumPy implementation (``compiled=False``) beside its numba
+  kernels (:mod:`sim.insertion_kernels`, the default when numba is installed).
 - The controller's own time per tick (everything in ``execute`` except ``env.step``) next to
   the environment's time per tick.
 """
@@ -77,24 +79,39 @@ def run(quick: bool = False) -> list[dict]:
 
     repeat = 2 if quick else 5
     skill = _skill()
-    env = InsertionEnv("lwr4", "round", depth=DEPTH)
-    first = _execute(env, skill)  # warm-up (plan caches) and the commands to replay
-    ex, rep = [], []
+    env = InsertionEnv("lwr4", "round", depth=DEPTH)  # numba kernels when installed
+    env_np = InsertionEnv("lwr4", "round", depth=DEPTH, compiled=False)
+    first = _execute(env, skill)  # warm-up (plan caches, kernels) and the commands to replay
+    _execute(env_np, skill)
+    ex, ex_np, rep = [], [], []
     for _ in range(repeat):
         ex.append(_execute(env, skill))
+        ex_np.append(_execute(env_np, skill))
         rep.append(_replay(env, first["commands"]))
     rate = statistics.median(e["rate"] for e in ex)
+    rate_np = statistics.median(e["rate"] for e in ex_np)
     peer = statistics.median(rep)
+    path = "numba kernels" if env.compiled else "NumPy (numba not installed)"
     return [
         {
             "benchmark": f"LWR-4 adaptive insertion at {DEPTH * 100:.0f} cm: DMP + sensory model "
-            "+ eqs. 14-15 admittance + phase stopping + env at 1 kHz (peer: env.step alone "
-            "replaying the commands)",
+            f"+ eqs. 14-15 admittance + phase stopping + env at 1 kHz, env per tick by {path} "
+            "(peer: env.step alone replaying the commands)",
             "ours": rate,
             "peer": peer,
             "unit": "sim s / wall s",
             "ratio": rate / peer,
             "goal": ">= 10x real time",
+        },
+        {
+            "benchmark": "LWR-4 adaptive insertion: the environment's per-tick work as numba "
+            "kernels (ours, default when installed) vs its NumPy implementation (peer, "
+            "compiled=False)",
+            "ours": rate,
+            "peer": rate_np,
+            "unit": "sim s / wall s",
+            "ratio": rate / rate_np,
+            "goal": "orientation (the same simulation to round-off)",
         },
         {
             "benchmark": "LWR-4 adaptive insertion per tick: controller (execute minus env.step)",

@@ -1,0 +1,353 @@
+"""Compiled per-tick work of :class:`sim.insertion_env.InsertionEnv` (optional, with numba).
+
+At 1 kHz the environment's own work between two physics steps -- checking the commanded
+pose, one damped-least-squares IK step, the contact culling, the fault and safety screens,
+the force/torque filter, the tool-frame wrench and the observation -- is some fifty small
+array operations, about 50 µs per tick in Python, more than ``mj_step`` itself. With numba
+installed (``pip install ".[fast]"``) :func:`pre_step` and :func:`post_step` do all of it in
+two compiled calls; MuJoCo's own functions (``mj_step``, ``mj_kinematics``, ``mj_comPos``,
+``mj_jacSite``) are still called from Python. Without numba, or with ``ASM_NO_NUMBA=1`` in
+the environment, ``AVAILABLE`` is False and the environment runs its NumPy implementation.
+
+Both implementations compute the same quantities in the same order; they differ only in
+round-off (a few ulp: BLAS and MuJoCo's own helpers sum in their own order), which
+``tests/test_insertion_env.py`` bounds over whole insertions. Every error still comes from
+the Python code: a kernel returns a code, and the environment re-runs the check that raises
+the error or records the protective stop, with the same message.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+__all__ = ["AVAILABLE", "mat2quat", "post_step", "pre_step"]
+
+#: result bits of :func:`post_step`
+GUARD = 1  # a MuJoCo warning fired or the state failed the finiteness/speed screen
+SCREEN = 2  # a wrench, joint or workspace limit may be violated
+
+try:
+    if os.environ.get("ASM_NO_NUMBA", "") not in ("", "0"):
+        raise ImportError("disabled by ASM_NO_NUMBA")
+    from numba import njit
+except ImportError:  # the NumPy implementation of InsertionEnv is used
+    AVAILABLE = False
+else:
+    AVAILABLE = True
+
+
+def _mat2quat(mat, quat):  # pragma: no cover - compiled
+    """Unit quaternion ``(w, x, y, z)`` of a row-major 3x3 rotation, as ``mju_mat2Quat``."""
+    if mat[0] + mat[4] + mat[8] > 0:
+        w = 0.5 * math.sqrt(1.0 + mat[0] + mat[4] + mat[8])
+        x = 0.25 * (mat[7] - mat[5]) / w
+        y = 0.25 * (mat[2] - mat[6]) / w
+        z = 0.25 * (mat[3] - mat[1]) / w
+    elif mat[0] > mat[4] and mat[0] > mat[8]:
+        x = 0.5 * math.sqrt(1.0 + mat[0] - mat[4] - mat[8])
+        w = 0.25 * (mat[7] - mat[5]) / x
+        y = 0.25 * (mat[1] + mat[3]) / x
+        z = 0.25 * (mat[2] + mat[6]) / x
+    elif mat[4] > mat[8]:
+        y = 0.5 * math.sqrt(1.0 - mat[0] + mat[4] - mat[8])
+        w = 0.25 * (mat[2] - mat[6]) / y
+        x = 0.25 * (mat[1] + mat[3]) / y
+        z = 0.25 * (mat[5] + mat[7]) / y
+    else:
+        z = 0.5 * math.sqrt(1.0 - mat[0] - mat[4] + mat[8])
+        w = 0.25 * (mat[3] - mat[1]) / z
+        x = 0.25 * (mat[2] + mat[6]) / z
+        y = 0.25 * (mat[5] + mat[7]) / z
+    # mju_normalize4: rescale only when the norm is off 1 by more than mjMINVAL
+    nrm = math.sqrt(w * w + x * x + y * y + z * z)
+    if nrm < 1e-15:
+        w, x, y, z = 1.0, 0.0, 0.0, 0.0
+    elif abs(nrm - 1.0) > 1e-15:
+        inv = 1.0 / nrm
+        w, x, y, z = w * inv, x * inv, y * inv, z * inv
+    quat[0] = w
+    quat[1] = x
+    quat[2] = y
+    quat[3] = z
+
+
+def _pre_step(
+    pose,
+    p,
+    q_cmd,
+    ik_xpos,
+    ik_xmat,
+    jac6,
+    damp2,
+    max_step,
+    lo,
+    hi,
+    q_new,
+    work,
+    A,
+    cull_on,
+    peg_xpos,
+    peg_xmat,
+    hole_xpos,
+    hole_xmat,
+    peg_half,
+    cull_min_reach,
+    cull_normals,
+    cull_reach,
+    cull_ids,
+    conaffinity,
+):  # pragma: no cover - compiled
+    """Check ``pose``, take one DLS step from ``q_cmd`` and cull the hole's segments.
+
+    ``p`` receives the checked pose (quaternion normalised), ``q_new`` the joint command.
+    ``ik_xpos``/``ik_xmat`` are the site pose of the IK copy at ``q_cmd``; ``jac6`` is the
+    (6, nv) site Jacobian of the last observation (its first ``n`` columns are used);
+    ``work`` (>= 52,) and ``A`` (6, 6) are scratch buffers. Culling (``cull_on``) writes
+    ``conaffinity`` of the hole segments in ``cull_ids``: 1 for a segment the peg may reach,
+    0 for one it cannot (slack included in ``cull_reach``).
+
+    Returns ``(code, n_culled)``: code 0 ok, 1 non-finite pose, 2 quaternion not of unit
+    norm (within 2e-3), 3 a joint command outside ``[lo, hi]``; ``n_culled`` is -1 when
+    culling is off or the code is not 0.
+    """
+    s = 0.0
+    for i in range(7):
+        p[i] = pose[i]
+        s += pose[i]
+    if not math.isfinite(s):  # NaN and +-inf propagate into the sum
+        return 1, -1
+    n2 = p[3] * p[3] + p[4] * p[4] + p[5] * p[5] + p[6] * p[6]
+    if abs(n2 - 1.0) > 2e-3:
+        return 2, -1
+    r = math.sqrt(n2)
+    for i in range(3, 7):
+        p[i] /= r
+    # pose error at the command: [p_t - p_c; rotation vector of q_t * conj(q_c)]
+    e = work[0:6]
+    e[0] = p[0] - ik_xpos[0]
+    e[1] = p[1] - ik_xpos[1]
+    e[2] = p[2] - ik_xpos[2]
+    qc = work[6:10]
+    _mat2quat(ik_xmat, qc)
+    a0, a1, a2, a3 = p[3], p[4], p[5], p[6]
+    b0, b1, b2, b3 = qc[0], -qc[1], -qc[2], -qc[3]
+    w = a0 * b0 - a1 * b1 - a2 * b2 - a3 * b3
+    x = a0 * b1 + a1 * b0 + a2 * b3 - a3 * b2
+    y = a0 * b2 - a1 * b3 + a2 * b0 + a3 * b1
+    z = a0 * b3 + a1 * b2 - a2 * b1 + a3 * b0
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    # mju_quat2Vel(e[3:], qe, 1): unit axis (mju_normalize3) times the angle
+    sin_half = math.sqrt(x * x + y * y + z * z)
+    if sin_half < 1e-15:
+        x, y, z = 1.0, 0.0, 0.0
+    elif abs(sin_half - 1.0) > 1e-15:
+        inv = 1.0 / sin_half
+        x, y, z = x * inv, y * inv, z * inv
+    angle = 2.0 * math.atan2(sin_half, w)
+    if angle > math.pi:
+        angle -= 2.0 * math.pi
+    e[3] = x * angle
+    e[4] = y * angle
+    e[5] = z * angle
+    # dq = J^T (J J^T + lambda^2 I)^-1 e, by Cholesky
+    n = q_cmd.shape[0]
+    for i in range(6):
+        for j in range(i + 1):
+            acc = 0.0
+            for c in range(n):
+                acc += jac6[i, c] * jac6[j, c]
+            A[i, j] = acc
+        A[i, i] += damp2
+    for i in range(6):  # lower-triangular factor in place
+        for j in range(i + 1):
+            acc = A[i, j]
+            for c in range(j):
+                acc -= A[i, c] * A[j, c]
+            if i == j:
+                A[i, i] = math.sqrt(acc)
+            else:
+                A[i, j] = acc / A[j, j]
+    yv = work[46:52]
+    for i in range(6):  # L u = e
+        acc = e[i]
+        for c in range(i):
+            acc -= A[i, c] * yv[c]
+        yv[i] = acc / A[i, i]
+    for i in range(5, -1, -1):  # L^T y = u
+        acc = yv[i]
+        for c in range(i + 1, 6):
+            acc -= A[c, i] * yv[c]
+        yv[i] = acc / A[i, i]
+    dd = 0.0
+    big = 0.0
+    for c in range(n):
+        acc = 0.0
+        for i in range(6):
+            acc += jac6[i, c] * yv[i]
+        q_new[c] = acc
+        dd += acc * acc
+        if abs(acc) > big:
+            big = abs(acc)
+    scale = max_step / big if (dd > max_step * max_step and big > max_step) else 1.0
+    bad = False
+    for c in range(n):
+        v = q_new[c] * scale + q_cmd[c] if scale != 1.0 else q_new[c] + q_cmd[c]
+        q_new[c] = v
+        if v < lo[c] or v > hi[c]:
+            bad = True
+    if bad:
+        return 3, -1
+    if not cull_on:
+        return 0, -1
+    # contact culling: the peg's axis end points in the fixture frame against each plane
+    px, py, pz = peg_xpos[0], peg_xpos[1], peg_xpos[2]
+    ax, ay, az = peg_xmat[2], peg_xmat[5], peg_xmat[8]
+    wx, wy, wz = px - hole_xpos[0], py - hole_xpos[1], pz - hole_xpos[2]
+    r0, r1, r3, r4, r6, r7 = (
+        hole_xmat[0],
+        hole_xmat[1],
+        hole_xmat[3],
+        hole_xmat[4],
+        hole_xmat[6],
+        hole_xmat[7],
+    )
+    cx = r0 * wx + r3 * wy + r6 * wz
+    cy = r1 * wx + r4 * wy + r7 * wz
+    dx = peg_half * (r0 * ax + r3 * ay + r6 * az)
+    dy = peg_half * (r1 * ax + r4 * ay + r7 * az)
+    ex0, ey0, ex1, ey1 = cx + dx, cy + dy, cx - dx, cy - dy
+    inside = (
+        cull_min_reach > 0.0
+        and ex0 * ex0 + ey0 * ey0 < cull_min_reach * cull_min_reach
+        and ex1 * ex1 + ey1 * ey1 < cull_min_reach * cull_min_reach
+    )
+    n_off = 0
+    for j in range(cull_ids.shape[0]):
+        on = 0
+        if not inside:
+            nx, ny = cull_normals[0, j], cull_normals[1, j]
+            d0 = ex0 * nx + ey0 * ny
+            d1 = ex1 * nx + ey1 * ny
+            if max(d0, d1) >= cull_reach[j]:
+                on = 1
+        g = cull_ids[j]
+        if conaffinity[g] != on:
+            conaffinity[g] = on
+        if on == 0:
+            n_off += 1
+    return 0, n_off
+
+
+def _post_step(
+    warn,
+    warn_ref,
+    qvel,
+    qpos,
+    max_qvel2,
+    ft,
+    filt,
+    alpha,
+    tcp_xpos,
+    tcp_xmat,
+    ft_xmat,
+    grav,
+    mass,
+    com,
+    rtip,
+    prev_quat,
+    jac6,
+    n,
+    out,
+    state_lo,
+    state_hi,
+    f2_pre,
+    m2_pre,
+):  # pragma: no cover - compiled
+    """Fault screen, force/torque filter and the observation after a physics step.
+
+    ``out`` (31,) receives ``[tcp_pose (7), tcp_velocity (6), wrench (6), wrench_world (6),
+    |F|^2, |M|^2, ...]``; ``prev_quat`` (4,) is the last observed orientation (updated:
+    the new one is taken in its hemisphere). ``filt`` is the first-order low-pass state
+    (``filt += alpha (ft - filt)``). Returns a bit set: :data:`GUARD` if MuJoCo's warning
+    counters differ from ``warn_ref``, ``|qvel|^2 > max_qvel2`` or ``|qpos|^2`` is not
+    finite; :data:`SCREEN` if ``[q, |qd|, tcp position]`` leaves ``[state_lo, state_hi]``
+    or ``|F|^2``/``|M|^2`` exceed their pre-filters.
+    """
+    flags = 0
+    for i in range(warn.shape[0]):
+        if warn[i] != warn_ref[i]:
+            flags |= GUARD
+    v2 = 0.0
+    for i in range(qvel.shape[0]):
+        v2 += qvel[i] * qvel[i]
+    p2 = 0.0
+    for i in range(qpos.shape[0]):
+        p2 += qpos[i] * qpos[i]
+    if not (v2 <= max_qvel2) or not math.isfinite(p2):
+        flags |= GUARD
+    for i in range(6):
+        filt[i] = (ft[i] - filt[i]) * alpha + filt[i]
+    # pose: position and the orientation in the previous one's hemisphere
+    quat = out[27:31]
+    _mat2quat(tcp_xmat, quat)
+    qw, qx, qy, qz = quat[0], quat[1], quat[2], quat[3]
+    if qw * prev_quat[0] + qx * prev_quat[1] + qy * prev_quat[2] + qz * prev_quat[3] < 0.0:
+        qw, qx, qy, qz = -qw, -qx, -qy, -qz
+    prev_quat[0], prev_quat[1], prev_quat[2], prev_quat[3] = qw, qx, qy, qz
+    out[0], out[1], out[2] = tcp_xpos[0], tcp_xpos[1], tcp_xpos[2]
+    out[3], out[4], out[5], out[6] = qw, qx, qy, qz
+    for r in range(6):
+        acc = 0.0
+        for c in range(n):
+            acc += jac6[r, c] * qvel[c]
+        out[7 + r] = acc
+    # environment-on-peg wrench in the tool frame, about the tip, weight removed
+    r00, r01, r02 = ft_xmat[0], ft_xmat[1], ft_xmat[2]
+    r10, r11, r12 = ft_xmat[3], ft_xmat[4], ft_xmat[5]
+    r20, r21, r22 = ft_xmat[6], ft_xmat[7], ft_xmat[8]
+    g0, g1, g2 = grav[0], grav[1], grav[2]
+    gx = (r00 * g0 + r10 * g1 + r20 * g2) * mass
+    gy = (r01 * g0 + r11 * g1 + r21 * g2) * mass
+    gz = (r02 * g0 + r12 * g1 + r22 * g2) * mass
+    cx, cy, cz = com[0], com[1], com[2]
+    rx, ry, rz = rtip[0], rtip[1], rtip[2]
+    fx = -filt[0] - gx
+    fy = -filt[1] - gy
+    fz = -filt[2] - gz
+    mx = -filt[3] - (cy * gz - cz * gy) + (ry * fz - rz * fy)
+    my = -filt[4] - (cz * gx - cx * gz) + (rz * fx - rx * fz)
+    mz = -filt[5] - (cx * gy - cy * gx) + (rx * fy - ry * fx)
+    out[13], out[14], out[15], out[16], out[17], out[18] = fx, fy, fz, mx, my, mz
+    out[19] = r00 * fx + r01 * fy + r02 * fz
+    out[20] = r10 * fx + r11 * fy + r12 * fz
+    out[21] = r20 * fx + r21 * fy + r22 * fz
+    out[22] = r00 * mx + r01 * my + r02 * mz
+    out[23] = r10 * mx + r11 * my + r12 * mz
+    out[24] = r20 * mx + r21 * my + r22 * mz
+    f2 = fx * fx + fy * fy + fz * fz
+    m2 = mx * mx + my * my + mz * mz
+    out[25], out[26] = f2, m2
+    if f2 > f2_pre or m2 > m2_pre:
+        flags |= SCREEN
+    for c in range(n):
+        if qpos[c] < state_lo[c] or qpos[c] > state_hi[c]:
+            flags |= SCREEN
+        a = abs(qvel[c])
+        if a < state_lo[n + c] or a > state_hi[n + c]:
+            flags |= SCREEN
+    for k in range(3):
+        if out[k] < state_lo[2 * n + k] or out[k] > state_hi[2 * n + k]:
+            flags |= SCREEN
+    return flags
+
+
+if AVAILABLE:
+    _jit = njit(cache=True, nogil=True)
+    mat2quat = _jit(_mat2quat)
+    _mat2quat = mat2quat  # the compiled kernels call the compiled helper
+    pre_step = _jit(_pre_step)
+    post_step = _jit(_post_step)
+else:  # pragma: no cover - without numba
+    mat2quat = pre_step = post_step = None

@@ -1,0 +1,133 @@
+"""The numba kernels of InsertionEnv against its NumPy implementation and MuJoCo's helpers."""
+
+import mujoco
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from sim import insertion_kernels as K
+from sim.faults import SafetyStop, SimulationFault
+from sim.insertion_demonstrator import TeacherStyle, demonstrate
+from sim.insertion_env import InsertionEnv
+
+# numba is part of the test extra: these tests run, they are not skipped
+assert K.AVAILABLE, "numba missing: install the test extra (pip install -e '.[test]')"
+
+
+def test_mat2quat_is_mujocos_bit_for_bit():
+    mats = [Rotation.random(random_state=i).as_matrix() for i in range(500)]
+    for axis in np.eye(3):  # the three branches where w is not the largest component
+        mats += [Rotation.from_rotvec(axis * a).as_matrix() for a in (np.pi, 3.0, np.pi - 1e-6)]
+    mats.append(np.eye(3))
+    for mat in mats:
+        ours, theirs = np.zeros(4), np.zeros(4)
+        K.mat2quat(mat.ravel(), ours)
+        mujoco.mju_mat2Quat(theirs, mat.ravel())
+        np.testing.assert_array_equal(ours, theirs)
+
+
+def _pair(**kw):
+    return [InsertionEnv(compiled=c, **kw) for c in (False, True)]
+
+
+def test_the_default_picks_the_kernels_where_they_apply():
+    assert InsertionEnv(depth=0.04).compiled
+    assert not InsertionEnv(depth=0.04, compiled=False).compiled
+    assert not InsertionEnv("ur5", depth=0.04).compiled  # 50 Hz: sub-steps stay in NumPy
+    assert not InsertionEnv(depth=0.04, ft_filter="butterworth2").compiled
+    with pytest.raises(ValueError, match="compiled: the kernels cover 1 kHz"):
+        InsertionEnv("ur5", depth=0.04, compiled=True)
+    with pytest.raises(ValueError, match="compiled: expected None, True or False"):
+        InsertionEnv(depth=0.04, compiled="yes")
+
+
+def test_compiled_true_without_numba_is_a_clear_error(monkeypatch):
+    monkeypatch.setattr(K, "AVAILABLE", False)
+    with pytest.raises(ValueError, match="compiled: numba is not installed"):
+        InsertionEnv(depth=0.04, compiled=True)
+    assert not InsertionEnv(depth=0.04).compiled  # the default falls back to NumPy
+
+
+def test_one_tick_equals_the_numpy_tick_to_round_off():
+    envs = _pair(depth=0.04, init_offset_std=3e-4, init_tilt_std=2e-3, seed=3)
+    obs = [e.reset() for e in envs]
+    rng = np.random.default_rng(0)
+    cmd = obs[0].tcp_pose.copy()
+    for _ in range(300):  # free motion down to the entry, random small pose jitter
+        cmd[:3] += rng.normal(0.0, 2e-5, 3) - [0.0, 0.0, 2e-5]
+        out = [e.step(cmd) for e in envs]
+        for name in ("q", "qd", "tcp_pose", "tcp_velocity", "wrench", "wrench_world", "jacobian"):
+            np.testing.assert_allclose(
+                getattr(out[1], name), getattr(out[0], name), rtol=0, atol=1e-9, err_msg=name
+            )
+        assert out[1].t == out[0].t
+        np.testing.assert_allclose(envs[1].q_command, envs[0].q_command, rtol=0, atol=1e-12)
+
+
+def test_a_whole_compliant_insertion_agrees_with_the_numpy_path():
+    """The closed-loop teacher (force feedback) through the bore and onto the bottom."""
+    style = TeacherStyle(offset=(0.0008, 0.0004), tilt=(0.002, 0.0), press_time=0.2)
+    demos, culled = [], []
+    for env in _pair(depth=0.06):
+        step = env.step
+        seen = []
+
+        def counting(pose, env=env, step=step, seen=seen):
+            obs = step(pose)
+            seen.append(env.n_culled)
+            return obs
+
+        env.step = counting
+        demos.append(demonstrate(env=env, style=style))
+        culled.append(np.array(seen))
+    a, b = demos
+    assert a.t.shape == b.t.shape
+    assert np.abs(a.wrench[:, :3]).max() > 5.0  # in contact: along the wall, on the bottom
+    np.testing.assert_allclose(b.positions, a.positions, rtol=0, atol=1e-6)  # m
+    np.testing.assert_allclose(b.wrench[:, :3], a.wrench[:, :3], rtol=0, atol=0.05)  # N
+    np.testing.assert_allclose(b.wrench[:, 3:], a.wrench[:, 3:], rtol=0, atol=0.005)  # N m
+    # the culling decisions are the same test (ties at the slack aside)
+    assert np.mean(culled[0] == culled[1]) > 0.99 and culled[1].max() == 3 * 32
+
+
+def test_errors_and_stops_are_the_numpy_paths():
+    np_env, k_env = _pair(depth=0.04, max_force=40.0)
+    for env in (np_env, k_env):
+        env.reset()
+    entry = np_env.hole_entry_pose + np.r_[0, 0, 0.005, 0, 0, 0, 0]
+    cases = [
+        (np.r_[np.nan, entry[1:]], SimulationFault, "non-finite"),
+        (np.r_[entry[:3], 2.0, 0, 0, 0], ValueError, "unit norm"),
+        (np.zeros(6), ValueError, "pose_target: expected shape"),
+        # out of reach: the arm runs into a joint, speed or workspace limit
+        (entry + np.r_[0.0, 0.0, -0.9, 0, 0, 0, 0], SafetyStop, "joint|workspace|speed"),
+    ]
+    for pose, exc, needle in cases:
+        msgs = []
+        for env in (np_env, k_env):
+            env.reset()
+            with pytest.raises(exc, match=needle) as info:
+                for _ in range(2000):
+                    env.step(pose)
+            msgs.append((str(info.value), len(env.observations)))
+        assert msgs[0] == msgs[1]
+    # the force limit while pushing into the bottom: the same reason, the same tick
+    reasons, ticks = [], []
+    for env in (np_env, k_env):
+        cmd = env.reset().tcp_pose.copy()
+        with pytest.raises(SafetyStop, match="force") as info:
+            for _ in range(5000):
+                cmd[2] -= 2e-5
+                env.step(cmd)
+        reasons.append(info.value.reason)
+        ticks.append(len(env.observations))
+        assert env.observations[-1].stop_reason == info.value.reason
+        with pytest.raises(SafetyStop, match="stopped"):
+            env.step(cmd)
+    assert ticks[0] == ticks[1]
+    assert reasons[0] == reasons[1] and "exceeds the limit 40.0 N" in reasons[0]
+    # a blow-up inside the physics is caught by the guard on the compiled path too
+    k_env.reset()
+    k_env.data.qvel[0] = np.nan
+    with pytest.raises(SimulationFault):
+        k_env.step(entry)
