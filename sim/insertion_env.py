@@ -29,11 +29,13 @@ runs at 1 ms; at control rates below 1 kHz the joint targets are interpolated li
 the period, as a robot controller interpolates streamed targets. The F/T reading is
 filtered at the physics rate (first order, 15 Hz by default).
 
-Speed: about 70 µs per 1 kHz tick of the LWR-4 insertion on this machine when replaying a
-scripted insertion (``mj_step`` about 20 µs of it with the contact culling below, 44 µs
-without; the DLS IK about 12 µs; observation, wrench, checks and culling about 35 µs), i.e.
-about 15x real time for the environment alone; see
-``tests/benchmarks/bench_insertion_sim.py``.
+Speed (LWR-4, 1 kHz, this machine): ``mj_step`` takes about 19 µs per tick in the bore with
+the contact culling below (44 µs without). The rest of a tick -- pose check, DLS IK step,
+culling, fault and limit screens, F/T filter, wrench, observation -- costs about 16 µs with
+the numba kernels of :mod:`sim.insertion_kernels` (the default when numba is installed,
+``pip install ".[fast]"``) and about 50 µs in the NumPy implementation (``compiled=False``,
+and without numba): about 28x and 15x real time for the environment alone; see
+``tests/benchmarks/bench_insertion_sim.py`` and ``bench_insertion_execution.py``.
 
 Faults: after every ``mj_step`` a :class:`sim.faults.PhysicsGuard` checks MuJoCo's warning
 counters and the state (raises :class:`sim.faults.SimulationFault`); safety limits (force and
@@ -514,27 +516,23 @@ class InsertionEnv:
         self._k_hi = np.ascontiguousarray(self.safety.joint_upper, dtype=np.float64)
         self._k_alpha = float(self._fb[0])
         self._k_conaff = self.model.geom_conaffinity
-        if not self._cull_on:  # placeholders of the right types
+        if self._cull_on:  # persistent views into MjData, and the planes of _setup_culling
+            self._k_cull = (
+                self._v_peg_xpos,
+                self._v_peg_xmat,
+                self._v_hole_xpos,
+                self._v_hole_xmat,
+                self._peg_half,
+                self._cull_min_reach - self._cull_tolerance,
+                self._cull_n,
+                self._cull_reach_fresh,
+                self._cull_ids,
+            )
+        else:  # placeholders of the same types
             self._k_cull = (
                 np.zeros(3), np.zeros(9), np.zeros(3), np.zeros(9), 0.0, 0.0,
                 np.zeros((2, 0)), np.zeros(0), np.zeros(0, dtype=np.intp),
             )  # fmt: skip
-        self._k_jac_n = n
-
-    def _kernel_cull_args(self) -> tuple:
-        if not self._cull_on:
-            return self._k_cull
-        return (
-            self._v_peg_xpos,
-            self._v_peg_xmat,
-            self._v_hole_xpos,
-            self._v_hole_xmat,
-            self._peg_half,
-            self._cull_min_reach - self._cull_tolerance,
-            self._cull_n,
-            self._cull_reach_fresh,
-            self._cull_ids,
-        )
 
     # ------------------------------------------------------------------ helpers
     @property
@@ -881,7 +879,7 @@ class InsertionEnv:
             self._k_work,
             self._k_A,
             self._cull_on,
-            *self._kernel_cull_args(),
+            *self._k_cull,
             self._k_conaff,
         )
         if code == 1 or code == 2:

@@ -18,8 +18,8 @@ Figures in the style of seed 000 Figs. 3-10 are written for the 13 cm query.
 
 Run ``python -m sim.experiments.insertion --out DIR`` (``--quick`` for a small smoke run).
 
-Results (full protocol, seed 0, 2 cores, ~30 s): force-tracking RMSE, each method against
-its own reference, averaged over the 6 held-out depths, LWR / nearest:
+Results (full protocol, seed 0, 2 cores, ~21 s with numba): force-tracking RMSE, each method
+against its own reference, averaged over the 6 held-out depths, LWR / nearest:
 
 ============  =============  =====  ====================  ======================
 condition     RMSE (N)       ratio  duration / ideal      ILC RMSE, 4 runs (N)

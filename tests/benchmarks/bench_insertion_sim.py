@@ -10,7 +10,8 @@ repeated runs in this process, interleaved so that load changes hit all variants
   check on).
 - The same insertion replayed open loop through ``InsertionEnv.step`` (pose targets ->
   IK -> servos), with the per-tick time split into the IK, ``mj_step`` and the rest of the
-  environment (observation, wrench, checks, contact culling).
+  environment (observation, wrench, checks, contact culling), for the NumPy implementation
+  and for the numba kernels (where the IK step is inside the kernel).
 - The replay with contact culling off (all 96 side, chamfer and top-ring segments kept in the
   collision checks, instead of only those the peg can reach).
 
@@ -110,19 +111,21 @@ def _replay(env: InsertionEnv, poses: np.ndarray, split: bool = False):
 
 def run(quick: bool = False) -> list[dict]:
     repeat = 2 if quick else 5
-    env = InsertionEnv("lwr4", "round", DEPTH)
+    env = InsertionEnv("lwr4", "round", DEPTH)  # numba kernels when installed
     env_nocull = InsertionEnv("lwr4", "round", DEPTH, contact_culling=False)
+    env_np = InsertionEnv("lwr4", "round", DEPTH, compiled=False)
     _, sim, poses = _demo(env, 0)  # warm-up and the trajectory to replay
     q_in_bore = env.inverse_kinematics(
         env.hole_entry_pose + np.r_[0.0, 0.0, -0.06, 0.0, 0.0, 0.0, 0.0]
     )
-    raw, demo, replay, nocull, split = [], [], [], [], []
+    raw, demo, replay, nocull, split, split_np = [], [], [], [], [], []
     for _ in range(repeat):
         raw.append(_raw_rate(env_nocull, q_in_bore, 3000))
         demo.append(_demo(env, 0)[0])
         replay.append(_replay(env, poses)[0])
         nocull.append(_replay(env_nocull, poses)[0])
         split.append(_replay(env, poses, split=True)[1])
+        split_np.append(_replay(env_np, poses, split=True)[1])
     rows = []
     for i, clock in enumerate(("wall", "CPU")):
         raw_m = statistics.median(r[i] for r in raw)
@@ -149,30 +152,35 @@ def run(quick: bool = False) -> list[dict]:
                 "goal": "culling faster (ratio > 1)",
             },
         ]
-    for key, label in (("ik", "DLS IK"), ("mj_step", "mj_step"), ("total", "whole tick")):
-        val = statistics.median(s[key] for s in split)
+    path = "numba kernels" if env.compiled else "NumPy, numba not installed"
+    for splits, name, keys in (
+        (split_np, "NumPy path", ("ik", "mj_step", "total")),
+        (split, path, ("mj_step", "total")),
+    ):
+        labels = {"ik": "DLS IK", "mj_step": "mj_step", "total": "whole tick"}
+        for key in keys:
+            rows.append(
+                {
+                    "benchmark": f"LWR-4 InsertionEnv.step per tick ({name}): {labels[key]}",
+                    "ours": statistics.median(s[key] for s in splits),
+                    "peer": None,
+                    "unit": "µs / tick (wall)",
+                    "ratio": None,
+                    "goal": "orientation",
+                }
+            )
+        rest = statistics.median(s["total"] - s["ik"] - s["mj_step"] for s in splits)
+        what = "observation, wrench, checks, culling" + (", IK" if "ik" not in keys else "")
         rows.append(
             {
-                "benchmark": f"LWR-4 InsertionEnv.step per tick: {label}",
-                "ours": val,
+                "benchmark": f"LWR-4 InsertionEnv.step per tick ({name}): rest ({what})",
+                "ours": rest,
                 "peer": None,
                 "unit": "µs / tick (wall)",
                 "ratio": None,
                 "goal": "orientation",
             }
         )
-    rest = statistics.median(s["total"] - s["ik"] - s["mj_step"] for s in split)
-    rows.append(
-        {
-            "benchmark": "LWR-4 InsertionEnv.step per tick: rest (observation, wrench, checks, "
-            "culling)",
-            "ours": rest,
-            "peer": None,
-            "unit": "µs / tick (wall)",
-            "ratio": None,
-            "goal": "orientation",
-        }
-    )
     return rows
 
 
