@@ -508,7 +508,6 @@ class InsertionEnv:
         self.compiled = bool(_kernels.AVAILABLE and fits and compiled is not False)
         if not self.compiled:
             return
-        n = self.n_joints
         self._k_p = np.zeros(7)
         self._k_work = np.zeros(52)
         self._k_A = np.zeros((6, 6))

@@ -42,20 +42,24 @@ under either tie rule, and the generalized skill is never slower than the neares
 more than 0.1 %; offline, the LWR profile predicts a held-out demonstration better too
 (``prediction_ratio`` 0.82-0.86 against the deeper, 0.69-0.74 against the shallower
 neighbour). The UR5's peak force stays at 15-17 N under either rule (protective stop at 150
-N): the paper's stop with nearest-neighbour forces is not reproduced. The goal ratio <= 0.5
-is *not* reached. What limits it: the nearest demonstration, 1 cm off the query, differs
-from the generalized profile by about 1 N RMS (``reference_gap_nearest_N`` 0.92-0.96,
-0.97-1.03 for the shallower neighbour), mostly in the amplitude of the lateral force against
-the wall and of the friction it causes (both grow with the engaged length ``z(s) = depth
-m(s)``, so 1 cm changes them by ``1 cm / depth``, 7-20 %). Across the bore the admittance
-law sets the contact force: it tracks the nearest demonstration's lateral force as well as
-the generalized one (what remains of the gap in the nearest method's tracking error is ~0.4
-N), so only the features an offset cannot enforce separate the two -- the friction along the
-bore and the moment the peg lands on the bottom. The landing is also the generalized
-profile's weak spot: LWR interpolates at fixed ``s``, and the step of ``Fz`` sits at ``s = 1
-- (press time) / T``, which moves by 0.02-0.05 between neighbouring shallow depths, so at 5
-cm the generalized profile has two half steps and most of its error is in the last 15 % of
-the movement.
+N): the paper's stop with nearest-neighbour forces is not reproduced. Tried for it and not
+kept: a latency of 1-3 control periods (20-60 ms, the ROS driver's) on the wrench the UR5's
+controller sees degrades the admittance loop for every reference alike (40 ms: tracking RMSE
+3-5 N for LWR and the deeper neighbour, 7-8 N for the shallower one, no stop; 60 ms: 45-72 N
+peaks for all three, a torque stop for the nearest forces at 13 cm while the LWR execution
+there peaked at 61 N). The goal ratio <= 0.5 is *not* reached. What limits it: the nearest
+demonstration, 1 cm off the query, differs from the generalized profile by about 1 N RMS
+(``reference_gap_nearest_N`` 0.92-0.96, 0.97-1.03 for the shallower neighbour), mostly in
+the amplitude of the lateral force against the wall and of the friction it causes (both grow
+with the engaged length ``z(s) = depth m(s)``, so 1 cm changes them by ``1 cm / depth``,
+7-20 %). Across the bore the admittance law sets the contact force: it tracks the nearest
+demonstration's lateral force as well as the generalized one (what remains of the gap in the
+nearest method's tracking error is ~0.4 N), so only the features an offset cannot enforce
+separate the two -- the friction along the bore and the moment the peg lands on the bottom.
+The landing is also the generalized profile's weak spot: LWR interpolates at fixed ``s``,
+and the step of ``Fz`` sits at ``s = 1 - (press time) / T``, which moves by 0.02-0.05
+between neighbouring shallow depths, so at 5 cm the generalized profile has two half steps
+and most of its error is in the last 15 % of the movement.
 
 What changed the numbers (each measured on this experiment, each a physical choice
 documented where it is made): the teacher's recordings start where the peg engages the bore
