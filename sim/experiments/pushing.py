@@ -87,7 +87,13 @@ final wrist 0.45, 0.2, 0.9 rad (0.9, damped_pinv at 4x the calibrated gain: -36.
 the wrist F/T sensor instead of the joint torques (no better). Closest: the damped pinv on
 Fx alone (``K2=[1.0, 0.0, 0.0]``), K1 = 1.84 (3x calibrated), ``run_pushing_experiment(
 "baxter", K1=1.84, K2=[1.0, 0.0, 0.0], mapping="damped_pinv")``: default 0.30 ± 0.01 cm,
-misplaced 3.15 ± 1.16 cm (-48 %, no stops).
+misplaced 3.15 ± 1.16 cm (-48 %, no stops). Swept on 2026-12-16 (``asm pushing --env baxter
+--mapping damped_pinv --K2 1,0,0 --sweep-K1 ...``, 3 runs each, misplaced with coupling, cm):
+Fx alone K1 1.2: 3.44, 2.5: 3.22, 3.5: 3.75, 5: 5.03 (a plateau, not a trend towards 3.0);
+Fx and Fy (``K2 = 1,1,0``) K1 0.6: 7.88, 1.2: 7.65, 1.84: 5.98, 2.5: 4.11; ``K2 = 1,0.5,0``
+6.08 / 5.50 / 4.17 / 3.64; seed 002's J^T on Fx alone K1 0.2: 5.52, 0.5: 6.12, 1: 8.68, 2:
+8.20 (the default condition 10.4 cm at K1 = 2). With coupling the box ends 29-37° turned
+(17.7° without): caught off-centre as the taught path curves, it turns on the face.
 
 Generalization (§III-G), force RMSE (Fx, Fy) at C, 3 measured executions: planar (A = 0.7,
 B = 1.2, C = 0.95 rad, see :func:`run_generalization`): interpolated GMR 0.80 N, LWR-RBF
