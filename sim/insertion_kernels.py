@@ -10,8 +10,9 @@ two compiled calls; MuJoCo's own functions (``mj_step``, ``mj_kinematics``, ``mj
 the environment, ``AVAILABLE`` is False and the environment runs its NumPy implementation.
 
 Both implementations compute the same quantities in the same order; they differ only in
-round-off (a few ulp: BLAS and MuJoCo's own helpers sum in their own order), which
-``tests/test_insertion_env.py`` bounds over whole insertions. Every error still comes from
+round-off (a few ulp per tick: BLAS and MuJoCo's own helpers sum in their own order), which
+the contacts of a whole insertion amplify to about a micrometre and a few hundredths of a
+newton; ``tests/test_insertion_kernels.py`` bounds both. Every error still comes from
 the Python code: a kernel returns a code, and the environment re-runs the check that raises
 the error or records the protective stop, with the same message.
 """
