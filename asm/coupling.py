@@ -41,7 +41,10 @@ def _gain(value: ArrayLike, n: int | None, name: str) -> NDArray[np.float64] | f
     if a.ndim != 2 or a.shape[0] != a.shape[1]:
         raise ValueError(f"{name}: expected a scalar, a diagonal (n,) or a square (n, n) matrix")
     if n is not None and a.shape[0] != n:
-        raise ValueError(f"{name}: expected size {n}, got {a.shape[0]}")
+        raise ValueError(
+            f"{name}: expected size {n} (a scalar, {n} diagonal gains or an ({n}, {n}) matrix "
+            f"for the {n} selected channels), got {a.shape[0]}"
+        )
     sym = 0.5 * (a + a.T)
     if np.linalg.eigvalsh(sym).min() < -1e-12:
         raise ValueError(f"{name}: expected a positive semi-definite gain matrix")

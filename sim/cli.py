@@ -266,10 +266,9 @@ def _cmd_insertion(args: argparse.Namespace) -> int:
             f"[{min(lib):g}, {max(lib):g}] m (generalization does not extrapolate)"
         )
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
-    known = ("lwr", "nearest", "nearest_lower", "nearest_upper", "gmr", "stored")
-    unknown = [m for m in methods if m not in known]
+    unknown = [m for m in methods if m not in insertion.METHODS]
     if unknown or not methods:
-        raise CLIError(f"--methods: unknown {unknown}; choose from {', '.join(known)}")
+        raise CLIError(f"--methods: unknown {unknown}; choose from {', '.join(insertion.METHODS)}")
     out = _output_dir(args.out)
     rows = insertion.main_from_cli(args, out)
     emit(rows, args, title="peg-in-hole experiment (seed 000 §IV)")

@@ -162,9 +162,11 @@ def test_per_channel_K2_reaches_the_coupling(skill):
 
 
 def test_K2_of_the_wrong_size_fails_before_running(skill):
-    with pytest.raises(ValueError, match=r"K2: expected a scalar, 3 diagonal gains"):
+    with pytest.raises(
+        ValueError, match=r"K2: expected size 3 \(a scalar, 3 diagonal gains.*got 2$"
+    ):
         P.sweep_gain([1.0], "planar", skill=skill, runs=1, K2=[1.0, 0.0])
-    with pytest.raises(ValueError, match=r"K2: .*got shape \(2, 2\)"):
+    with pytest.raises(ValueError, match=r"K2: expected size 3 .*got 2$"):
         P.run_pushing_experiment("planar", K1=1.0, K2=np.eye(2), quick=True, out=None)
 
 

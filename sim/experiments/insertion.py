@@ -114,6 +114,8 @@ CHANNELS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 #: depths (every held-out depth of the protocol is): "nearest" takes the first recording in
 #: the library's order, i.e. the deeper one for the 16 -> 4 cm order
 NEAREST_TIES = {"nearest": "first", "nearest_lower": "lower", "nearest_upper": "upper"}
+#: every reference force model an experiment can run, by name
+METHODS = ("lwr", *NEAREST_TIES, "gmr", "stored")
 #: integral gain of the admittance law across the bore (world x, y), m/(N·s)
 LATERAL_INTEGRAL_GAIN = 1e-3
 
@@ -199,10 +201,7 @@ def _make_model(name: str, sensory_model: Any = None):
         from asm.baselines import StoredProfileRegressor
 
         return StoredProfileRegressor()
-    raise ValueError(
-        f"methods: unknown method {name!r}; expected lwr, nearest, nearest_lower, "
-        "nearest_upper, gmr or stored"
-    )
+    raise ValueError(f"methods: unknown method {name!r}; expected one of {', '.join(METHODS)}")
 
 
 def _skill(movement, model, depth: float):

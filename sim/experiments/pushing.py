@@ -154,15 +154,15 @@ def _gain_label(K2: Any) -> str:
     return "matrix"
 
 
-def _check_K2(K2: Any, m: int) -> None:
-    """Fail before any execution if ``K2`` does not fit the ``m`` kept wrench channels."""
-    a = np.asarray(K2, dtype=np.float64)
-    if a.ndim == 0 or (a.ndim == 1 and a.size == m) or (a.ndim == 2 and a.shape == (m, m)):
-        return
-    raise ValueError(
-        f"K2: expected a scalar, {m} diagonal gains or a ({m}, {m}) matrix for the {m} kept "
-        f"wrench channels, got shape {a.shape}"
-    )
+def _check_K2(K2: Any, skill: PushingSkill) -> None:
+    """Fail before any execution if ``K2`` does not fit the skill's kept wrench channels.
+
+    The coupling validates its gains on construction; with every channel kept it has no
+    channel list to check the size against, so the check names the kept channels here.
+    """
+    from asm.coupling import ForceCoupling
+
+    ForceCoupling(K2=K2, channels=skill.channel_index)
 
 
 def _coupling(skill: PushingSkill, K1: Any, K2: Any, n_rows: int, mapping: str = "transpose"):
@@ -453,7 +453,7 @@ def sweep_gain(
     import matplotlib.pyplot as plt
 
     sk = skill or build_pushing_skill(env, env_kwargs=env_kwargs)
-    _check_K2(K2, len(sk.channel_index))
+    _check_K2(K2, sk)
     base, _ = run_conditions(
         sk,
         env,
@@ -725,7 +725,7 @@ def run_pushing_experiment(
         runs = 1
         generalization = False
     skill = build_pushing_skill(env, seed=seed, env_kwargs=env_kwargs)
-    _check_K2(K2, len(skill.channel_index))
+    _check_K2(K2, skill)
     model = None
     if sensory_model is not None:
         try:
