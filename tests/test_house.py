@@ -73,3 +73,14 @@ def test_papers_are_cited_by_name_not_by_storage_label():
         if LABEL.search(line)
     ]
     assert not found, found[:20]
+
+
+def test_every_model_file_has_its_own_readme():
+    # Menagerie's habit: a README per model, beside its MJCF files (models/README_<robot>.md,
+    # the robot being the file name's first word), naming the file it documents
+    xmls = sorted((ROOT / "models").glob("*.xml"))
+    assert {p.name for p in xmls} >= {"lwr4.xml", "ur5.xml", "baxter_arm.xml"}
+    for xml in xmls:
+        readme = ROOT / "models" / f"README_{xml.stem.split('_')[0]}.md"
+        assert readme.is_file(), f"{xml.name}: no {readme.name}"
+        assert xml.name in readme.read_text(encoding="utf-8"), f"{readme.name} omits {xml.name}"
