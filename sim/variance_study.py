@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -222,11 +223,8 @@ def run_variance_comparison(
         rows += run_pushing_variance(seeds, env=pushing_env, n_jobs=n_jobs)
     summary = summarize_variance(rows)
     if out is not None:
-        from sim.insertion.summary import write_table
+        from sim.insertion.summary import write_study
 
-        o = Path(out)
-        o.mkdir(parents=True, exist_ok=True)
-        write_table(rows, o / "variance_runs")
-        write_table(summary, o / "variance_summary")
-        plot_variance(summary, o / "variance_comparison.png")
+        tables = {"variance_runs": rows, "variance_summary": summary}
+        write_study(out, tables, "variance_comparison.png", partial(plot_variance, summary))
     return {"rows": rows, "summary": summary}

@@ -48,6 +48,7 @@ library's edge, were not measured.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -305,26 +306,18 @@ def run_growth(
     dict
         ``curve`` (every point) and ``summary``.
     """
-    from functools import partial
+    from sim.insertion.runs import run_parallel, seed_list
 
-    from sim.insertion.runs import run_parallel
-
-    seed_list = list(range(int(seeds))) if np.ndim(seeds) == 0 else [int(s) for s in seeds]
-    if not seed_list:
-        raise ValueError("seeds: expected at least one seed")
     th = kwargs.get("rmse_threshold", GUARD_RMSE_N)
     if not (np.isfinite(th) and th > 0):
         raise ValueError(f"rmse_threshold: expected a positive force (N), got {th!r}")
     fn = partial(growth_curve, **kwargs)
-    curves = run_parallel(fn, [(s,) for s in seed_list], n_jobs, True, "growth")
+    curves = run_parallel(fn, [(s,) for s in seed_list(seeds)], n_jobs, True, "growth")
     curve = [p for c in curves for p in c]
     summary = summarize_growth(curve)
     if out is not None:
-        from sim.insertion.summary import write_table
+        from sim.insertion.summary import write_study
 
-        o = Path(out)
-        o.mkdir(parents=True, exist_ok=True)
-        write_table(curve, o / "growth_curve")
-        write_table(summary, o / "growth_summary")
-        plot_growth(summary, o / "growth.png")
+        tables = {"growth_curve": curve, "growth_summary": summary}
+        write_study(out, tables, "growth.png", partial(plot_growth, summary))
     return {"curve": curve, "summary": summary}

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -160,13 +161,12 @@ def sweep_phase_gain(
     gains = [float(g) for g in gains]
     if not gains or any(not np.isfinite(g) or g < 0 or g > 1e3 for g in gains):
         raise ValueError(f"gains: expected finite gains in [0, 1000] (1/N), got {gains!r}")
-    seed_list = list(range(seeds)) if isinstance(seeds, int) else [int(s) for s in seeds]
-    if not seed_list:
-        raise ValueError("seeds: expected at least one seed")
     from joblib import Parallel, delayed
 
+    from sim.insertion.runs import seed_list
+
     tasks = []
-    for seed in seed_list:
+    for seed in seed_list(seeds):
         cfg = ExperimentConfig(library_depths=tuple(library_depths), seed=seed)
         library = _record_library(robot, peg, library_depths, seed, n_jobs)
         movement, models = _fit_models(library, ("lwr", "nearest"), None, cfg)
@@ -178,11 +178,8 @@ def sweep_phase_gain(
     rows = Parallel(n_jobs=n_jobs)(delayed(_one)(*t) for t in tasks)
     summary = summarize_phase_gain(rows)
     if out is not None:
-        from sim.insertion.summary import write_table
+        from sim.insertion.summary import write_study
 
-        o = Path(out)
-        o.mkdir(parents=True, exist_ok=True)
-        write_table(rows, o / "phase_gain_runs")
-        write_table(summary, o / "phase_gain")
-        _figure(summary, o / "phase_gain.png")
+        tables = {"phase_gain_runs": rows, "phase_gain": summary}
+        write_study(out, tables, "phase_gain.png", partial(_figure, summary))
     return {"rows": rows, "summary": summary}

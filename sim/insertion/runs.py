@@ -9,8 +9,11 @@ the library's teacher (:func:`heldout_demo`) and a rendered execution (:func:`vi
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
+
+import numpy as np
 
 from asm.admittance import AdmittanceAdapter
 from asm.coupling import ForceCoupling
@@ -29,6 +32,7 @@ __all__ = [
     "ilc_run",
     "run_one",
     "run_parallel",
+    "seed_list",
     "video_run",
 ]
 
@@ -116,6 +120,20 @@ def run_one(
     )
     res.info.update({"robot": robot, "peg": peg, "depth": depth, "method": method})
     return res
+
+
+def seed_list(seeds: int | Sequence[int]) -> list[int]:
+    """Return the seeds a study runs over: ``0, ..., seeds - 1`` for a number, else the seeds.
+
+    Raises
+    ------
+    ValueError
+        Naming ``seeds`` if there is none.
+    """
+    out = list(range(int(seeds))) if np.ndim(seeds) == 0 else [int(s) for s in seeds]
+    if not out:
+        raise ValueError("seeds: expected at least one seed")
+    return out
 
 
 def run_parallel(fn, tasks, n_jobs, quiet, desc):

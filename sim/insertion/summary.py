@@ -5,14 +5,15 @@
 2016, §IV (the generalized against the nearest demonstration's forces), one wide row per
 condition; :func:`method_summary` says the same in long form, one row per method (the table
 ``asm insertion`` prints, with numbers only, for ``--json``),
-:func:`prediction_rmse` measures a reference against a held-out demonstration, and
-:func:`write_table` writes rows as CSV and Markdown.
+:func:`prediction_rmse` measures a reference against a held-out demonstration,
+:func:`write_table` writes rows as CSV and Markdown and :func:`write_study` writes a study's
+tables and figure into one folder.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +28,7 @@ __all__ = [
     "prediction_rmse",
     "result_row",
     "summarize",
+    "write_study",
     "write_table",
 ]
 
@@ -224,3 +226,36 @@ def write_table(rows: list[dict], stem: Path) -> None:
         for r in rows:
             w.writerow(r)
     stem.with_suffix(".md").write_text(markdown_table(rows))
+
+
+def write_study(
+    out: str | Path,
+    tables: Mapping[str, list[dict]],
+    figure: str,
+    plot: Callable[[Path], Any],
+) -> Path:
+    """Write a study's tables and its figure into the folder ``out`` (created if missing).
+
+    Parameters
+    ----------
+    out : path
+        The folder.
+    tables : mapping of str to list of dict
+        File stem -> rows: each written as ``out/<stem>.csv`` and ``out/<stem>.md``
+        (:func:`write_table`).
+    figure : str
+        File name of the figure in ``out`` (e.g. ``"growth.png"``).
+    plot : callable
+        ``plot(path)`` draws the figure and saves it at ``path``.
+
+    Returns
+    -------
+    Path
+        The folder.
+    """
+    o = Path(out)
+    o.mkdir(parents=True, exist_ok=True)
+    for stem, rows in tables.items():
+        write_table(rows, o / stem)
+    plot(o / figure)
+    return o

@@ -226,14 +226,12 @@ def run_insertion_variance(
     list of dict
         One row per (seed, depth, variant), see :func:`variant_run`.
     """
-    seed_list = list(range(int(seeds))) if np.ndim(seeds) == 0 else [int(s) for s in seeds]
-    if not seed_list:
-        raise ValueError("seeds: expected at least one seed")
+    from sim.insertion.runs import run_parallel, seed_list
+
+    seeds = seed_list(seeds)
     for v in variants:
         if v not in VARIANTS:
             raise ValueError(f"variants: expected values from {VARIANTS}, got {v!r}")
-    from sim.insertion.runs import run_parallel
-
-    tasks = [(robot, peg, s, library_depths, depths, tuple(variants)) for s in seed_list]
+    tasks = [(robot, peg, s, library_depths, depths, tuple(variants)) for s in seeds]
     out = run_parallel(_seed_runs, tasks, n_jobs, True, "variance")
     return [row for rows in out for row in rows]
