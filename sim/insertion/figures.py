@@ -22,6 +22,7 @@ dashed lines are the ideal (no phase stopping) or a labelled threshold.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -59,6 +60,33 @@ def _plt():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def save_figure(fig, path: Path, dpi: int = 110, **layout: Any) -> Path:
+    """Lay a pyplot figure out tightly, save it at ``path`` and close it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        A figure made by :mod:`matplotlib.pyplot` (closed afterwards).
+    path : Path
+        Where the image goes.
+    dpi : int, default=110
+        Resolution (dots per inch).
+    **layout
+        Passed to ``fig.tight_layout`` (e.g. ``rect``).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout(**layout)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
 
 
 def _tag(robot: str, peg: str) -> str:
@@ -136,11 +164,7 @@ def _library_panels(out: Path, robot, peg, library, movement, lwr_model, h) -> l
         axes[-1].set_xlabel("t (s)")
         axes[0].legend(fontsize=7, ncol=4, loc="best", title="library depth", title_fontsize=7)
         fig.suptitle(f"{robot} {peg}: library and generalized ({name.split('_', 1)[1]})")
-        fig.tight_layout()
-        p = out / f"{name}_{_tag(robot, peg)}.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
+        paths.append(save_figure(fig, out / f"{name}_{_tag(robot, peg)}.png"))
     return paths
 
 
@@ -178,11 +202,9 @@ def _wrench_panels(out: Path, robot, peg, h, by_method) -> Path:
     if stops:
         title += "\n" + "; ".join(stops)[:110]
     fig.suptitle(title, fontsize=9, y=0.995)
-    fig.tight_layout(rect=(0, 0, 1, 0.945))
-    p = out / f"fig7_execution_forces_{_tag(robot, peg)}.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return p
+    return save_figure(
+        fig, out / f"fig7_execution_forces_{_tag(robot, peg)}.png", rect=(0, 0, 1, 0.945)
+    )
 
 
 def phase_panel(ax, results: dict, tau: float) -> None:
@@ -238,11 +260,7 @@ def _execution_panels(out: Path, robot, peg, h, results, lwr_profile) -> list[Pa
     fig, ax = plt.subplots(figsize=(7, 3.4))
     phase_panel(ax, by_method, by_method["lwr"].tau)
     ax.set_title(f"{robot} {peg}, depth {100 * h:.0f} cm: phase evolution", fontsize=9)
-    fig.tight_layout()
-    p = out / f"fig8_phase_{_tag(robot, peg)}.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    paths.append(p)
+    paths.append(save_figure(fig, out / f"fig8_phase_{_tag(robot, peg)}.png"))
     return paths
 
 
@@ -290,11 +308,7 @@ def _overview(out: Path, exec_results) -> Path:
         axes[1, j].set_ylabel("time / ideal")
         axes[1, j].set_xlabel("depth (cm)")
         axes[0, j].legend(fontsize=7)
-    fig.tight_layout()
-    p = out / "insertion_overview.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return p
+    return save_figure(fig, out / "insertion_overview.png")
 
 
 def _ilc_figure(out: Path, ilc_results) -> Path | None:
@@ -351,11 +365,7 @@ def _ilc_figure(out: Path, ilc_results) -> Path | None:
         ax.set_ylabel("Fz (N)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    p = out / "insertion_ilc.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return p
+    return save_figure(fig, out / "insertion_ilc.png")
 
 
 def _schemes_figure(out: Path, exec_results) -> Path | None:
@@ -396,11 +406,7 @@ def _schemes_figure(out: Path, exec_results) -> Path | None:
         ax.grid(alpha=0.3, axis="y")
         ax.legend(fontsize=7)
     fig.suptitle("execution schemes side by side", fontsize=9)
-    fig.tight_layout()
-    p = out / "insertion_schemes.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    return p
+    return save_figure(fig, out / "insertion_schemes.png")
 
 
 def write_all(out: Path, cfg, libraries, fitted, exec_results, ilc_results) -> list[Path]:

@@ -57,6 +57,7 @@ from typing import Any
 
 import numpy as np
 
+from sim.insertion.figures import save_figure
 from sim.insertion.plates import PhysicsOptions
 
 __all__ = [
@@ -255,11 +256,7 @@ def plot_sensitivity(table: list[dict], out: str | Path) -> list[Path]:
             ax.set_title(f"{k} vs {p}", fontsize=9)
         axs[0, 0].set_ylabel(k)
         axs[0, 0].legend(fontsize=6)
-        fig.tight_layout()
-        path = out / f"insertion_sensitivity_{k}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(save_figure(fig, out / f"insertion_sensitivity_{k}.png"))
     return paths
 
 

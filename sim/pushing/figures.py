@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from sim.insertion.figures import save_figure
 from sim.pushing.tables import write_table
 
 __all__ = ["gain_label", "plot_gain_sweep", "write_figures", "write_videos"]
@@ -133,9 +134,7 @@ def write_figures(
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
     axes[0, 0].set_ylabel("N / N·m (blue measured, red predicted)")
-    fig.tight_layout()
-    fig.savefig(out / "fig3_force_deviation.png", dpi=100)
-    plt.close(fig)
+    save_figure(fig, out / "fig3_force_deviation.png", dpi=100)
     _fig5(out, skill, results, env)
     if gen is not None:
         _fig6(out, names, gen)
@@ -168,9 +167,7 @@ def _fig5(out: Path, skill: Any, results: dict[str, list[Any]], env: str) -> Non
     ax.set_ylabel("y (m)")
     ax.set_title(f"Box paths ({env})")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "fig5_box_paths.png", dpi=100)
-    plt.close(fig)
+    save_figure(fig, out / "fig5_box_paths.png", dpi=100)
 
 
 def _fig6(out: Path, names: tuple[str, ...], gen: dict[str, Any]) -> None:
@@ -193,9 +190,7 @@ def _fig6(out: Path, names: tuple[str, ...], gen: dict[str, Any]) -> None:
         ax.set_title(c)
         ax.set_xlabel("progress s")
     axes[0].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "fig6_generalization.png", dpi=100)
-    plt.close(fig)
+    save_figure(fig, out / "fig6_generalization.png", dpi=100)
 
 
 def write_videos(

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sim.insertion.figures import save_figure
 from sim.reproduce.criteria import ObservationRow
 
 __all__ = ["insertion_figure", "pushing_figure"]
@@ -61,11 +62,7 @@ def insertion_figure(rows: list[ObservationRow], out: str | Path) -> Path:
         fontsize=9,
     )
     fig.suptitle("Kramberger et al. 2016: observations (mean ± std over seeds)")
-    fig.tight_layout()
-    path = Path(out) / "reproduce_insertion.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, Path(out) / "reproduce_insertion.png")
 
 
 def pushing_figure(rows: list[ObservationRow], seeds: list[dict], out: str | Path) -> Path:
@@ -140,8 +137,4 @@ def pushing_figure(rows: list[ObservationRow], seeds: list[dict], out: str | Pat
     axs[2].set_ylabel("force RMSE at C (N)")
     axs[2].set_title(f"G5 {'yes' if r5.reproduced else 'NO'}: prediction at C (Fig. 6)", fontsize=9)
     fig.suptitle("Girgin and Ugur: observations (planar env, all seeds)")
-    fig.tight_layout()
-    path = Path(out) / "reproduce_pushing.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, Path(out) / "reproduce_pushing.png")
