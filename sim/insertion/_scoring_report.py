@@ -1,4 +1,8 @@
-"""The figure of :func:`sim.insertion.scoring.closed_loop_model_selection`, and ranks."""
+"""The figure of :func:`sim.insertion.scoring.closed_loop_model_selection`, and ranks.
+
+:func:`model_panel` (offline against closed-loop score, one marker per model and seed) is
+shared with :func:`sim.pushing.model_selection.pushing_model_selection`.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["figure", "rank"]
+__all__ = ["figure", "model_panel", "rank"]
 
 
 def rank(scores: Sequence[float]) -> list[int]:
@@ -18,25 +22,48 @@ def rank(scores: Sequence[float]) -> list[int]:
     return ranks.tolist()
 
 
+def model_panel(
+    ax: Any,
+    model_rows: list[dict],
+    metric: str,
+    offline_key: str = "offline_logo_rmse_N",
+    xlabel: str = "offline force RMSE, leave one library depth out (N)",
+) -> None:
+    """Plot each model's offline error (x) against its closed-loop score (y), per seed.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    model_rows : list of dict
+        Rows with ``model``, ``offline_key`` and ``closed_loop_<metric>``.
+    metric : str
+        The closed-loop metric (higher better).
+    offline_key, xlabel : str
+        Column of the offline error (lower better) and its axis label.
+    """
+    closed = f"closed_loop_{metric}"
+    for k, name in enumerate(dict.fromkeys(r["model"] for r in model_rows)):
+        rs = [r for r in model_rows if r["model"] == name]
+        ax.plot(
+            [r[offline_key] for r in rs],
+            [r[closed] for r in rs],
+            "os^dv"[k % 5],
+            ms=8,
+            label=name,
+        )
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(f"closed-loop score ({metric}; higher better)")
+    ax.set_title("models: offline vs closed loop (one marker per seed)")
+    ax.legend()
+
+
 def figure(model_rows: list[dict], bw_rows: list[dict], metric: str, path: Any) -> None:
     """Offline against closed-loop score per model and seed; both bandwidth searches."""
     import matplotlib.pyplot as plt
 
     closed = f"closed_loop_{metric}"
     fig, (ax_m, ax_b) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for k, name in enumerate(dict.fromkeys(r["model"] for r in model_rows)):
-        rs = [r for r in model_rows if r["model"] == name]
-        ax_m.plot(
-            [r["offline_logo_rmse_N"] for r in rs],
-            [r[closed] for r in rs],
-            "os^dv"[k % 5],
-            ms=8,
-            label=name,
-        )
-    ax_m.set_xlabel("offline force RMSE, leave one library depth out (N)")
-    ax_m.set_ylabel(f"closed-loop score ({metric}; higher better)")
-    ax_m.set_title("models: offline vs closed loop (one marker per seed)")
-    ax_m.legend()
+    model_panel(ax_m, model_rows, metric)
     bws = sorted({r["bandwidth_cm"] for r in bw_rows})
     for key, label in (
         ("offline_logo_rmse_N", "offline RMSE, leave one depth out (N)"),
