@@ -128,17 +128,6 @@ gain_list = number_list("non-negative gains", lambda v: v >= 0)
 SCHEMES = ("cartesian_admittance", "joint_coupling")
 
 
-def scheme_list(text: str) -> list[str]:
-    """Parse comma-separated execution schemes, each once, in the given order."""
-    names = [v.strip() for v in text.split(",") if v.strip()]
-    bad = [v for v in names if v not in SCHEMES]
-    if not names or bad:
-        raise argparse.ArgumentTypeError(
-            f"expected comma-separated schemes from {', '.join(SCHEMES)}, got {text}"
-        )
-    return list(dict.fromkeys(names))  # each once, in the given order
-
-
 def model_name(text: str) -> str:
     """Parse a sensory model name (aliases resolved to the canonical :mod:`asm.registry` name)."""
     try:
@@ -147,8 +136,11 @@ def model_name(text: str) -> str:
         raise argparse.ArgumentTypeError(str(exc).removeprefix("name: ")) from None
 
 
-def choice_list(choices: Sequence[str]) -> Callable[[str], list[str]]:
-    """Build an option type for comma-separated names from ``choices`` (``--robot lwr4,ur5``)."""
+def choice_list(choices: Sequence[str], unique: bool = False) -> Callable[[str], list[str]]:
+    """Build an option type for comma-separated names from ``choices`` (``--robot lwr4,ur5``).
+
+    With ``unique`` a name given twice is kept once (the first time, in the given order).
+    """
 
     def parse(text: str) -> list[str]:
         names = [v.strip() for v in text.split(",") if v.strip()]
@@ -158,9 +150,13 @@ def choice_list(choices: Sequence[str]) -> Callable[[str], list[str]]:
                 f"invalid choice: {(bad or [text])[0]!r} (choose from {', '.join(choices)}; "
                 "several comma-separated)"
             )
-        return names
+        return list(dict.fromkeys(names)) if unique else names
 
     return parse
+
+
+#: Option type of ``--scheme``: comma-separated execution schemes, each once, in the given order
+scheme_list = choice_list(SCHEMES, unique=True)
 
 
 def model_list(text: str) -> list[str]:

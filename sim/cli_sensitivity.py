@@ -15,21 +15,11 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from sim.cli_options import positive_int
+from sim.cli_options import choice_list, positive_int
 
 __all__ = ["add_sensitivity", "run_command"]
 
 _EXPERIMENTS = ("insertion", "pushing")
-
-
-def _experiments(text: str) -> list[str]:
-    names = [t.strip() for t in text.split(",") if t.strip()]
-    bad = [n for n in names if n not in _EXPERIMENTS]
-    if not names or bad:
-        raise argparse.ArgumentTypeError(
-            f"expected a comma-separated list of {', '.join(_EXPERIMENTS)}, got {text!r}"
-        )
-    return names
 
 
 def run_command(args: argparse.Namespace, run: Any) -> list[dict]:
@@ -79,7 +69,7 @@ def add_sensitivity(sub: Any, func: Callable, common: Callable) -> None:
     )
     p.add_argument(
         "--experiment",
-        type=_experiments,
+        type=choice_list(_EXPERIMENTS),
         default=list(_EXPERIMENTS),
         help="insertion, pushing or both (comma-separated; default both)",
     )

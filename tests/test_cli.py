@@ -25,7 +25,7 @@ def _run(*args: str) -> subprocess.CompletedProcess:
         (["insertion", "--methods", "magic"], "--methods: unknown ['magic']"),
         (["pushing", "--runs", "0"], "expected a positive integer"),
         (["pushing", "--quick", "--K2", "1,0"], "--K2: expected one gain or three"),
-        (["insertion", "--scheme", "magic"], "expected comma-separated schemes"),
+        (["insertion", "--scheme", "magic"], "invalid choice: 'magic' (choose from cartesian"),
         (["cv", "no/such/library.npz"], "library: no such file or folder"),
         (["frobnicate"], "invalid choice: 'frobnicate'"),
     ],

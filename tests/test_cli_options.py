@@ -75,7 +75,7 @@ BAD = [
         "--peg: expected one peg or one per --robot (2), got 3",
     ),
     (["insertion", "--ilc-repetitions", "-1"], "--ilc-repetitions: expected a non-negative"),
-    (["insertion", "--scheme", "cartesian_admittance,magic"], "--scheme: expected comma-sep"),
+    (["insertion", "--scheme", "cartesian_admittance,magic"], "--scheme: invalid choice: 'magic'"),
     (["cv", "--noise", "-0.1"], "--noise: expected a non-negative standard deviation"),
     (["cv", "--model", "lwr", "--set", "bandwith=0.03"], "--set: no selected model has"),
 ]
