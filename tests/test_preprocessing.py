@@ -95,9 +95,9 @@ def test_resample_bad_input():
         resample(d)
     with pytest.raises(ValueError, match="exactly one"):
         resample(d, 10.0, n_samples=5)
-    with pytest.raises(ValueError, match="rate: expected a positive"):
+    with pytest.raises(ValueError, match=r"rate: expected a finite number in \(0, inf\)"):
         resample(d, -1.0)
-    with pytest.raises(ValueError, match="rate: expected a positive"):
+    with pytest.raises(ValueError, match=r"rate: expected a finite number in \(0, inf\)"):
         resample(d, np.nan)
     with pytest.raises(ValueError, match=r"rate: 0\.5 Hz gives fewer"):
         resample(d, 0.5)
@@ -153,7 +153,7 @@ def test_lowpass_bad_input():
     d = _demo(t, np.zeros((200, 6)))
     with pytest.raises(ValueError, match=r"cutoff_hz: 50 Hz must be below the Nyquist"):
         lowpass(d, 50.0)
-    with pytest.raises(ValueError, match="cutoff_hz: expected a positive"):
+    with pytest.raises(ValueError, match=r"cutoff_hz: expected a finite number in \(0, inf\)"):
         lowpass(d, 0.0)
     with pytest.raises(ValueError, match="order"):
         lowpass(d, 10.0, order=0)
@@ -214,7 +214,7 @@ def test_segment_contact_errors():
     w2[-1, 0] = 10.0
     with pytest.raises(ValueError, match="fewer than 2 samples"):
         segment_contact(_demo(t, w2), 5.0)
-    with pytest.raises(ValueError, match="threshold: expected a positive"):
+    with pytest.raises(ValueError, match=r"threshold: expected a finite number in \(0, inf\)"):
         segment_contact(d, -1.0)
     with pytest.raises(ValueError, match="channels: no channel 'Fq'"):
         segment_contact(d, 1.0, channels=["Fq"])

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import Any
 
@@ -37,16 +36,6 @@ def _need_wrench(demo: Demonstration, what: str) -> NDArray[np.float64]:
     if demo.wrench is None:
         raise ValueError(f"demo: {what} needs a wrench, this recording has none")
     return np.asarray(demo.wrench)
-
-
-def _positive(value: Any, name: str, unit: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a positive number ({unit}), got {value!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"{name}: expected a positive finite number ({unit}), got {value!r}")
-    return v
 
 
 def _interp_rows(t: NDArray, a: NDArray, t_new: NDArray) -> tuple[NDArray, NDArray, NDArray]:

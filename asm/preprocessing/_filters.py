@@ -10,8 +10,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage, signal
 
+from asm._checks import check_scalar
 from asm.data import Demonstration, DemonstrationLibrary
-from asm.preprocessing._common import Demo, _history, _need_wrench, _over_library, _positive
+from asm.preprocessing._common import Demo, _history, _need_wrench, _over_library
 
 #: Largest relative spread ``(max(dt) - min(dt)) / mean(dt)`` of the sampling intervals
 #: accepted as uniform sampling by :func:`lowpass`.
@@ -58,7 +59,7 @@ def lowpass(demo: Demo, cutoff_hz: float, order: int = 2) -> Demo:
     -------
     Demonstration or DemonstrationLibrary
     """
-    cutoff = _positive(cutoff_hz, "cutoff_hz", "Hz")
+    cutoff = check_scalar(cutoff_hz, "cutoff_hz", unit="Hz")
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
         raise ValueError(f"order: expected an integer >= 1, got {order!r}")
 
@@ -162,7 +163,7 @@ def moving_average(
     Girgin and Ugur, §III-B: the self-motion compensation (measurements averaged with a
     moving window of 30 ms and subtracted from the same trajectory run without contact).
     """
-    w = _positive(window_s, "window_s", "s")
+    w = check_scalar(window_s, "window_s", unit="s")
     if isinstance(x, (Demonstration, DemonstrationLibrary)):
         if t is not None or dt is not None:
             raise ValueError("t, dt: only for arrays; a recording carries its time stamps")
@@ -186,7 +187,7 @@ def moving_average(
     if (t is None) == (dt is None):
         raise ValueError("t, dt: give exactly one of them for an array x")
     if dt is not None:
-        tt = np.arange(arr.shape[0]) * _positive(dt, "dt", "s")
+        tt = np.arange(arr.shape[0]) * check_scalar(dt, "dt", unit="s")
     else:
         tt = np.asarray(t, dtype=np.float64)
         if tt.shape != (arr.shape[0],):

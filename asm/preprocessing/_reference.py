@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from asm._checks import check_scalar
 from asm.data import Demonstration
 from asm.preprocessing._common import (
     Demo,
@@ -11,7 +12,6 @@ from asm.preprocessing._common import (
     _interp_rows,
     _need_wrench,
     _over_library,
-    _positive,
 )
 from asm.preprocessing._filters import _moving_average
 
@@ -56,7 +56,7 @@ def subtract_reference(
     Girgin and Ugur, §III-B: the self-motion compensation (measurements averaged with a
     moving window of 30 ms and subtracted from the same trajectory run without contact).
     """
-    w = _positive(window_s, "window_s", "s")
+    w = check_scalar(window_s, "window_s", unit="s")
     if align not in ("progress", "time"):
         raise ValueError(f"align: expected 'progress' or 'time', got {align!r}")
     if not isinstance(reference, Demonstration):

@@ -8,8 +8,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from asm._checks import check_scalar
 from asm.data import Demonstration
-from asm.preprocessing._common import Demo, _history, _interp_rows, _over_library, _positive
+from asm.preprocessing._common import Demo, _history, _interp_rows, _over_library
 from asm.quaternion import slerp
 
 
@@ -52,7 +53,7 @@ def resample(
     if sum(given) != 1:
         raise ValueError("rate, t, n_samples: give exactly one of them")
     if rate is not None:
-        rate = _positive(rate, "rate", "Hz")
+        rate = check_scalar(rate, "rate", unit="Hz")
     if n_samples is not None and (
         isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 2
     ):

@@ -7,9 +7,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from asm._checks import check_scalar
 from asm.data import Demonstration
 from asm.preprocessing._channels import _resolve_channels
-from asm.preprocessing._common import Demo, _history, _need_wrench, _over_library, _positive
+from asm.preprocessing._common import Demo, _history, _need_wrench, _over_library
 
 
 def segment_contact(
@@ -62,7 +63,7 @@ def segment_contact(
     Kramberger et al. 2016, §III-A: the peg-in-hole recordings are "segmented according to
     the contact between the peg and the base object, discarding the approach movement".
     """
-    thr = _positive(threshold, "threshold", "N")
+    thr = check_scalar(threshold, "threshold", unit="N")
     keep = float(keep_before_s)
     if not (math.isfinite(keep) and keep >= 0):
         raise ValueError(f"keep_before_s: expected a finite number >= 0, got {keep_before_s!r}")

@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike
 
+from asm._checks import check_scalar
 from sim.insertion.holes import HoleSpec, add_hole, configure_contacts
 from sim.models import model_path
 from sim.robots.arms import get_robot
@@ -175,25 +176,9 @@ def _mount(spec, body, stiffness: float, damping_ratio: float) -> None:
 
 def check_positive(name: str, value: Any) -> float:
     """Return ``float(value)``, checked positive and finite (ValueError naming ``name``)."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a positive number, got {value!r}") from None
-    if not (np.isfinite(v) and v > 0):
-        raise ValueError(f"{name}: expected a positive finite number, got {value!r}")
-    return v
+    return check_scalar(value, name)
 
 
 def bounded(name: str, value: Any, lo: float, hi: float, *, low_open: bool = False) -> float:
     """Return ``float(value)``, checked finite and in ``[lo, hi]`` (``(lo, hi]`` with low_open)."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number, got {value!r}") from None
-    ok = math.isfinite(v) and (v > lo if low_open else v >= lo) and v <= hi
-    if not ok:
-        left = "(" if low_open else "["
-        raise ValueError(
-            f"{name}: expected a finite number in {left}{lo:g}, {hi:g}], got {value!r}"
-        )
-    return v
+    return check_scalar(value, name, low=lo, high=hi, low_open=low_open)
