@@ -109,6 +109,46 @@ def _quat_from_axes(x: NDArray, y: NDArray, z: NDArray) -> NDArray:
     return q
 
 
+def _rim_boxes(
+    radial: NDArray, tangent: NDArray, k: float, a: float, c: float, t: float
+) -> tuple[tuple[NDArray, NDArray, tuple[float, float, float]], ...]:
+    """Return the chamfer and the top ring of one face of the bore, as boxes.
+
+    Parameters
+    ----------
+    radial, tangent : ndarray of shape (3,)
+        The face's outward normal and its tangent (:func:`_faces`).
+    k : float
+        Half width of the face per unit of distance from the axis.
+    a, c, t : float
+        Bore half width, chamfer and wall thickness (m).
+
+    Returns
+    -------
+    tuple
+        ``(centre, quat, half_sizes)`` of the chamfer (a 45° face from ``(a, -c)`` to
+        ``(a + c, 0)`` in (radial, z), 6 mm thick into the material), then of the top ring
+        (inner face at ``a + c``, z in ``[-c, 0]``), in the fixture frame (m).
+    """
+    up = np.array([0.0, 0.0, 1.0])
+    thick = 0.006  # chamfer box thickness normal to its face
+    along = (radial + up) / np.sqrt(2.0)  # up the slope, outwards
+    normal = (radial - up) / np.sqrt(2.0)  # into the material
+    face_mid = radial * (a + 0.5 * c) - up * 0.5 * c
+    chamfer = (
+        face_mid + normal * 0.5 * thick,
+        _quat_from_axes(normal, tangent, along),
+        (0.5 * thick, (a + c + thick) * k, 0.5 * c * np.sqrt(2.0)),
+    )
+    rt = t - c
+    top = (
+        radial * (a + c + 0.5 * rt) - up * 0.5 * c,
+        _quat_from_axes(radial, tangent, up),
+        (0.5 * rt, (a + t) * k, 0.5 * c),
+    )
+    return chamfer, top
+
+
 def _faces(spec: HoleSpec) -> list[tuple[NDArray, NDArray, float]]:
     """(inward-facing normal n pointing *out of* the bore, tangent, half width of the face)."""
     a = spec.bore_half
@@ -159,7 +199,6 @@ def add_hole(
         raise ValueError(f"pos: expected 3 finite numbers (m), got {pos!r}")
     body = spec.worldbody.add_body(name=name, pos=pos.tolist())
     a, c, t, depth = hole.bore_half, hole.chamfer, hole.wall, hole.depth
-    thick = 0.006  # chamfer box thickness normal to its face
     friction = [hole.friction, 0.005, 0.0001]
 
     def box(gname: str, center: NDArray, quat: NDArray, half: tuple[float, float, float]):
@@ -192,26 +231,9 @@ def add_hole(
             _quat_from_axes(radial, tangent, up),
             (0.5 * t, half_w, 0.5 * (z_hi - z_lo)),
         )
-        # chamfer: face from (a, -c) to (a + c, 0) in (radial, z), 45°
-        along = (radial + up) / np.sqrt(2.0)  # up the slope, outwards
-        normal = (radial - up) / np.sqrt(2.0)  # into the material
-        face_mid = radial * (a + 0.5 * c) - up * 0.5 * c
-        centre = face_mid + normal * 0.5 * thick
-        box(
-            f"{name}_chamfer{i}",
-            centre,
-            _quat_from_axes(normal, tangent, along),
-            (0.5 * thick, (a + c + thick) * k, 0.5 * c * np.sqrt(2.0)),
-        )
-        # top ring: inner face at a + c, z in [-c, 0]
-        rt = t - c
-        centre = radial * (a + c + 0.5 * rt) - up * 0.5 * c
-        box(
-            f"{name}_top{i}",
-            centre,
-            _quat_from_axes(radial, tangent, up),
-            (0.5 * rt, (a + t) * k, 0.5 * c),
-        )
+        chamfer, top = _rim_boxes(radial, tangent, k, a, c, t)
+        box(f"{name}_chamfer{i}", *chamfer)
+        box(f"{name}_top{i}", *top)
     half_bottom = a + t
     box(
         f"{name}_bottom",

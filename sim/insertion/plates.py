@@ -66,7 +66,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from sim.ik import DLSInverseKinematics
 from sim.insertion.env import InsertionEnv
-from sim.insertion.holes import HOLE_GROUP, SOLIMP, SOLREF, HoleSpec
+from sim.insertion.holes import HOLE_GROUP, SOLIMP, SOLREF, HoleSpec, _quat_from_axes, _rim_boxes
 from sim.insertion.scene import PHYSICS_DT, build_insertion_model
 from sim.wrench import WrenchSensor
 
@@ -220,12 +220,6 @@ def plate_layout(
     return PlateLayout(tops=tops, bottoms=bottoms, offsets=offsets[:n].copy())
 
 
-def _quat(x: NDArray, y: NDArray, z: NDArray) -> list[float]:
-    q = np.empty(4)
-    mujoco.mju_mat2Quat(q, np.column_stack([x, y, z]).ravel())
-    return q.tolist()
-
-
 def _faces(hole: HoleSpec) -> list[tuple[NDArray, NDArray, float]]:
     n = hole.n_segments if hole.shape == "round" else 4
     out = []
@@ -282,13 +276,13 @@ def add_plate_hole(
     a, c, t = hole.bore_half, hole.chamfer, hole.wall
     up = np.array([0.0, 0.0, 1.0])
 
-    def box(gname: str, centre: NDArray, quat: list[float], half: tuple) -> None:
+    def box(gname: str, centre: NDArray, quat: NDArray, half: tuple) -> None:
         body.add_geom(
             name=gname,
             type=mujoco.mjtGeom.mjGEOM_BOX,
             size=list(half),
             pos=centre.tolist(),
-            quat=quat,
+            quat=quat.tolist(),
             contype=0,
             conaffinity=1,
             condim=4,
@@ -301,30 +295,21 @@ def add_plate_hole(
         )
 
     for i, (radial, tangent, k) in enumerate(_faces(hole)):
-        q_wall = _quat(radial, tangent, up)
+        q_wall = _quat_from_axes(radial, tangent, up)
         for p in range(layout.n_plates):
             z_hi = -c if p == 0 else layout.tops[p]
             z_lo = layout.bottoms[p] - (0.5 * hole.bottom if p == layout.n_plates - 1 else 0.0)
             off = np.array([*layout.offsets[p], 0.0])
             centre = off + radial * (a + 0.5 * t) + up * 0.5 * (z_lo + z_hi)
             box(f"{name}_p{p}_wall{i}", centre, q_wall, (0.5 * t, (a + t) * k, 0.5 * (z_hi - z_lo)))
-        thick = 0.006
-        along, normal = (radial + up) / np.sqrt(2.0), (radial - up) / np.sqrt(2.0)
-        centre = radial * (a + 0.5 * c) - up * 0.5 * c + normal * 0.5 * thick
-        box(
-            f"{name}_chamfer{i}",
-            centre,
-            _quat(normal, tangent, along),
-            (0.5 * thick, (a + c + thick) * k, 0.5 * c * np.sqrt(2.0)),
-        )
-        rt = t - c
-        centre = radial * (a + c + 0.5 * rt) - up * 0.5 * c
-        box(f"{name}_top{i}", centre, q_wall, (0.5 * rt, (a + t) * k, 0.5 * c))
+        chamfer, top = _rim_boxes(radial, tangent, k, a, c, t)
+        box(f"{name}_chamfer{i}", *chamfer)
+        box(f"{name}_top{i}", *top)
     half = a + t + float(np.max(np.abs(layout.offsets), initial=0.0))
     box(
         f"{name}_bottom",
         np.array([0.0, 0.0, -hole.depth - 0.5 * hole.bottom]),
-        [1.0, 0.0, 0.0, 0.0],
+        np.array([1.0, 0.0, 0.0, 0.0]),
         (half, half, 0.5 * hole.bottom),
     )
     return body
