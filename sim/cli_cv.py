@@ -226,6 +226,8 @@ def run_cv(args: argparse.Namespace) -> tuple[list[dict], str]:
 
     from asm.model_selection import HeldOutConditions
 
+    if getattr(args, "task", "insertion") == "pushing":
+        return _pushing_rows(args)
     X, y, groups, param, source = _table(args)
     if args.cv == "paper":
         if param != "depth":
@@ -273,6 +275,88 @@ def _execution_rows(args, models, X, y, groups, cv, param) -> list[dict]:
         }
         for r in rows
     ]
+
+
+def _pushing_rows(args: argparse.Namespace) -> tuple[list[dict], str]:
+    """``--task pushing``: leave one wrist angle out over taught pushes (offline or executed)."""
+    from sklearn.model_selection import LeaveOneGroupOut
+
+    from sim.pushing.model_selection import (
+        SELECTION_WRISTS,
+        pushing_cv_rows,
+        selection_scorer,
+    )
+
+    if args.library is not None:
+        raise CLIError("--task pushing: teaches its own pushes; give no LIBRARY")
+    if args.cv == "paper":
+        raise CLIError("--cv paper: splits hole depths; --task pushing holds out wrist angles")
+    wrists = args.wrists or SELECTION_WRISTS[args.env]
+    if len(set(wrists)) < 3:
+        raise CLIError(f"--wrists: leave-one-out needs >= 3 distinct angles, got {wrists}")
+    models = [_push_model(n, args.set) for n in args.model]
+    check_settings(models, args.set)
+    scorer, X, y, g = selection_scorer(args.env, wrists, seed=args.seed, n_demos=args.demos)
+    where = (
+        f"{args.env} pushes taught at wrist angles {list(wrists)} rad ({args.demos} "
+        f"demonstrations each), seed {args.seed}"
+    )
+    if args.score == "offline":
+        rows = cv_rows(list(args.model), models, X, y, g, LeaveOneGroupOut(), "wrist")
+        return rows, f"held-out RMSE (N, N·m; leave one wrist angle out) on {where}"
+    rows = pushing_cv_rows(list(args.model), models, scorer, X, y, g, LeaveOneGroupOut())
+    out = [
+        {
+            "model": r["model"],
+            "held_out_wrist": r["held_out_wrist"],
+            "rmse_N": r.get("closed_force_rmse_N"),
+            "offline_rmse_N": r["rmse_N"],
+            "final_pos_error_cm": r.get("final_pos_error_cm"),
+            "final_yaw_error_deg": r.get("final_yaw_error_deg"),
+            "success": r.get("success"),
+            "slipped": r.get("slipped"),
+            "stopped": r.get("stopped"),
+            "error": r["error"],
+        }
+        for r in rows
+    ]
+    what = (
+        f"closed-loop push, box misplaced 5 cm, K1 = {scorer.K1:.3g}: force RMSE (N, F_des "
+        "against the measured wrench), offline RMSE (N, Fx and Fy), final box error"
+    )
+    return out, f"{what}; leave one wrist angle out on {where}"
+
+
+def _angles(text: str) -> list[float]:
+    """Parse comma-separated wrist angles (rad)."""
+    bad = argparse.ArgumentTypeError(f"expected comma-separated angles (rad), got {text!r}")
+    try:
+        vals = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise bad from None
+    if not vals or not all(np.isfinite(vals)):
+        raise bad
+    return vals
+
+
+def _positive_int(text: str) -> int:
+    """Parse a positive integer."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return n
+
+
+def _push_model(name: str, settings: list[str]) -> Any:
+    """Build the comparison's model (:func:`selection_model`) with its ``--set`` values."""
+    from sim.pushing.model_selection import selection_model
+
+    keys = {item.partition("=")[0] for item in settings}
+    given = make_model(name, settings).get_params(deep=False)
+    return selection_model(name).set_params(**{k: v for k, v in given.items() if k in keys})
 
 
 def add_cv(sub: Any, common: Any, func: Any) -> None:
@@ -334,6 +418,31 @@ def add_cv(sub: Any, common: Any, func: Any) -> None:
         choices=["cartesian_admittance", "joint_coupling"],
         default="cartesian_admittance",
         help="execution scheme with --score execution",
+    )
+    cv.add_argument(
+        "--task",
+        choices=["insertion", "pushing"],
+        default="insertion",
+        help="'insertion' (default): a LIBRARY of hole depths; 'pushing': teach the box push "
+        "(Girgin and Ugur) at several final wrist angles and leave one angle out; with "
+        "--score execution the push at the held-out angle runs with the model's F_des, the box "
+        "misplaced by 5 cm",
+    )
+    cv.add_argument(
+        "--env", choices=["planar", "baxter"], default="planar", help="with --task pushing"
+    )
+    cv.add_argument(
+        "--wrists",
+        type=_angles,
+        default=None,
+        help="final wrist angles (rad) of the taught pushes, comma-separated, with --task "
+        "pushing (default planar 0.7,0.825,0.95,1.075,1.2; baxter 0.2,0.45,0.7)",
+    )
+    cv.add_argument(
+        "--demos",
+        type=_positive_int,
+        default=3,
+        help="demonstrations per wrist angle with --task pushing (default 3, as Girgin and Ugur)",
     )
     common(cv)
     cv.set_defaults(func=func)

@@ -18,9 +18,10 @@ The models are ranked both ways and the rankings compared by Spearman's rho per 
 seeds are returned, and a figure (offline error against closed-loop score per model and
 seed; offline against closed-loop rank) is written with ``out``.
 
-Measured results are in the report of issue 14; the command is
-``asm cv --task pushing --score execution --model interp-gmr,hmm-gmr,lwr,nearest --seeds 5
---out DIR`` (:mod:`sim.cli_cv`).
+One seed's folds from the command line: ``asm cv --task pushing --score execution --model
+interp-gmr,hmm-gmr,lwr,nearest --seed 0`` (:mod:`sim.cli_cv`); the ranking over seeds:
+``python -c "from sim.pushing.model_selection import pushing_model_selection as p;
+p(seeds=5, out='pushing_selection')"``.
 """
 
 from __future__ import annotations
@@ -46,6 +47,7 @@ __all__ = [
     "pushing_model_selection",
     "ranking_agreement",
     "selection_model",
+    "selection_scorer",
 ]
 
 #: registry names compared by default
@@ -244,20 +246,58 @@ def _closed_score(rows: list[dict[str, Any]], metric: str) -> float:
     return float(np.mean([r[key] for r in rows]))
 
 
-def _seed_rows(seed: int, names: tuple, settings: tuple) -> tuple[list[dict], list[dict]]:
-    """Fold rows and model rows of :func:`pushing_model_selection` for one seed."""
-    from sklearn.model_selection import LeaveOneGroupOut
+def selection_scorer(
+    env: str = "planar",
+    wrists: Sequence[float] = SELECTION_WRISTS["planar"],
+    seed: int = 0,
+    K1: float | None = None,
+    misplacement: float = 0.05,
+    n_demos: int = 3,
+) -> tuple[PushingScorer, np.ndarray, np.ndarray, np.ndarray]:
+    """Return the scorer of one seed and its table ``X = [wrist, s]``, ``y``, ``groups``.
 
+    Parameters
+    ----------
+    env : {"planar", "baxter"}
+    wrists : sequence of float
+        Final wrist angles (rad) of the taught pushes.
+    seed : int
+        See :class:`PushingScorer`.
+    K1 : float, optional
+        Coupling gain; default :func:`sim.pushing.experiment.calibrated_gain` of the middle
+        angle's push (the gain at which a missing expected force moves the gripper 5 cm).
+    misplacement : float
+        Box misplacement (m) of the scored pushes.
+    n_demos : int
+        Demonstrations per wrist angle.
+
+    Returns
+    -------
+    scorer : PushingScorer
+    X : ndarray of shape (n_samples, 2)
+    y : ndarray of shape (n_samples, n_channels)
+    groups : ndarray of shape (n_samples,)
+    """
     from sim.pushing.experiment import calibrated_gain
 
-    env, wrists, metric, K1, misplacement, n_demos = settings
+    wrists = tuple(float(w) for w in wrists)
     base = PushingScorer(env, wrists, seed=seed, n_demos=n_demos)
     X, y, g = base.table()
-    if K1 is None:  # calibrated on the middle angle's push (5 cm for a missing force)
+    if K1 is None:
         K1 = calibrated_gain(base.skills()[wrists[len(wrists) // 2]], env)
     scorer = PushingScorer(
         env, wrists, K1=K1, misplacement=misplacement, seed=seed, n_demos=n_demos
     )
+    return scorer, X, y, g
+
+
+def _seed_rows(seed: int, names: tuple, settings: tuple) -> tuple[list[dict], list[dict]]:
+    """Fold rows and model rows of :func:`pushing_model_selection` for one seed."""
+    from sklearn.model_selection import LeaveOneGroupOut
+
+    env, wrists, metric, K1, misplacement, n_demos = settings
+    scorer, X, y, g = selection_scorer(env, wrists, seed, K1, misplacement, n_demos)
+    K1 = scorer.K1
     models = [selection_model(n) for n in names]
     folds = pushing_cv_rows(names, models, scorer, X, y, g, LeaveOneGroupOut(), metric)
     for r in folds:
