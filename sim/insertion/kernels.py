@@ -28,7 +28,18 @@ from __future__ import annotations
 import math
 import os
 
-__all__ = ["AVAILABLE", "MAX_POSITION", "mat2quat", "post_step", "pre_step"]
+__all__ = [
+    "AVAILABLE",
+    "MAX_POSITION",
+    "OUT_Q",
+    "WORK_SIZE",
+    "mat2quat",
+    "out_size",
+    "post_constants",
+    "post_step",
+    "pre_constants",
+    "pre_step",
+]
 
 #: largest admissible |x|, |y| or |z| of a pose target (m, world frame): a target farther
 #: than this from the robot's base is rejected as absurd (no arm of ``sim`` reaches 2 m)
@@ -234,52 +245,75 @@ def _tool_wrench(filt, ft_xmat, grav, mass, com, rtip, out):  # pragma: no cover
     return f2, m2
 
 
+#: layout of the constant vector ``kc`` of :func:`pre_step` (see :func:`pre_constants`)
+_PRE_DAMP2, _PRE_MAX_STEP, _PRE_CULL_ON, _PRE_PEG_HALF, _PRE_MIN_REACH = 0, 1, 2, 3, 4
+_PRE_MAX_QPOS2, _PRE_MAX_QVEL2, _PRE_N = 5, 6, 7
+_PRE_HEAD = 8
+#: layout of the constant vector ``kc`` of :func:`post_step` (see :func:`post_constants`)
+_POST_MAX_QVEL2, _POST_ALPHA, _POST_MASS, _POST_F2, _POST_M2, _POST_N = 0, 1, 2, 3, 4, 5
+_POST_HEAD = 15  # then gravity (3), tool centre of mass (3), tip offset (3) at 6, 9, 12
+#: size of :func:`pre_step`'s scratch vector ``work``
+WORK_SIZE = 97
+#: first index of the joint positions in :func:`post_step`'s ``out``
+OUT_Q = 31
+
+
+def out_size(n: int) -> int:
+    """Length of :func:`post_step`'s ``out`` for ``n`` joints: 31, then q, qd, jacobian (6, n)."""
+    return OUT_Q + 8 * n
+
+
+def pre_constants(damp2, max_step, cull_on, peg_half, min_reach, max_qpos2, max_qvel2, lo, hi,
+                  normals, reach):  # fmt: skip
+    """Pack :func:`pre_step`'s constants into one float vector (one argument to unbox, not 11).
+
+    ``[damp2, max_step, cull_on, peg_half, min_reach, max_qpos2, max_qvel2, n, lo (n),
+    hi (n), normals[0] (k), normals[1] (k), reach (k)]``; ``lo``/``hi`` the joint limits
+    (rad), ``normals`` (2, k) and ``reach`` (k,) the culling planes (m).
+    """
+    import numpy as np
+
+    head = [damp2, max_step, float(cull_on), peg_half, min_reach, max_qpos2, max_qvel2, len(lo)]
+    parts = [np.asarray(head, dtype=np.float64), lo, hi, normals[0], normals[1], reach]
+    return np.ascontiguousarray(np.concatenate([np.asarray(x, np.float64) for x in parts]))
+
+
+def post_constants(max_qvel2, alpha, mass, f2_pre, m2_pre, n, grav, com, rtip, state_lo,
+                   state_hi):  # fmt: skip
+    """Pack :func:`post_step`'s constants into one float vector.
+
+    ``[max_qvel2, alpha, mass, f2_pre, m2_pre, n, gravity (3), com (3), tip offset (3),
+    state_lo (2n+3), state_hi (2n+3)]``.
+    """
+    import numpy as np
+
+    head = np.array([max_qvel2, alpha, mass, f2_pre, m2_pre, n], dtype=np.float64)
+    parts = [head, grav, com, rtip, state_lo, state_hi]
+    return np.ascontiguousarray(np.concatenate([np.asarray(x, np.float64) for x in parts]))
+
+
 def _pre_step(
-    pose,
-    p,
-    qpos,
-    qvel,
-    q_cmd,
-    ik_xpos,
-    ik_xmat,
-    jac6,
-    damp2,
-    max_step,
-    lo,
-    hi,
-    q_new,
-    work,
-    A,
-    cull_on,
-    peg_xpos,
-    peg_xmat,
-    hole_xpos,
-    hole_xmat,
-    peg_half,
-    cull_min_reach,
-    cull_normals,
-    cull_reach,
-    cull_ids,
-    conaffinity,
-):  # pragma: no cover - compiled
+    pose, qpos, qvel, q_cmd, q_new, ik_xpos, ik_xmat, jac6, work, kc,
+    peg_xpos, peg_xmat, hole_xpos, hole_xmat, cull_ids, conaffinity,
+):  # pragma: no cover - compiled  # fmt: skip
     """Check ``pose`` and the state, take one DLS step from ``q_cmd``, cull the hole's segments.
 
     ``qpos``/``qvel`` are the simulation's state, which must satisfy ``|qpos|^2 <=
-    work[52]`` and ``|qvel|^2 <= work[53]`` to be stepped (else code 4, see
-    :meth:`sim.faults.PhysicsGuard.check_before_step`). ``p`` receives the checked pose
-    (quaternion normalised), ``q_new`` the joint command.
+    max_qpos2`` and ``|qvel|^2 <= max_qvel2`` to be stepped (else code 4, see
+    :meth:`sim.faults.PhysicsGuard.check_before_step`); ``q_new`` receives the joint command.
     ``ik_xpos``/``ik_xmat`` are the site pose of the IK copy at ``q_cmd``; ``jac6`` is the
     (6, nv) site Jacobian of the last observation (its first ``n`` columns are used);
-    ``work`` (54,: scratch, then the two state bounds) and ``A`` (6, 6) are buffers.
-    Culling (``cull_on``) writes
-    ``conaffinity`` of the hole segments in ``cull_ids``: 1 for a segment the peg may reach,
-    0 for one it cannot (slack included in ``cull_reach``).
+    ``work`` (:data:`WORK_SIZE`,) is scratch (the checked pose, quaternion normalised, in
+    ``work[54:61]``); ``kc`` the constants of :func:`pre_constants`. Culling (``kc``'s
+    ``cull_on``) writes ``conaffinity`` of the hole segments in ``cull_ids``: 1 for a
+    segment the peg may reach, 0 for one it cannot (slack included in the reach).
 
     Returns ``(code, n_culled)``: code 0 ok, 1 non-finite pose or a position farther than
     :data:`MAX_POSITION` from the origin along an axis, 2 quaternion not of unit norm (within
     2e-3), 4 a state that cannot be stepped, 3 a joint command outside ``[lo, hi]`` (checked
     in this order); ``n_culled`` is -1 when culling is off or the code is not 0.
     """
+    p = work[54:61]
     s = 0.0
     for i in range(7):
         p[i] = pose[i]
@@ -298,63 +332,53 @@ def _pre_step(
     v2 = 0.0
     for i in range(qvel.shape[0]):
         v2 += qvel[i] * qvel[i]
-    if not (p2 <= work[52] and v2 <= work[53]):  # NaN fails both
+    if not (p2 <= kc[_PRE_MAX_QPOS2] and v2 <= kc[_PRE_MAX_QVEL2]):  # NaN fails both
         return 4, -1
     r = math.sqrt(n2)
     for i in range(3, 7):
         p[i] /= r
+    n = int(kc[_PRE_N])
+    lo = kc[_PRE_HEAD : _PRE_HEAD + n]
+    hi = kc[_PRE_HEAD + n : _PRE_HEAD + 2 * n]
     # pose error at the command: [p_t - p_c; rotation vector of q_t * conj(q_c)]
     e = work[0:6]
     _pose_error(p, ik_xpos, ik_xmat, e, work[6:10])
     # dq = J^T (J J^T + lambda^2 I)^-1 e, by Cholesky
-    bad = _dls_step(jac6, damp2, e, A, work[46:52], q_cmd, max_step, lo, hi, q_new)
+    A = work[61:97].reshape((6, 6))
+    bad = _dls_step(
+        jac6, kc[_PRE_DAMP2], e, A, work[46:52], q_cmd, kc[_PRE_MAX_STEP], lo, hi, q_new
+    )
     if bad:
         return 3, -1
-    if not cull_on:
+    if kc[_PRE_CULL_ON] == 0.0:
         return 0, -1
     # contact culling: the peg's axis end points in the fixture frame against each plane
+    k = cull_ids.shape[0]
+    o = _PRE_HEAD + 2 * n
+    normals = kc[o : o + 2 * k].reshape((2, k))
     n_off = _cull(
-        peg_xpos, peg_xmat, hole_xpos, hole_xmat, peg_half, cull_min_reach, cull_normals,
-        cull_reach, cull_ids, conaffinity,
+        peg_xpos, peg_xmat, hole_xpos, hole_xmat, kc[_PRE_PEG_HALF], kc[_PRE_MIN_REACH],
+        normals, kc[o + 2 * k : o + 3 * k], cull_ids, conaffinity,
     )  # fmt: skip
     return 0, n_off
 
 
 def _post_step(
-    warn,
-    warn_ref,
-    qvel,
-    qpos,
-    max_qvel2,
-    ft,
-    filt,
-    alpha,
-    tcp_xpos,
-    tcp_xmat,
-    ft_xmat,
-    grav,
-    mass,
-    com,
-    rtip,
-    prev_quat,
-    jac6,
-    n,
-    out,
-    state_lo,
-    state_hi,
-    f2_pre,
-    m2_pre,
+    warn, warn_ref, qvel, qpos, ft, filt, tcp_xpos, tcp_xmat, ft_xmat, prev_quat, jac6, out, kc
 ):  # pragma: no cover - compiled
     """Fault screen, force/torque filter and the observation after a physics step.
 
-    ``out`` (31,) receives ``[tcp_pose (7), tcp_velocity (6), wrench (6), wrench_world (6),
-    |F|^2, |M|^2, ...]``; ``prev_quat`` (4,) is the last observed orientation (updated:
-    the new one is taken in its hemisphere). ``filt`` is the first-order low-pass state
-    (``filt += alpha (ft - filt)``). Returns a bit set: :data:`GUARD` if MuJoCo's warning
-    counters differ from ``warn_ref``, ``|qvel|^2 > max_qvel2`` or ``|qpos|^2`` is not
-    finite; :data:`SCREEN` if ``[q, |qd|, tcp position]`` leaves ``[state_lo, state_hi]``
-    or ``|F|^2``/``|M|^2`` exceed their pre-filters.
+    ``out`` (:func:`out_size`,) receives ``[tcp_pose (7), tcp_velocity (6), wrench (6),
+    wrench_world (6), |F|^2, |M|^2, (4 scratch), q (n), qd (n), jacobian (6, n) row-major]``;
+    ``prev_quat`` (4,) is the last observed orientation (updated: the new one is taken in
+    its hemisphere). ``filt`` is the first-order low-pass state (``filt += alpha (ft -
+    filt)``); ``kc`` the constants of :func:`post_constants`. Returns a bit set:
+    :data:`GUARD` if MuJoCo's warning counters differ from ``warn_ref``, ``|qvel|^2 >
+    max_qvel2`` or ``|qpos|^2`` is not finite; :data:`SCREEN` if ``[q, |qd|, tcp
+    position]`` leaves ``[state_lo, state_hi]`` or ``|F|^2``/``|M|^2`` exceed their
+    pre-filters.
     """
+    n = int(kc[_POST_N])
     flags = 0
     for i in range(warn.shape[0]):
         if warn[i] != warn_ref[i]:
@@ -365,8 +389,9 @@ def _post_step(
     p2 = 0.0
     for i in range(qpos.shape[0]):
         p2 += qpos[i] * qpos[i]
-    if not (v2 <= max_qvel2) or not math.isfinite(p2):
+    if not (v2 <= kc[_POST_MAX_QVEL2]) or not math.isfinite(p2):
         flags |= GUARD
+    alpha = kc[_POST_ALPHA]
     for i in range(6):
         filt[i] = (ft[i] - filt[i]) * alpha + filt[i]
     # pose: position and the orientation in the previous one's hemisphere
@@ -378,23 +403,31 @@ def _post_step(
     prev_quat[0], prev_quat[1], prev_quat[2], prev_quat[3] = qw, qx, qy, qz
     out[0], out[1], out[2] = tcp_xpos[0], tcp_xpos[1], tcp_xpos[2]
     out[3], out[4], out[5], out[6] = qw, qx, qy, qz
+    oj = OUT_Q + 2 * n
     for r in range(6):
         acc = 0.0
         for c in range(n):
             acc += jac6[r, c] * qvel[c]
+            out[oj + r * n + c] = jac6[r, c]
         out[7 + r] = acc
     # environment-on-peg wrench in the tool frame, about the tip, weight removed
-    f2, m2 = _tool_wrench(filt, ft_xmat, grav, mass, com, rtip, out)
-    if f2 > f2_pre or m2 > m2_pre:
+    f2, m2 = _tool_wrench(filt, ft_xmat, kc[6:9], kc[_POST_MASS], kc[9:12], kc[12:_POST_HEAD], out)
+    if f2 > kc[_POST_F2] or m2 > kc[_POST_M2]:
         flags |= SCREEN
+    lo = kc[_POST_HEAD : _POST_HEAD + 2 * n + 3]
+    hi = kc[_POST_HEAD + 2 * n + 3 : _POST_HEAD + 4 * n + 6]
     for c in range(n):
-        if qpos[c] < state_lo[c] or qpos[c] > state_hi[c]:
+        q = qpos[c]
+        out[OUT_Q + c] = q
+        if q < lo[c] or q > hi[c]:
             flags |= SCREEN
-        a = abs(qvel[c])
-        if a < state_lo[n + c] or a > state_hi[n + c]:
+        v = qvel[c]
+        out[OUT_Q + n + c] = v
+        a = abs(v)
+        if a < lo[n + c] or a > hi[n + c]:
             flags |= SCREEN
     for k in range(3):
-        if out[k] < state_lo[2 * n + k] or out[k] > state_hi[2 * n + k]:
+        if out[k] < lo[2 * n + k] or out[k] > hi[2 * n + k]:
             flags |= SCREEN
     return flags
 

@@ -46,6 +46,8 @@ __all__ = ["MAX_INITIAL_PENETRATION", "InsertionPhysics"]
 MAX_INITIAL_PENETRATION = 1e-3
 
 _count_nonzero = np.count_nonzero
+_pre_step, _post_step = _kernels.pre_step, _kernels.post_step  # None without numba
+_GUARD, _SCREEN, _OUT_Q = _kernels.GUARD, _kernels.SCREEN, _kernels.OUT_Q
 
 
 class InsertionPhysics:
@@ -162,32 +164,31 @@ class InsertionPhysics:
         self.compiled = bool(_kernels.AVAILABLE and fits and compiled is not False)
         if not self.compiled:
             return
-        self._k_p = np.zeros(7)
-        self._k_work = np.zeros(54)  # kernel scratch, then the state bounds of pre_step
-        self._k_work[52:] = (self.guard._max_qpos2, self.guard._max_qvel2)
-        self._k_A = np.zeros((6, 6))
-        self._k_lo = np.ascontiguousarray(self.safety.joint_lower, dtype=np.float64)
-        self._k_hi = np.ascontiguousarray(self.safety.joint_upper, dtype=np.float64)
-        self._k_alpha = float(self.wrench_sensor.alpha)
-        self._k_conaff = self.model.geom_conaffinity
-        self._k_state = (self.data.qpos, self.data.qvel)
+        ik, d, sensor, lim, n = self.ik, self.data, self.wrench_sensor, self.safety, self.n_joints
+        self._k_work = np.zeros(_kernels.WORK_SIZE)  # kernel scratch
+        self._k_out_size = _kernels.out_size(n)
         if self._culler is not None:  # persistent views into MjData, and the planes
-            self._k_cull = self._culler.kernel_args()
+            args = self._culler.kernel_args()
+            views, planes = args[:4], args[4:]
         else:  # placeholders of the same types
-            self._k_cull = (
-                np.zeros(3), np.zeros(9), np.zeros(3), np.zeros(9), 0.0, 0.0,
-                np.zeros((2, 0)), np.zeros(0), np.zeros(0, dtype=np.intp),
-            )  # fmt: skip
-        # the kernels' constant arguments (persistent views and buffers), packed once
-        ik, d, sensor = self.ik, self.data, self.wrench_sensor
-        self._k_pre = (ik._v_xpos, ik._v_xmat, self._jac6, ik.damping2, ik.max_step)
-        self._k_pre += (self._k_lo, self._k_hi)
-        self._k_pre2 = (self._k_work, self._k_A, self._cull_on, *self._k_cull, self._k_conaff)
-        self._k_post = (d.qvel, d.qpos, self.guard._max_qvel2, self._v_ft, self._filt)
-        self._k_post += (self._k_alpha, self._v_tcp_xpos, self._v_tcp_xmat, self._v_ft_xmat)
-        self._k_post += (sensor.gravity, sensor.tool_mass, sensor.tool_com, sensor.tip_offset)
-        self._k_post += (self._prev_quat,)
-        self._k_post2 = (self._state_lo, self._state_hi, self._f2_pre, self._m2_pre)
+            views = (np.zeros(3), np.zeros(9), np.zeros(3), np.zeros(9))
+            planes = (0.0, 0.0, np.zeros((2, 0)), np.zeros(0), np.zeros(0, dtype=np.intp))
+        guard = self.guard
+        kc_pre = _kernels.pre_constants(
+            ik.damping2, ik.max_step, self._cull_on, planes[0], planes[1], guard._max_qpos2,
+            guard._max_qvel2, lim.joint_lower, lim.joint_upper, planes[2], planes[3],
+        )  # fmt: skip
+        kc_post = _kernels.post_constants(
+            guard._max_qvel2, float(sensor.alpha), sensor.tool_mass, self._f2_pre,
+            self._m2_pre, n, sensor.gravity, sensor.tool_com, sensor.tip_offset,
+            self._state_lo, self._state_hi,
+        )  # fmt: skip
+        # the kernels' arguments that never change (persistent views and buffers), packed once
+        self._k_pre = (ik._v_xpos, ik._v_xmat, self._jac6, self._k_work, kc_pre, *views)
+        self._k_pre += (planes[4], self.model.geom_conaffinity)
+        self._k_post = (d.qvel, d.qpos, self._v_ft, self._filt, self._v_tcp_xpos)
+        self._k_post += (self._v_tcp_xmat, self._v_ft_xmat, self._prev_quat, self._jac6)
+        self._k_kc_post = kc_post
 
     # ------------------------------------------------------------------ state
     @property
@@ -368,19 +369,20 @@ class InsertionPhysics:
         Returns None when the kernel found an error: the caller re-runs the NumPy check that
         raises it (the same messages on both paths).
         """
-        m, d, ik, n = self.model, self.data, self.ik, self.n_joints
-        ik._v_qpos[:] = self._q_cmd
+        m, d, ik = self.model, self.data, self.ik
+        q_cmd = self._q_cmd
+        ik._v_qpos[:] = q_cmd
         mujoco.mj_kinematics(ik.model, ik.data)
-        q_new = np.empty(n)
-        code, n_off = _kernels.pre_step(
-            pose, self._k_p, *self._k_state, self._q_cmd, *self._k_pre, q_new, *self._k_pre2
-        )
-        if code == 1 or code == 2:
-            return None
-        if code == 4:
-            return self._advance(self._q_cmd)  # raises "stopped", or the state's fault
-        if code == 3 or self.stop_reason is not None:
-            return self._advance(q_new)  # records the joint-limit stop, or refuses to move
+        q_new = np.empty(self.n_joints)
+        code, n_off = _pre_step(pose, d.qpos, d.qvel, q_cmd, q_new, *self._k_pre)
+        if code:
+            if code == 1 or code == 2:
+                return None
+            if code == 4:
+                return self._advance(q_cmd)  # raises "stopped", or the state's fault
+            return self._advance(q_new)  # code 3: records the joint-limit stop
+        if self.stop_reason is not None:
+            return self._advance(q_new)  # refuses to move
         if n_off >= 0:
             self._culler.set_by_kernel(n_off)
         self._q_cmd = q_new
@@ -391,27 +393,26 @@ class InsertionPhysics:
         mujoco.mj_jacSite(m, d, self._jac6p, self._jac6r, self._tcp)
         self._poses_fresh = True
         guard = self.guard  # the fault screen, filter, wrench and observation
-        out = np.empty(31)
-        flags = _kernels.post_step(
-            guard._warn, guard._counts, *self._k_post, self._jac6, n, out, *self._k_post2
-        )
-        if flags & _kernels.GUARD:
+        out = np.empty(self._k_out_size)
+        flags = _post_step(guard._warn, guard._counts, *self._k_post, out, self._k_kc_post)
+        if flags & _GUARD:
             guard.check()  # raises SimulationFault, or clears a false alarm of the screen
+        n, oq = self.n_joints, _OUT_Q
         obs = InsertionObservation(
-            t=float(d.time - self._t0),
-            q=self._v_qpos.copy(),
-            qd=self._v_qvel.copy(),
-            tcp_pose=out[0:7],
-            tcp_velocity=out[7:13],
-            wrench=out[13:19],
-            wrench_world=out[19:25],
-            jacobian=self._jac6[:, :n].copy(),
-            insertion_depth=self._entry_z0 - float(out[2]),
-            stop_reason=self.stop_reason,
+            float(d.time - self._t0),
+            out[oq : oq + n],
+            out[oq + n : oq + 2 * n],
+            out[0:7],
+            out[7:13],
+            out[13:19],
+            out[19:25],
+            out[oq + 2 * n :].reshape(6, n),
+            self._entry_z0 - float(out[2]),
+            self.stop_reason,
         )
         self.obs = obs
         self._log.append(obs)
-        if flags & _kernels.SCREEN:
+        if flags & _SCREEN:
             reason = self.safety.violation(
                 wrench=obs.wrench, q=obs.q, qd=obs.qd, tcp=obs.tcp_pose[:3]
             )
