@@ -9,6 +9,8 @@ Contact (wrench of the environment on the tool, world frame): viscous friction a
 ``Fz = b (-vz)`` while the peg is inside (z < 0), a linear spring at the bottom
 ``Fz += k_bottom (z_bottom - z)`` below ``z_bottom = -depth``, and a centring spring
 ``Fx = -k_lat x`` inside the bore.
+
+:func:`linear_execution` builds an execution result by hand (no simulation at all).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 from asm.admittance import quat_to_matrix
 from asm.dmp import CartesianDMP
 from sim.faults import SafetyStop
+from sim.insertion.execution import ExecutionResult
 
 Q_DOWN = np.array([0.0, 1.0, 0.0, 0.0])  # 180 deg about x: tool z points down
 R_DOWN = quat_to_matrix(Q_DOWN)
@@ -122,3 +125,45 @@ class StandInSkill:
 
     def expected_wrench(self, s):
         return self._expected(s)
+
+
+def linear_execution(expected, measured, *, final_depth, pose=None, **fields) -> ExecutionResult:
+    """A hand-made execution over ``t`` in [0, 1] s: progress = ideal progress = ``t``.
+
+    Parameters
+    ----------
+    expected, measured : ndarray of shape (n, 6)
+        The reference and the measured wrench (N, N·m), one row per sample.
+    final_depth : float
+        Depth at ``t = 1`` (m); the depth grows linearly from 0.
+    pose : array-like of shape (7,), optional
+        Commanded = measured pose throughout (zeros by default); the offsets are zero.
+    **fields
+        The other :class:`ExecutionResult` fields (``target_depth`` and ``depth_reached`` at
+        least); ``tau``, ``duration`` default to 1 s, ``success`` to True, ``stop_reason`` to
+        None, ``protective_stop`` to False.
+    """
+    n = len(expected)
+    t = np.linspace(0.0, 1.0, n)
+    poses = np.tile(np.zeros(7) if pose is None else np.asarray(pose, dtype=float), (n, 1))
+    defaults = {
+        "tau": 1.0,
+        "duration": 1.0,
+        "success": True,
+        "stop_reason": None,
+        "protective_stop": False,
+    }
+    return ExecutionResult(
+        scheme="cartesian_admittance",
+        t=t,
+        progress=t,
+        ideal_progress=t,
+        expected_wrench=expected,
+        measured_wrench=measured,
+        offsets=np.zeros((n, 6)),
+        adapter_offsets=np.zeros((n, 6)),
+        pose_command=poses,
+        tcp_pose=poses,
+        depth=final_depth * t,
+        **{**defaults, **fields},
+    )

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _insertion_standin import linear_execution
 
-from sim.insertion.execution import ExecutionResult
 from sim.insertion.growth import (
     CURVE_FIELDS,
     GUARD_RMSE_N,
@@ -17,26 +17,13 @@ from sim.insertion.growth import (
 
 def _result(*, success=True, stop_reason=None, protective=False, force_error=0.1, recording=1):
     """A 5-sample execution whose force error is ``force_error`` N along x throughout."""
-    n = 5
-    t = np.linspace(0.0, 1.0, n)
-    expected = np.zeros((n, 6))
-    measured = np.zeros((n, 6))
+    expected = np.zeros((5, 6))
+    measured = np.zeros((5, 6))
     measured[:, 0] = force_error
-    z6, z7 = np.zeros((n, 6)), np.zeros((n, 7))
-    return ExecutionResult(
-        scheme="cartesian_admittance",
-        t=t,
-        progress=t,
-        ideal_progress=t,
-        expected_wrench=expected,
-        measured_wrench=measured,
-        offsets=z6,
-        adapter_offsets=z6,
-        pose_command=z7,
-        tcp_pose=z7,
-        depth=t * 0.1,
-        tau=1.0,
-        duration=1.0,
+    return linear_execution(
+        expected,
+        measured,
+        final_depth=0.1,
         target_depth=0.1,
         depth_reached=0.1,
         success=success,

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from _insertion_standin import linear_execution
 
 from sim.demos.pipeline import _result_rows
 from sim.insertion.execution import ExecutionResult
@@ -9,32 +10,14 @@ from sim.insertion.execution import ExecutionResult
 
 def _result(expected_fz: float, measured_fz: float) -> ExecutionResult:
     n = 11
-    t = np.linspace(0.0, 1.0, n)
     exp = np.zeros((n, 6))
     exp[:, 2] = expected_fz
     mes = np.zeros((n, 6))
     mes[:, 2] = measured_fz
     mes[:, 0] = 3.0  # 3 N sideways, never expected
-    pose = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (n, 1))
-    return ExecutionResult(
-        scheme="cartesian_admittance",
-        t=t,
-        progress=t,
-        ideal_progress=t,
-        expected_wrench=exp,
-        measured_wrench=mes,
-        offsets=np.zeros((n, 6)),
-        adapter_offsets=np.zeros((n, 6)),
-        pose_command=pose,
-        tcp_pose=pose,
-        depth=0.12 * t,
-        tau=0.8,
-        duration=1.0,
-        target_depth=0.13,
-        depth_reached=0.12,
-        success=True,
-        stop_reason=None,
-        protective_stop=False,
+    pose = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
+    return linear_execution(
+        exp, mes, final_depth=0.12, pose=pose, tau=0.8, target_depth=0.13, depth_reached=0.12
     )
 
 
