@@ -16,6 +16,7 @@ Contact settings follow ``shared/SIMULATION.md``: ``solref = 0.002 1``,
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import mujoco
 import numpy as np
@@ -149,6 +150,42 @@ def _rim_boxes(
     return chamfer, top
 
 
+def _add_box(
+    body: mujoco.MjsBody,
+    name: str,
+    centre: NDArray,
+    quat: NDArray,
+    half: tuple[float, float, float],
+    *,
+    friction: float,
+    rgba: list[float],
+    priority: int = 0,
+) -> None:
+    """Add one box of a fixture to ``body``.
+
+    The box collides with the peg only (``contype`` 0, ``conaffinity`` 1), with sliding
+    friction ``friction``, torsional 0.005 and rolling 1e-4 (``condim`` 4) and the solver
+    parameters :data:`SOLREF`, :data:`SOLIMP`; ``centre`` (m) and ``quat`` (w, x, y, z) in the
+    body frame, ``half`` its half sizes (m); ``priority`` as MuJoCo's geom priority.
+    """
+    body.add_geom(
+        name=name,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=list(half),
+        pos=centre.tolist(),
+        quat=quat.tolist(),
+        contype=0,
+        conaffinity=1,
+        condim=4,
+        priority=priority,
+        friction=[friction, 0.005, 0.0001],
+        solref=list(SOLREF),
+        solimp=list(SOLIMP),
+        group=HOLE_GROUP,
+        rgba=rgba,
+    )
+
+
 def _faces(spec: HoleSpec) -> list[tuple[NDArray, NDArray, float]]:
     """(inward-facing normal n pointing *out of* the bore, tangent, half width of the face)."""
     a = spec.bore_half
@@ -199,25 +236,8 @@ def add_hole(
         raise ValueError(f"pos: expected 3 finite numbers (m), got {pos!r}")
     body = spec.worldbody.add_body(name=name, pos=pos.tolist())
     a, c, t, depth = hole.bore_half, hole.chamfer, hole.wall, hole.depth
-    friction = [hole.friction, 0.005, 0.0001]
-
-    def box(gname: str, center: NDArray, quat: NDArray, half: tuple[float, float, float]):
-        g = body.add_geom(
-            name=gname,
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=list(half),
-            pos=center.tolist(),
-            quat=quat.tolist(),
-            contype=0,
-            conaffinity=1,
-            condim=4,
-            friction=friction,
-            solref=list(SOLREF),
-            solimp=list(SOLIMP),
-            group=HOLE_GROUP,
-            rgba=[0.55, 0.4, 0.25, 1.0] if hole.friction > 0.35 else [0.2, 0.5, 0.9, 1.0],
-        )
-        return g
+    rgba = [0.55, 0.4, 0.25, 1.0] if hole.friction > 0.35 else [0.2, 0.5, 0.9, 1.0]
+    box = partial(_add_box, body, friction=hole.friction, rgba=rgba)
 
     up = np.array([0.0, 0.0, 1.0])
     for i, (radial, tangent, k) in enumerate(_faces(hole)):

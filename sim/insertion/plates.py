@@ -58,6 +58,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import partial
 from typing import Any
 
 import mujoco
@@ -66,7 +67,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from sim.ik import DLSInverseKinematics
 from sim.insertion.env import InsertionEnv
-from sim.insertion.holes import HOLE_GROUP, SOLIMP, SOLREF, HoleSpec, _quat_from_axes, _rim_boxes
+from sim.insertion.holes import HoleSpec, _add_box, _quat_from_axes, _rim_boxes
 from sim.insertion.scene import PHYSICS_DT, build_insertion_model
 from sim.wrench import WrenchSensor
 
@@ -276,23 +277,7 @@ def add_plate_hole(
     a, c, t = hole.bore_half, hole.chamfer, hole.wall
     up = np.array([0.0, 0.0, 1.0])
 
-    def box(gname: str, centre: NDArray, quat: NDArray, half: tuple) -> None:
-        body.add_geom(
-            name=gname,
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=list(half),
-            pos=centre.tolist(),
-            quat=quat.tolist(),
-            contype=0,
-            conaffinity=1,
-            condim=4,
-            priority=1,
-            friction=[mu, 0.005, 0.0001],
-            solref=list(SOLREF),
-            solimp=list(SOLIMP),
-            group=HOLE_GROUP,
-            rgba=[0.75, 0.75, 0.78, 1.0],
-        )
+    box = partial(_add_box, body, friction=mu, rgba=[0.75, 0.75, 0.78, 1.0], priority=1)
 
     for i, (radial, tangent, k) in enumerate(_faces(hole)):
         q_wall = _quat_from_axes(radial, tangent, up)
