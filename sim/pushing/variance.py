@@ -13,7 +13,10 @@ default and the misplaced box with each variant of :data:`VARIANTS` (plus ``"non
 coupling) in an environment seeded ``100 + seed``; ``"mahalanobis"`` passes the
 GMR's conditional covariance (``profile.cov(s)``) instead of the standard deviations.
 ``sigma_ref`` is, per channel, the mean predicted standard deviation over the push (as in
-:mod:`sim.insertion.variance`).
+:mod:`sim.insertion.variance`). ``K1``, ``K2`` and ``mapping`` select the coupling every variant
+shares (default: Girgin and Ugur's ``J^T``, K2 = 1, K1 calibrated); on Baxter also the
+documented departure of :mod:`sim.pushing.experiment`, the damped pseudo-inverse on Fx
+alone (``K1=1.84, K2=(1, 0, 0), mapping="damped_pinv"``).
 """
 
 from __future__ import annotations
@@ -66,7 +69,15 @@ class SigmaTap:
         return self._coupling(J, F, F_des, sigma=self._std(self.s))
 
 
-def _one_push(skill: Any, env: str, K1: float, variant: str, misplaced: bool, seed: int) -> dict:
+def _one_push(
+    skill: Any,
+    env: str,
+    K1: float,
+    variant: str,
+    misplaced: bool,
+    seed: int,
+    coupling: tuple = (1.0, "transpose"),
+) -> dict:
     from asm.coupling import ForceCoupling
     from sim.pushing.demonstrator import execute_push, make_env
     from sim.pushing.tables import run_metrics
@@ -85,7 +96,8 @@ def _one_push(skill: Any, env: str, K1: float, variant: str, misplaced: bool, se
             kw = {"variance_scaling": "inverse", "sigma_ref": ref}
         elif variant in ("deadband", "mahalanobis"):
             kw = {"deadband_k": DEADBAND_K}
-        cp = ForceCoupling(K1=K1, K2=1.0, channels=ch, **kw)
+        K2, mapping = coupling
+        cp = ForceCoupling(K1=K1, K2=K2, channels=ch, mapping=mapping, **kw)
         if kw:
             tap = SigmaTap(prof, prof.cov if variant == "mahalanobis" else std, cp)
             p_fn, c_fn = tap.profile, tap.coupling
@@ -101,6 +113,7 @@ def _one_push(skill: Any, env: str, K1: float, variant: str, misplaced: bool, se
         "variant": variant,
         "condition": "misplaced" if misplaced else "default",
         "K1": float(K1),
+        "mapping": coupling[1],
         "final_pos_error_cm": 100 * m["final_pos_error_m"],
         "final_yaw_error_deg": float(np.degrees(m["final_yaw_error_rad"])),
         "slipped": bool(m["slipped"]),
@@ -108,13 +121,23 @@ def _one_push(skill: Any, env: str, K1: float, variant: str, misplaced: bool, se
     }
 
 
-def _seed_pushes(env: str, seed: int, variants: Sequence[str]) -> list[dict]:
+def _seed_pushes(
+    env: str,
+    seed: int,
+    variants: Sequence[str],
+    K1: Any = None,
+    coupling: tuple = (1.0, "transpose"),
+) -> list[dict]:
     from sim.pushing.demonstrator import build_pushing_skill
     from sim.pushing.experiment import calibrated_gain
 
     skill = build_pushing_skill(env, seed=int(seed))
-    K1 = calibrated_gain(skill, env)
-    return [_one_push(skill, env, K1, v, mis, int(seed)) for mis in (False, True) for v in variants]
+    K1 = calibrated_gain(skill, env, mapping=coupling[1]) if K1 is None else K1
+    return [
+        _one_push(skill, env, K1, v, mis, int(seed), coupling)
+        for mis in (False, True)
+        for v in variants
+    ]
 
 
 def run_pushing_variance(
@@ -123,6 +146,9 @@ def run_pushing_variance(
     env: str = "planar",
     variants: Sequence[str] = VARIANTS,
     n_jobs: int = 2,
+    K1: float | None = None,
+    K2: float | Sequence[float] = 1.0,
+    mapping: str = "transpose",
 ) -> list[dict[str, Any]]:
     """Push the default and the misplaced box with each coupling variant, one skill per seed.
 
@@ -134,12 +160,21 @@ def run_pushing_variance(
     variants : sequence of str, default=VARIANTS
     n_jobs : int, default=2
         joblib workers (one task per seed).
+    K1 : float, optional
+        Coupling gain; default :func:`sim.pushing.experiment.calibrated_gain` of each seed's
+        skill with ``mapping``.
+    K2 : float or sequence of float, default=1.0
+        Per kept channel (Fx, Fy, Mz), e.g. ``(1, 0, 0)`` for Fx alone.
+    mapping : {"transpose", "damped_pinv"}, default="transpose"
+        Girgin and Ugur's ``J^T`` or the damped pseudo-inverse (:class:`asm.coupling.
+        ForceCoupling`; on Baxter the departure of :mod:`sim.pushing.experiment`).
 
     Returns
     -------
     list of dict
         One row per (seed, condition, variant): ``final_pos_error_cm``,
-        ``final_yaw_error_deg``, ``slipped``, ``stopped``, ``K1`` (calibrated).
+        ``final_yaw_error_deg``, ``slipped``, ``stopped``, ``K1`` (calibrated or given),
+        ``mapping``.
     """
     seed_list = list(range(int(seeds))) if np.ndim(seeds) == 0 else [int(s) for s in seeds]
     if not seed_list:
@@ -149,8 +184,11 @@ def run_pushing_variance(
     for v in variants:
         if v not in VARIANTS:
             raise ValueError(f"variants: expected values from {VARIANTS}, got {v!r}")
+    from asm.coupling import ForceCoupling
     from sim.insertion.runs import run_parallel
 
-    tasks = [(env, s, tuple(variants)) for s in seed_list]
+    K2v = float(K2) if np.ndim(K2) == 0 else tuple(float(v) for v in K2)
+    ForceCoupling(K1=1.0 if K1 is None else K1, K2=K2v, mapping=mapping)  # names a bad one
+    tasks = [(env, s, tuple(variants), K1, (K2v, mapping)) for s in seed_list]
     out = run_parallel(_seed_pushes, tasks, n_jobs, True, "pushing variance")
     return [row for rows in out for row in rows]
