@@ -252,8 +252,7 @@ class ScalarInputGMR:
 
     References
     ----------
-    .. [1] H. Girgin and E. Ugur, "Towards generalizable associative skill
-           memories", §II-D, eqs. 7-9.
+    Those of :class:`GaussianMixtureRegression` (Girgin and Ugur, §II-D, eqs. 7-9).
     """
 
     def __init__(
