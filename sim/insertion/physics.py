@@ -117,11 +117,15 @@ class InsertionPhysics:
             (lim.max_torque - (cn + rn) * self._tool_mass * g) * (1.0 - 1e-9) - 1e-12,
             rn,
         )
-        # one vector for the limit check: [q, |qd|, tcp position]
-        self._state_buf = np.zeros(2 * n + 3)
-        self._sub_buf = np.zeros(2 * n + 3)
+        # the kernels' bounds of [q, |qd|, tcp position] (numba path)
         self._state_lo = np.concatenate([lim.joint_lower, np.full(n, -np.inf), lim.workspace_lower])
         self._state_hi = np.concatenate([lim.joint_upper, lim.max_joint_speed, lim.workspace_upper])
+        # the NumPy path's bounds of [q, qd, tcp position], the first 2n + 3 entries of the
+        # observation's buffer [q, qd, tcp pose] (|qd| > v  <=>  qd > v or qd < -v, exactly)
+        self._x_lo = np.concatenate([lim.joint_lower, -lim.max_joint_speed, lim.workspace_lower])
+        self._x_hi = np.concatenate([lim.joint_upper, lim.max_joint_speed, lim.workspace_upper])
+        self._x_len = 2 * n + 3
+        self._x_last = np.zeros(2 * n + 3)  # [q, qd, tcp position] of the last observation
         # conservative pre-filter of the wrench limits on |F|^2, |M|^2 (the authoritative
         # test is SafetyLimits.violation, run whenever the pre-filter fires)
         self._f2_pre = lim.max_force**2 * (1.0 - 1e-6)
@@ -276,19 +280,9 @@ class InsertionPhysics:
         if self.stop_reason is not None:
             raise SafetyStop(f"robot is stopped ({self.stop_reason}); call reset()", self.t)
         self.guard.check_before_step()
-        lim = self.safety
         for v, lo_i, hi_i in zip(q_new.tolist(), self._lo_list, self._hi_list, strict=True):
             if v < lo_i or v > hi_i:
-                break
-        else:
-            v = None
-        if v is not None:
-            lo, hi = lim.joint_lower, lim.joint_upper
-            i = int(np.flatnonzero((q_new < lo) | (q_new > hi))[0])
-            self._stop(
-                f"commanded {self.joint_names[i]} = {q_new[i]:.4f} rad outside the joint limits "
-                f"[{lo[i]:.4f}, {hi[i]:.4f}] rad"
-            )
+                self._stop_command(q_new)
         q_prev = self._q_cmd
         self._q_cmd = q_new
         if self._n_sub == 1:  # fast path (1 kHz control): the tick-level checks below cover it
@@ -303,8 +297,31 @@ class InsertionPhysics:
             self._substeps(q_prev, q_new)
         obs = self._observe()
         self._log.append(obs)
-        self._check_tick(obs)
+        # the limits on the observation that ends the period: a conservative screen, then
+        # the exact test (SafetyLimits.violation)
+        x = self._x_last
+        f2, m2 = self.wrench_sensor.fm2
+        if (
+            f2 > self._f2_pre
+            or m2 > self._m2_pre
+            or _count_nonzero(x < self._x_lo)
+            or _count_nonzero(x > self._x_hi)
+        ):
+            reason = self.safety.violation(
+                wrench=obs.wrench, q=obs.q, qd=obs.qd, tcp=obs.tcp_pose[:3]
+            )
+            if reason is not None:
+                self._stop(reason)
         return obs
+
+    def _stop_command(self, q_new: NDArray) -> None:
+        """Stop for a joint command outside the joint limits (raises SafetyStop)."""
+        lo, hi = self.safety.joint_lower, self.safety.joint_upper
+        i = int(np.flatnonzero((q_new < lo) | (q_new > hi))[0])
+        self._stop(
+            f"commanded {self.joint_names[i]} = {q_new[i]:.4f} rad outside the joint limits "
+            f"[{lo[i]:.4f}, {hi[i]:.4f}] rad"
+        )
 
     def _substeps(self, q_prev: NDArray, q_new: NDArray) -> None:
         """Run the physics steps of a period below 1 kHz, every limit checked in each."""
@@ -315,53 +332,40 @@ class InsertionPhysics:
         lim = self.safety
         fpre = self._force_prefilter**2
         tq_bound, r_tip = self._torque_prefilter
-        x, lo, hi = self._sub_buf, self._state_lo, self._state_hi
-        xq, xv, xp = x[:n], x[n : 2 * n], x[2 * n :]
+        jl, ju, vmax = self._x_lo[:n], self._x_hi[:n], self._x_hi[n : 2 * n]
+        vmin, wl, wu = self._x_lo[n : 2 * n], self._x_lo[2 * n :], self._x_hi[2 * n :]
+        # the interpolated targets of every sub-step, q_prev + (k + 1) dq
         dq = (q_new - q_prev) / n_sub
+        targets = np.arange(1.0, n_sub + 1.0)[:, None] * dq
+        targets += q_prev
+        cull = self._culler.update if self._cull_on else None
+        check, update, f, tq = self.guard.check, self._ft_update, filt[:3], filt[3:]
         for k in range(n_sub):
-            ctrl[:n] = q_prev + (k + 1) * dq
-            if self._cull_on:
-                self._culler.update(self._poses_fresh)
+            ctrl[:n] = targets[k]
+            if cull is not None:
+                cull(self._poses_fresh)
             mujoco.mj_step(m, d)
             self._poses_fresh = False
-            self.guard.check()
-            self._ft_update(ft)
-            f = filt[:3]
-            tq = filt[3:]
-            f2 = float(f @ f)
-            if f2 > fpre or math.sqrt(float(tq @ tq)) + r_tip * math.sqrt(f2) > tq_bound:
+            check()
+            update(ft)
+            f2 = float(f.dot(f))
+            if f2 > fpre or math.sqrt(float(tq.dot(tq))) + r_tip * math.sqrt(f2) > tq_bound:
                 w, _ = self._compensate(self._v_ft_xmat, filt)
                 reason = lim.violation(wrench=w)
                 if reason is not None:
                     self._stop(reason)
             # joints and the tool centre point (its pose of this step's start, from mj_step)
-            xq[:] = vq
-            np.abs(vv, out=xv)
-            xp[:] = tcp
-            if _count_nonzero(x < lo) or _count_nonzero(x > hi):
-                reason = lim.violation(q=xq, qd=vv, tcp=xp)
+            if (
+                _count_nonzero(vq < jl)
+                or _count_nonzero(vq > ju)
+                or _count_nonzero(vv > vmax)
+                or _count_nonzero(vv < vmin)
+                or _count_nonzero(tcp < wl)
+                or _count_nonzero(tcp > wu)
+            ):
+                reason = lim.violation(q=vq, qd=vv, tcp=tcp)
                 if reason is not None:
                     self._stop(reason)
-
-    def _check_tick(self, obs: InsertionObservation) -> None:
-        """Check the limits on the observation that ends a control period."""
-        n = self.n_joints
-        x = self._state_buf
-        x[:n] = obs.q
-        np.abs(obs.qd, out=x[n : 2 * n])
-        x[2 * n :] = obs.tcp_pose[:3]
-        f2, m2 = self.wrench_sensor.fm2
-        if (
-            f2 > self._f2_pre
-            or m2 > self._m2_pre
-            or _count_nonzero(x < self._state_lo)
-            or _count_nonzero(x > self._state_hi)
-        ):
-            reason = self.safety.violation(
-                wrench=obs.wrench, q=obs.q, qd=obs.qd, tcp=obs.tcp_pose[:3]
-            )
-            if reason is not None:
-                self._stop(reason)
 
     def _advance_compiled(self, pose: NDArray) -> InsertionObservation | None:
         """One control period towards a pose with the numba kernels (1 kHz).
@@ -428,29 +432,32 @@ class InsertionPhysics:
         mujoco.mj_comPos(m, d)
         mujoco.mj_jacSite(m, d, self._jac6p, self._jac6r, self._tcp)
         jac = self._jac6[:, :n].copy()
-        qd = self._v_qvel.copy()
-        pose = np.empty(7)
+        # one buffer [q (n), qd (n), tcp pose (7)]: its first 2n + 3 entries are screened
+        buf = np.empty(2 * n + 7)
+        q, qd, pose = buf[:n], buf[n : 2 * n], buf[2 * n :]
+        q[:] = self._v_qpos
+        qd[:] = self._v_qvel
         pose[:3] = self._v_tcp_xpos
+        self._x_last = buf[: self._x_len]
         quat = self._quat
         mujoco.mju_mat2Quat(quat, self._v_tcp_xmat)
         qw, qx, qy, qz = quat.tolist()
         pw, px, py, pz = self._prev_quat.tolist()
         if qw * pw + qx * px + qy * py + qz * pz < 0.0:  # keep the hemisphere
             qw, qx, qy, qz = -qw, -qx, -qy, -qz
-        pose[3:] = (qw, qx, qy, qz)
-        self._prev_quat[:] = pose[3:]
+        pose[3:] = self._prev_quat[:] = (qw, qx, qy, qz)
         w, ww = self._compensate(self._v_ft_xmat, self._filt)
         obs = InsertionObservation(
-            t=float(d.time - self._t0),
-            q=self._v_qpos.copy(),
-            qd=qd,
-            tcp_pose=pose,
-            tcp_velocity=jac @ qd,
-            wrench=w,
-            wrench_world=ww,
-            jacobian=jac,
-            insertion_depth=self._entry_z0 - float(pose[2]),
-            stop_reason=self.stop_reason,
+            float(d.time - self._t0),
+            q,
+            qd,
+            pose,
+            jac.dot(qd),
+            w,
+            ww,
+            jac,
+            self._entry_z0 - float(pose[2]),
+            self.stop_reason,
         )
         self.obs = obs
         return obs
