@@ -347,20 +347,9 @@ def _ilc_figure(out: Path, ilc_results) -> Path | None:
             lw=1.4,
             label="reference: generalized (LWR) Fz",
         )
-        ax.plot(
-            first.t,
-            first.measured_wrench[:, 2],
-            color="#9ecae1",
-            lw=1.0,
-            label="measured, repetition 1",
-        )
-        ax.plot(
-            last.t,
-            last.measured_wrench[:, 2],
-            color="#08306b",
-            lw=1.0,
-            label=f"measured, repetition {last.info['repetition']}",
-        )
+        for run, colour in ((first, "#9ecae1"), (last, "#08306b")):  # light: first, dark: last
+            label = f"measured, repetition {run.info['repetition']}"
+            ax.plot(run.t, run.measured_wrench[:, 2], color=colour, lw=1.0, label=label)
         ax.set_xlabel("t (s)")
         ax.set_ylabel("Fz (N)")
         ax.grid(alpha=0.3)
