@@ -20,6 +20,8 @@ import numpy as np
 
 __all__ = ["ContactCuller"]
 
+_add_reduce = np.add.reduce  # ndarray.sum without the Python-level wrapper
+
 
 class ContactCuller:
     """Switch off collision checks with hole segments the peg cannot touch.
@@ -148,7 +150,7 @@ class ContactCuller:
             Write the mask even if it did not change.
         """
         px, py, pz = self._v_peg_xpos.tolist()
-        ax, ay, az = self._v_peg_xmat[2::3].tolist()  # the peg's axis (geom z) in the world
+        _, _, ax, _, _, ay, _, _, az = self._v_peg_xmat.tolist()  # the peg's axis (geom z)
         hx, hy, hz = self._v_hole_xpos.tolist()
         r0, r1, _, r3, r4, _, r6, r7, _ = self._v_hole_xmat.tolist()
         h = self.peg_half
@@ -158,7 +160,7 @@ class ContactCuller:
         ex0, ey0, ex1, ey1 = cx + dx, cy + dy, cx - dx, cy - dy  # the axis' end points
         tol = self.tolerance
         if not fresh:
-            tol += self.lag * float(np.abs(self.data.qvel).sum())
+            tol += self.lag * float(_add_reduce(np.abs(self.data.qvel)))  # sum |qvel|
         # both ends closer to the axis than every plane: nothing to check (the peg in the bore)
         lim = self.min_reach - tol
         if lim > 0.0 and ex0 * ex0 + ey0 * ey0 < lim * lim and ex1 * ex1 + ey1 * ey1 < lim * lim:

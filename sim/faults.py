@@ -97,7 +97,7 @@ class PhysicsGuard:
         into ``data`` by the user in between can fail.
         """
         qp, qv = self._qpos, self._qvel
-        if float(qp @ qp) <= self._max_qpos2 and float(qv @ qv) <= self._max_qvel2:
+        if qp.dot(qp) <= self._max_qpos2 and qv.dot(qv) <= self._max_qvel2:
             return
         t = float(self.data.time)
         for name, v, bound in (("qpos", qp, MAX_STATE), ("qvel", qv, self.max_abs_qvel)):
@@ -122,7 +122,7 @@ class PhysicsGuard:
         # positions (an overflow only sends it to the full test)
         if self._warn.tobytes() == self._count_bytes:
             qv, qp = self._qvel, self._qpos
-            if float(qv @ qv) <= self._max_qvel2 and math.isfinite(float(qp @ qp)):
+            if qv.dot(qv) <= self._max_qvel2 and math.isfinite(qp.dot(qp)):
                 return
         counts = self._read()
         fired = np.flatnonzero(counts > self._counts)

@@ -370,7 +370,7 @@ class DLSInverseKinematics:
         y = self._y
         mujoco.mju_cholSolve(y, a, err)
         dq = jt @ y
-        if float(dq @ dq) > self._max_step2:  # cheap test before the max
+        if dq.dot(dq) > self._max_step2:  # cheap test before the max
             big = float(np.abs(dq).max())
             if big > self.max_step:
                 dq *= self.max_step / big

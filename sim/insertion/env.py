@@ -294,16 +294,14 @@ class InsertionEnv(InsertionPhysics):
             raise ValueError(f"pose_target: expected shape (7,) [x,y,z,qw,qx,qy,qz], got {p.shape}")
         if not math.isfinite(float(_add_reduce(p))):  # NaN and +-inf propagate into the sum
             raise ValueError(f"pose_target: expected finite values, got non-finite {p.tolist()}")
-        if (
-            not (abs(p[0]) <= MAX_POSITION and abs(p[1]) <= MAX_POSITION)
-            or abs(p[2]) > MAX_POSITION
-        ):
+        x, y, z = p.tolist()[:3]
+        if not (abs(x) <= MAX_POSITION and abs(y) <= MAX_POSITION) or abs(z) > MAX_POSITION:
             raise ValueError(
                 f"pose_target: expected a position within {MAX_POSITION:g} m of the robot base "
                 f"along each axis, got {p[:3].tolist()} m"
             )
         q = p[3:]
-        n2 = float(q @ q)
+        n2 = float(q.dot(q))
         if abs(n2 - 1.0) > 2e-3:
             raise ValueError(
                 f"pose_target: quaternion must have unit norm, got norm {math.sqrt(n2):.6f}"
@@ -416,7 +414,8 @@ class InsertionEnv(InsertionPhysics):
             A physics blow-up or a state in ``env.data`` that cannot be stepped; latched:
             every further step raises it until :meth:`reset`.
         """
-        self._refuse_if_faulted()
+        if self._fault is not None:
+            self._refuse_if_faulted()
         try:
             if self.compiled:  # the numba kernels (same order of operations and checks)
                 pose = pose_target
