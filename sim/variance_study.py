@@ -59,7 +59,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["mean_interval", "run_variance_comparison", "summarize_variance"]
+__all__ = ["mean_interval", "run_variance_comparison", "save_seed_figure", "summarize_variance"]
 
 _METRICS = {
     "insertion": ("force_rmse_N", "relative_duration"),
@@ -96,6 +96,30 @@ def mean_interval(values: Sequence[float], level: float = 0.95) -> tuple[float, 
         return m, m, m
     half = float(stats.t.ppf(0.5 + level / 2, a.size - 1) * a.std(ddof=1) / math.sqrt(a.size))
     return m, m - half, m + half
+
+
+def save_seed_figure(fig: Any, title: str, summary: list[dict[str, Any]], path: Path | None) -> Any:
+    """Title a figure of per-seed statistics and save it (120 dpi) at ``path`` unless None.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    title : str
+        Its title; ``{n}`` stands for the number of seeds (``summary[0]["n_seeds"]``, 0 for
+        an empty summary).
+    summary : list of dict
+        The rows the figure draws.
+    path : path or None
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``fig``.
+    """
+    fig.suptitle(title.format(n=summary[0]["n_seeds"] if summary else 0))
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig
 
 
 def summarize_variance(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -168,11 +192,8 @@ def plot_variance(summary: list[dict[str, Any]], path: Path | None = None) -> An
         ax.set_xticks(x, [r["variant"] for r in sel], rotation=30)
         ax.set_title(title, fontsize=9)
         ax.grid(axis="y", alpha=0.3)
-    n = summary[0]["n_seeds"] if summary else 0
-    fig.suptitle(f"constant vs variance-aware gains, mean and 95 % interval over {n} seeds")
-    if path is not None:
-        fig.savefig(path, dpi=120)
-    return fig
+    title = "constant vs variance-aware gains, mean and 95 % interval over {n} seeds"
+    return save_seed_figure(fig, title, summary, path)
 
 
 def run_variance_comparison(

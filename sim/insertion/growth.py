@@ -255,6 +255,8 @@ def plot_growth(summary: list[dict[str, Any]], path: Path | None = None) -> Any:
     """Learning curve: held-out prediction RMSE and execution RMSE against the step."""
     from matplotlib.figure import Figure
 
+    from sim.variance_study import save_seed_figure
+
     fig = Figure(figsize=(9.6, 3.4), layout="constrained")
     axes = fig.subplots(1, 3)
     x = np.array([r["step"] for r in summary])
@@ -273,11 +275,8 @@ def plot_growth(summary: list[dict[str, Any]], path: Path | None = None) -> Any:
         ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
-    n = summary[0]["n_seeds"] if summary else 0
-    fig.suptitle(f"library growing with its executions, LWR-4 round peg, {n} seeds")
-    if path is not None:
-        fig.savefig(path, dpi=120)
-    return fig
+    title = "library growing with its executions, LWR-4 round peg, {n} seeds"
+    return save_seed_figure(fig, title, summary, path)
 
 
 def run_growth(

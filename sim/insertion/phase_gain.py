@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from sim.insertion.experiment import ExperimentConfig, _fit_models, _record_library
+from sim.insertion.figures import save_figure
 
 __all__ = ["DEFAULT_GAINS", "summarize_phase_gain", "sweep_phase_gain"]
 
@@ -118,10 +119,7 @@ def _figure(summary: list[dict[str, Any]], path: Path) -> Path:
     b.set(xscale="log", xlabel="phase-stopping gain alpha_s (1/N)", ylabel="duration ratio")
     b.legend()
     fig.suptitle("Kramberger et al. 2016, Figs. 8, 10: phase stopping over its gain (mean ± std)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=120)
 
 
 def sweep_phase_gain(
