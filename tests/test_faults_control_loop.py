@@ -480,6 +480,7 @@ def test_admittance_step_rejects_a_bad_period(dt):
         ({"n_basis": 2.5}, "n_basis"),
         ({"n_basis": math.nan}, "n_basis"),
         ({"gain": 2.0}, "gain"),
+        ({"gain": 2.5}, "gain"),
         ({"gain": 1e300}, "gain"),
         ({"gain": math.nan}, "gain"),
         ({"forgetting": 1.0}, "forgetting"),

@@ -102,20 +102,8 @@ def test_persistence_round_trip(tmp_path):
     assert back.n_updates_ == 1 and back.gain == 0.5
 
 
-@pytest.mark.parametrize(
-    ("kwargs", "match"),
-    [
-        ({"n_basis": 1}, "n_basis"),
-        ({"gain": 2.5}, "gain"),
-        ({"forgetting": 1.0}, "forgetting"),
-        ({"n_dims": 0}, "n_dims"),
-        ({"width": 0}, "width"),
-        ({"ridge": -1}, "ridge"),
-    ],
-)
-def test_bad_parameters(kwargs, match):
-    with pytest.raises(ValueError, match=match):
-        IterativeOffsetLearner(**kwargs)
+# The rejected constructor arguments: tests/test_faults_control_loop.py
+# (test_learner_rejects_bad_parameters).
 
 
 def test_bad_update_input():
