@@ -27,6 +27,17 @@ def drawn(monkeypatch):
         close(fig)
 
 
+@pytest.fixture
+def runs():
+    """Two hand-made executions at 13 cm (LWR-4, round peg): the LWR and the nearest method."""
+    out = []
+    for m, fz in (("lwr", -10.0), ("nearest", -14.0)):
+        r = _result(fz, -6.0)
+        r.info = {"robot": "lwr4", "peg": "round", "method": m, "depth": 0.13}
+        out.append(r)
+    return out
+
+
 def _labels(fig):
     return [line.get_label() for ax in fig.axes for line in ax.get_lines()]
 
@@ -67,12 +78,7 @@ def test_demo_figures(drawn, tmp_path):
     assert "ideal (no phase stopping)" in labels
 
 
-def test_every_dashed_line_of_the_overview_has_a_label(drawn, tmp_path):
-    runs = []
-    for m, fz in (("lwr", -10.0), ("nearest", -14.0)):
-        r = _result(fz, -6.0)
-        r.info = {"robot": "lwr4", "peg": "round", "method": m, "depth": 0.13}
-        runs.append(r)
+def test_every_dashed_line_of_the_overview_has_a_label(drawn, runs, tmp_path):
     figures._overview(tmp_path, runs)
     (fig,) = drawn
     for ax in fig.axes:
@@ -83,12 +89,7 @@ def test_every_dashed_line_of_the_overview_has_a_label(drawn, tmp_path):
     assert bars == {matplotlib.colors.to_hex(figures.COLORS[m]) for m in ("lwr", "nearest")}
 
 
-def test_execution_panels_show_torques_too(drawn, tmp_path):
-    runs = []
-    for m, fz in (("lwr", -10.0), ("nearest", -14.0)):
-        r = _result(fz, -6.0)
-        r.info = {"robot": "lwr4", "peg": "round", "method": m, "depth": 0.13}
-        runs.append(r)
+def test_execution_panels_show_torques_too(drawn, runs, tmp_path):
     figures._execution_panels(tmp_path, "lwr4", "round", 0.13, runs, None)
     wrench, phase = drawn
     assert len(phase.axes[0].texts) == 0  # progress 0.2 behind the ideal (tau 0.8): no overlap note
