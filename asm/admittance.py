@@ -61,6 +61,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 
+from asm import _control_kernels as _ck
 from asm._checks import check_scalar
 from asm.coupling import check_variance_options, variance_shaped_error
 from asm.quaternion import qexp_rotvec, qmatrix, qmul4
@@ -164,14 +165,35 @@ def apply_offsets(pose: ArrayLike, dp: ArrayLike, drot: ArrayLike) -> NDArray[np
     -------
     ndarray of shape (7,)
         ``[p + dp, quat_exp(drot) * q]`` with the quaternion renormalised.
-    """
-    x, y, z, bw, bx, by, bz = (float(v) for v in pose)
-    dx, dy, dz = (float(v) for v in dp)
-    rx, ry, rz = (float(v) for v in drot)
-    qw, qx, qy, qz = qmul4(*qexp_rotvec(rx, ry, rz), bw, bx, by, bz)
-    n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-    return np.array([x + dx, y + dy, z + dz, qw / n, qx / n, qy / n, qz / n])
 
+    Raises
+    ------
+    ValueError
+        If an argument does not have its shape (the message names it).
+
+    Notes
+    -----
+    Computed by :func:`asm._control_kernels.apply_offsets` (compiled with numba when
+    installed).
+    """
+    p = _vector(pose, "pose", 7)
+    out = np.empty(7)
+    _ck.apply_offsets(p, _vector(dp, "dp", 3), _vector(drot, "drot", 3), out)
+    return out
+
+
+def _vector(a: ArrayLike, name: str, n: int) -> NDArray[np.float64]:
+    """Return ``a`` as a C-contiguous float64 array of shape (n,) (ValueError naming it)."""
+    try:
+        v = np.ascontiguousarray(a, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected {n} real numbers, got {a!r}") from exc
+    if v.shape != (n,):
+        raise ValueError(f"{name}: expected shape ({n},), got {v.shape}")
+    return v
+
+
+_EYE3 = np.eye(3)  # R=None (writable: numba types read-only arrays apart)
 
 #: Largest accepted admittance gain (stiffness, damping, mass, integral gain), SI units.
 GAIN_MAX = 1e9
@@ -333,44 +355,49 @@ class AdmittanceAdapter:
     # ---------------------------------------------------------------------------------------
     def reset(self) -> None:
         """Zero the offsets and their velocities."""
-        # the state is kept as Python floats (the law is per axis, element-wise); the fitted
-        # attributes below are read-only array views of it
-        self._x = [0.0] * 6  # spring-damper part of the offset
-        self._v = [0.0] * 6
-        self._i = [0.0] * 6  # integral part
-        self._total = [0.0] * 6
+        # rows: spring-damper part of the offset, its velocity, integral part, total offset
+        # (the state of :func:`asm._control_kernels.admittance_step`); the attributes below
+        # are read-only copies of it
+        self._st = np.zeros((4, 6))
         self.n_saturated_ = 0
+
+    # views of the state rows (for inspection; the kernel writes ``_st``)
+    _x = property(lambda self: self._st[0])
+    _v = property(lambda self: self._st[1])
+    _i = property(lambda self: self._st[2])
+    _total = property(lambda self: self._st[3])
 
     @property
     def offset_(self) -> NDArray[np.float64]:
         """Current offsets ``[dp (m), drot (rad)]``, shape (6,)."""
-        return np.array(self._total)
+        return self._st[3].copy()
 
     @property
     def velocity_(self) -> NDArray[np.float64]:
         """Time derivatives of the offsets (m/s, rad/s), shape (6,)."""
-        return np.array(self._v)
+        return self._st[1].copy()
 
     @property
     def integral_(self) -> NDArray[np.float64]:
         """The integral part of :attr:`offset_`, shape (6,)."""
-        return np.array(self._i)
+        return self._st[2].copy()
 
     def time_constant(self) -> NDArray[np.float64]:
         """First-order time constants ``d / k`` (s) per axis (inf where ``k = 0``)."""
         with np.errstate(divide="ignore"):
             return np.where(self.k > 0, self.d / np.where(self.k > 0, self.k, 1.0), np.inf)
 
-    def _discrete(self, dt: float) -> tuple[NDArray, ...]:
+    def _discrete(self, dt: float) -> NDArray[np.float64]:
+        """Return the discretisation over ``dt`` (cached), shape (8, 6).
+
+        Rows ``a00, a01, a10, a11, b0, b1`` of ``[Ad Bd]`` per axis, the first-order flag
+        (1 where the mass is 0) and ``k_I dt``: the ``coef`` of
+        :func:`asm._control_kernels.admittance_step`.
+        """
         got = self._cache.get(dt)
         if got is not None:
             return got
-        a00 = np.zeros(6)
-        a01 = np.zeros(6)
-        a10 = np.zeros(6)
-        a11 = np.zeros(6)
-        b0 = np.zeros(6)
-        b1 = np.zeros(6)
+        coef = np.zeros((8, 6))
         for i in range(6):
             m, d, k = self.m[i], self.d[i], self.k[i]
             if m > 0:
@@ -380,27 +407,25 @@ class AdmittanceAdapter:
                 M[1, 1] = -d / m
                 M[1, 2] = 1.0 / m
                 E = expm(M * dt)  # finite for the gain bounds (checked below)
-                a00[i], a01[i], a10[i], a11[i] = E[0, 0], E[0, 1], E[1, 0], E[1, 1]
-                b0[i], b1[i] = E[0, 2], E[1, 2]
+                coef[:6, i] = E[0, 0], E[0, 1], E[1, 0], E[1, 1], E[0, 2], E[1, 2]
             else:
                 # first order: d x' = -k x + e; x' is reported as the finite difference
                 if k > 0:
                     a = -k / d
-                    a00[i] = np.exp(a * dt)
-                    b0[i] = (a00[i] - 1.0) / a / d
+                    coef[0, i] = np.exp(a * dt)
+                    coef[4, i] = (coef[0, i] - 1.0) / a / d
                 else:
-                    a00[i] = 1.0
-                    b0[i] = dt / d
-        first = (self.m == 0).tolist()
-        kidt = (self.ki * dt).tolist()
-        if not all(np.isfinite(a).all() for a in (a00, a01, a10, a11, b0, b1)):
+                    coef[0, i] = 1.0
+                    coef[4, i] = dt / d
+        coef[6] = self.m == 0
+        coef[7] = self.ki * dt
+        if not np.isfinite(coef).all():
             raise ValueError(
                 f"dt: the admittance law with these gains has no finite discretisation over "
                 f"dt = {dt!r} s (mass, damping and stiffness too far apart)"
             )
-        got = (*(a.tolist() for a in (a00, a01, a10, a11, b0, b1)), first, kidt)
-        self._cache[dt] = got
-        return got
+        self._cache[dt] = coef
+        return coef
 
     def step(
         self,
@@ -437,60 +462,28 @@ class AdmittanceAdapter:
         """
         if type(dt) is not float or not 0.0 < dt <= DT_MAX:  # NaN fails the comparison
             dt = check_scalar(dt, "dt", high=DT_MAX, unit="s")
-        ef = np.asarray(e_force, dtype=np.float64)
-        et = np.asarray(e_torque, dtype=np.float64)
+        ef = np.ascontiguousarray(e_force, dtype=np.float64)
+        et = np.ascontiguousarray(e_torque, dtype=np.float64)
         if ef.shape != (3,) or et.shape != (3,):
             raise ValueError(
                 f"e_force, e_torque: expected shape (3,), got {ef.shape} and {et.shape}"
             )
         if self._shaped:
             ef, et = self._shape(ef, et, sigma)
-        if R is not None:
-            Rm = R if type(R) is np.ndarray and R.shape == (3, 3) else _rotation(R)
-            e = (Rm @ ef).tolist() + (Rm @ et).tolist()
+        if R is None:
+            Rm = _EYE3
+        elif type(R) is np.ndarray and R.shape == (3, 3):
+            Rm = np.ascontiguousarray(R, dtype=np.float64)
         else:
-            e = ef.tolist() + et.tolist()
-        if not all(map(math.isfinite, e)):
+            Rm = np.ascontiguousarray(_rotation(R))
+        coef = self._discrete(float(dt))
+        n = _ck.admittance_step(self._st, coef, Rm, ef, et, self.sign, float(dt), self.max_offset)
+        if n < 0:  # nothing changed
             if R is not None:
                 _rotation(R)  # a non-finite rotation matrix is named as such
             raise ValueError("e_force, e_torque: expected finite errors")
-        sign = self.sign
-        e = [sign * v for v in e]
-        a00, a01, a10, a11, b0, b1, first, kidt = self._discrete(float(dt))
-        x, v = self._x, self._v
-        # per axis, in the same floating-point order as the array form
-        # new_x = a00 x + a01 v + b0 e, new_v = a10 x + a11 v + b1 e, integ = i + (ki dt) e
-        new_x = [
-            p * xj + q * vj + r * ej
-            for p, q, r, xj, vj, ej in zip(a00, a01, b0, x, v, e, strict=True)
-        ]
-        new_v = [
-            (nj - xj) / dt if fj else p * xj + q * vj + r * ej
-            for p, q, r, xj, vj, ej, nj, fj in zip(a10, a11, b1, x, v, e, new_x, first, strict=True)
-        ]
-        integ = [ij + k * ej for ij, k, ej in zip(self._i, kidt, e, strict=True)]
-        total = [a + b for a, b in zip(new_x, integ, strict=True)]
-        # saturation (a physical command bound), counted, never silent; both parts are
-        # scaled, so the integral part cannot wind up beyond the bound
-        for lo, bound in ((0, self.max_offset), (3, 10.0 * self.max_offset)):
-            t0, t1, t2 = total[lo : lo + 3]
-            if t0 * t0 + t1 * t1 + t2 * t2 <= bound * bound * (1.0 - 1e-9):
-                continue  # clearly inside (the exact norm below is only needed near the bound)
-            seg = np.array(total[lo : lo + 3])
-            n = math.sqrt(float(seg @ seg))
-            if n > bound:
-                f = bound / n
-                for j in range(lo, lo + 3):
-                    total[j] *= f
-                    new_x[j] *= f
-                    integ[j] *= f
-                    new_v[j] = 0.0
-                self.n_saturated_ += 1
-        self._x = new_x
-        self._i = integ
-        self._total = total
-        self._v = new_v
-        return np.array(total[:3]), np.array(total[3:])
+        self.n_saturated_ += n
+        return self._st[3, :3].copy(), self._st[3, 3:].copy()
 
     def _shape(
         self, ef: NDArray[np.float64], et: NDArray[np.float64], sigma: ArrayLike | None
@@ -505,7 +498,7 @@ class AdmittanceAdapter:
             sigma_ref=self.sigma_ref,
             deadband_k=self.deadband_k,
         )
-        return e[:3], e[3:]
+        return np.ascontiguousarray(e[:3]), np.ascontiguousarray(e[3:])
 
     def __repr__(self) -> str:
         """Return the constructor call with the current parameters."""

@@ -42,6 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from sklearn.utils.validation import check_is_fitted
 
+from asm import _control_kernels as _ck
 from asm._profile_base import (
     ProfileFn,
     ProfileRegressorBase,
@@ -214,7 +215,9 @@ def rbf_profile(
     callable
         ``p(s)``: scalar ``s`` -> ``(n_channels,)``, array ``(m,)`` -> ``(m, n_channels)``.
         ``s`` outside ``[0, 1]``, NaN, inf or complex raises a ``ValueError`` naming ``s``
-        (one comparison per scalar call; see :mod:`asm._profile_base`).
+        (one comparison per scalar call; see :mod:`asm._profile_base`). A scalar is
+        evaluated by :func:`asm._control_kernels.rbf_profile_at` (compiled with numba when
+        installed), an array by matrix products.
 
     References
     ----------
@@ -230,23 +233,15 @@ def rbf_profile(
     # -h (x - c)^2 = [x^2, x, 1] @ Q: the exponents of many s values by one matrix product
     Q = np.ascontiguousarray(np.vstack([-widths, 2.0 * widths * centres, -widths * centres**2]))
     nalpha = -float(alpha_x)
-    m_exp = math.exp
     np_exp = np.exp
-    np_dot = np.dot
     np_max = np.maximum
 
     def p(s: Any) -> NDArray[np.float64]:
         if isinstance(s, float | int):
             if not 0.0 <= s <= 1.0:  # False for NaN too
                 raise progress_error(s)
-            x = m_exp(nalpha * s)
-            d = c - x  # fresh array: the in-place steps below allocate nothing more
-            d *= d
-            d *= nh
-            np_exp(d, out=d)
-            out = np_dot(d, VA)
-            r = out[:n_ch]
-            r *= x / float(out[n_ch])
+            r = np.empty(n_ch)
+            _ck.rbf_profile_at(float(s), nalpha, c, nh, VA, r)
             return r
         s = progress_array(s)
         x = np_exp(nalpha * s)

@@ -13,9 +13,10 @@ Conventions
 - ``q`` and ``-q`` are the same orientation; :func:`make_continuous` picks signs so that
   consecutive samples of a sequence lie in the same hemisphere.
 - The scalar fast paths at the end (``qmul4``, ``qconj4``, ``rotvec4``, ``rotation_error4``,
-  ``qexp_rotvec``, ``qrotate4``, ``qmatrix``) take and return Python floats for the 1 kHz
-  control loop (DMP step, admittance law, IK helpers); offline batch work may equally use
-  :class:`scipy.spatial.transform.Rotation`.
+  ``qexp_rotvec``, ``qrotate4``, ``qmatrix9``, ``qmatrix``) take and return Python floats for
+  the 1 kHz control loop (DMP step, admittance law, IK helpers); the compiled kernels of
+  :mod:`asm._control_kernels` compile the scalar ones with numba and call them; offline batch
+  work may equally use :class:`scipy.spatial.transform.Rotation`.
 
 References
 ----------
@@ -385,13 +386,24 @@ def qrotate4(
     return w * n, x * n, y * n, z * n
 
 
-def qmatrix(q: ArrayLike) -> NDArray[np.float64]:
-    """Rotation matrix (3, 3) of the unit quaternion ``q = (w, x, y, z)``."""
-    w, x, y, z = (float(v) for v in q)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
+def qmatrix9(
+    w: float, x: float, y: float, z: float
+) -> tuple[float, float, float, float, float, float, float, float, float]:
+    """Rotation matrix of the unit quaternion ``(w, x, y, z)`` as 9 floats, row-major."""
+    return (
+        1 - 2 * (y * y + z * z),
+        2 * (x * y - w * z),
+        2 * (x * z + w * y),
+        2 * (x * y + w * z),
+        1 - 2 * (x * x + z * z),
+        2 * (y * z - w * x),
+        2 * (x * z - w * y),
+        2 * (y * z + w * x),
+        1 - 2 * (x * x + y * y),
     )
+
+
+def qmatrix(q: ArrayLike) -> NDArray[np.float64]:
+    """Rotation matrix (3, 3) of the unit quaternion ``q = (w, x, y, z)`` (:func:`qmatrix9`)."""
+    w, x, y, z = (float(v) for v in q)
+    return np.array(qmatrix9(w, x, y, z)).reshape(3, 3)

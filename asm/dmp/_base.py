@@ -359,6 +359,15 @@ class _BaseDMP(BaseEstimator):
         Kramberger et al. 2016, Appendix, eqs. 16-18; Girgin and Ugur, §II-B, eq. 6; Ude et
         al. 2014 (orientation).
         """
+        r, P, k, inv, fac = self._prepare(dt, coupling, phase_error, slowdown)
+        return self._integrate(r, P, k, inv, fac, dt)
+
+    def _prepare(self, dt, coupling, phase_error, slowdown):
+        """Check the inputs of :meth:`step` and load its interval; ``(run, P, k, inv, fac)``.
+
+        ``P`` and ``k`` are the one-step map and the phase decay per sub-step, ``inv`` the
+        velocity scaling and ``fac`` the total slow-down. Raises before any change of state.
+        """
         # every check comes before the first change of state (a rejected step changes nothing)
         r = self._run
         if r is None:
@@ -394,9 +403,9 @@ class _BaseDMP(BaseEstimator):
             np.add(r.abg, coupling, out=r.W4)
             r.coupled = True
         if fac == 1.0:
-            return self._integrate(r, r.P, r.k, 1.0, fac, dt)
+            return r, r.P, r.k, 1.0, fac
         P, k, inv = _stopped_map(r, fac)
-        return self._integrate(r, P, k, inv, fac, dt)
+        return r, P, k, inv, fac
 
     # ----------------------------------------------------------------- open loop
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from asm import _control_kernels as _ck
 from asm.dmp._base import _BaseDMP
 from asm.dmp._validation import _check_array
 from asm.phase import check_tau
@@ -19,9 +20,7 @@ from asm.quaternion import (
     make_continuous,
     qexp,
     qmul4,
-    qrotate4,
     rotation_error,
-    rotation_error4,
 )
 
 
@@ -116,61 +115,28 @@ class CartesianDMP(_BaseDMP):
         state = np.concatenate((s[:3], -r0))
         abg = np.concatenate((self._az * self._bz * g[:3], np.zeros(3)))
         r = self._init_run(state, g, tau, abg)
-        r.q = tuple(s[3:].tolist())
-        r.gq = tuple(g[3:].tolist())
-        r.e = tuple(r0.tolist())
+        # orientation state of the kernel: [q (4), goal q (4), goal error (3)]
+        r.q = np.concatenate((s[3:], g[3:], r0))
 
     def _offset(self, dy: NDArray[np.float64]):
         return (tuple(dy[:3].tolist()), tuple(qexp(0.5 * dy[3:]).tolist()))
 
     def _integrate(self, r, P, k, inv, fac, dt):
-        """Run the sub-steps of :meth:`step` after its checks, with the exact quaternion update."""
-        W = r.W
-        x = r.x
-        v = r.v
-        Q = r.Q
-        Wext = r.Wext
-        qw, qx, qy, qz = r.q
-        gw, gx, gy, gz = r.gq
-        ex, ey, ez = r.e
-        W3 = r.W3
-        for _ in range(r.m):
-            x *= k
-            v[0] = x * x
-            v[1] = x
-            num = np.exp(v.dot(Q)).dot(Wext)
-            np.multiply(num[:6], x / num.item(6), out=W3)
-            res = P.dot(W)
-            r0 = res[0].tolist()
-            # rotation over the interval: increment of the linear model's y_rot = -e
-            ax = r0[3] + ex
-            ay = r0[4] + ey
-            az = r0[5] + ez
-            qw, qx, qy, qz = qrotate4(ax, ay, az, qw, qx, qy, qz)
-            # exact goal error 2 log(g * conj(q)), shortest path
-            ex, ey, ez = rotation_error4(gw, gx, gy, gz, qw, qx, qy, qz)
-            W[:2] = res[:2]
-            W[0, 3] = -ex
-            W[0, 4] = -ey
-            W[0, 5] = -ez
-            W[2] = W3
-        r.x = x
-        r.t += dt
-        r.q = (qw, qx, qy, qz)
-        r.e = (ex, ey, ez)
-        # acceleration with the exact orientation error instead of the linear prediction
-        if inv == 1.0:
-            acc, vel = res[3], res[2]
-        else:
-            acc, vel = res[3] * (inv * inv), res[2] * inv
+        """Run the sub-steps of :meth:`step` after its checks, with the exact quaternion update.
+
+        The sub-steps are :func:`asm._control_kernels.dmp_step` (compiled with numba when
+        installed); the orientation state ``r.q`` is ``[q, goal q, goal error]`` (11,).
+        """
         c = r.ab_tau2 if r.phase_only or fac == 1.0 else r.ab_tau2 / (fac * fac)
-        acc[3:] += (c * (r0[3] + ex), c * (r0[4] + ey), c * (r0[5] + ez))
-        if r.dy is None:
-            pose = np.array((r0[0], r0[1], r0[2], qw, qx, qy, qz))
-        else:
+        out = np.empty(19)
+        r.x = _ck.dmp_step(r.W, r.Wext, r.Q, P, r.q, r.x, k, r.m, inv, c, out)
+        r.t += dt
+        pose, vel, acc = out[:7], out[7:13], out[13:]
+        if r.dy is not None:
             (dx, dy, dz), (ow, ox, oy, oz) = r.dy
+            qw, qx, qy, qz = pose[3:].tolist()
             pose = np.array(
-                (r0[0] + dx, r0[1] + dy, r0[2] + dz, *qmul4(ow, ox, oy, oz, qw, qx, qy, qz))
+                (pose[0] + dx, pose[1] + dy, pose[2] + dz, *qmul4(ow, ox, oy, oz, qw, qx, qy, qz))
             )
         if r.dyd is not None:
             vel = vel + r.dyd

@@ -211,12 +211,13 @@ def _approach(env, obs, target: NDArray[np.float64], duration: float, dt: float)
     if not (np.isfinite(duration) and duration > 0):
         raise ValueError(f"approach_time: expected a positive duration in s, got {duration!r}")
     n = max(1, math.ceil(duration / dt))
-    for k in range(1, n + 1):
-        u = k / n
-        sm = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)
-        pose = np.empty(7)
-        pose[:3] = p0[:3] + sm * (target[:3] - p0[:3])
-        pose[3:] = qmul(qexp(0.5 * sm * rot), q0)
+    # the whole path at once (element-wise the same arithmetic as pose by pose)
+    u = np.arange(1, n + 1) / n
+    sm = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)
+    poses = np.empty((n, 7))
+    poses[:, :3] = p0[:3] + sm[:, None] * (target[:3] - p0[:3])
+    poses[:, 3:] = qmul(qexp((0.5 * sm)[:, None] * rot), q0)
+    for pose in poses:
         pose[3:] /= np.linalg.norm(pose[3:])
         obs = env.step(pose)
     for _ in range(max(1, math.ceil(0.1 / dt))):
@@ -305,11 +306,11 @@ def _control_loop(
             tcp, w, t_obs, depth_obs = (obs[k] for k in _READ)
         else:
             tcp, w, t_obs, depth_obs = obs.tcp_pose, obs.wrench, obs.t, obs.insertion_depth
-        tcp = asarray(tcp, dtype=f64)
         w = asarray(w, dtype=f64)
         s = progress()
         f_exp = asarray(p_exp(s), dtype=f64)
-        T_t[i], T_s[i], T_exp[i], T_mes[i] = float(t_obs) - t0, s, f_exp, w
+        t_i = float(t_obs) - t0
+        T_t[i], T_s[i], T_exp[i], T_mes[i] = t_i, s, f_exp, w
         T_tcp[i], T_depth[i], T_ad[i] = tcp, float(depth_obs), ad_off
         if pre is not None:
             T_cmd[i] = tcp
@@ -321,13 +322,15 @@ def _control_loop(
                 T_cmd[i] = pose_d
                 T_off[i] = T_off[i - 1] if i else 0.0
                 break
-        if i >= n_max or (not finished and T_t[i] >= max_duration - 1e-9):
+        if i >= n_max or (not finished and t_i >= max_duration - 1e-9):
             stop_reason = "timeout"
             T_cmd[i] = pose_d
             break
         err = f_exp - w
         if gain > 0:
-            e2 = float(err[:3] @ err[:3]) + tw2 * float(err[3:] @ err[3:])
+            # ||e_F||^2 + w^2 ||e_M||^2 on Python floats (the same sums as err[:3] @ err[:3])
+            e0, e1, e2, e3, e4, e5 = err.tolist()
+            e2 = (e0 * e0 + e1 * e1 + e2 * e2) + tw2 * (e3 * e3 + e4 * e4 + e5 * e5)
             slowdown = _quantise(1.0 + gain * e2)
         else:
             slowdown = 1.0

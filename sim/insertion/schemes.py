@@ -38,8 +38,11 @@ from typing import Any, NamedTuple, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from asm.admittance import AdmittanceAdapter, apply_offsets, quat_to_matrix
+from asm import _control_kernels as _ck
+from asm._checks import check_scalar
+from asm.admittance import DT_MAX, AdmittanceAdapter, apply_offsets, quat_to_matrix
 from asm.coupling import ForceCoupling
+from asm.dmp import CartesianDMP
 from asm.ilc import IterativeOffsetLearner
 
 __all__ = [
@@ -66,6 +69,7 @@ the default here is small (rad per N·m of ``J^T (F - F_des)``, through the DMP'
 
 _ZERO6 = np.zeros(6)
 _ZERO6.setflags(write=False)
+_NO_FF = np.zeros(6)  # no feed-forward (writable: numba types read-only arrays apart)
 
 
 class Command(NamedTuple):
@@ -157,6 +161,14 @@ class ExecutionScheme(Protocol):
 
     def finish(self) -> dict[str, Any]:
         """End the execution; return extra result fields (e.g. ``{"n_saturated": 3}``)."""
+
+
+def _offsets(v: Any) -> NDArray[np.float64]:
+    """Return learned offsets as a C-contiguous float64 array of shape (6,)."""
+    a = np.ascontiguousarray(v, dtype=np.float64)
+    if a.shape != (6,):
+        raise ValueError(f"feedforward: expected offsets of shape (6,), got {a.shape}")
+    return a
 
 
 def _obs(obs, name):
@@ -270,7 +282,14 @@ class CartesianAdmittance:
         self.adapter_ = AdmittanceAdapter() if self.adapter is None else self.adapter
         self.adapter_.reset()
         self.dmp_ = _private_dmp(skill.dmp)
-        self.dt_ = float(dt)
+        self.dt_ = check_scalar(dt, "dt", high=DT_MAX, unit="s")
+        # one fused kernel per period when both parts are the library's own (not overridden)
+        self._fused = (
+            type(self.adapter_).step is AdmittanceAdapter.step
+            and isinstance(self.dmp_, CartesianDMP)
+            and type(self.dmp_).step is CartesianDMP.step
+            and type(self.dmp_)._integrate is CartesianDMP._integrate
+        )
 
     def progress(self) -> float:
         """Return the Cartesian DMP's progress ``s`` in [0, 1]."""
@@ -284,24 +303,54 @@ class CartesianAdmittance:
         error: NDArray[np.float64],
         dt_dmp: float,
     ) -> Command:
-        """Admittance offsets from the rotated error, added to the DMP's next pose."""
-        tcp = np.asarray(_obs(obs, "tcp_pose"), dtype=np.float64)
-        # lists: the same float arithmetic, without numpy-scalar iteration
+        """Admittance offsets from the rotated error, added to the DMP's next pose.
+
+        With the built-in adapter and Cartesian DMP (and no :meth:`~asm.dmp.CartesianDMP.
+        set_offset` offsets) the period is one call of
+        :func:`asm._control_kernels.admittance_command`, made of the kernels the adapter's
+        and the DMP's ``step`` call (the same arithmetic); otherwise the three calls.
+        """
+        tcp = obs["tcp_pose"] if isinstance(obs, dict) else obs.tcp_pose
+        if type(tcp) is not np.ndarray or not tcp.flags.c_contiguous or tcp.dtype != np.float64:
+            tcp = np.ascontiguousarray(tcp, dtype=np.float64)
+        ad = self.adapter_
+        sigma = None if self.std is None else self.std(min(max(float(s), 0.0), 1.0))
+        ff = _NO_FF if self.feedforward is None else _offsets(self.feedforward(s))
+        run = self.dmp_._run
+        if self._fused and run.dy is None and run.dyd is None:
+            err = error if type(error) is np.ndarray else np.asarray(error, dtype=np.float64)
+            if ad._shaped:
+                err = np.concatenate(ad._shape(err[:3], err[3:], sigma))
+            elif not err.flags.c_contiguous or err.dtype != np.float64:
+                err = np.ascontiguousarray(err, dtype=np.float64)
+            return self._fused_command(tcp, err, ff, dt_dmp)
         R = quat_to_matrix(tcp[3:7].tolist())
-        if self.std is None:
-            dp, drot = self.adapter_.step(self.dt_, error[:3], error[3:], R)
-        else:
-            sigma = self.std(min(max(float(s), 0.0), 1.0))
-            dp, drot = self.adapter_.step(self.dt_, error[:3], error[3:], R, sigma=sigma)
+        dp, drot = ad.step(self.dt_, error[:3], error[3:], R, sigma=sigma)
         ad_off = np.concatenate([dp, drot])
         # never modified in place, so no copy is needed
-        off = ad_off if self.feedforward is None else ad_off + self.feedforward(s)
+        off = ad_off if self.feedforward is None else ad_off + ff
         pose_d, _, _ = self.dmp_.step(dt_dmp)
-        ol = off.tolist()
-        cmd = apply_offsets(
-            pose_d.tolist() if type(pose_d) is np.ndarray else pose_d, ol[:3], ol[3:]
-        )
+        cmd = apply_offsets(pose_d, off[:3], off[3:])
         return Command(cmd, cmd, pose_d, off, ad_off)
+
+    def _fused_command(self, tcp, err, ff, dt_dmp: float) -> Command:
+        """:meth:`command` by one kernel over the adapter's and the DMP's state arrays."""
+        ad = self.adapter_
+        dt = self.dt_
+        r, P, k, inv, _ = self.dmp_._prepare(dt_dmp, None, None, 1.0)
+        out = np.empty(_ck.COMMAND_SIZE)
+        n, r.x = _ck.admittance_command(
+            tcp, err, ad.sign, dt, ad.max_offset, ad._st, ad._discrete(dt), ff,
+            r.W, r.Wext, r.Q, P, r.q, r.x, k, r.m, inv, r.ab_tau2, out,
+        )  # fmt: skip
+        if n:
+            if n < 0:  # nothing changed: the adapter's own step names the bad input
+                ad.step(dt, err[:3], err[3:], quat_to_matrix(tcp[3:7].tolist()))
+                raise ValueError("error: expected finite errors")  # pragma: no cover
+            ad.n_saturated_ += n
+        r.t += dt_dmp
+        cmd = out[:7]
+        return Command(cmd, cmd, out[7:14], out[14:20], out[20:])
 
     def send(self, env: Any, target: Any) -> Any:
         """Send the pose to the robot's Cartesian controller (``env.step``)."""

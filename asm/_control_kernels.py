@@ -1,0 +1,313 @@
+"""Compiled kernels of the 1 kHz control loop (optional, with numba).
+
+One source per kernel: the functions below are plain Python (NumPy and :mod:`math`), and
+the public classes always call them -- :meth:`asm.dmp.CartesianDMP.step`,
+:meth:`asm.admittance.AdmittanceAdapter.step`, :func:`asm.admittance.apply_offsets` and the
+LWR-RBF profile of :func:`asm.lwr_rbf.rbf_profile` at a scalar progress. With numba
+installed (``pip install ".[fast]"``) they are compiled with ``numba.njit(cache=True)`` on
+their first call, together with the scalar quaternion helpers of :mod:`asm.quaternion` they
+call; without numba, or with ``ASM_NO_NUMBA=1`` in the environment, the very same functions
+run as Python. numba is imported on the first kernel call, not with :mod:`asm`.
+
+:func:`admittance_command` fuses one period of the Cartesian admittance scheme (Kramberger
+et al. 2016, §III-C): the tool-frame error rotated by the tool orientation (eqs. 14-15), the
+admittance law, the DMP step and the offsets added to the DMP's pose, in one call built from
+the same component kernels (a compiled kernel calls the compiled components), so a tick
+pays one dispatch instead of four.
+
+Callers look the kernels up as attributes of this module (``_control_kernels.dmp_step``):
+the first call replaces each name by its compiled dispatcher (or by the Python function).
+Every kernel has a ``py_func`` attribute, the Python source, for tests comparing the paths.
+
+Array arguments are C-contiguous float64 arrays; kernels do not validate (their callers do)
+and report a non-finite error by a negative code, before any state is changed.
+
+References
+----------
+Kramberger et al. 2016, Appendix, eqs. 16-20 (the Cartesian DMP after Ude et al. 2014),
+§III-B, eq. 4 (the RBF wrench profile) and §III-C, eqs. 14-15 (the admittance adaptation).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import os
+
+import numpy as np
+
+from asm.quaternion import qexp_rotvec, qmatrix9, qmul4, qrotate4, rotation_error4
+
+__all__ = [
+    "AVAILABLE",
+    "admittance_command",
+    "admittance_step",
+    "apply_offsets",
+    "dmp_step",
+    "rbf_profile_at",
+]
+
+#: True when the kernels are compiled (numba importable and ``ASM_NO_NUMBA`` unset or "0").
+AVAILABLE = (
+    os.environ.get("ASM_NO_NUMBA", "") in ("", "0")
+    and importlib.util.find_spec("numba") is not None
+)
+
+#: length of the output of :func:`admittance_command`: command pose (7), DMP pose (7),
+#: total offsets (6), admittance offsets (6)
+COMMAND_SIZE = 26
+
+# the scalar quaternion helpers, rebound to their compiled versions by _load
+_qexp_rotvec = qexp_rotvec
+_qmatrix9 = qmatrix9
+_qmul4 = qmul4
+_qrotate4 = qrotate4
+_rotation_error4 = rotation_error4
+
+
+def _dmp_step(W, Wext, Q, P, qs, x, k, m, inv, c, out):
+    """Integrate ``m`` sub-steps of the Cartesian DMP; return the new phase ``x``.
+
+    Parameters
+    ----------
+    W : ndarray of shape (5, 6)
+        Rows ``[y, z, f(x_prev), f(x), alpha beta g + coupling]`` of the linear model,
+        updated in place (columns ``[x, y, z, rx, ry, rz]``).
+    Wext : ndarray of shape (n_basis, 7)
+        Forcing-term weights with a column of ones (numerator and denominator at once).
+    Q : ndarray of shape (3, n_basis)
+        ``[x^2, x, 1] @ Q`` are the basis exponents ``-h (x - c)^2``.
+    P : ndarray of shape (4, 5)
+        One-step map of the transformation system.
+    qs : ndarray of shape (11,)
+        Orientation state ``[q (4), goal q (4), goal error e (3)]``, updated in place.
+    x, k : float
+        Phase and its decay factor per sub-step.
+    m : int
+        Number of sub-steps (>= 1).
+    inv, c : float
+        Velocity scaling (1 / slow-down, 1 without) and ``alpha beta / tau^2`` of the
+        acceleration's exact orientation term.
+    out : ndarray of shape (19,)
+        Written: pose ``[x, y, z, qw, qx, qy, qz]`` (7), velocity (6), acceleration (6).
+
+    Returns
+    -------
+    float
+        The phase after the interval.
+    """
+    v = np.ones(3)
+    res = np.empty((4, 6))
+    for _ in range(m):
+        x *= k
+        v[0] = x * x
+        v[1] = x
+        num = np.dot(np.exp(np.dot(v, Q)), Wext)
+        f = x / num[6]
+        for j in range(6):
+            W[3, j] = num[j] * f
+        res = np.dot(P, W)
+        # rotation over the interval: increment of the linear model's y_rot = -e
+        qw, qx, qy, qz = _qrotate4(
+            res[0, 3] + qs[8], res[0, 4] + qs[9], res[0, 5] + qs[10], qs[0], qs[1], qs[2], qs[3]
+        )
+        # exact goal error 2 log(g * conj(q)), shortest path
+        ex, ey, ez = _rotation_error4(qs[4], qs[5], qs[6], qs[7], qw, qx, qy, qz)
+        qs[0], qs[1], qs[2], qs[3] = qw, qx, qy, qz
+        qs[8], qs[9], qs[10] = ex, ey, ez
+        for j in range(6):
+            W[0, j] = res[0, j]
+            W[1, j] = res[1, j]
+            W[2, j] = W[3, j]
+        W[0, 3] = -ex
+        W[0, 4] = -ey
+        W[0, 5] = -ez
+    for j in range(3):
+        out[j] = res[0, j]
+    for j in range(4):
+        out[3 + j] = qs[j]
+    # acceleration with the exact orientation error instead of the linear prediction
+    for j in range(6):
+        out[7 + j] = res[2, j] * inv
+        out[13 + j] = res[3, j] * (inv * inv)
+    for j in range(3):
+        out[16 + j] += c * (res[0, 3 + j] + qs[8 + j])
+    return x
+
+
+def _admittance_step(st, coef, R, ef, et, sign, dt, max_offset):
+    """One period of the admittance law; return the saturated segments (0-2) or -1.
+
+    Parameters
+    ----------
+    st : ndarray of shape (4, 6)
+        Rows: spring-damper offset, its velocity, integral part, total offset; updated in
+        place (not at all when -1 is returned).
+    coef : ndarray of shape (8, 6)
+        Rows ``a00, a01, a10, a11, b0, b1, first-order flag, k_I dt`` of the exact
+        zero-order-hold discretisation.
+    R : ndarray of shape (3, 3)
+        Tool orientation mapping the tool-frame errors into the offsets' frame.
+    ef, et : ndarray of shape (3,)
+        Force and torque errors (N, N·m), tool frame.
+    sign : float
+        The sensor convention's sign (+1 or -1).
+    dt : float
+        Control period (s).
+    max_offset : float
+        Bound on the translational offset norm (m); ten times it bounds the angle (rad).
+
+    Returns
+    -------
+    int
+        Number of saturated segments (translation, rotation), or -1 if a rotated error is
+        not finite.
+    """
+    e = np.concatenate((np.dot(R, ef), np.dot(R, et)))
+    for i in range(6):
+        if not math.isfinite(e[i]):
+            return -1
+    for i in range(6):
+        ej = sign * e[i]
+        xj = st[0, i]
+        vj = st[1, i]
+        nx = coef[0, i] * xj + coef[1, i] * vj + coef[4, i] * ej
+        if coef[6, i] != 0.0:  # first order: the velocity is the finite difference
+            nv = (nx - xj) / dt
+        else:
+            nv = coef[2, i] * xj + coef[3, i] * vj + coef[5, i] * ej
+        ni = st[2, i] + coef[7, i] * ej
+        st[0, i] = nx
+        st[1, i] = nv
+        st[2, i] = ni
+        st[3, i] = nx + ni
+    # saturation (a physical command bound); both parts scaled, so no integral wind-up
+    n_sat = 0
+    for lo in (0, 3):
+        bound = max_offset if lo == 0 else 10.0 * max_offset
+        n2 = st[3, lo] * st[3, lo] + st[3, lo + 1] * st[3, lo + 1] + st[3, lo + 2] * st[3, lo + 2]
+        if n2 <= bound * bound * (1.0 - 1e-9):
+            continue  # clearly inside
+        n = math.sqrt(n2)
+        if n > bound:
+            f = bound / n
+            for j in range(lo, lo + 3):
+                st[3, j] *= f
+                st[0, j] *= f
+                st[2, j] *= f
+                st[1, j] = 0.0
+            n_sat += 1
+    return n_sat
+
+
+def _apply_offsets(pose, dp, drot, out):
+    """Write ``[p + dp, exp(drot / 2) * q]`` (quaternion renormalised) into ``out`` (7,)."""
+    aw, ax, ay, az = _qexp_rotvec(drot[0], drot[1], drot[2])
+    qw, qx, qy, qz = _qmul4(aw, ax, ay, az, pose[3], pose[4], pose[5], pose[6])
+    n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    out[0] = pose[0] + dp[0]
+    out[1] = pose[1] + dp[1]
+    out[2] = pose[2] + dp[2]
+    out[3] = qw / n
+    out[4] = qx / n
+    out[5] = qy / n
+    out[6] = qz / n
+
+
+def _rbf_profile_at(s, nalpha, c, nh, VA, r):
+    """Eq. 4 at one progress ``s``: write ``sum_k v_k psi_k(x) / sum_k psi_k(x) * x`` to ``r``.
+
+    ``x = exp(nalpha s)``; ``psi_k = exp(nh_k (x - c_k)^2)`` (``nh = -h``); ``VA`` (n_basis,
+    n_channels + 1) holds the weights and a column of ones; ``r`` has shape (n_channels,).
+    """
+    x = math.exp(nalpha * s)
+    d = c - x
+    d *= d
+    d *= nh
+    out = np.dot(np.exp(d), VA)
+    n = r.shape[0]
+    f = x / out[n]
+    for j in range(n):
+        r[j] = out[j] * f
+
+
+def _admittance_command(
+    tcp, err, sign, dt, max_offset, st, coef, ff, W, Wext, Q, P, qs, x, k, m, inv, c, out
+):
+    """One period of the Cartesian admittance scheme; return (saturated segments or -1, x).
+
+    The tool-frame error ``err`` (6,) is rotated by the tool orientation ``tcp[3:7]``
+    (eqs. 14-15) and drives :func:`_admittance_step` (``st``, ``coef``, ``sign``, ``dt``,
+    ``max_offset``); the offsets plus the feed-forward ``ff`` (6,) are added
+    (:func:`_apply_offsets`) to the pose of one :func:`_dmp_step` (``W`` .. ``c``, over the
+    DMP interval implied by ``P``, ``k`` and ``m``). ``out`` (26,) receives the command
+    pose, the DMP pose, the total and the admittance offsets. On -1 nothing has changed.
+    """
+    w, xq, y, z = tcp[3], tcp[4], tcp[5], tcp[6]
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _qmatrix9(w, xq, y, z)
+    R = np.empty((3, 3))
+    R[0, 0], R[0, 1], R[0, 2] = r00, r01, r02
+    R[1, 0], R[1, 1], R[1, 2] = r10, r11, r12
+    R[2, 0], R[2, 1], R[2, 2] = r20, r21, r22
+    n_sat = _admittance_step(st, coef, R, err[:3], err[3:], sign, dt, max_offset)
+    if n_sat < 0:
+        return n_sat, x
+    dmp = np.empty(19)
+    x = _dmp_step(W, Wext, Q, P, qs, x, k, m, inv, c, dmp)
+    for j in range(7):
+        out[7 + j] = dmp[j]
+    for j in range(6):
+        out[20 + j] = st[3, j]
+        out[14 + j] = st[3, j] + ff[j]
+    _apply_offsets(dmp, out[14:17], out[17:20], out)
+    return n_sat, x
+
+
+_SOURCES = {
+    "dmp_step": _dmp_step,
+    "admittance_step": _admittance_step,
+    "apply_offsets": _apply_offsets,
+    "rbf_profile_at": _rbf_profile_at,
+    "admittance_command": _admittance_command,
+}
+_HELPERS = ("_qexp_rotvec", "_qmatrix9", "_qmul4", "_qrotate4", "_rotation_error4")
+_loaded = False
+
+
+def _load() -> None:
+    """Bind every kernel name to its compiled dispatcher (or its Python function)."""
+    global _loaded
+    if _loaded:
+        return
+    g = globals()
+    if AVAILABLE:
+        from numba import njit
+
+        jit = njit(cache=True, nogil=True)
+        # helpers first: numba resolves the globals of a kernel when it first compiles it
+        for name in _HELPERS:
+            g[name] = jit(g[name])
+        for name, fn in _SOURCES.items():
+            g["_" + name] = g[name] = jit(fn)
+    else:
+        for name, fn in _SOURCES.items():
+            g[name] = fn
+    _loaded = True
+
+
+def _first_call(name: str):
+    def call(*args):
+        _load()
+        return globals()[name](*args)
+
+    call.__name__ = name
+    call.__doc__ = _SOURCES[name].__doc__
+    call.py_func = _SOURCES[name]
+    return call
+
+
+dmp_step = _first_call("dmp_step")
+admittance_step = _first_call("admittance_step")
+apply_offsets = _first_call("apply_offsets")
+rbf_profile_at = _first_call("rbf_profile_at")
+admittance_command = _first_call("admittance_command")
