@@ -46,6 +46,7 @@ search both pick 4.5 cm, leave-one-out picks 1.5-3 cm; the differences are <= 0.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -545,7 +546,6 @@ def closed_loop_model_selection(
         ``wall_s``.
     """
     import time
-    from pathlib import Path
 
     from scipy.stats import spearmanr
 
@@ -575,11 +575,9 @@ def closed_loop_model_selection(
         "wall_s": time.perf_counter() - t0,
     }
     if out is not None:
-        from sim.insertion.summary import write_table
+        from sim.insertion.summary import write_study
 
-        out_dir = Path(out)
-        out_dir.mkdir(parents=True, exist_ok=True)
-        write_table(model_rows, out_dir / "closed_loop_models")
-        write_table(bw_rows, out_dir / "closed_loop_bandwidth")
-        figure(model_rows, bw_rows, metric, out_dir / "closed_loop_model_selection.png")
+        tables = {"closed_loop_models": model_rows, "closed_loop_bandwidth": bw_rows}
+        plot = partial(figure, model_rows, bw_rows, metric)
+        write_study(out, tables, "closed_loop_model_selection.png", plot)
     return result

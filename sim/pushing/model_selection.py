@@ -30,6 +30,7 @@ import math
 import time
 import warnings
 from collections.abc import Mapping, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -407,15 +408,16 @@ def pushing_model_selection(
         "wall_s": time.perf_counter() - t0,
     }
     if out is not None:
-        from sim.insertion.summary import write_table
+        from sim.insertion.summary import write_study
 
-        o = Path(out)
-        o.mkdir(parents=True, exist_ok=True)
-        write_table(folds, o / "pushing_model_selection_folds")
-        write_table(model_rows, o / "pushing_model_selection_models")
-        write_table(summary, o / "pushing_model_selection_summary")
+        tables = {
+            "pushing_model_selection_folds": folds,
+            "pushing_model_selection_models": model_rows,
+            "pushing_model_selection_summary": summary,
+        }
+        plot = partial(selection_figure, model_rows, rho, metric)
+        o = write_study(out, tables, "pushing_model_selection.png", plot)
         result["figure"] = str(o / "pushing_model_selection.png")
-        selection_figure(model_rows, rho, metric, result["figure"])
     return result
 
 
