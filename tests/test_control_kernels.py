@@ -1,0 +1,225 @@
+"""The control-loop kernels of :mod:`asm._control_kernels`: compiled vs Python, known answers.
+
+Each kernel is checked three ways: its compiled dispatcher against its own Python source
+(``py_func``) on the same inputs, the public class that calls it against a closed form or an
+independent NumPy computation, and a whole closed-loop scenario run in a subprocess with
+``ASM_NO_NUMBA=1`` (the un-jitted path) against the same scenario in this process.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from asm import _control_kernels as ck
+from asm.admittance import AdmittanceAdapter, apply_offsets
+from asm.dmp import CartesianDMP
+from asm.lwr_rbf import rbf_profile
+from asm.quaternion import qexp, qmatrix, qmul
+
+needs_numba = pytest.mark.skipif(not ck.AVAILABLE, reason="numba not installed or disabled")
+
+
+def _demo_dmp(**kw) -> CartesianDMP:
+    t = np.linspace(0.0, 2.0, 201)
+    p = np.stack([0.1 * np.sin(t), 0.05 * t, 0.2 - 0.03 * t**2], axis=1)
+    q = qexp(0.5 * np.stack([0.3 * np.sin(t), 0.2 * t, -0.1 * t], axis=1))
+    return CartesianDMP(n_basis=30, **kw).fit(t, np.hstack([p, q]))
+
+
+def _dmp_args(d: CartesianDMP, dt: float):
+    r, P, k, inv, _ = d._prepare(dt, None, None, 1.0)
+    return [r.W.copy(), r.Wext, r.Q, P, r.q.copy(), r.x, k, r.m, inv, r.ab_tau2, np.empty(19)]
+
+
+def _run_both(kernel, args, mutable):
+    """Call the compiled kernel and its Python source on copies; return both (result, args)."""
+    out = []
+    for fn in (kernel, kernel.py_func):
+        a = [x.copy() if i in mutable else x for i, x in enumerate(args)]
+        out.append((fn(*a), a))
+    return out
+
+
+# ----------------------------------------------------------------- compiled vs Python
+
+
+@needs_numba
+def test_dmp_step_compiled_equals_python():
+    d = _demo_dmp()
+    d.reset()
+    for _ in range(50):
+        d.step(0.002)
+    args = _dmp_args(d, 0.0013)
+    (xa, a), (xb, b) = _run_both(ck.dmp_step, args, mutable={0, 4, 10})
+    assert math.isclose(xa, xb, rel_tol=1e-15)
+    for i in (0, 4, 10):  # W, orientation state, outputs
+        np.testing.assert_allclose(a[i], b[i], rtol=1e-13, atol=1e-15)
+
+
+@needs_numba
+def test_admittance_step_compiled_equals_python():
+    ad = AdmittanceAdapter(mass=[0.5, 0.0, 0.0], integral_gain=0.01, max_offset=0.002)
+    rng = np.random.default_rng(1)
+    st = rng.normal(size=(4, 6)) * 1e-3
+    R = qmatrix(qexp(np.array([0.2, -0.1, 0.3])))
+    for ef in (np.array([3.0, -1.0, 2.0]), np.array([300.0, 0.0, 0.0])):  # inside, saturated
+        args = [st, ad._discrete(1e-3), R, ef, np.array([0.1, 0.0, -0.2]), -1.0, 1e-3, 0.002]
+        (na, a), (nb, b) = _run_both(ck.admittance_step, args, mutable={0})
+        assert na == nb
+        np.testing.assert_allclose(a[0], b[0], rtol=1e-13, atol=1e-18)
+
+
+@needs_numba
+def test_apply_offsets_and_profile_compiled_equal_python():
+    pose = np.concatenate([[0.1, -0.2, 0.3], qexp(np.array([0.3, 0.1, -0.2]))])
+    args = [pose, np.array([0.01, 0.0, -0.02]), np.array([0.05, -0.1, 0.2]), np.empty(7)]
+    (_, a), (_, b) = _run_both(ck.apply_offsets, args, mutable={3})
+    np.testing.assert_allclose(a[3], b[3], rtol=1e-15, atol=1e-16)
+    rng = np.random.default_rng(2)
+    c = np.linspace(1.0, 0.01, 20)
+    VA = np.column_stack([rng.normal(size=(20, 6)), np.ones(20)])
+    args = [0.37, -math.log(100.0), c, -np.full(20, 150.0), VA, np.empty(6)]
+    (_, a), (_, b) = _run_both(ck.rbf_profile_at, args, mutable={5})
+    np.testing.assert_allclose(a[5], b[5], rtol=1e-13)
+
+
+# ----------------------------------------------------------------- known answers
+
+
+def test_apply_offsets_closed_form():
+    q = qexp(np.array([0.0, 0.0, 0.25]))  # 0.5 rad about z
+    pose = np.concatenate([[1.0, 2.0, 3.0], q])
+    out = apply_offsets(pose, [0.1, 0.0, -0.1], [0.0, 0.0, 0.5])  # another 0.5 rad about z
+    np.testing.assert_allclose(out[:3], [1.1, 2.0, 2.9], atol=1e-15)
+    np.testing.assert_allclose(out[3:], [math.cos(0.5), 0.0, 0.0, math.sin(0.5)], atol=1e-15)
+    with pytest.raises(ValueError, match="drot"):
+        apply_offsets(pose, [0.0, 0.0, 0.0], [0.0, 0.0])
+
+
+def test_admittance_first_order_step_response_closed_form():
+    # d x' + k x = sigma e: x(t) = sigma e / k (1 - exp(-k t / d)) at the samples (exact ZOH)
+    k, d, e, dt = 2000.0, 200.0, 3.0, 1e-3
+    ad = AdmittanceAdapter(stiffness=k, damping=d, wrench_on="environment", max_offset=1.0)
+    for n in range(1, 101):
+        dp, _ = ad.step(dt, [e, 0.0, 0.0], [0.0, 0.0, 0.0])
+        assert dp[0] == pytest.approx(e / k * (1.0 - math.exp(-k * n * dt / d)), rel=1e-12)
+
+
+def test_admittance_rotation_and_saturation():
+    q = qexp(np.array([0.0, 0.0, math.pi / 4]))  # tool x -> world y
+    ad = AdmittanceAdapter(stiffness=1e3, damping=1.0, wrench_on="environment", max_offset=0.01)
+    dp, _ = ad.step(1.0, [5.0, 0.0, 0.0], [0.0, 0.0, 0.0], q)  # settles at e / k = 5 mm
+    np.testing.assert_allclose(dp, [0.0, 0.005, 0.0], atol=1e-12)
+    dp, _ = ad.step(1.0, [50.0, 0.0, 0.0], [0.0, 0.0, 0.0], q)  # 50 mm > 10 mm: saturated
+    np.testing.assert_allclose(dp, [0.0, 0.01, 0.0], atol=1e-12)
+    assert ad.n_saturated_ == 1
+    before = ad._st.copy()
+    with pytest.raises(ValueError, match="e_force"):
+        ad.step(1.0, [math.nan, 0.0, 0.0], [0.0, 0.0, 0.0], q)
+    np.testing.assert_array_equal(ad._st, before)  # a rejected step changes nothing
+
+
+def test_scalar_profile_equals_the_matrix_path():
+    rng = np.random.default_rng(3)
+    c = np.exp(-math.log(100.0) * np.linspace(0.0, 1.0, 25))
+    h = np.full(25, 200.0)
+    p = rbf_profile(rng.normal(size=(25, 6)), c, h, math.log(100.0))
+    s = np.linspace(0.0, 1.0, 11)
+    batch = p(s)  # matrix products, no kernel
+    for i, si in enumerate(s.tolist()):
+        np.testing.assert_allclose(p(si), batch[i], rtol=1e-12, atol=1e-12)
+
+
+def test_dmp_step_reaches_the_goal_and_equals_its_rollout():
+    d = _demo_dmp()
+    grid = np.arange(1, 3001) * 2e-3  # 3 tau: at rest at the goal
+    Y = d.rollout(grid)
+    d.reset()
+    steps = np.array([d.step(2e-3)[0] for _ in grid])
+    np.testing.assert_allclose(steps, Y, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(Y[-1, :3], d.goal_[:3], atol=1e-5)
+    assert abs(float(Y[-1, 3:] @ d.goal_[3:])) == pytest.approx(1.0, abs=1e-9)
+
+
+def test_fused_command_equals_the_three_calls():
+    from sim.insertion.schemes import CartesianAdmittance
+
+    class Skill:
+        dmp = _demo_dmp()
+
+    rng = np.random.default_rng(4)
+    fused, split = CartesianAdmittance(), CartesianAdmittance()
+    for sch in (fused, split):
+        sch.start(None, Skill, None, 1e-3)
+    split._fused = False
+    assert fused._fused
+    tcp = np.concatenate([[0.0, 0.0, 0.2], qexp(np.array([0.1, 0.0, 0.05]))])
+    for i in range(300):
+        obs = {"tcp_pose": tcp}
+        err = rng.normal(size=6) * 5.0
+        dt_dmp = 1e-3 / (1.0 + (i % 4))
+        a = fused.command(obs, fused.progress(), err, err, dt_dmp)
+        b = split.command(obs, split.progress(), err, err, dt_dmp)
+        for x, y in zip(a, b, strict=True):
+            np.testing.assert_array_equal(x, y)
+        tcp = np.asarray(a.target)
+    assert fused.finish() == split.finish()
+
+
+# ----------------------------------------------------------------- ASM_NO_NUMBA path
+
+_SCENARIO = textwrap.dedent(
+    """
+    import sys, numpy as np
+    sys.path.insert(0, {here!r})
+    from test_control_kernels import _scenario
+    from asm import _control_kernels as ck
+    np.save(sys.argv[1], _scenario())
+    print(ck.AVAILABLE, type(ck.dmp_step).__name__)
+    """
+)
+
+
+def _scenario() -> np.ndarray:
+    """DMP steps (with coupling, phase error, slow-down, offsets), admittance, offsets, profile."""
+    rng = np.random.default_rng(0)
+    d = _demo_dmp(alpha_s=1.0)
+    d.reset()
+    rows = []
+    for i in range(300):
+        kw = {"coupling": rng.normal(size=6)} if i % 5 == 0 else {}
+        if i % 7 == 0:
+            kw["phase_error"] = rng.normal(size=2)
+        if i == 150:
+            d.set_offset(np.array([0.01, 0.0, 0.02, 0.1, 0.0, 0.05]), np.full(6, 0.1))
+        y, yd, ydd = d.step([1e-3, 2e-3, 1.3e-3][i % 3], slowdown=1.7 if i % 11 == 0 else 1.0)
+        rows.append(np.concatenate([y, yd, ydd]))
+    ad = AdmittanceAdapter(mass=[0.5, 0.0, 0.0], integral_gain=0.01, max_offset=0.005)
+    for i in range(200):
+        R = qmul(qexp(rng.normal(size=3) * 0.3), [1.0, 0.0, 0.0, 0.0]) if i % 2 else None
+        dp, dr = ad.step(1e-3, rng.normal(size=3) * 30.0, rng.normal(size=3), R)
+        off = apply_offsets(rows[i][:7], dp, dr)
+        rows.append(np.concatenate([dp, dr, off, ad.velocity_[:5], [ad.n_saturated_]]))
+    c = np.exp(-math.log(100.0) * np.linspace(0.0, 1.0, 25))
+    p = rbf_profile(rng.normal(size=(25, 6)), c, np.full(25, 200.0), math.log(100.0))
+    rows += [np.concatenate([p(s), np.zeros(13)]) for s in np.linspace(0.0, 1.0, 50).tolist()]
+    return np.array(rows)
+
+
+def test_python_path_equals_the_compiled_path(tmp_path):
+    out = tmp_path / "scenario.npy"
+    env = {**os.environ, "ASM_NO_NUMBA": "1"}
+    code = _SCENARIO.format(here=os.path.dirname(__file__))
+    res = subprocess.run(
+        [sys.executable, "-c", code, str(out)], env=env, capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.split() == ["False", "function"]  # the un-jitted Python sources ran
+    np.testing.assert_allclose(np.load(out), _scenario(), rtol=1e-12, atol=1e-14)
