@@ -132,3 +132,58 @@ def test_errors_and_stops_are_the_numpy_paths():
     k_env.data.qvel[0] = np.nan
     with pytest.raises(SimulationFault):
         k_env.step(entry)
+
+
+def test_the_substep_screen_flags_what_the_numpy_screens_flag():
+    # two joints (a third state entry is not a limit's); bounds of [q, qd, tcp position]
+    lo = np.array([-1.0, -1.0, -2.0, -2.0, 0.0, 0.0, 0.0])
+    hi = np.array([1.0, 1.0, 2.0, 2.0, 1.0, 1.0, 1.0])
+    kc = K.substep_constants(100.0, 0.5, 4.0, 3.0, 0.1, lo, hi)
+    warn, ref = np.zeros(3, dtype=np.int32), np.zeros(3, dtype=np.int64)
+    tcp = np.full(3, 0.5)
+
+    def screen(q, qd, ft, filt, warn=warn):
+        return K.substep_screen(warn, ref, np.array(qd), np.array(q), np.array(ft), filt, tcp, kc)
+
+    filt = np.zeros(6)
+    assert screen([0.0, 0.0, 9.0], [0.0, 0.0, 9.0], np.full(6, 2.0), filt) == 0
+    np.testing.assert_array_equal(filt, np.full(6, 1.0))  # filt += alpha (ft - filt)
+    assert screen([0.0, 1.5, 0.0], [0.0] * 3, np.zeros(6), np.zeros(6)) == K.STATE  # q > hi
+    assert screen([0.0] * 3, [-2.5, 0.0, 0.0], np.zeros(6), np.zeros(6)) == K.STATE  # speed
+    # the filtered force 1.05 N (|f_s|^2 1.1 < 4), then 2.1 N (4.41 > 4); torque 3.1 > 3
+    assert screen([0.0] * 3, [0.0] * 3, [2.1, 0, 0, 0, 0, 0], np.zeros(6), warn) == 0
+    assert screen([0.0] * 3, [0.0] * 3, np.zeros(6), np.r_[2.1, 0, 0, 0, 0, 0]) == 0
+    assert screen([0.0] * 3, [0.0] * 3, np.zeros(6), np.r_[2.1, 0, 0, 0, 0, 0] * 2) == K.WRENCH
+    assert screen([0.0] * 3, [0.0] * 3, np.zeros(6), np.r_[0, 0, 0, 3.1, 0, 0] * 2) == K.WRENCH
+    # a MuJoCo warning, or a speed norm above the guard's bound: nothing else is done
+    filt = np.zeros(6)
+    assert screen([0.0] * 3, [0.0] * 3, np.ones(6), filt, np.array([0, 1, 0])) == K.GUARD
+    assert screen([0.0] * 3, [11.0, 0.0, 0.0], np.ones(6), filt) == K.GUARD
+    np.testing.assert_array_equal(filt, np.zeros(6))
+
+
+@pytest.mark.parametrize("kw", [{"max_force": 2.0}, {"max_torque": 0.15}, {}])
+def test_compiled_substep_screens_are_the_numpy_substeps_bit_for_bit(kw):
+    """UR5 at 50 Hz: the screen kernel (default) against the NumPy sub-steps, every sub-step."""
+    envs = [InsertionEnv("ur5", depth=0.04, compiled=c, **kw) for c in (False, None)]
+    assert envs[1]._k_screen is not None and envs[0]._k_screen is None
+    runs = []
+    for env in envs:
+        cmd = env.reset().tcp_pose.copy()
+        reason = None
+        try:
+            for k in range(150):  # down the bore, then pressing on the bottom; then pulled aside
+                cmd[2] -= 1e-3 if k < 100 else 0.0
+                cmd[0] += 0.0 if k < 100 else 2e-3
+                env.step(cmd)
+        except SafetyStop as exc:
+            reason = exc.reason
+        runs.append((env.observations, reason))
+    (a, ra), (b, rb) = runs
+    assert ra == rb and len(a) == len(b)
+    if kw:
+        assert ra is not None and ("force" in ra or "torque" in ra)
+    for oa, ob in zip(a, b, strict=True):
+        assert oa.t == ob.t
+        for name in ("q", "qd", "tcp_pose", "wrench", "jacobian"):
+            np.testing.assert_array_equal(getattr(oa, name), getattr(ob, name), err_msg=name)

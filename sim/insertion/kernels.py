@@ -39,6 +39,8 @@ __all__ = [
     "post_step",
     "pre_constants",
     "pre_step",
+    "substep_constants",
+    "substep_screen",
 ]
 
 #: largest admissible |x|, |y| or |z| of a pose target (m, world frame): a target farther
@@ -432,6 +434,72 @@ def _post_step(
     return flags
 
 
+#: result bits of :func:`substep_screen` (besides :data:`GUARD`)
+WRENCH = 2  # the force or torque limit may be violated
+STATE = 4  # a joint position, joint speed or workspace limit is violated
+#: layout of the constant vector ``kc`` of :func:`substep_screen`
+_SUB_MAX_QVEL2, _SUB_ALPHA, _SUB_F2, _SUB_TQ, _SUB_RTIP, _SUB_N = 0, 1, 2, 3, 4, 5
+_SUB_HEAD = 6
+
+
+def substep_constants(max_qvel2, alpha, f2_pre, tq_pre, r_tip, x_lo, x_hi):
+    """Pack :func:`substep_screen`'s constants into one float vector.
+
+    ``[max_qvel2, alpha, f2_pre, tq_pre, r_tip, n, x_lo (2n+3), x_hi (2n+3)]``: ``x_lo`` /
+    ``x_hi`` the bounds of ``[q, qd, tcp position]`` (rad, rad/s, m).
+    """
+    import numpy as np
+
+    n = (len(x_lo) - 3) // 2
+    head = np.array([max_qvel2, alpha, f2_pre, tq_pre, r_tip, n], dtype=np.float64)
+    return np.ascontiguousarray(np.concatenate([head, x_lo, x_hi]).astype(np.float64))
+
+
+def _substep_screen(warn, warn_ref, qvel, qpos, ft, filt, tcp, kc):  # pragma: no cover
+    """Fault screen, F/T filter and limit screen after one physics sub-step, in one call.
+
+    The NumPy sub-step's :meth:`sim.faults.PhysicsGuard.check`, first-order
+    :meth:`sim.wrench.WrenchSensor.update` and limit screens. Returns a bit set:
+    :data:`GUARD` as :func:`post_step` (then nothing else was done: the filter is *not*
+    updated, the caller runs the NumPy sub-step); :data:`WRENCH` if ``|f_s|^2 > f2_pre``
+    or ``|tau_s| + r_tip |f_s| > tq_pre`` on the filtered raw reading ``[f_s, tau_s]`` (the
+    caller passes bounds a relative 1e-9 below the NumPy pre-filter's, so this flags a
+    superset of it whatever the round-off of the sums); :data:`STATE` if ``[qpos[:n],
+    qvel[:n], tcp]`` leaves ``[x_lo, x_hi]`` (the same comparisons as the NumPy path).
+    """
+    flags = 0
+    for i in range(warn.shape[0]):
+        if warn[i] != warn_ref[i]:
+            flags |= GUARD
+    v2 = 0.0
+    for i in range(qvel.shape[0]):
+        v2 += qvel[i] * qvel[i]
+    p2 = 0.0
+    for i in range(qpos.shape[0]):
+        p2 += qpos[i] * qpos[i]
+    if not (v2 <= kc[_SUB_MAX_QVEL2]) or not math.isfinite(p2):
+        flags |= GUARD
+    if flags:
+        return flags
+    alpha = kc[_SUB_ALPHA]
+    for i in range(6):
+        filt[i] = (ft[i] - filt[i]) * alpha + filt[i]
+    f2 = filt[0] * filt[0] + filt[1] * filt[1] + filt[2] * filt[2]
+    t2 = filt[3] * filt[3] + filt[4] * filt[4] + filt[5] * filt[5]
+    if f2 > kc[_SUB_F2] or math.sqrt(t2) + kc[_SUB_RTIP] * math.sqrt(f2) > kc[_SUB_TQ]:
+        flags |= WRENCH
+    n = int(kc[_SUB_N])
+    lo = kc[_SUB_HEAD : _SUB_HEAD + 2 * n + 3]
+    hi = kc[_SUB_HEAD + 2 * n + 3 : _SUB_HEAD + 4 * n + 6]
+    for c in range(n):
+        if qpos[c] < lo[c] or qpos[c] > hi[c] or qvel[c] > hi[n + c] or qvel[c] < lo[n + c]:
+            flags |= STATE
+    for k in range(3):
+        if tcp[k] < lo[2 * n + k] or tcp[k] > hi[2 * n + k]:
+            flags |= STATE
+    return flags
+
+
 if AVAILABLE:
     _jit = njit(cache=True, nogil=True)
     mat2quat = _jit(_mat2quat)
@@ -442,5 +510,6 @@ if AVAILABLE:
     _tool_wrench = _jit(_tool_wrench)
     pre_step = _jit(_pre_step)
     post_step = _jit(_post_step)
+    substep_screen = _jit(_substep_screen)
 else:  # pragma: no cover - without numba
-    mat2quat = pre_step = post_step = None
+    mat2quat = pre_step = post_step = substep_screen = None

@@ -47,7 +47,9 @@ MAX_INITIAL_PENETRATION = 1e-3
 
 _count_nonzero = np.count_nonzero
 _pre_step, _post_step = _kernels.pre_step, _kernels.post_step  # None without numba
+_substep_screen = _kernels.substep_screen
 _GUARD, _SCREEN, _OUT_Q = _kernels.GUARD, _kernels.SCREEN, _kernels.OUT_Q
+_WRENCH, _STATE = _kernels.WRENCH, _kernels.STATE
 
 
 class InsertionPhysics:
@@ -125,6 +127,8 @@ class InsertionPhysics:
         self._x_lo = np.concatenate([lim.joint_lower, -lim.max_joint_speed, lim.workspace_lower])
         self._x_hi = np.concatenate([lim.joint_upper, lim.max_joint_speed, lim.workspace_upper])
         self._x_len = 2 * n + 3
+        lo, hi = self._x_lo, self._x_hi  # and their parts, for the sub-steps
+        self._x_parts = (lo[:n], hi[:n], lo[n : 2 * n], hi[n : 2 * n], lo[2 * n :], hi[2 * n :])
         self._x_last = np.zeros(2 * n + 3)  # [q, qd, tcp position] of the last observation
         # conservative pre-filter of the wrench limits on |F|^2, |M|^2 (the authoritative
         # test is SafetyLimits.violation, run whenever the pre-filter fires)
@@ -166,33 +170,21 @@ class InsertionPhysics:
                 f"this environment runs at {self.control_rate:g} Hz with {self.ft_filter!r}"
             )
         self.compiled = bool(_kernels.AVAILABLE and fits and compiled is not False)
+        # below 1 kHz (NumPy path): the sub-steps' screens in one compiled call, unless the
+        # NumPy implementation is asked for
+        sensor = self.wrench_sensor
+        self._k_screen = None
+        if _kernels.AVAILABLE and compiled is None and self._n_sub > 1 and sensor.first_order:
+            fpre, (tq, r_tip) = self._force_prefilter**2, self._torque_prefilter
+            self._k_screen = _kernels.substep_constants(
+                self.guard._max_qvel2, float(sensor.alpha), fpre - 1e-9 * abs(fpre),
+                tq - 1e-9 * abs(tq), r_tip, self._x_lo, self._x_hi,
+            )  # fmt: skip
         if not self.compiled:
             return
-        ik, d, sensor, lim, n = self.ik, self.data, self.wrench_sensor, self.safety, self.n_joints
         self._k_work = np.zeros(_kernels.WORK_SIZE)  # kernel scratch
-        self._k_out_size = _kernels.out_size(n)
-        if self._culler is not None:  # persistent views into MjData, and the planes
-            args = self._culler.kernel_args()
-            views, planes = args[:4], args[4:]
-        else:  # placeholders of the same types
-            views = (np.zeros(3), np.zeros(9), np.zeros(3), np.zeros(9))
-            planes = (0.0, 0.0, np.zeros((2, 0)), np.zeros(0), np.zeros(0, dtype=np.intp))
-        guard = self.guard
-        kc_pre = _kernels.pre_constants(
-            ik.damping2, ik.max_step, self._cull_on, planes[0], planes[1], guard._max_qpos2,
-            guard._max_qvel2, lim.joint_lower, lim.joint_upper, planes[2], planes[3],
-        )  # fmt: skip
-        kc_post = _kernels.post_constants(
-            guard._max_qvel2, float(sensor.alpha), sensor.tool_mass, self._f2_pre,
-            self._m2_pre, n, sensor.gravity, sensor.tool_com, sensor.tip_offset,
-            self._state_lo, self._state_hi,
-        )  # fmt: skip
-        # the kernels' arguments that never change (persistent views and buffers), packed once
-        self._k_pre = (ik._v_xpos, ik._v_xmat, self._jac6, self._k_work, kc_pre, *views)
-        self._k_pre += (planes[4], self.model.geom_conaffinity)
-        self._k_post = (d.qvel, d.qpos, self._v_ft, self._filt, self._v_tcp_xpos)
-        self._k_post += (self._v_tcp_xmat, self._v_ft_xmat, self._prev_quat, self._jac6)
-        self._k_kc_post = kc_post
+        self._k_out_size = _kernels.out_size(self.n_joints)
+        self._k_pre, self._k_post, self._k_kc_post = _kernel_arguments(self)
 
     # ------------------------------------------------------------------ state
     @property
@@ -327,34 +319,62 @@ class InsertionPhysics:
         """Run the physics steps of a period below 1 kHz, every limit checked in each."""
         m, d = self.model, self.data
         n, n_sub = self.n_joints, self._n_sub
-        ctrl, vq, vv = d.ctrl, self._v_qpos, self._v_qvel
-        filt, ft, tcp = self._filt, self._v_ft, self._v_tcp_xpos
-        lim = self.safety
-        fpre = self._force_prefilter**2
-        tq_bound, r_tip = self._torque_prefilter
-        jl, ju, vmax = self._x_lo[:n], self._x_hi[:n], self._x_hi[n : 2 * n]
-        vmin, wl, wu = self._x_lo[n : 2 * n], self._x_lo[2 * n :], self._x_hi[2 * n :]
+        ctrl = d.ctrl
         # the interpolated targets of every sub-step, q_prev + (k + 1) dq
         dq = (q_new - q_prev) / n_sub
         targets = np.arange(1.0, n_sub + 1.0)[:, None] * dq
         targets += q_prev
         cull = self._culler.update if self._cull_on else None
-        check, update, f, tq = self.guard.check, self._ft_update, filt[:3], filt[3:]
+        kc = self._k_screen
+        if kc is None:  # the NumPy screens
+            for k in range(n_sub):
+                ctrl[:n] = targets[k]
+                if cull is not None:
+                    cull(self._poses_fresh)
+                mujoco.mj_step(m, d)
+                self._poses_fresh = False
+                self._screen_substep(_GUARD | _WRENCH | _STATE)
+            return
+        guard, screen = self.guard, _substep_screen
+        args = (d.qvel, d.qpos, self._v_ft, self._filt, self._v_tcp_xpos, kc)
         for k in range(n_sub):
             ctrl[:n] = targets[k]
             if cull is not None:
                 cull(self._poses_fresh)
             mujoco.mj_step(m, d)
             self._poses_fresh = False
-            check()
-            update(ft)
+            flags = screen(guard._warn, guard._counts, *args)
+            if flags:  # a fault, or a limit that may be violated: the NumPy path decides
+                self._screen_substep(flags)
+
+    def _screen_substep(self, flags: int) -> None:
+        """Run the NumPy sub-step checks selected by ``flags`` (``GUARD``: all of them).
+
+        ``GUARD``: the fault check and the filter update, then every limit screen; else the
+        compiled screen has updated the filter, and ``WRENCH`` / ``STATE`` select the wrench
+        pre-filter and the exact tests, or the exact joint and workspace test.
+        """
+        lim, filt = self.safety, self._filt
+        if flags & _GUARD:
+            self.guard.check()  # raises SimulationFault, or a false alarm of the screen
+            self._ft_update(self._v_ft)
+            flags = _WRENCH | _STATE
+        if flags & _WRENCH:
+            f, tq = filt[:3], filt[3:]
+            tq_bound, r_tip = self._torque_prefilter
             f2 = float(f.dot(f))
-            if f2 > fpre or math.sqrt(float(tq.dot(tq))) + r_tip * math.sqrt(f2) > tq_bound:
+            if (
+                f2 > self._force_prefilter**2
+                or math.sqrt(float(tq.dot(tq))) + r_tip * math.sqrt(f2) > tq_bound
+            ):
                 w, _ = self._compensate(self._v_ft_xmat, filt)
                 reason = lim.violation(wrench=w)
                 if reason is not None:
                     self._stop(reason)
+        if flags & _STATE:
             # joints and the tool centre point (its pose of this step's start, from mj_step)
+            vq, vv, tcp = self._v_qpos, self._v_qvel, self._v_tcp_xpos
+            jl, ju, vmin, vmax, wl, wu = self._x_parts
             if (
                 _count_nonzero(vq < jl)
                 or _count_nonzero(vq > ju)
@@ -461,3 +481,40 @@ class InsertionPhysics:
         )
         self.obs = obs
         return obs
+
+
+def _kernel_arguments(env: InsertionPhysics) -> tuple[tuple, tuple, NDArray[np.float64]]:
+    """Return the kernels' arguments that never change (persistent views, buffers, constants).
+
+    Returns
+    -------
+    pre : tuple
+        :func:`sim.insertion.kernels.pre_step`'s arguments after ``q_new``.
+    post : tuple
+        :func:`sim.insertion.kernels.post_step`'s arguments between the warning counters
+        and ``out``.
+    kc_post : ndarray
+        Its constants (:func:`sim.insertion.kernels.post_constants`).
+    """
+    ik, d, lim, n, sensor = env.ik, env.data, env.safety, env.n_joints, env.wrench_sensor
+    if env._culler is not None:  # persistent views into MjData, and the planes
+        args = env._culler.kernel_args()
+        views, planes = args[:4], args[4:]
+    else:  # placeholders of the same types
+        views = (np.zeros(3), np.zeros(9), np.zeros(3), np.zeros(9))
+        planes = (0.0, 0.0, np.zeros((2, 0)), np.zeros(0), np.zeros(0, dtype=np.intp))
+    guard = env.guard
+    kc_pre = _kernels.pre_constants(
+        ik.damping2, ik.max_step, env._cull_on, planes[0], planes[1], guard._max_qpos2,
+        guard._max_qvel2, lim.joint_lower, lim.joint_upper, planes[2], planes[3],
+    )  # fmt: skip
+    kc_post = _kernels.post_constants(
+        guard._max_qvel2, float(sensor.alpha), sensor.tool_mass, env._f2_pre,
+        env._m2_pre, n, sensor.gravity, sensor.tool_com, sensor.tip_offset,
+        env._state_lo, env._state_hi,
+    )  # fmt: skip
+    pre = (ik._v_xpos, ik._v_xmat, env._jac6, env._k_work, kc_pre, *views)
+    pre += (planes[4], env.model.geom_conaffinity)
+    post = (d.qvel, d.qpos, env._v_ft, env._filt, env._v_tcp_xpos)
+    post += (env._v_tcp_xmat, env._v_ft_xmat, env._prev_quat, env._jac6)
+    return pre, post, kc_post
