@@ -290,6 +290,8 @@ class CartesianAdmittance:
             and type(self.dmp_).step is CartesianDMP.step
             and type(self.dmp_)._integrate is CartesianDMP._integrate
         )
+        # the adapter's discretisation over the (fixed) control period
+        self._coef = self.adapter_._discrete(self.dt_) if self._fused else None
 
     def progress(self) -> float:
         """Return the Cartesian DMP's progress ``s`` in [0, 1]."""
@@ -317,40 +319,39 @@ class CartesianAdmittance:
         sigma = None if self.std is None else self.std(min(max(float(s), 0.0), 1.0))
         ff = _NO_FF if self.feedforward is None else _offsets(self.feedforward(s))
         run = self.dmp_._run
-        if self._fused and run.dy is None and run.dyd is None:
-            err = error if type(error) is np.ndarray else np.asarray(error, dtype=np.float64)
-            if ad._shaped:
-                err = np.concatenate(ad._shape(err[:3], err[3:], sigma))
-            elif not err.flags.c_contiguous or err.dtype != np.float64:
-                err = np.ascontiguousarray(err, dtype=np.float64)
-            return self._fused_command(tcp, err, ff, dt_dmp)
+        if not (self._fused and run.dy is None and run.dyd is None):
+            return self._split_command(tcp, error, sigma, ff, dt_dmp)
+        err = error if type(error) is np.ndarray else np.asarray(error, dtype=np.float64)
+        if ad._shaped:
+            err = np.concatenate(ad._shape(err[:3], err[3:], sigma))
+        elif not err.flags.c_contiguous or err.dtype != np.float64:
+            err = np.ascontiguousarray(err, dtype=np.float64)
+        # one kernel over the adapter's and the DMP's state arrays
+        r, P, k, inv, _ = self.dmp_._prepare(dt_dmp, None, None, 1.0)
+        out = np.empty(_ck.COMMAND_SIZE)
+        n, r.x = _ck.admittance_command(
+            tcp, err, ad.sign, self.dt_, ad.max_offset, ad._st, self._coef, ff,
+            r.W, r.Wext, r.Q, P, r.q, r.x, k, r.m, inv, r.ab_tau2, out,
+        )  # fmt: skip
+        if n:
+            if n < 0:  # nothing changed: the adapter's own step names the bad input
+                ad.step(self.dt_, err[:3], err[3:], quat_to_matrix(tcp[3:7].tolist()))
+                raise ValueError("error: expected finite errors")  # pragma: no cover
+            ad.n_saturated_ += n
+        r.t += dt_dmp
+        cmd = out[:7]
+        return Command(cmd, cmd, out[7:14], out[14:20], out[20:])
+
+    def _split_command(self, tcp, error, sigma, ff, dt_dmp: float) -> Command:
+        """:meth:`command` by the adapter's step, the DMP's step and :func:`apply_offsets`."""
         R = quat_to_matrix(tcp[3:7].tolist())
-        dp, drot = ad.step(self.dt_, error[:3], error[3:], R, sigma=sigma)
+        dp, drot = self.adapter_.step(self.dt_, error[:3], error[3:], R, sigma=sigma)
         ad_off = np.concatenate([dp, drot])
         # never modified in place, so no copy is needed
         off = ad_off if self.feedforward is None else ad_off + ff
         pose_d, _, _ = self.dmp_.step(dt_dmp)
         cmd = apply_offsets(pose_d, off[:3], off[3:])
         return Command(cmd, cmd, pose_d, off, ad_off)
-
-    def _fused_command(self, tcp, err, ff, dt_dmp: float) -> Command:
-        """:meth:`command` by one kernel over the adapter's and the DMP's state arrays."""
-        ad = self.adapter_
-        dt = self.dt_
-        r, P, k, inv, _ = self.dmp_._prepare(dt_dmp, None, None, 1.0)
-        out = np.empty(_ck.COMMAND_SIZE)
-        n, r.x = _ck.admittance_command(
-            tcp, err, ad.sign, dt, ad.max_offset, ad._st, ad._discrete(dt), ff,
-            r.W, r.Wext, r.Q, P, r.q, r.x, k, r.m, inv, r.ab_tau2, out,
-        )  # fmt: skip
-        if n:
-            if n < 0:  # nothing changed: the adapter's own step names the bad input
-                ad.step(dt, err[:3], err[3:], quat_to_matrix(tcp[3:7].tolist()))
-                raise ValueError("error: expected finite errors")  # pragma: no cover
-            ad.n_saturated_ += n
-        r.t += dt_dmp
-        cmd = out[:7]
-        return Command(cmd, cmd, out[7:14], out[14:20], out[20:])
 
     def send(self, env: Any, target: Any) -> Any:
         """Send the pose to the robot's Cartesian controller (``env.step``)."""

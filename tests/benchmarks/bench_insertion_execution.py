@@ -11,8 +11,12 @@ Medians over repeated runs in this process, interleaved.
   ``InsertionEnv.step`` alone (no controller), i.e. what the environment costs by itself.
 - The same with the environment's NumPy implementation (``compiled=False``) beside its numba
   kernels (:mod:`sim.insertion.kernels`, the default when numba is installed).
-- The controller's own time per tick (everything in ``execute`` except ``env.step``) next to
-  the environment's time per tick.
+- The controller's own time per tick (everything in ``execute`` except ``env.step``: the
+  Python loop, the sensory model's profile, the scheme's command -- with the built-in
+  Cartesian admittance one call of :func:`asm._control_kernels.admittance_command`, the DMP
+  step, admittance law and offsets compiled with numba when installed -- the approach and
+  ``env.reset``) against the environment's time per tick, medians of the same runs. Goal
+  (issue 14): at most 0.5. The same without ``env.reset`` for orientation.
 """
 
 from __future__ import annotations
@@ -36,35 +40,46 @@ def _skill():
     return Skill(movement, models["lwr"], [DEPTH])
 
 
-def _execute(env, skill):
+def _execute(env, skill, keep: bool = False):
+    """Run one execution; ``keep``: also return the commands sent (a copy per tick)."""
     from sim.insertion.execution import execute
     from sim.insertion.runs import default_adapter
     from sim.insertion.schemes import CartesianAdmittance
 
-    spent = {"env": 0.0}
+    spent = {"env": 0.0, "reset": 0.0, "n": 0}
     sent = []
-    raw_step = env.step
+    raw_step, raw_reset = env.step, env.reset
 
     def timed(pose):
-        sent.append(np.array(pose, dtype=float))
+        if keep:  # outside the timed runs: the copy would count as the controller's time
+            sent.append(np.array(pose, dtype=float))
         t = time.perf_counter()
         out = raw_step(pose)
         spent["env"] += time.perf_counter() - t
+        spent["n"] += 1
         return out
 
-    env.step = timed
+    def timed_reset(*args, **kwargs):
+        t = time.perf_counter()
+        out = raw_reset(*args, **kwargs)
+        spent["reset"] += time.perf_counter() - t
+        return out
+
+    env.step, env.reset = timed, timed_reset
     try:
         t0 = time.perf_counter()
         scheme = CartesianAdmittance(adapter=default_adapter("lwr4"))
         execute(env, skill, scheme=scheme, alpha_s=0.03, record=False)
         wall = time.perf_counter() - t0
     finally:
-        del env.step
-    n = len(sent)  # every control tick, the approach to the start pose included
+        del env.step, env.reset
+    n = spent["n"]  # every control tick, the approach to the start pose included
     return {
         "rate": n * env.control_dt / wall,
         "ctrl_us": (wall - spent["env"]) / n * 1e6,
+        "ctrl_noreset_us": (wall - spent["env"] - spent["reset"]) / n * 1e6,
         "env_us": spent["env"] / n * 1e6,
+        "reset_ms": spent["reset"] * 1e3,
         "commands": np.array(sent),
     }
 
@@ -85,7 +100,9 @@ def run(quick: bool = False) -> list[dict]:
     skill = _skill()
     env = InsertionEnv("lwr4", "round", depth=DEPTH)  # numba kernels when installed
     env_np = InsertionEnv("lwr4", "round", depth=DEPTH, compiled=False)
-    first = _execute(env, skill)  # warm-up (plan caches, kernels) and the commands to replay
+    first = _execute(
+        env, skill, keep=True
+    )  # warm-up (plan caches, kernels) and the commands to replay
     _execute(env_np, skill)
     ex, ex_np, rep = [], [], []
     for _ in range(repeat):
@@ -96,6 +113,21 @@ def run(quick: bool = False) -> list[dict]:
     rate_np = statistics.median(e["rate"] for e in ex_np)
     peer = statistics.median(rep)
     path = "numba kernels" if env.compiled else "NumPy (numba not installed)"
+    ctrl = statistics.median(e["ctrl_us"] for e in ex)
+    env_us = statistics.median(e["env_us"] for e in ex)
+    # the ratio of each run (controller and env.step timed in the same execution), median:
+    # robust to the load of a shared machine changing between runs
+    ratio = statistics.median(e["ctrl_us"] / e["env_us"] for e in ex)
+    per_tick = row(
+        "LWR-4 adaptive insertion per tick: controller (execute minus env.step; Python "
+        "loop, profile, fused DMP + admittance + offsets kernel, the approach, env.reset) "
+        "vs env.step (peer); medians, the ratio the median of each run's",
+        ctrl,
+        env_us,
+        "µs / tick (wall)",
+        "<= 0.5",
+    )
+    per_tick["ratio"] = ratio
     return [
         row(
             f"LWR-4 adaptive insertion at {DEPTH * 100:.0f} cm: DMP + sensory model "
@@ -115,18 +147,27 @@ def run(quick: bool = False) -> list[dict]:
             "sim s / wall s",
             "orientation (the same simulation to round-off)",
         ),
+        per_tick,
         row(
-            "LWR-4 adaptive insertion per tick: controller (execute minus env.step)",
-            statistics.median(e["ctrl_us"] for e in ex),
-            None,
+            "LWR-4 adaptive insertion per tick: controller without env.reset (execute minus "
+            "env.step and env.reset) vs env.step (peer)",
+            statistics.median(e["ctrl_noreset_us"] for e in ex),
+            env_us,
             "µs / tick (wall)",
             "orientation",
         ),
         row(
             "LWR-4 adaptive insertion per tick: env.step (IK, servos, mj_step, observation)",
-            statistics.median(e["env_us"] for e in ex),
+            env_us,
             None,
             "µs / tick (wall)",
+            "orientation",
+        ),
+        row(
+            "LWR-4 adaptive insertion: env.reset per execution (in the controller's figure)",
+            statistics.median(e["reset_ms"] for e in ex),
+            None,
+            "ms / execution (wall)",
             "orientation",
         ),
     ]
