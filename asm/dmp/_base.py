@@ -246,7 +246,8 @@ class _BaseDMP(BaseEstimator):
     @property
     def progress(self) -> float:
         """Current progress ``s = -ln(x) / alpha_x`` in [0, 1] (clipped at 1 after the end)."""
-        return min(-math.log(self._running().x) / self._ax, 1.0)
+        r = self._run
+        return min(-math.log((self._running() if r is None else r).x) / self._ax, 1.0)
 
     @property
     def time(self) -> float:

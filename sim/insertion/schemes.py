@@ -313,19 +313,18 @@ class CartesianAdmittance:
         and the DMP's ``step`` call (the same arithmetic); otherwise the three calls.
         """
         tcp = obs["tcp_pose"] if isinstance(obs, dict) else obs.tcp_pose
-        if type(tcp) is not np.ndarray or not tcp.flags.c_contiguous or tcp.dtype != np.float64:
-            tcp = np.ascontiguousarray(tcp, dtype=np.float64)
+        if type(tcp) is not np.ndarray:
+            tcp = np.asarray(tcp, dtype=np.float64)
         ad = self.adapter_
         sigma = None if self.std is None else self.std(min(max(float(s), 0.0), 1.0))
         ff = _NO_FF if self.feedforward is None else _offsets(self.feedforward(s))
         run = self.dmp_._run
         if not (self._fused and run.dy is None and run.dyd is None):
             return self._split_command(tcp, error, sigma, ff, dt_dmp)
+        # arrays of another layout or dtype get a compiled version of their own
         err = error if type(error) is np.ndarray else np.asarray(error, dtype=np.float64)
         if ad._shaped:
             err = np.concatenate(ad._shape(err[:3], err[3:], sigma))
-        elif not err.flags.c_contiguous or err.dtype != np.float64:
-            err = np.ascontiguousarray(err, dtype=np.float64)
         # one kernel over the adapter's and the DMP's state arrays
         r, P, k, inv, _ = self.dmp_._prepare(dt_dmp, None, None, 1.0)
         out = np.empty(_ck.COMMAND_SIZE)
