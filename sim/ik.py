@@ -28,6 +28,8 @@ __all__ = [
     "quat_mul",
 ]
 
+_dot = np.dot
+
 
 def quat_mul(a: NDArray, b: NDArray) -> NDArray:
     """Hamilton product ``a * b`` of (w, x, y, z) quaternions, shape (4,).
@@ -325,11 +327,11 @@ class DLSInverseKinematics:
             err = self.pose_error(target)
             jac = self.jacobian()
             a = self._a
-            np.matmul(jac, jac.T, out=a)
+            _dot(jac, jac.T, out=a)  # the BLAS product of @, without matmul's dispatch
             a += self._damp_eye
             mujoco.mju_cholFactor(a, 0.0)
             mujoco.mju_cholSolve(self._y, a, err)
-            dq = jac.T @ self._y
+            dq = jac.T.dot(self._y)
             big = float(np.max(np.abs(dq)))
             if big > self.max_step:
                 dq *= self.max_step / big
@@ -364,12 +366,12 @@ class DLSInverseKinematics:
         err = self.pose_error(target)
         a = self._a
         jt = jac.T
-        np.matmul(jac, jt, out=a)
+        _dot(jac, jt, out=a)  # the BLAS product of @, without matmul's dispatch
         a += self._damp_eye
         mujoco.mju_cholFactor(a, 0.0)
         y = self._y
         mujoco.mju_cholSolve(y, a, err)
-        dq = jt @ y
+        dq = jt.dot(y)
         if dq.dot(dq) > self._max_step2:  # cheap test before the max
             big = float(np.abs(dq).max())
             if big > self.max_step:

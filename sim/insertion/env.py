@@ -292,7 +292,7 @@ class InsertionEnv(InsertionPhysics):
         p = np.array(pose, dtype=np.float64)
         if p.shape != (7,):
             raise ValueError(f"pose_target: expected shape (7,) [x,y,z,qw,qx,qy,qz], got {p.shape}")
-        if not math.isfinite(float(_add_reduce(p))):  # NaN and +-inf propagate into the sum
+        if not math.isfinite(_add_reduce(p)):  # NaN and +-inf propagate into the sum
             raise ValueError(f"pose_target: expected finite values, got non-finite {p.tolist()}")
         x, y, z = p.tolist()[:3]
         if not (abs(x) <= MAX_POSITION and abs(y) <= MAX_POSITION) or abs(z) > MAX_POSITION:
@@ -301,7 +301,7 @@ class InsertionEnv(InsertionPhysics):
                 f"along each axis, got {p[:3].tolist()} m"
             )
         q = p[3:]
-        n2 = float(q.dot(q))
+        n2 = q.dot(q)
         if abs(n2 - 1.0) > 2e-3:
             raise ValueError(
                 f"pose_target: quaternion must have unit norm, got norm {math.sqrt(n2):.6f}"
