@@ -8,7 +8,7 @@ progress of the last ``profile`` call and hands ``sigma(s)`` to the coupling, so
 needs no change.
 
 :func:`run_pushing_variance` builds one skill per seed (:func:`build_pushing_skill`, seed
-``seed``), calibrates K1 (:func:`sim.pushing.experiment.calibrated_gain`) and pushes the
+``seed``), calibrates K1 unless given (:func:`sim.pushing.experiment.calibrated_gain`), pushes the
 default and the misplaced box with each variant of :data:`VARIANTS` (plus ``"none"``, no
 coupling) in an environment seeded ``100 + seed``; ``"mahalanobis"`` passes the
 GMR's conditional covariance (``profile.cov(s)``) instead of the standard deviations.
@@ -17,6 +17,47 @@ GMR's conditional covariance (``profile.cov(s)``) instead of the standard deviat
 shares (default: Girgin and Ugur's ``J^T``, K2 = 1, K1 calibrated); on Baxter also the
 documented departure of :mod:`sim.pushing.experiment`, the damped pseudo-inverse on Fx
 alone (``K1=1.84, K2=(1, 0, 0), mapping="damped_pinv"``).
+
+Measured on Baxter (MuJoCo), seeds 0-9, one push per seed, condition and variant; final box
+position error (cm), mean [95 % Student-t interval over seeds]; slips / stops of 10
+(``run_pushing_variance(10, env="baxter", n_jobs=1)``, about 20-90 s per seed on 2 loaded
+cores; ``sim.variance_study.summarize_variance`` for the intervals):
+
+Girgin and Ugur's ``J^T``, K1 calibrated per seed (0.65-0.76), K2 = 1:
+
+===========  ===================  ======================  =====
+variant      default (cm)         misplaced (cm)          stops
+===========  ===================  ======================  =====
+none         0.31 [0.20, 0.42]    6.52 [5.46, 7.57]       0
+constant     0.57 [0.37, 0.78]    10.27 [9.64, 10.89]     10
+inverse      0.44 [0.29, 0.60]    9.15 [8.37, 9.93]       10
+dead-band    0.39 [0.24, 0.55]    10.72 [10.15, 11.28]    10
+Mahalanobis  0.42 [0.26, 0.58]    10.46 [9.84, 11.07]     10
+===========  ===================  ======================  =====
+
+The damped pseudo-inverse on Fx alone, K1 = 1.84 (``K1=1.84, K2=(1, 0, 0),
+mapping="damped_pinv"``; "none" is the same runs as above):
+
+===========  ===================  ======================  =====
+variant      default (cm)         misplaced (cm)          stops
+===========  ===================  ======================  =====
+constant     0.60 [0.11, 1.10]    3.76 [2.61, 4.92]       0
+inverse      0.31 [0.21, 0.40]    6.15 [5.10, 7.20]       0
+dead-band    0.31 [0.19, 0.43]    4.62 [3.33, 5.91]       0
+Mahalanobis  0.30 [0.21, 0.39]    3.89 [2.58, 5.20]       0
+===========  ===================  ======================  =====
+
+No slips anywhere. With Girgin and Ugur's ``J^T`` every coupled variant ends the misplaced
+push in a protective stop (10/10) and worse than no coupling (the 7-DoF arm's ``J J^T`` of a
+table-plane error lifts or tilts the gripper, :mod:`sim.pushing.experiment`); the inverse
+scaling is the least bad (paired misplaced difference to constant gains -1.12 cm [-1.38,
+-0.86]) because it weakens the gain where sigma is large, at the contact onset. With the
+damped pseudo-inverse on Fx constant gains cut the misplaced error by 42 % (no stops); the
+Mahalanobis dead-band matches them (+0.13 cm [-0.14, 0.40]) and the per-channel dead-band
+and the inverse scaling lose part or most of the benefit (+0.86 cm [0.54, 1.18], +2.39 cm
+[2.10, 2.67]); in the default condition the three variance-aware variants keep the
+uncoupled 0.3 cm where constant gains reach 0.60 cm on average (two of ten pushes end 1.8-2.0
+cm off; paired -0.30 cm [-0.74, 0.14], not resolved).
 """
 
 from __future__ import annotations
