@@ -21,6 +21,17 @@ cannot step is refused on this path too. The kernels are split into compiled hel
 (:func:`_pose_error`, :func:`_dls_step`, :func:`_cull`, :func:`_tool_wrench`), each the
 counterpart of one NumPy routine (:class:`sim.ik.DLSInverseKinematics`,
 :class:`sim.culling.ContactCuller`, :class:`sim.wrench.WrenchSensor`).
+
+The kernels' constants come packed in one float vector each (:func:`pre_constants`,
+:func:`post_constants`, :func:`substep_constants`): numba unboxes every argument of every
+call (some 50 ns an array), and a tick passes 29 arguments instead of 49.
+
+Below 1 kHz the environment's sub-steps stay in NumPy; :func:`substep_screen` does each
+sub-step's fault screen, first-order filter update and force, torque, joint, speed and
+workspace screens in one call, and only *flags*: the environment then runs the NumPy
+pre-filter and the exact test (``SafetyLimits.violation``) itself. Its wrench bounds are a
+relative 1e-9 below the NumPy pre-filter's, so it flags whatever that flags, and the
+simulation and its stops are bit for bit those of the NumPy sub-steps.
 """
 
 from __future__ import annotations

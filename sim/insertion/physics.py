@@ -10,7 +10,12 @@ parameters, the pre-insertion pose, the Cartesian command through the IK, and th
 
 Two implementations of one control tick at 1 kHz: the NumPy one (:meth:`_advance`) and the
 numba kernels of :mod:`sim.insertion.kernels` (:meth:`_advance_compiled`); they perform the
-same operations in the same order and raise the same errors with the same messages.
+same operations in the same order and raise the same errors with the same messages. Below
+1 kHz the sub-steps run in NumPy, and with numba (``compiled=None``, first-order filter)
+each sub-step's fault screen, filter update and limit screens are one compiled call
+(:func:`sim.insertion.kernels.substep_screen`) that only flags: the NumPy checks run where
+it flags, so the simulation, the stops, their messages and their sub-step are bit for bit
+those of the NumPy sub-steps (``tests/test_insertion_kernels.py``).
 
 Fault model (every path):
 
