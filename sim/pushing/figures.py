@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from sim.insertion.figures import save_figure
-from sim.pushing.tables import write_table
+from sim.pushing.tables import CONDITION_COLORS, write_table
 
 __all__ = ["gain_label", "plot_gain_sweep", "write_figures", "write_videos"]
 
@@ -145,22 +145,16 @@ def _fig5(out: Path, skill: Any, results: dict[str, list[Any]], env: str) -> Non
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 6))
-    cols = {
-        "Default-No-Force": "tab:blue",
-        "Default-With-Force": "tab:green",
-        "Misplaced-No-Force": "tab:red",
-        "Misplaced-With-Force": "tab:purple",
-    }
     for cond, rs in results.items():
         for i, res in enumerate(rs):
             ax.plot(
                 res.box_path[:, 0],
                 res.box_path[:, 1],
-                color=cols[cond],
+                color=CONDITION_COLORS[cond],
                 lw=1,
                 label=cond if i == 0 else None,
             )
-            ax.plot(*res.box_final[:2], "o", color=cols[cond], ms=4)
+            ax.plot(*res.box_final[:2], "o", color=CONDITION_COLORS[cond], ms=4)
     ax.plot(*skill.target[:2], "k*", ms=14, label="target")
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, frontal)")

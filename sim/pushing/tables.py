@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["CONDITIONS", "run_metrics", "summarize", "write_table"]
+__all__ = ["CONDITIONS", "CONDITION_COLORS", "run_metrics", "summarize", "write_table"]
 
 CONDITIONS = (
     ("Default-No-Force", False, False),
@@ -22,6 +22,14 @@ CONDITIONS = (
     ("Misplaced-No-Force", True, False),
     ("Misplaced-With-Force", True, True),
 )
+
+#: One colour per condition, the same in every figure of the box paths (Fig. 5)
+CONDITION_COLORS = {
+    "Default-No-Force": "tab:blue",
+    "Default-With-Force": "tab:green",
+    "Misplaced-No-Force": "tab:red",
+    "Misplaced-With-Force": "tab:purple",
+}
 
 
 def _wrap(a: float) -> float:

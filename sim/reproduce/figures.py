@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from sim.insertion.figures import save_figure
+from sim.pushing.tables import CONDITION_COLORS
 from sim.reproduce.criteria import ObservationRow
 
 __all__ = ["insertion_figure", "pushing_figure"]
@@ -71,13 +72,7 @@ def pushing_figure(rows: list[ObservationRow], seeds: list[dict], out: str | Pat
 
     by = {r.id: r for r in rows}
     fig, axs = plt.subplots(1, 3, figsize=(15, 4.8))
-    colors = {
-        "Default-No-Force": "tab:gray",
-        "Default-With-Force": "tab:green",
-        "Misplaced-No-Force": "tab:red",
-        "Misplaced-With-Force": "tab:blue",
-    }
-    for name, col in colors.items():
+    for name, col in CONDITION_COLORS.items():
         for k, s in enumerate(seeds):
             for j, p in enumerate(s["paths"].get(name, [])):
                 axs[0].plot(
