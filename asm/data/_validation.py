@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
@@ -87,13 +87,18 @@ def check_quaternions(q: NDArray, name: str) -> NDArray:
     return q
 
 
+def _items(value: Any, name: str, what: str) -> Iterable[tuple[Any, Any]]:
+    """Return the items of an optional mapping argument (none for None); else a ValueError."""
+    if value is None:
+        return ()
+    if not isinstance(value, Mapping):
+        raise ValueError(f"{name}: expected a dict of {what}, got {type(value).__name__}")
+    return value.items()
+
+
 def check_params(params: Any) -> dict[str, float]:
-    if params is None:
-        return {}
-    if not isinstance(params, Mapping):
-        raise ValueError(f"params: expected a dict of name -> float, got {type(params).__name__}")
     out: dict[str, float] = {}
-    for k, v in params.items():
+    for k, v in _items(params, "params", "name -> float"):
         if not isinstance(k, str) or not k:
             raise ValueError(f"params: names must be non-empty strings, got {k!r}")
         try:
@@ -109,12 +114,8 @@ def check_params(params: Any) -> dict[str, float]:
 
 
 def check_units(units: Any, params: dict[str, float]) -> dict[str, str]:
-    if units is None:
-        return {}
-    if not isinstance(units, Mapping):
-        raise ValueError(f"param_units: expected a dict of name -> str, got {type(units)}")
     out: dict[str, str] = {}
-    for k, v in units.items():
+    for k, v in _items(units, "param_units", "name -> str"):
         if k not in params:
             raise ValueError(
                 f"param_units: {k!r} is not a task parameter (params has {sorted(params)})"
