@@ -30,6 +30,37 @@ def test_rank_and_ranking_agreement_known_answers():
         ranking_agreement([1.0, 2.0], [1.0])
 
 
+def test_rho_by_metric_on_hand_made_folds():
+    from sim.pushing.model_selection import rho_by_metric
+
+    def fold(seed, model, rmse, err_cm, force):
+        return {
+            "seed": seed,
+            "model": model,
+            "rmse_N": rmse,
+            "final_pos_error_cm": err_cm,
+            "final_yaw_error_deg": 1.0,
+            "path_deviation_cm": err_cm,
+            "closed_force_rmse_N": force,
+            "error": None,
+        }
+
+    folds = [
+        fold(0, "a", 1.0, 0.5, 4.0),
+        fold(0, "b", 2.0, 0.4, 5.0),  # b worse offline, better final error
+        fold(0, "c", 3.0, 0.9, 6.0),
+        fold(1, "a", 1.0, 0.1, 4.0),
+        fold(1, "b", 2.0, 0.2, 5.0),
+        fold(1, "c", 3.0, 0.3, 6.0),
+    ]
+    out = rho_by_metric(folds)
+    assert out["closed_force_rmse_N"] == {0: pytest.approx(1.0), 1: pytest.approx(1.0)}
+    assert out["final_pos_error_cm"] == {0: pytest.approx(0.5), 1: pytest.approx(1.0)}
+    assert math.isnan(out["final_yaw_error_deg"][0])  # a constant figure ranks nothing
+    folds[0] = {**folds[0], "error": "failed"}
+    assert math.isnan(rho_by_metric(folds)["final_pos_error_cm"][0])
+
+
 class _Fixed:
     """A force model whose profile is a given callable at every wrist angle."""
 
@@ -87,6 +118,7 @@ def test_small_selection_matches_the_hand_computation(tmp_path):
         [r["offline_logo_rmse_N"] for r in rows], [r["closed_loop_final_pos_error"] for r in rows]
     )
     assert res["rho"][0] == pytest.approx(expected) or math.isnan(expected)
+    assert set(res["rho_by_metric"]) >= {"final_pos_error_cm", "closed_force_rmse_N"}
     for stem in ("folds", "models", "summary"):
         assert (tmp_path / f"pushing_model_selection_{stem}.csv").stat().st_size > 0
     assert (tmp_path / "pushing_model_selection.png").stat().st_size > 10_000

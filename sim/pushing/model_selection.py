@@ -47,6 +47,8 @@ __all__ = [
     "pushing_cv_rows",
     "pushing_model_selection",
     "ranking_agreement",
+    "rho_by_metric",
+    "selection_figure",
     "selection_model",
     "selection_scorer",
 ]
@@ -403,6 +405,7 @@ def pushing_model_selection(
         "rho_of_means": ranking_agreement(
             [r["offline_logo_rmse_N"] for r in summary], [r[closed] for r in summary]
         ),
+        "rho_by_metric": rho_by_metric(folds),
         "summary": summary,
         "figure": None,
         "wall_s": time.perf_counter() - t0,
@@ -419,6 +422,36 @@ def pushing_model_selection(
         o = write_study(out, tables, "pushing_model_selection.png", plot)
         result["figure"] = str(o / "pushing_model_selection.png")
     return result
+
+
+def rho_by_metric(folds: list[dict[str, Any]]) -> dict[str, dict[int, float]]:
+    """Spearman's rho of the offline ranking against each closed-loop figure's, per seed.
+
+    Parameters
+    ----------
+    folds : list of dict
+        The ``folds`` rows of :func:`pushing_model_selection` (``seed``, ``model``,
+        ``rmse_N`` and the closed-loop figures, each lower better).
+
+    Returns
+    -------
+    dict
+        ``final_pos_error_cm``, ``final_yaw_error_deg``, ``path_deviation_cm``,
+        ``closed_force_rmse_N`` -> seed -> rho (NaN where a model failed on a fold).
+    """
+    out: dict[str, dict[int, float]] = {}
+    for _, col, _unit in _CLOSED_FIELDS:
+        out[col] = {}
+        for seed in dict.fromkeys(r["seed"] for r in folds):
+            rs = [r for r in folds if r["seed"] == seed]
+            names = list(dict.fromkeys(r["model"] for r in rs))
+            if any(r["error"] is not None for r in rs):
+                out[col][seed] = math.nan
+                continue
+            off = [np.mean([r["rmse_N"] for r in rs if r["model"] == n]) for n in names]
+            cl = [-np.mean([r[col] for r in rs if r["model"] == n]) for n in names]
+            out[col][seed] = ranking_agreement(off, cl)
+    return out
 
 
 def _checked(
@@ -469,6 +502,9 @@ def selection_figure(
 ) -> None:
     """Offline error against closed-loop score per model and seed; offline vs closed rank.
 
+    The closed-loop score is drawn relative to the seed's mean over the models (the
+    comparison is paired within a seed: its pushes share the demonstrations).
+
     Parameters
     ----------
     model_rows : list of dict
@@ -482,15 +518,21 @@ def selection_figure(
     """
     import matplotlib.pyplot as plt
 
+    closed = f"closed_loop_{metric}"
+    centre = {
+        s: np.mean([r[closed] for r in model_rows if r["seed"] == s])
+        for s in {r["seed"] for r in model_rows}
+    }
+    paired = [{**r, closed: r[closed] - centre[r["seed"]]} for r in model_rows]
     fig, (ax_m, ax_r) = plt.subplots(1, 2, figsize=(11, 4.2))
     model_panel(
         ax_m,
-        model_rows,
+        paired,
         metric,
         xlabel="offline force RMSE (Fx, Fy), leave one wrist angle out (N)",
     )
-    if metric in ("final_pos_error", "path_deviation"):
-        ax_m.set_ylabel(f"closed-loop score: -{metric} (m; higher better)")
+    unit = " (m)" if metric in ("final_pos_error", "path_deviation") else ""
+    ax_m.set_ylabel(f"closed-loop score{unit} minus the seed's mean\n({metric}; higher better)")
     names = list(dict.fromkeys(r["model"] for r in model_rows))
     seeds = sorted({r["seed"] for r in model_rows})
     for k, name in enumerate(names):
