@@ -18,6 +18,30 @@ The models are ranked both ways and the rankings compared by Spearman's rho per 
 seeds are returned, and a figure (offline error against closed-loop score per model and
 seed; offline against closed-loop rank) is written with ``out``.
 
+Measured (2026-12-17, ``pushing_model_selection(seeds=5, out=DIR)``: planar arm, wrist
+angles 0.7, 0.825, 0.95, 1.075, 1.2 rad, 3 demonstrations each, K1 calibrated per seed
+(3.0-3.9), closed loop = the misplaced push's final box error; 1095 s wall, one process on 2
+loaded cores). Mean over seeds [95 % Student-t interval]; mean rank of 4:
+
+==========  ===================  =====  ======================  =====  ================
+model       offline RMSE (N)     rank   closed final err (cm)   rank   closed F RMSE (N)
+==========  ===================  =====  ======================  =====  ================
+lwr         1.31 [1.18, 1.45]    1.0    0.785 [0.505, 1.065]    2.8    4.46
+interp-gmr  1.36 [1.23, 1.49]    2.0    0.763 [0.492, 1.035]    1.8    4.42
+nearest     1.86 [1.62, 2.10]    3.0    0.764 [0.521, 1.007]    1.4    4.62
+hmm-gmr     2.25 [2.21, 2.30]    4.0    0.860 [0.606, 1.113]    4.0    4.80
+==========  ===================  =====  ======================  =====  ================
+
+Spearman's rho, offline against closed-loop ranking, per seed 0.2, 0.2, 0.8, 0.2, 0.2: mean
+0.32 ± 0.27 (sd) [-0.01, 0.65]; of the seed-averaged scores 0.4. The offline ranking is the
+same at every seed; the closed loop agrees at both ends (the wrist-blind HMM-GMR last, +0.075
+cm [0.038, 0.111] against LWR, paired) and reorders the three wrist-aware models, whose final
+errors lie within 0.03 cm of each other (interp-gmr - lwr -0.021 cm [-0.034, -0.009],
+nearest - lwr -0.021 [-0.078, 0.037]) against a seed-to-seed spread of 0.2 cm: once the
+expected contact force is there, the box ends where the taught push puts it. Ranked by the
+same executions' force tracking (``F_des`` against the measured wrench) rho is 0.8 at every
+seed (:func:`rho_by_metric`; yaw error 0.80 ± 0.14, path deviation 0.52 ± 0.36).
+
 One seed's folds from the command line: ``asm cv --task pushing --score execution --model
 interp-gmr,hmm-gmr,lwr,nearest --seed 0`` (:mod:`sim.cli_cv`); the ranking over seeds:
 ``python -c "from sim.pushing.model_selection import pushing_model_selection as p;
