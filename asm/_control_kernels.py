@@ -65,47 +65,6 @@ _qrotate4 = qrotate4
 _rotation_error4 = rotation_error4
 
 
-def _vecmat_loops(v, B):
-    """Return ``v @ B`` for v (n,), B (n, m), by loops (the compiled small products)."""
-    n, m = B.shape
-    out = np.zeros(m)
-    for i in range(n):
-        vi = v[i]
-        for j in range(m):
-            out[j] += vi * B[i, j]
-    return out
-
-
-def _matvec_loops(A, v):
-    """Return ``A @ v`` for A (n, m), v (m,), by loops."""
-    n, m = A.shape
-    out = np.empty(n)
-    for i in range(n):
-        acc = 0.0
-        for j in range(m):
-            acc += A[i, j] * v[j]
-        out[i] = acc
-    return out
-
-
-def _matmat_loops(A, B):
-    """Return ``A @ B`` for A (n, k), B (k, m), by loops."""
-    n, k = A.shape
-    m = B.shape[1]
-    out = np.zeros((n, m))
-    for i in range(n):
-        for ll in range(k):
-            a = A[i, ll]
-            for j in range(m):
-                out[i, j] += a * B[ll, j]
-    return out
-
-
-# the small matrix products: NumPy's (BLAS) in Python; loops when compiled (a BLAS call from
-# compiled code costs more than these few hundred multiplications, the more so with cold caches)
-_vecmat = _matvec = _matmat = np.dot
-
-
 def _dmp_step(W, Wext, Q, P, qs, x, k, m, inv, c, out):
     """Integrate ``m`` sub-steps of the Cartesian DMP; return the new phase ``x``.
 
@@ -143,36 +102,37 @@ def _dmp_step(W, Wext, Q, P, qs, x, k, m, inv, c, out):
         x *= k
         v[0] = x * x
         v[1] = x
-        num = _vecmat(np.exp(_vecmat(v, Q)), Wext)
-        f = x / num[6]
-        for j in range(6):
-            W[3, j] = num[j] * f
-        res = _matmat(P, W)
-        # rotation over the interval: increment of the linear model's y_rot = -e
+        num = np.dot(np.exp(np.dot(v, Q)), Wext)
+        W[3, :] = num[:6] * (x / num[6])
+        res = np.dot(P, W)
+        # rotation over the interval: increment of the linear model's y_rot = -e (Python
+        # floats in the scalar helpers: float() is free when compiled, fast in Python)
         qw, qx, qy, qz = _qrotate4(
-            res[0, 3] + qs[8], res[0, 4] + qs[9], res[0, 5] + qs[10], qs[0], qs[1], qs[2], qs[3]
+            float(res[0, 3] + qs[8]),
+            float(res[0, 4] + qs[9]),
+            float(res[0, 5] + qs[10]),
+            float(qs[0]),
+            float(qs[1]),
+            float(qs[2]),
+            float(qs[3]),
         )
         # exact goal error 2 log(g * conj(q)), shortest path
-        ex, ey, ez = _rotation_error4(qs[4], qs[5], qs[6], qs[7], qw, qx, qy, qz)
+        ex, ey, ez = _rotation_error4(
+            float(qs[4]), float(qs[5]), float(qs[6]), float(qs[7]), qw, qx, qy, qz
+        )
         qs[0], qs[1], qs[2], qs[3] = qw, qx, qy, qz
         qs[8], qs[9], qs[10] = ex, ey, ez
-        for j in range(6):
-            W[0, j] = res[0, j]
-            W[1, j] = res[1, j]
-            W[2, j] = W[3, j]
+        W[:2] = res[:2]
         W[0, 3] = -ex
         W[0, 4] = -ey
         W[0, 5] = -ez
-    for j in range(3):
-        out[j] = res[0, j]
-    for j in range(4):
-        out[3 + j] = qs[j]
+        W[2, :] = W[3, :]
+    out[:3] = res[0, :3]
+    out[3:7] = qs[:4]
     # acceleration with the exact orientation error instead of the linear prediction
-    for j in range(6):
-        out[7 + j] = res[2, j] * inv
-        out[13 + j] = res[3, j] * (inv * inv)
-    for j in range(3):
-        out[16 + j] += c * (res[0, 3 + j] + qs[8 + j])
+    out[7:13] = res[2] * inv
+    out[13:19] = res[3] * (inv * inv)
+    out[16:19] += c * (res[0, 3:6] + qs[8:11])
     return x
 
 
@@ -204,7 +164,7 @@ def _admittance_step(st, coef, R, ef, et, sign, dt, max_offset):
         Number of saturated segments (translation, rotation), or -1 if a rotated error is
         not finite.
     """
-    e = np.concatenate((_matvec(R, ef), _matvec(R, et)))
+    e = np.concatenate((np.dot(R, ef), np.dot(R, et)))
     for i in range(6):
         if not math.isfinite(e[i]):
             return -1
@@ -265,7 +225,7 @@ def _rbf_profile_at(s, nalpha, c, nh, VA, r):
     d = c - x
     d *= d
     d *= nh
-    out = _vecmat(np.exp(d), VA)
+    out = np.dot(np.exp(d), VA)
     n = r.shape[0]
     f = x / out[n]
     for j in range(n):
@@ -328,8 +288,6 @@ def _load() -> None:
         # helpers first: numba resolves the globals of a kernel when it first compiles it
         for name in _HELPERS:
             g[name] = jit(g[name])
-        for name in ("_vecmat", "_matvec", "_matmat"):
-            g[name] = jit(g[name + "_loops"])
         for name, fn in _SOURCES.items():
             g["_" + name] = g[name] = jit(fn)
     else:
