@@ -19,7 +19,7 @@ from asm.table import check_table, recording_bounds, stack_table
 __all__ = ["DemonstrationLibrary"]
 
 
-class DemonstrationLibrary:
+class DemonstrationLibrary(_state.Persistent):
     """An ordered, read-only collection of recordings of one kind and one set of channels.
 
     Behaves like a sequence: ``len(lib)``, ``iter(lib)``, ``lib[i]`` (a
@@ -346,29 +346,6 @@ class DemonstrationLibrary:
     @classmethod
     def _from_state(cls, arrays: dict[str, NDArray], meta: dict[str, Any]) -> DemonstrationLibrary:
         return _state.library_from_state(cls, Demonstration, arrays, meta)
-
-    def save(self, path: str | os.PathLike) -> Path:
-        """Save all recordings to one ``.npz`` file (``allow_pickle=False``, JSON metadata).
-
-        Returns
-        -------
-        Path
-            The file written (``.npz`` appended when missing).
-        """
-        return _state.save(self, path)
-
-    @classmethod
-    def load(cls, path: str | os.PathLike) -> DemonstrationLibrary:
-        """Load a library saved by :meth:`save`, validating it like user input.
-
-        Raises
-        ------
-        FileNotFoundError
-            If there is no such file.
-        asm.persistence.FileFormatError
-            If the file is damaged or not an asm library (see :meth:`Demonstration.load`).
-        """
-        return _state.load(cls, path)
 
     from_rosbags = classmethod(_bags.library_from_rosbags)
 

@@ -35,7 +35,7 @@ from asm.table import stack_table
 __all__ = ["Demonstration"]
 
 
-class Demonstration:
+class Demonstration(_state.Persistent):
     """One recording: time stamps, motion, wrench and the task parameters of the run.
 
     Parameters
@@ -326,36 +326,6 @@ class Demonstration:
     @classmethod
     def _from_state(cls, arrays: dict[str, NDArray], meta: dict[str, Any]) -> Demonstration:
         return _state.recording_from_state(cls, arrays, meta)
-
-    def save(self, path: str | os.PathLike) -> Path:
-        """Save to ``path`` (``.npz``, ``allow_pickle=False``, JSON metadata).
-
-        Parameters
-        ----------
-        path : str or path-like
-            Destination; ``.npz`` is appended when missing.
-
-        Returns
-        -------
-        Path
-            The file written.
-        """
-        return _state.save(self, path)
-
-    @classmethod
-    def load(cls, path: str | os.PathLike) -> Demonstration:
-        """Load a recording saved by :meth:`save`, validating it like user input.
-
-        Raises
-        ------
-        FileNotFoundError
-            If there is no such file.
-        asm.persistence.FileFormatError
-            A :class:`ValueError`: if the file is damaged (truncated, corrupted, tampered
-            with), not an asm archive, of an unknown schema version, holds another object or
-            invalid data. The message names the file and the offending field.
-        """
-        return _state.load(cls, path)
 
     # ---------------------------------------------------------------- CSV
     def csv_columns(self) -> list[str]:

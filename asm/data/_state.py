@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Self
 
 from numpy.typing import NDArray
 
@@ -45,6 +45,44 @@ def load(cls: type, path: str | os.PathLike) -> Any:
             f"{type(obj).__name__}"
         )
     return obj
+
+
+class Persistent:
+    """``save`` and ``load`` of :class:`Demonstration` and :class:`DemonstrationLibrary`.
+
+    A subclass provides ``_get_state`` and ``_from_state`` (:mod:`asm.persistence`).
+    """
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Save to one ``.npz`` file (``allow_pickle=False``, JSON metadata).
+
+        Parameters
+        ----------
+        path : str or path-like
+            Destination; ``.npz`` is appended when missing.
+
+        Returns
+        -------
+        Path
+            The file written.
+        """
+        return save(self, path)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Self:
+        """Load a file written by :meth:`save`, validating it like user input.
+
+        Raises
+        ------
+        FileNotFoundError
+            If there is no such file.
+        asm.persistence.FileFormatError
+            A :class:`ValueError`: if the file is damaged (truncated, corrupted, tampered
+            with), not an asm archive, of an unknown schema version, holds another object (a
+            library where a recording is loaded, or the reverse) or invalid data. The message
+            names the file and the offending field.
+        """
+        return load(cls, path)
 
 
 def recording_state(demo: Demonstration) -> tuple[dict[str, NDArray], dict[str, Any]]:
