@@ -14,6 +14,13 @@ repeated runs in this process, interleaved so that load changes hit all variants
   and for the numba kernels (where the IK step is inside the kernel).
 - The replay with contact culling off (all 96 side, chamfer and top-ring segments kept in the
   collision checks, instead of only those the peg can reach).
+- The UR5 at its 50 Hz control rate (20 physics sub-steps per tick, every limit checked at
+  each): the per-tick time with the compiled sub-step screen (the default with numba,
+  :func:`sim.insertion.kernels.substep_screen`) against the NumPy sub-steps
+  (``compiled=False``), the same simulation bit for bit.
+
+The tick's history against an older commit (which cannot be imported beside this one) is
+``tests/benchmarks/bench_env_tick_history.py``.
 
 Every rate is given per wall second and per CPU second of this process
 (``time.process_time``), which stays meaningful when other jobs share the cores.
@@ -110,8 +117,15 @@ def run(quick: bool = False) -> list[dict]:
     q_in_bore = env.inverse_kinematics(
         env.hole_entry_pose + np.r_[0.0, 0.0, -0.06, 0.0, 0.0, 0.0, 0.0]
     )
-    raw, demo, replay, nocull, split, split_np = [], [], [], [], [], []
+    ur5, ur5_np = (
+        InsertionEnv("ur5", "round", DEPTH),
+        InsertionEnv("ur5", "round", DEPTH, compiled=False),
+    )
+    _, _, poses_ur5 = _demo(ur5, 0)
+    raw, demo, replay, nocull, split, split_np, sub, sub_np = [], [], [], [], [], [], [], []
     for _ in range(repeat):
+        sub.append(_replay(ur5, poses_ur5)[1]["total"])
+        sub_np.append(_replay(ur5_np, poses_ur5)[1]["total"])
         raw.append(_raw_rate(env_nocull, q_in_bore, 3000))
         demo.append(_demo(env, 0)[0])
         replay.append(_replay(env, poses)[0])
@@ -142,6 +156,17 @@ def run(quick: bool = False) -> list[dict]:
                 "culling faster (ratio > 1)",
             ),
         ]
+    screen = "compiled screen" if ur5._k_screen is not None else "NumPy, numba not installed"
+    rows.append(
+        row(
+            f"UR5 InsertionEnv.step per 50 Hz tick (20 sub-steps, limits at each): {screen} "
+            "vs NumPy sub-steps",
+            statistics.median(sub),
+            statistics.median(sub_np),
+            "µs / tick (wall)",
+            "screen faster (ratio < 1)",
+        )
+    )
     path = "numba kernels" if env.compiled else "NumPy, numba not installed"
     for splits, name, keys in (
         (split_np, "NumPy path", ("ik", "mj_step", "total")),
