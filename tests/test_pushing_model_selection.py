@@ -124,6 +124,27 @@ def test_small_selection_matches_the_hand_computation(tmp_path):
     assert (tmp_path / "pushing_model_selection.png").stat().st_size > 10_000
 
 
+def test_scorer_takes_the_damped_pseudo_inverse_on_one_channel():
+    from sim.pushing.demonstrator import execute_push, make_env
+    from sim.pushing.experiment import _coupling
+    from sim.pushing.scoring import push_figures
+
+    kw = {"K1": 2.0, "K2": (1.0, 0.0, 0.0), "mapping": "damped_pinv"}
+    sc = PushingScorer(wrists=WRISTS, n_demos=1, **kw)
+    skill = sc.skills()[0.95]
+    score = sc(_Fixed(skill.profile()), np.array([[0.95, 0.0]]))
+    run = execute_push(
+        make_env("planar", misplacement=0.05, seed=100),
+        skill.dmp,
+        profile=skill.profile(),
+        coupling=_coupling(skill, 2.0, (1.0, 0.0, 0.0), 3, "damped_pinv"),
+        self_motion=skill.self_motion(),
+    )
+    assert score == pytest.approx(-push_figures(run, skill)["final_pos_error"], rel=1e-12)
+    with pytest.raises(ValueError, match="mapping"):
+        PushingScorer(mapping="pinv")
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
@@ -133,6 +154,8 @@ def test_small_selection_matches_the_hand_computation(tmp_path):
         ({"env": "mars"}, "env"),
         ({"wrists": (0.7, 1.2)}, "wrists"),
         ({"seeds": []}, "seeds"),
+        ({"coupling": {"mapping": "pinv"}}, "mapping"),
+        ({"coupling": {"K2": (1.0, -1.0, 0.0)}}, "K2"),
     ],
 )
 def test_bad_arguments_are_named(kwargs, match):

@@ -2,10 +2,8 @@
 
 The pushing counterpart of :func:`sim.insertion.scoring.closed_loop_model_selection`. Per
 seed, :func:`pushing_model_selection` teaches a push at each of several final wrist angles
-(:class:`sim.pushing.scoring.PushingScorer`: demonstrations at wrist ``k`` seeded
-``seed + 10 k``) and cross-validates each force model of the registry over the wrist
-angles with ``LeaveOneGroupOut``: fitted on the other angles' compensated demonstrations,
-each model is scored
+(:class:`sim.pushing.scoring.PushingScorer`) and cross-validates each registry model over
+the angles with ``LeaveOneGroupOut``; fitted on the other angles' demonstrations, it is scored
 
 - *offline*: force RMSE (Fx, Fy; N) of its prediction against the held-out angle's
   demonstrations (:func:`offline_force_rmse`), and
@@ -280,6 +278,7 @@ def selection_scorer(
     K1: float | None = None,
     misplacement: float = 0.05,
     n_demos: int = 3,
+    coupling: Mapping[str, Any] | None = None,
 ) -> tuple[PushingScorer, np.ndarray, np.ndarray, np.ndarray]:
     """Return the scorer of one seed and its table ``X = [wrist, s]``, ``y``, ``groups``.
 
@@ -297,6 +296,8 @@ def selection_scorer(
         Box misplacement (m) of the scored pushes.
     n_demos : int
         Demonstrations per wrist angle.
+    coupling : mapping, optional
+        ``K2`` and ``mapping`` of the :class:`PushingScorer` (K1 calibrated with that mapping).
 
     Returns
     -------
@@ -310,10 +311,12 @@ def selection_scorer(
     wrists = tuple(float(w) for w in wrists)
     base = PushingScorer(env, wrists, seed=seed, n_demos=n_demos)
     X, y, g = base.table()
+    kw = dict(coupling or {})
     if K1 is None:
-        K1 = calibrated_gain(base.skills()[wrists[len(wrists) // 2]], env)
+        mid = base.skills()[wrists[len(wrists) // 2]]
+        K1 = calibrated_gain(mid, env, mapping=kw.get("mapping", "transpose"))
     scorer = PushingScorer(
-        env, wrists, K1=K1, misplacement=misplacement, seed=seed, n_demos=n_demos
+        env, wrists, K1=K1, misplacement=misplacement, seed=seed, n_demos=n_demos, **kw
     )
     return scorer, X, y, g
 
@@ -322,8 +325,8 @@ def _seed_rows(seed: int, names: tuple, settings: tuple) -> tuple[list[dict], li
     """Fold rows and model rows of :func:`pushing_model_selection` for one seed."""
     from sklearn.model_selection import LeaveOneGroupOut
 
-    env, wrists, metric, K1, misplacement, n_demos = settings
-    scorer, X, y, g = selection_scorer(env, wrists, seed, K1, misplacement, n_demos)
+    env, wrists, metric, K1, misplacement, n_demos, coupling = settings
+    scorer, X, y, g = selection_scorer(env, wrists, seed, K1, misplacement, n_demos, coupling)
     K1 = scorer.K1
     models = [selection_model(n) for n in names]
     folds = pushing_cv_rows(names, models, scorer, X, y, g, LeaveOneGroupOut(), metric)
@@ -366,6 +369,7 @@ def pushing_model_selection(
     n_demos: int = 3,
     n_jobs: int = 1,
     out: str | Path | None = None,
+    coupling: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Rank pushing force models offline and in closed loop over held-out wrist angles.
 
@@ -393,6 +397,9 @@ def pushing_model_selection(
         Folder for ``pushing_model_selection_folds.csv/.md`` (per seed, model, held-out
         angle), ``pushing_model_selection_models.csv/.md`` (per seed and model) and
         ``pushing_model_selection.png``.
+    coupling : mapping, optional
+        ``K2`` and ``mapping`` of the scored pushes, e.g. ``{"K2": (1, 0, 0), "mapping":
+        "damped_pinv"}`` on Baxter (:class:`PushingScorer`).
 
     Returns
     -------
@@ -407,7 +414,9 @@ def pushing_model_selection(
 
     names, w, seed_list = _checked(models, seeds, metric, env, wrists)
     t0 = time.perf_counter()
-    settings = (env, w, metric, None if K1 is None else float(K1), float(misplacement), n_demos)
+    K1 = None if K1 is None else float(K1)
+    PushingScorer(env, w, K1=K1 or 1.0, **(coupling or {}))  # a bad K2 or mapping fails here
+    settings = (env, w, metric, K1, float(misplacement), n_demos, dict(coupling or {}))
     tasks = [(s, names, settings) for s in seed_list]
     done = run_parallel(_seed_rows, tasks, n_jobs, True, "pushing model selection")
     folds = [r for f, _ in done for r in f]

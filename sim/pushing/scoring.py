@@ -106,19 +106,32 @@ class PushingExecutor:
     env : {"planar", "baxter"}
     skills : dict of float to PushingSkill
         The taught push per wrist angle (rad).
-    K1, K2 : float
-        Coupling gains (Girgin and Ugur, eq. 5).
+    K1 : float
+        Coupling gain (Girgin and Ugur, eq. 5).
+    K2 : float or tuple of float
+        Per kept channel (Fx, Fy, Mz), or one for all.
     misplacement : float
         Box misplacement along the push (m).
     seed : int
         Seed of the execution's environment.
+    mapping : {"transpose", "damped_pinv"}, default="transpose"
+        Girgin and Ugur's ``J^T`` or the damped pseudo-inverse (:class:`asm.coupling.
+        ForceCoupling`).
     """
 
     def __init__(
-        self, env: str, skills: dict, K1: float, K2: float, misplacement: float, seed: int
+        self,
+        env: str,
+        skills: dict,
+        K1: float,
+        K2: Any,
+        misplacement: float,
+        seed: int,
+        mapping: str = "transpose",
     ):
         self.env, self.skills = env, skills
         self.K1, self.K2, self.misplacement, self.seed = K1, K2, misplacement, seed
+        self.mapping = mapping
 
     def __call__(self, estimator: Any, params: NDArray[np.float64]) -> dict[str, Any]:
         """Push at wrist angle ``params[0]`` (rad) with ``F_des = estimator.profile(params)``."""
@@ -138,7 +151,7 @@ class PushingExecutor:
             e,
             skill.dmp,
             profile=estimator.profile([w]),
-            coupling=_coupling(skill, self.K1, self.K2, n_rows),
+            coupling=_coupling(skill, self.K1, self.K2, n_rows, self.mapping),
             self_motion=skill.self_motion(),
         )
         return {**push_figures(res, skill), "wrist": w}
@@ -156,7 +169,8 @@ class PushingScorer(ExecutionScorer):
     metric : str, callable or sequence of str, default="final_pos_error"
         Names of :data:`PUSHING_METRICS`, or a callable ``result -> float``.
     K1, K2 : float, default=3.94, 1.0
-        Coupling gains (3.94: the planar arm's calibrated K1, :mod:`sim.pushing.experiment`).
+        Coupling gains (3.94: the planar arm's calibrated K1, :mod:`sim.pushing.experiment`);
+        ``K2`` may be one gain per kept channel (Fx, Fy, Mz).
     misplacement : float, default=0.05
         Box misplacement (m) of the scored executions.
     n_demos : int, default=3
@@ -165,6 +179,9 @@ class PushingScorer(ExecutionScorer):
         Demonstrations at wrist ``k`` use ``seed + 10 k``; executions use ``seed + 100``.
     n_jobs : int, default=1
         Executions of one fold in parallel.
+    mapping : {"transpose", "damped_pinv"}, default="transpose"
+        Girgin and Ugur's ``J^T``, or the damped pseudo-inverse (on Baxter the departure of
+        :mod:`sim.pushing.experiment`).
     """
 
     def __init__(
@@ -178,9 +195,15 @@ class PushingScorer(ExecutionScorer):
         n_demos: int = 3,
         seed: int = 0,
         n_jobs: int = 1,
+        mapping: str = "transpose",
     ) -> None:
+        from asm.coupling import ForceCoupling
+
         self.env, self.wrists = env, tuple(float(w) for w in wrists)
-        self.K1, self.K2, self.misplacement = float(K1), float(K2), float(misplacement)
+        K2 = float(K2) if np.ndim(K2) == 0 else tuple(float(v) for v in K2)
+        ForceCoupling(K1=K1, K2=K2, mapping=mapping)  # a bad gain or mapping fails here
+        self.K1, self.K2, self.misplacement = float(K1), K2, float(misplacement)
+        self.mapping = mapping
         self.n_demos, self.seed = int(n_demos), int(seed)
         names = [metric] if isinstance(metric, str) else metric
         if isinstance(names, Sequence) and not isinstance(names, str):
@@ -234,7 +257,13 @@ class PushingScorer(ExecutionScorer):
     def _execute_one(self, estimator: Any, params: NDArray[np.float64]) -> dict[str, Any]:
         if self._executor is None:
             self._executor = PushingExecutor(
-                self.env, self.skills(), self.K1, self.K2, self.misplacement, self.seed + 100
+                self.env,
+                self.skills(),
+                self.K1,
+                self.K2,
+                self.misplacement,
+                self.seed + 100,
+                self.mapping,
             )
         return self._executor(estimator, params)
 
