@@ -4,6 +4,11 @@ Every selected model is scored on every split; a model that fails on a split (e.
 interpolating model asked to extrapolate to an end depth) fills that split's rows with the
 reason, and the other models and splits still run. The reason's advice is worded in the
 command line's spelling (``--set out_of_range=clamp``), not the Python argument's.
+
+``--task pushing`` holds out the final wrist angles of pushes it teaches itself (Girgin and
+Ugur): offline, or with ``--score execution`` executed at the held-out angle
+(:func:`sim.pushing.model_selection.pushing_cv_rows`; the ranking over seeds is
+:func:`~sim.pushing.model_selection.pushing_model_selection`).
 """
 
 from __future__ import annotations
@@ -405,7 +410,8 @@ def add_cv(sub: Any, common: Any, func: Any) -> None:
         help="'offline' (default): RMSE of the predicted wrench against the held-out "
         "recordings; 'execution': fit on the training conditions, then execute the skill in "
         "simulation at each held-out depth and report its force-tracking RMSE, duration "
-        "relative to ideal, peak force and success (needs a simulated-teacher LIBRARY)",
+        "relative to ideal, peak force and success (needs a simulated-teacher LIBRARY; with "
+        "--task pushing: per held-out wrist angle)",
     )
     cv.add_argument(
         "--robot", choices=["lwr4", "ur5"], default="lwr4", help="with --score execution"
