@@ -19,8 +19,16 @@ Callers look the kernels up as attributes of this module (``_control_kernels.dmp
 the first call replaces each name by its compiled dispatcher (or by the Python function).
 Every kernel has a ``py_func`` attribute, the Python source, for tests comparing the paths.
 
-Array arguments are C-contiguous float64 arrays; kernels do not validate (their callers do)
-and report a non-finite error by a negative code, before any state is changed.
+Array arguments are float64 arrays (an array of another layout or dtype gets a compiled
+version of its own); kernels do not validate (their callers do) and report a non-finite error
+by a negative code, before any state is changed. Both paths compute the same operations in
+the same order (NumPy's products in both); when they replaced the former pure-Python code
+of the classes, a scripted DMP/admittance/offsets scenario and the seeded ``asm insertion``
+experiment gave bit-identical results on both paths.
+
+numba's on-disk cache (``cache=True``, in ``asm/__pycache__``) is keyed on this file: after
+editing a helper of :mod:`asm.quaternion` it compiled in, delete the cache (numba does not
+track a kernel's dependencies in other files).
 
 References
 ----------

@@ -292,7 +292,10 @@ class AdmittanceAdapter:
     -----
     Exact zero-order-hold discretisation: for each axis the state ``(delta, ddelta)`` (or
     ``delta`` alone when the mass is 0) advances by ``x+ = Ad x + Bd e`` with
-    ``[Ad Bd; 0 I] = expm([A B; 0 0] dt)``; the matrices are cached per ``dt``.
+    ``[Ad Bd; 0 I] = expm([A B; 0 0] dt)``; the matrices are cached per ``dt``. The period
+    is computed by :func:`asm._control_kernels.admittance_step` (compiled with numba when
+    installed) on the state array ``_st`` (4, 6); the variance-aware shaping of the errors
+    (``variance_scaling``, ``deadband_k``) stays in Python before it.
 
     References
     ----------

@@ -354,6 +354,8 @@ class _BaseDMP(BaseEstimator):
         Notes
         -----
         This is the control-loop fast path: the checks cost one sum over the coupling term.
+        :class:`CartesianDMP` integrates by :func:`asm._control_kernels.dmp_step`
+        (compiled with numba when installed).
 
         References
         ----------

@@ -258,6 +258,14 @@ class CartesianAdmittance:
         adapter at every step (for its ``variance_scaling`` / ``deadband_k`` options; see
         :mod:`sim.insertion.variance`). None (default): no sigma, the constant-gain law.
 
+    Notes
+    -----
+    With the library's own :class:`~asm.admittance.AdmittanceAdapter` and
+    :class:`~asm.dmp.CartesianDMP` (not subclasses overriding ``step``), a period is one call
+    of :func:`asm._control_kernels.admittance_command` on their state arrays, built from the
+    kernels their ``step`` methods call (the same arithmetic, tested equal); otherwise the
+    adapter's ``step``, the DMP's ``step`` and :func:`~asm.admittance.apply_offsets`.
+
     References
     ----------
     Kramberger et al. 2016, §III-C, eqs. 14-15: the force/torque error, rotated into the
