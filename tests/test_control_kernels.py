@@ -148,14 +148,27 @@ def test_dmp_step_reaches_the_goal_and_equals_its_rollout():
     assert abs(float(Y[-1, 3:] @ d.goal_[3:])) == pytest.approx(1.0, abs=1e-9)
 
 
-def test_fused_command_equals_the_three_calls():
+@pytest.mark.parametrize("variant", ["plain", "feedforward", "variance"])
+def test_fused_command_equals_the_three_calls(variant):
+    from asm.ilc import IterativeOffsetLearner
     from sim.insertion.schemes import CartesianAdmittance
 
     class Skill:
         dmp = _demo_dmp()
 
+    def make():
+        if variant == "plain":
+            return CartesianAdmittance()
+        if variant == "feedforward":
+            ilc = IterativeOffsetLearner(n_basis=5)
+            s = np.linspace(0.0, 1.0, 50)
+            ilc.update(s, np.outer(np.sin(3.0 * s), [1e-3, 0.0, -1e-3, 0.01, 0.0, 0.0]))
+            return CartesianAdmittance(feedforward=ilc)
+        ad = AdmittanceAdapter(variance_scaling="inverse", deadband_k=1.0)
+        return CartesianAdmittance(adapter=ad, std=lambda s: np.full(6, 1.0 + s))
+
     rng = np.random.default_rng(4)
-    fused, split = CartesianAdmittance(), CartesianAdmittance()
+    fused, split = make(), make()
     for sch in (fused, split):
         sch.start(None, Skill, None, 1e-3)
     split._fused = False

@@ -51,7 +51,7 @@ def run(quick: bool = False) -> list[dict]:
             ours,
             peer,
             "s (wall)",
-            "< 60 s; ratio ~0.5 on 2 free cores",
+            "<= 120 s on 2 cores (issue 14); ratio ~0.5 on 2 free cores",
         ),
         row(
             "closed-loop CV: wall time per insertion (n_jobs=2)",
