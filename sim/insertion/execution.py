@@ -220,8 +220,9 @@ def _approach(env, obs, target: NDArray[np.float64], duration: float, dt: float)
     for pose in poses:
         pose[3:] /= np.linalg.norm(pose[3:])
         obs = env.step(pose)
+    hold = np.concatenate([target[:3], qt])
     for _ in range(max(1, math.ceil(0.1 / dt))):
-        obs = env.step(np.concatenate([target[:3], qt]))
+        obs = env.step(hold)
     return obs
 
 

@@ -100,9 +100,8 @@ def run(quick: bool = False) -> list[dict]:
     skill = _skill()
     env = InsertionEnv("lwr4", "round", depth=DEPTH)  # numba kernels when installed
     env_np = InsertionEnv("lwr4", "round", depth=DEPTH, compiled=False)
-    first = _execute(
-        env, skill, keep=True
-    )  # warm-up (plan caches, kernels) and the commands to replay
+    # warm-up (plan caches, kernels) and the commands to replay
+    first = _execute(env, skill, keep=True)
     _execute(env_np, skill)
     ex, ex_np, rep = [], [], []
     for _ in range(repeat):
@@ -128,6 +127,15 @@ def run(quick: bool = False) -> list[dict]:
         "<= 0.5",
     )
     per_tick["ratio"] = ratio
+    no_reset = row(
+        "LWR-4 adaptive insertion per tick: controller without env.reset (execute minus "
+        "env.step and env.reset) vs env.step (peer); the ratio the median of each run's",
+        statistics.median(e["ctrl_noreset_us"] for e in ex),
+        env_us,
+        "µs / tick (wall)",
+        "orientation",
+    )
+    no_reset["ratio"] = statistics.median(e["ctrl_noreset_us"] / e["env_us"] for e in ex)
     return [
         row(
             f"LWR-4 adaptive insertion at {DEPTH * 100:.0f} cm: DMP + sensory model "
@@ -148,14 +156,7 @@ def run(quick: bool = False) -> list[dict]:
             "orientation (the same simulation to round-off)",
         ),
         per_tick,
-        row(
-            "LWR-4 adaptive insertion per tick: controller without env.reset (execute minus "
-            "env.step and env.reset) vs env.step (peer)",
-            statistics.median(e["ctrl_noreset_us"] for e in ex),
-            env_us,
-            "µs / tick (wall)",
-            "orientation",
-        ),
+        no_reset,
         row(
             "LWR-4 adaptive insertion per tick: env.step (IK, servos, mj_step, observation)",
             env_us,
