@@ -236,3 +236,70 @@ def test_python_path_equals_the_compiled_path(tmp_path):
     assert res.returncode == 0, res.stderr
     assert res.stdout.split() == ["False", "function"]  # the un-jitted Python sources ran
     np.testing.assert_allclose(np.load(out), _scenario(), rtol=1e-12, atol=1e-14)
+
+
+# ----------------------------------------------------------------- against the former code
+
+# the same sequences computed by the pure-Python implementation the kernels replaced (commit
+# 1564ac5): identical to the last bit then, on both paths
+_FORMER_DMP = [
+    0.07112377300741056,
+    0.03967929519919578,
+    0.18084767521546433,
+    0.990383965981279,
+    0.10638369287078396,
+    0.07892100613184999,
+    -0.03991972707201607,
+    0.0724503983672121,
+    0.051352325300285995,
+    -0.04793706162265272,
+    0.21801091551684823,
+    0.20802517209246957,
+    -0.09590338618613006,
+    -0.08442963091026055,
+    -0.006265934739064796,
+    -0.060193142788346705,
+    -0.2529696275590053,
+    -0.017754389393033938,
+    0.030150649637529326,
+]
+_FORMER_ADAPTER = [
+    -0.003161610553062068,
+    -0.0035663999451206662,
+    0.0015116250005242284,
+    -0.02382658283366945,
+    0.00312194636729157,
+    -0.008789907860140882,
+    0.0,
+    0.0,
+    0.0,
+    0.003089353277786755,
+    0.012716944463503788,
+    -0.04475198791260848,
+    271.0,
+]
+_FORMER_OFFSETS = [
+    0.0679621624543485,
+    0.036112895254075114,
+    0.18235930021598856,
+    0.9912716292450218,
+    0.09486110847709783,
+    0.07951736696968677,
+    -0.045375274132774576,
+]
+
+
+def test_results_equal_the_former_implementation():
+    d = _demo_dmp()
+    d.reset()
+    for i in range(400):
+        y, yd, ydd = d.step(1e-3 * (1 + i % 3))
+    np.testing.assert_allclose(np.concatenate([y, yd, ydd]), _FORMER_DMP, rtol=1e-12, atol=1e-15)
+    ad = AdmittanceAdapter(mass=[0.5, 0.0, 0.0], integral_gain=0.01, max_offset=0.005)
+    R = qexp(np.array([0.1, -0.2, 0.15]))
+    for i in range(300):
+        ef = [30.0 * np.sin(0.01 * i), 5.0, -10.0]
+        dp, dr = ad.step(1e-3, ef, [0.5, -0.2, 0.1 * np.cos(0.02 * i)], R)
+    got = np.concatenate([dp, dr, ad.velocity_, [ad.n_saturated_]])
+    np.testing.assert_allclose(got, _FORMER_ADAPTER, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(apply_offsets(y, dp, dr), _FORMER_OFFSETS, rtol=1e-12, atol=1e-15)
