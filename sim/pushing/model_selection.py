@@ -40,6 +40,17 @@ expected contact force is there, the box ends where the taught push puts it. Ran
 same executions' force tracking (``F_des`` against the measured wrench) rho is 0.8 at every
 seed (:func:`rho_by_metric`; yaw error 0.80 ± 0.14, path deviation 0.52 ± 0.36).
 
+Baxter (MuJoCo; angles 0.2, 0.45, 0.7 rad; the damped pseudo-inverse on Fx alone, K1 = 1.84,
+the closest to Table I of :mod:`sim.pushing.experiment`: ``pushing_model_selection(seeds=10,
+env="baxter", K1=1.84, coupling={"K2": (1, 0, 0), "mapping": "damped_pinv"})``, 40-100 s
+per seed). Offline RMSE (N) / closed-loop final error (cm), mean [95 %] / mean ranks: lwr
+2.27 [2.05, 2.49] / 4.94 [3.64, 6.23], ranks 1.0 / 1.7; interp-gmr 2.60 / 5.01, 2.5 / 2.5;
+hmm-gmr 2.76 / 5.02, 3.0 / 2.2; nearest 2.91 / 5.27, 3.5 / 3.6 (no stops, no slips; the
+misplaced box ends 4-5 cm off with any model). Rho per seed 0, 0.8, -0.2, 0.8, 0.8, 1, 0.4,
+0.8, 0.4, -0.4: mean 0.44 ± 0.49 [0.09, 0.79]; of the seed-averaged scores 1.0. Paired
+against LWR: nearest +0.33 cm [0.06, 0.61], interp-gmr +0.08 [-0.03, 0.18], hmm-gmr +0.09
+[-0.06, 0.23]. By force tracking rho is 0.02 ± 0.53 here.
+
 One seed's folds from the command line: ``asm cv --task pushing --score execution --model
 interp-gmr,hmm-gmr,lwr,nearest --seed 0`` (:mod:`sim.cli_cv`); the ranking over seeds:
 ``python -c "from sim.pushing.model_selection import pushing_model_selection as p;
@@ -59,7 +70,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from sim.insertion._scoring_report import model_panel, rank
+from sim.insertion._scoring_report import rank
+from sim.pushing._selection_report import selection_figure
 from sim.pushing.scoring import PUSHING_METRICS, PushingScorer
 
 __all__ = [
@@ -528,73 +540,3 @@ def _summary(model_rows: list[dict], names: Sequence[str], metric: str) -> list[
             }
         )
     return out
-
-
-def selection_figure(
-    model_rows: list[dict], rho: Mapping[int, float], metric: str, path: str | Path
-) -> None:
-    """Offline error against closed-loop score per model and seed; offline vs closed rank.
-
-    The closed-loop score is drawn relative to the seed's mean over the models (the
-    comparison is paired within a seed: its pushes share the demonstrations).
-
-    Parameters
-    ----------
-    model_rows : list of dict
-        The ``models`` rows of :func:`pushing_model_selection`.
-    rho : mapping of int to float
-        Spearman's rho per seed.
-    metric : str
-        The closed-loop metric.
-    path : path
-        The PNG written.
-    """
-    import matplotlib.pyplot as plt
-
-    closed = f"closed_loop_{metric}"
-    centre = {
-        s: np.mean([r[closed] for r in model_rows if r["seed"] == s])
-        for s in {r["seed"] for r in model_rows}
-    }
-    paired = [{**r, closed: r[closed] - centre[r["seed"]]} for r in model_rows]
-    fig, (ax_m, ax_r) = plt.subplots(1, 2, figsize=(11, 4.2))
-    model_panel(
-        ax_m,
-        paired,
-        metric,
-        xlabel="offline force RMSE (Fx, Fy), leave one wrist angle out (N)",
-    )
-    unit = " (m)" if metric in ("final_pos_error", "path_deviation") else ""
-    ax_m.set_ylabel(f"closed-loop score{unit} minus the seed's mean\n({metric}; higher better)")
-    names = list(dict.fromkeys(r["model"] for r in model_rows))
-    seeds = sorted({r["seed"] for r in model_rows})
-    for k, name in enumerate(names):
-        rs = [r for r in model_rows if r["model"] == name]
-        jit = [0.08 * (seeds.index(r["seed"]) - (len(seeds) - 1) / 2) for r in rs]
-        ax_r.plot(
-            [r["rank_offline"] + j for r, j in zip(rs, jit, strict=True)],
-            [r["rank_closed_loop"] + j for r, j in zip(rs, jit, strict=True)],
-            "os^dv"[k % 5],
-            ms=7,
-            label=name,
-        )
-    n = len(names)
-    ax_r.plot([0.5, n + 0.5], [0.5, n + 0.5], "k:", lw=1)
-    vals = np.array([v for v in rho.values() if np.isfinite(v)])
-    txt = (
-        f"{vals.mean():.2f} ± {vals.std(ddof=1) if vals.size > 1 else 0:.2f}"
-        if vals.size
-        else "n/a"
-    )
-    ax_r.set_title(
-        f"ranks per seed (1 = best)\nSpearman rho {txt} (mean ± sd over {len(rho)} seeds)",
-        fontsize=10,
-    )
-    ax_r.set_xlabel("rank, offline force RMSE")
-    ax_r.set_ylabel(f"rank, closed loop ({metric})")
-    ax_r.set_xticks(range(1, n + 1))
-    ax_r.set_yticks(range(1, n + 1))
-    ax_r.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
