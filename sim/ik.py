@@ -163,7 +163,6 @@ class DLSInverseKinematics:
         self._eye = np.eye(6)
         self._quat = np.zeros(4)
         self._qc = np.zeros(4)
-        self._qt = np.zeros(4)
         self._qe = np.zeros(4)
         self._rv = np.zeros(3)
         self._err = np.zeros(6)
@@ -297,9 +296,8 @@ class DLSInverseKinematics:
         np.subtract(target[:3], self._v_xpos, out=self._err_p)
         mujoco.mju_mat2Quat(self._quat, self._v_xmat)
         mujoco.mju_negQuat(self._qc, self._quat)
-        self._qt[:] = target[3:]
         qe = self._qe
-        mujoco.mju_mulQuat(qe, self._qt, self._qc)
+        mujoco.mju_mulQuat(qe, target[3:], self._qc)  # a contiguous view: no copy needed
         if qe[0] < 0.0:
             qe *= -1.0
         mujoco.mju_quat2Vel(self._err_r, qe, 1.0)
