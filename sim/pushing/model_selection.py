@@ -16,29 +16,30 @@ The models are ranked both ways and the rankings compared by Spearman's rho per 
 seeds are returned, and a figure (offline error against closed-loop score per model and
 seed; offline against closed-loop rank) is written with ``out``.
 
-Measured (2026-12-17, ``pushing_model_selection(seeds=5, out=DIR)``: planar arm, wrist
+Measured (2026-12-17, ``pushing_model_selection(seeds=10, out=DIR)``: planar arm, wrist
 angles 0.7, 0.825, 0.95, 1.075, 1.2 rad, 3 demonstrations each, K1 calibrated per seed
-(3.0-3.9), closed loop = the misplaced push's final box error; 1095 s wall, one process on 2
-loaded cores). Mean over seeds [95 % Student-t interval]; mean rank of 4:
+(3.0-4.5), closed loop = the misplaced push's final box error; 40-220 s per seed, one process
+on 2 loaded cores). Mean over seeds [95 % Student-t interval]; mean rank of 4:
 
 ==========  ===================  =====  ======================  =====  ================
 model       offline RMSE (N)     rank   closed final err (cm)   rank   closed F RMSE (N)
 ==========  ===================  =====  ======================  =====  ================
-lwr         1.31 [1.18, 1.45]    1.0    0.785 [0.505, 1.065]    2.8    4.46
-interp-gmr  1.36 [1.23, 1.49]    2.0    0.763 [0.492, 1.035]    1.8    4.42
-nearest     1.86 [1.62, 2.10]    3.0    0.764 [0.521, 1.007]    1.4    4.62
-hmm-gmr     2.25 [2.21, 2.30]    4.0    0.860 [0.606, 1.113]    4.0    4.80
+lwr         1.28 [1.18, 1.38]    1.0    0.870 [0.697, 1.043]    2.8    4.45
+interp-gmr  1.33 [1.25, 1.41]    2.0    0.843 [0.675, 1.012]    1.7    4.41
+nearest     1.83 [1.67, 1.98]    3.0    0.843 [0.685, 1.002]    1.5    4.64
+hmm-gmr     2.23 [2.18, 2.29]    4.0    0.936 [0.778, 1.095]    4.0    4.79
 ==========  ===================  =====  ======================  =====  ================
 
-Spearman's rho, offline against closed-loop ranking, per seed 0.2, 0.2, 0.8, 0.2, 0.2: mean
-0.32 ± 0.27 (sd) [-0.01, 0.65]; of the seed-averaged scores 0.4. The offline ranking is the
-same at every seed; the closed loop agrees at both ends (the wrist-blind HMM-GMR last, +0.075
-cm [0.038, 0.111] against LWR, paired) and reorders the three wrist-aware models, whose final
-errors lie within 0.03 cm of each other (interp-gmr - lwr -0.021 cm [-0.034, -0.009],
-nearest - lwr -0.021 [-0.078, 0.037]) against a seed-to-seed spread of 0.2 cm: once the
-expected contact force is there, the box ends where the taught push puts it. Ranked by the
-same executions' force tracking (``F_des`` against the measured wrench) rho is 0.8 at every
-seed (:func:`rho_by_metric`; yaw error 0.80 ± 0.14, path deviation 0.52 ± 0.36).
+Spearman's rho, offline against closed-loop ranking, per seed 0.2, 0.2, 0.8, 0.2, 0.2, 0.4,
+0.8, 0.2, 0.2, 0.2: mean 0.34 ± 0.25 (sd) [0.16, 0.52]; of the seed-averaged scores 0.4.
+All 200 pushes succeed (no slip, no stop). The offline ranking is the same at every seed;
+the closed loop agrees at both ends (the wrist-blind HMM-GMR last, +0.067 cm [0.047, 0.086]
+against LWR, paired) and reorders the three wrist-aware models, whose final errors lie
+within 0.03 cm of each other (interp-gmr - lwr -0.026 cm [-0.033, -0.020], nearest - lwr
+-0.026 [-0.053, 0.000]) against a seed-to-seed spread of 0.25 cm: once the expected contact
+force is there, the box ends where the taught push puts it. Ranked by the same executions'
+force tracking (``F_des`` against the measured wrench) rho is 0.8 at every seed
+(:func:`rho_by_metric`; yaw error 0.72 ± 0.14, path deviation 0.42 ± 0.29).
 
 Baxter (MuJoCo; angles 0.2, 0.45, 0.7 rad; the damped pseudo-inverse on Fx alone, K1 = 1.84,
 the closest to Table I of :mod:`sim.pushing.experiment`: ``pushing_model_selection(seeds=10,
