@@ -26,9 +26,10 @@ the same order (NumPy's products in both); when they replaced the former pure-Py
 of the classes, a scripted DMP/admittance/offsets scenario and the seeded ``asm insertion``
 experiment gave bit-identical results on both paths.
 
-numba's on-disk cache (``cache=True``, in ``asm/__pycache__``) is keyed on this file: after
-editing a helper of :mod:`asm.quaternion` it compiled in, delete the cache (numba does not
-track a kernel's dependencies in other files).
+numba's on-disk cache (``cache=True``, in ``asm/__pycache__``) is keyed on this file only
+(numba does not track a kernel's dependencies in other files), so :func:`_load` keeps a
+stamp of :mod:`asm.quaternion`'s source beside it and drops this module's cached kernels
+when the helpers they compiled in have changed.
 
 References
 ----------
@@ -283,6 +284,35 @@ _HELPERS = ("_qexp_rotvec", "_qmatrix9", "_qmul4", "_qrotate4", "_rotation_error
 _loaded = False
 
 
+def _drop_stale_cache(cache_dir=None, source=None) -> None:
+    """Delete this module's numba cache if the quaternion helpers changed since it was built.
+
+    The stamp ``_control_kernels.deps`` in ``cache_dir`` (default ``asm/__pycache__``) holds the
+    SHA-1 of ``source`` (default the file of :mod:`asm.quaternion`); a tree that cannot be
+    written keeps its cache as it is (an installed package changes both files together, which
+    numba's own check of this file catches).
+    """
+    import hashlib
+    from pathlib import Path
+
+    if source is None:
+        from asm import quaternion
+
+        source = quaternion.__file__
+    here = Path(cache_dir) if cache_dir is not None else Path(__file__).parent / "__pycache__"
+    stamp = here / "_control_kernels.deps"
+    try:
+        digest = hashlib.sha1(Path(source).read_bytes()).hexdigest()
+        if stamp.is_file() and stamp.read_text() == digest:
+            return
+        for f in here.glob("_control_kernels.*.nb[ic]"):
+            f.unlink()
+        here.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:
+        return
+
+
 def _load() -> None:
     """Bind every kernel name to its compiled dispatcher (or its Python function)."""
     global _loaded
@@ -291,6 +321,8 @@ def _load() -> None:
     g = globals()
     if AVAILABLE:
         from numba import njit
+
+        _drop_stale_cache()
 
         jit = njit(cache=True, nogil=True)
         # helpers first: numba resolves the globals of a kernel when it first compiles it

@@ -303,3 +303,24 @@ def test_results_equal_the_former_implementation():
     got = np.concatenate([dp, dr, ad.velocity_, [ad.n_saturated_]])
     np.testing.assert_allclose(got, _FORMER_ADAPTER, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(apply_offsets(y, dp, dr), _FORMER_OFFSETS, rtol=1e-12, atol=1e-15)
+
+
+def test_a_changed_quaternion_helper_drops_the_stale_kernel_cache(tmp_path):
+    # numba keys the cache on the kernel's own file; the stamp covers the helpers' file
+    src = tmp_path / "quaternion.py"
+    src.write_text("a = 1\n")
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+    stale = [cache / "_control_kernels._dmp_step-70.py311.nbi", cache / "_control_kernels.x.1.nbc"]
+    other = cache / "quaternion._qmul4-10.py311.nbi"
+    for f in (*stale, other):
+        f.write_bytes(b"x")
+    ck._drop_stale_cache(cache, src)  # no stamp yet: built by an unknown source
+    assert not any(f.exists() for f in stale) and other.exists()
+    for f in stale:
+        f.write_bytes(b"x")
+    ck._drop_stale_cache(cache, src)  # same source: the cache is kept
+    assert all(f.exists() for f in stale)
+    src.write_text("a = 2\n")
+    ck._drop_stale_cache(cache, src)  # the helper changed: dropped
+    assert not any(f.exists() for f in stale) and other.exists()
