@@ -211,10 +211,7 @@ def _insertion_kwargs(args: argparse.Namespace, insertion: Any) -> dict[str, Any
         "video": args.video,
         "ilc_repetitions": args.ilc_repetitions,
     }
-    if args.physics == "lab":
-        from sim.insertion.sensitivity import BASE
-
-        kwargs["physics"] = BASE
+    kwargs["physics"] = args.physics
     conditions = _robots_pegs(args.robot, args.peg)
     if conditions is not None:
         kwargs["robots_pegs"] = conditions

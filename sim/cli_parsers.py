@@ -173,11 +173,12 @@ def add_insertion(sub: Any, func: Callable) -> None:
     ins.add_argument("--quick", action="store_true", help="short configuration (for smoke tests)")
     ins.add_argument(
         "--physics",
-        choices=["default", "lab"],
-        default="default",
-        help="'default': the plain bore and the scripted teacher; 'lab': a hole of stacked 2 cm "
-        "plates (ISO 2768-m / ISO 286 tolerances, chamfer, handbook friction) and a teacher that "
-        "slows where the force rises (sim/insertion/plates.py, teacher.py)",
+        choices=["lab", "bore"],
+        default="lab",
+        help="'lab' (default): a hole of stacked 2 cm plates (ISO 2768-m / ISO 286 tolerances, "
+        "chamfer, handbook friction) and a teacher that slows where the force rises "
+        "(sim/insertion/plates.py, teacher.py); 'bore': the plain bore and the scripted teacher, "
+        "for comparison",
     )
     ins.add_argument(
         "--grow",

@@ -53,7 +53,7 @@ def run_command(args: argparse.Namespace, run: Any) -> tuple[list[dict], str]:
     Parameters
     ----------
     args : argparse.Namespace
-        ``seeds``, ``jobs``, ``quick``, ``quiet``, ``json``.
+        ``seeds``, ``jobs``, ``quick``, ``physics``, ``quiet``, ``json``.
     run : sim.cli_run.Run
         The run whose folder receives ``reproduce.json``, ``reproduce.md`` and the figures.
 
@@ -72,6 +72,7 @@ def run_command(args: argparse.Namespace, run: Any) -> tuple[list[dict], str]:
         quick=args.quick,
         out=run.out,
         progress=not (args.quiet or args.json),
+        physics=args.physics,
     )
     return rows_to_json(rows), format_table(rows)
 
@@ -95,6 +96,13 @@ def add_reproduce(sub: Any, func: Callable, common: Callable) -> None:
     )
     p.add_argument(
         "--quick", action="store_true", help="small configuration (one seed, short runs)"
+    )
+    p.add_argument(
+        "--physics",
+        choices=["lab", "bore"],
+        default="lab",
+        help="insertion physics: 'lab' (default; stacked-plate hole, reactive teacher) or "
+        "'bore' (plain bore, scripted teacher), as in 'asm insertion --physics'",
     )
     common(p, seed=False)
     p.set_defaults(func=func)

@@ -1,10 +1,12 @@
 """``--physics`` and ``--grow`` reach the experiments (recorders stand in for the runs)."""
 
+import pytest
+
 import sim.insertion.experiment as insertion
 import sim.insertion.growth as growth
 import sim.pushing.experiment as pushing
 from sim.cli import main
-from sim.insertion.plates import PhysicsOptions
+from sim.insertion.plates import LAB, PRESETS, PhysicsOptions
 
 
 def test_insertion_lab_physics_and_grow(tmp_path, monkeypatch):
@@ -15,17 +17,34 @@ def test_insertion_lab_physics_and_grow(tmp_path, monkeypatch):
     monkeypatch.setattr(growth, "run_growth", lambda **kw: calls.setdefault("grow", kw) or {})
     argv = ["insertion", "--physics", "lab", "--grow", "--quick", "--out", str(tmp_path)]
     assert main([*argv, "--quiet"]) == 0
-    assert calls["ins"]["physics"] == PhysicsOptions(fixture="plates", teacher="reactive")
+    assert calls["ins"]["physics"] == "lab"
+    assert PhysicsOptions.coerce("lab") == PhysicsOptions(fixture="plates", teacher="reactive")
     assert calls["grow"]["seeds"] == 1 and calls["grow"]["out"].name == "growth"
 
 
-def test_insertion_default_physics_passes_nothing(tmp_path, monkeypatch):
+@pytest.mark.parametrize(("argv", "expected"), [([], "lab"), (["--physics", "bore"], "bore")])
+def test_insertion_physics_default_is_the_lab_and_bore_is_an_option(
+    tmp_path, monkeypatch, argv, expected
+):
     calls = {}
     monkeypatch.setattr(
         insertion, "run_insertion_experiment", lambda **kw: calls.setdefault("ins", kw) and []
     )
-    assert main(["insertion", "--quick", "--out", str(tmp_path), "--quiet"]) == 0
-    assert "physics" not in calls["ins"]
+    assert main(["insertion", *argv, "--quick", "--out", str(tmp_path), "--quiet"]) == 0
+    assert calls["ins"]["physics"] == expected
+
+
+def test_physics_presets_and_the_experiment_default():
+    import inspect
+
+    assert inspect.signature(insertion.run_insertion_experiment).parameters["physics"].default == (
+        "lab"
+    )
+    assert PhysicsOptions.coerce("bore") == PhysicsOptions() == PhysicsOptions.coerce(None)
+    assert insertion._physics("bore") is None  # the plain bore runs the building blocks as they are
+    assert insertion._physics("lab") == PRESETS["lab"] == LAB
+    with pytest.raises(ValueError, match="physics: expected one of"):
+        PhysicsOptions.coerce("moon")
 
 
 def test_pushing_as_built_needs_baxter(tmp_path, monkeypatch, capsys):

@@ -17,8 +17,16 @@ def fake_rows(monkeypatch):
     """run_reproduce replaced by a recorder returning two hand-made rows (one red, one green)."""
     calls = []
 
-    def fake(*, seeds, n_jobs, quick, out, progress):
-        calls.append({"seeds": seeds, "n_jobs": n_jobs, "quick": quick, "progress": progress})
+    def fake(*, seeds, n_jobs, quick, out, progress, physics):
+        calls.append(
+            {
+                "seeds": seeds,
+                "n_jobs": n_jobs,
+                "quick": quick,
+                "progress": progress,
+                "physics": physics,
+            }
+        )
         return [
             ObservationRow(
                 "K1",
@@ -43,7 +51,9 @@ def test_reproduce_prints_the_table(tmp_path, capsys, fake_rows):
     assert main(["reproduce", "--seeds", "3", "--jobs", "2", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "| K1 |" in out and "| G5 |" in out
-    assert fake_rows == [{"seeds": 3, "n_jobs": 2, "quick": False, "progress": True}]
+    assert fake_rows == [
+        {"seeds": 3, "n_jobs": 2, "quick": False, "progress": True, "physics": "lab"}
+    ]
     assert json.loads((tmp_path / "manifest.json").read_text())["command"] == "reproduce"
 
 
@@ -56,6 +66,11 @@ def test_reproduce_json_is_one_valid_document(tmp_path, capsys, fake_rows):
     assert rows[0]["reproduced"] is False and rows[0]["value"] == 0.9
     assert rows[1]["spread"] is None  # a non-finite spread is null, never a string
     assert fake_rows[0]["progress"] is False and fake_rows[0]["quick"] is True
+
+
+def test_reproduce_physics_option_reaches_the_run(tmp_path, fake_rows):
+    assert main(["reproduce", "--physics", "bore", "--out", str(tmp_path), "--quiet"]) == 0
+    assert fake_rows[0]["physics"] == "bore"
 
 
 def test_reproduce_rejects_bad_seeds(capsys, fake_rows):

@@ -133,7 +133,10 @@ for k, rmse, rel in rows:
 #
 # `run_insertion_experiment` runs the paper's protocol for the LWR-4 (round and square pegs)
 # and the UR5 (round wooden peg, 1.2 mm, 50 Hz control) and writes tables and the figures in
-# the style of the paper's Figs. 3–10. From the shell: `asm insertion --out results`.
+# the style of the paper's Figs. 3–10. From the shell: `asm insertion --out results`. Its
+# default physics is the lab's (`physics="lab"`: a hole of stacked 2 cm plates with their
+# machining tolerances and a teacher that slows where the force rises); this notebook stays on
+# the plain bore and the scripted teacher of sections 1–4 (`physics="bore"`).
 
 # %%
 from pathlib import Path  # noqa: E402
@@ -145,7 +148,7 @@ from sim.insertion.experiment import run_insertion_experiment  # noqa: E402
 out = Path(os.environ.get("ASM_NOTEBOOK_OUT", "insertion_output"))
 rows = run_insertion_experiment(
     robots_pegs=(("lwr4", "round"),), quick=QUICK, out=out, n_jobs=2, quiet=True,
-    eval_depths=(0.13, 0.09) if not QUICK else (0.13,), ilc_repetitions=0,
+    eval_depths=(0.13, 0.09) if not QUICK else (0.13,), ilc_repetitions=0, physics="bore",
 )
 for r in rows:
     print(f"{r['method']:8s} {r['depth_cm']:5.1f} cm  RMSE {r['force_rmse_N']:5.2f} N  "

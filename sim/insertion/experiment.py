@@ -207,7 +207,7 @@ def run_insertion_experiment(
     heldout: bool = True,
     seed: int = 0,
     video: bool = False,
-    physics: Any = None,
+    physics: Any = "lab",
 ) -> list[dict]:
     """Run the experiment and write the tables and figures.
 
@@ -254,12 +254,13 @@ def run_insertion_experiment(
         more execution of the generalized skill at ``fig_depth``, rendered offscreen
         (:func:`sim.video.insertion_video`; needs the ``video`` extra and an OpenGL context,
         e.g. ``MUJOCO_GL=egl``).
-    physics : sim.insertion.plates.PhysicsOptions or dict, optional
-        Optional physics for every demonstration and execution: the stacked-plate fixture
-        (``fixture="plates"``, its tolerances and friction pair), a compliant grip
-        (``grip_stiffness``) and the reactive teacher (``teacher="reactive"``,
-        ``variability``); default (``None``): the plain bore, the rigid tool and the
-        scripted teacher, i.e. the tables above.
+    physics : {"lab", "bore"}, PhysicsOptions or dict, default="lab"
+        The physics of every demonstration and execution (:data:`sim.insertion.plates.
+        PRESETS`): ``"lab"`` (:data:`sim.insertion.plates.LAB`) the hole of stacked 2 cm
+        plates with their tolerances, chamfer and friction pair, and the reactive teacher;
+        ``"bore"`` the plain bore with the scripted teacher (the figures of this module's
+        second table); or any :class:`sim.insertion.plates.PhysicsOptions` (a compliant
+        grip, other tolerances, ...).
 
     Returns
     -------
@@ -324,7 +325,7 @@ def _run(cfg: ExperimentConfig, sensory_model, n_jobs, out_dir, quiet, figures, 
 
 
 def _physics(physics: Any):
-    """``None`` for the default physics (so the default runs are untouched), else the options."""
+    """``None`` for the plain bore (its runs are those of the building blocks), else the options."""
     from sim.insertion.plates import PhysicsOptions
 
     opts = PhysicsOptions.coerce(physics)

@@ -74,8 +74,10 @@ from sim.wrench import WrenchSensor
 __all__ = [
     "FRICTION_PAIRS",
     "GRIP_STIFFNESS_SWEEP",
+    "LAB",
     "PLATE_THICKNESS",
     "POSITION_TOLERANCE",
+    "PRESETS",
     "THICKNESS_TOLERANCE",
     "PhysicsInsertionEnv",
     "PhysicsOptions",
@@ -417,15 +419,32 @@ class PhysicsOptions:
         return replace(self, **changes)
 
     @classmethod
-    def coerce(cls, physics: PhysicsOptions | dict | None) -> PhysicsOptions:
-        """Accept ``None`` (defaults), a dict of fields or an instance."""
+    def coerce(cls, physics: PhysicsOptions | dict | str | None) -> PhysicsOptions:
+        """Accept ``None`` (the plain bore), a name of :data:`PRESETS`, a dict or an instance."""
         if physics is None:
             return cls()
         if isinstance(physics, cls):
             return physics
+        if isinstance(physics, str):
+            if physics not in PRESETS:
+                raise ValueError(f"physics: expected one of {sorted(PRESETS)}, got {physics!r}")
+            return PRESETS[physics]
         if isinstance(physics, dict):
             return cls(**physics)
-        raise ValueError(f"physics: expected PhysicsOptions, a dict or None, got {physics!r}")
+        raise ValueError(
+            f"physics: expected PhysicsOptions, a preset name, a dict or None, got {physics!r}"
+        )
+
+
+LAB = PhysicsOptions(fixture="plates", teacher="reactive")
+"""The lab's insertion: the stacked-plate hole (ISO 2768-m thickness, ISO 286 H7/g6 offsets,
+chamfer, handbook friction) and the teacher that slows where the force rises, rigid grip. The
+default of the insertion experiment (:func:`sim.insertion.experiment.run_insertion_experiment`,
+``asm insertion``, ``asm reproduce``) and the base point of :mod:`sim.insertion.sensitivity`."""
+
+PRESETS: dict[str, PhysicsOptions] = {"lab": LAB, "bore": PhysicsOptions()}
+"""Named physics (``physics="lab"`` / ``"bore"``; ``--physics`` of ``asm insertion``): ``"bore"``
+is the plain bore with the scripted teacher, kept for comparison."""
 
 
 def make_env(

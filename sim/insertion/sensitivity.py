@@ -58,7 +58,7 @@ from typing import Any
 import numpy as np
 
 from sim.insertion.figures import save_figure
-from sim.insertion.plates import PhysicsOptions
+from sim.insertion.plates import LAB, PhysicsOptions
 
 __all__ = [
     "BASE",
@@ -71,7 +71,7 @@ __all__ = [
 ]
 
 #: the base point of the one-at-a-time sweep
-BASE = PhysicsOptions(fixture="plates", teacher="reactive")
+BASE = LAB
 #: the default sweep (parameter -> values, the base value included: it runs once);
 #: ``None`` in grip_stiffness is the rigid tool
 DEFAULT_SWEEP: dict[str, tuple[Any, ...]] = {

@@ -87,6 +87,7 @@ def run_reproduce(
     quick: bool = False,
     out: str | Path | None = None,
     progress: bool = True,
+    physics: str = "lab",
 ) -> list[ObservationRow]:
     """Run the default experiments over ``seeds`` seeds and evaluate the ten observations.
 
@@ -112,6 +113,9 @@ def run_reproduce(
         ``reproduce_pushing.png``.
     progress : bool, default=True
         Print one line per stage to stderr (the table itself is not printed).
+    physics : {"lab", "bore"}, default="lab"
+        The insertion physics (:data:`sim.insertion.plates.PRESETS`): the stacked-plate hole
+        and the reactive teacher, or the plain bore with the scripted teacher.
 
     Notes
     -----
@@ -132,7 +136,7 @@ def run_reproduce(
     t0 = time.perf_counter()
     ins = []
     for i in range(int(seeds)):
-        ins.append(_guarded(insertion_seed, i, n_jobs=int(n_jobs), quick=quick))
+        ins.append(_guarded(insertion_seed, i, n_jobs=int(n_jobs), quick=quick, physics=physics))
         _say(
             progress,
             f"insertion seed {i + 1}/{seeds} ({time.perf_counter() - t0:.0f} s)"
@@ -161,7 +165,7 @@ def run_reproduce(
         o.mkdir(parents=True, exist_ok=True)
         head = (
             f"# Reproduction table\n\nseeds = {seeds}, n_jobs = {n_jobs}, quick = {quick}, "
-            f"wall time {wall:.0f} s"
+            f"insertion physics {physics}, wall time {wall:.0f} s"
         )
         write_table(rows, o, header=head)
         insertion_figure(rows, o)

@@ -130,15 +130,18 @@ def read_ilc_rows(path: str | Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def insertion_seed(seed: int, *, n_jobs: int = 1, quick: bool = False) -> dict[str, Any]:
+def insertion_seed(
+    seed: int, *, n_jobs: int = 1, quick: bool = False, physics: Any = "lab"
+) -> dict[str, Any]:
     """Run the default insertion experiment at one seed and measure K1-K5 per setup.
 
     The experiment (:func:`sim.insertion.experiment.run_insertion_experiment`) with its
     defaults -- the three setups, library 16 + [0, -2, ..., -12] cm, held-out depths
     16 + [-1, ..., -11] cm, ``"lwr"`` and ``"nearest"`` references, phase-stopping gain
     0.03 1/N², 4 iterative-learning repetitions at 13 cm, held-out demonstrations -- and
-    ``seed`` (the demonstrators' variability). ``quick``: library 16/12/8 cm, one
-    held-out depth (13 cm), 2 repetitions, all three setups.
+    ``seed`` (the demonstrators' variability), on ``physics`` (the experiment's default
+    ``"lab"``, or ``"bore"``: :data:`sim.insertion.plates.PRESETS`). ``quick``: library
+    16/12/8 cm, one held-out depth (13 cm), 2 repetitions, all three setups.
 
     Returns
     -------
@@ -155,7 +158,13 @@ def insertion_seed(seed: int, *, n_jobs: int = 1, quick: bool = False) -> dict[s
         kw = {"library_depths": (0.16, 0.12, 0.08), "eval_depths": (0.13,), "ilc_repetitions": 2}
     with tempfile.TemporaryDirectory(prefix="asm_reproduce_") as tmp:
         rows = run_insertion_experiment(
-            n_jobs=n_jobs, out=tmp, quiet=True, figures=False, seed=int(seed), **kw
+            n_jobs=n_jobs,
+            out=tmp,
+            quiet=True,
+            figures=False,
+            seed=int(seed),
+            physics=physics,
+            **kw,
         )
         ilc_path = Path(tmp) / "insertion_ilc.csv"
         ilc_rows = read_ilc_rows(ilc_path) if ilc_path.exists() else []
