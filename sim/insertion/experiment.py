@@ -20,13 +20,22 @@ Figures in the style of Kramberger et al. 2016, Figs. 3-10 are written for the 1
 
 Run ``asm insertion --out DIR`` (``--quick`` for a small smoke run; :mod:`sim.cli`).
 
-``physics=`` (:class:`sim.insertion.plates.PhysicsOptions` or a dict; default ``None``, the
-tables below) switches on the stacked-plate hole, a compliant grip and the reactive teacher
-(:mod:`sim.insertion.plates`, :mod:`sim.insertion.teacher`) for the library, the executions
-and the held-out demonstrations; :mod:`sim.insertion.sensitivity` sweeps them.
+``physics=`` (default ``"lab"``, :data:`sim.insertion.plates.LAB`: the stacked-plate hole and
+the reactive teacher, :mod:`sim.insertion.plates`, :mod:`sim.insertion.teacher`; ``"bore"``:
+the plain bore with the scripted teacher; or any :class:`sim.insertion.plates.PhysicsOptions`)
+is the physics of the library, the executions and the held-out demonstrations;
+:mod:`sim.insertion.sensitivity` sweeps its parameters.
 
-Results (full protocol, seed 0, 2 cores, ~21 s with numba): force-tracking RMSE, each method
-against its own reference, averaged over the 6 held-out depths, LWR / nearest:
+Results on the lab physics (full protocol, seed 0, ``asm insertion --jobs 2``, 100 s on 2
+shared cores), LWR / nearest: force-tracking RMSE 2.02 / 1.55 N (LWR-4 round), 2.00 / 1.78
+(square), 3.74 / 3.44 (UR5); durations 1.043 / 1.018, 1.045 / 1.026, 1.122 / 1.096; the
+references 3.2-5.0 N RMS apart; all executions succeed, none stops. The nearest forces are
+tracked better and slow the movement less, unlike the paper; offline the generalized profile
+predicts a held-out demonstration better (ratio 0.84-0.88). The plain bore's results follow.
+
+Results on the plain bore (``physics="bore"``, full protocol, seed 0, 2 cores, ~21 s with
+numba): force-tracking RMSE, each method against its own reference, averaged over the 6
+held-out depths, LWR / nearest:
 
 ============  =============  =====  ====================  ======================
 condition     RMSE (N)       ratio  duration / ideal      ILC RMSE, 4 runs (N)
