@@ -82,6 +82,7 @@ def test_small_real_run_writes_tables_and_figures(tmp_path):
         ilc_repetitions=2,
         ilc_depth=0.05,
         fig_depth=0.05,
+        physics="bore",  # the bounds below are the bore's (lab: e.g. 1.86 x ideal at 5 cm)
     )
     assert len(rows) == 4
     by = {(r["scheme"], r["method"]): r for r in rows}

@@ -153,19 +153,11 @@ def insertion_seed(
 
     from sim.insertion.experiment import run_insertion_experiment
 
-    kw: dict[str, Any] = {}
+    kw: dict[str, Any] = {"n_jobs": n_jobs, "quiet": True, "figures": False, "physics": physics}
     if quick:
-        kw = {"library_depths": (0.16, 0.12, 0.08), "eval_depths": (0.13,), "ilc_repetitions": 2}
+        kw |= {"library_depths": (0.16, 0.12, 0.08), "eval_depths": (0.13,), "ilc_repetitions": 2}
     with tempfile.TemporaryDirectory(prefix="asm_reproduce_") as tmp:
-        rows = run_insertion_experiment(
-            n_jobs=n_jobs,
-            out=tmp,
-            quiet=True,
-            figures=False,
-            seed=int(seed),
-            physics=physics,
-            **kw,
-        )
+        rows = run_insertion_experiment(out=tmp, seed=int(seed), **kw)
         ilc_path = Path(tmp) / "insertion_ilc.csv"
         ilc_rows = read_ilc_rows(ilc_path) if ilc_path.exists() else []
     per: dict[str, Any] = {}
