@@ -9,21 +9,20 @@ result. Modules: ``criteria`` (the row type and the criteria), ``insertion_measu
 ``pushing_measures`` (slip and onset detectors), ``rows`` (aggregation over seeds),
 ``table``, ``figures``.
 
-Measured (``run_reproduce(seeds=5, n_jobs=2, out=DIR)``, 2026-12-17, 713 s wall on 2 cores
-shared with other jobs, load average ~12; more than the 5 minutes aimed at -- the
-insertion experiment alone takes 60-170 s per seed): insertion seed 2 failed (the UR5
-teacher's 4 cm demonstration has 12 samples, fewer than the DMP's 50 basis functions), so
-K1-K5 are over seeds 0, 1, 3, 4; G1-G5 over 5 seeds. Value ± sample std over seeds:
+Measured (``run_reproduce(seeds=5, n_jobs=2, out=DIR)``, 2026-12-17, insertion on the lab
+physics, 704 s wall on 2 cores shared with other jobs, load average 6-8; more than the 5
+minutes aimed at -- the insertion experiment takes 100-140 s per seed): all 5 seeds completed.
+Value ± sample std over seeds:
 
 ====  ==================  ===========  ============================================
 row   value               reproduced   per setup / detail
 ====  ==================  ===========  ============================================
-K1    0.905 ± 0.187       no           LWR-4 round 0.51, square 0.89, UR5 0.91
-K2    0.932 ± 0.123       no           0.88 / 0.87 / 0.93
-K3    1.010 ± 0.015       no           1.010 / 1.012 (UR5 1.006)
-K4    0.0 ± 0.0           no           0/24 nearest, 0/24 generalized UR5 stops
-K5    1.14 ± 0.64         no           RMSE last/first 0.91 / 1.14 / 0.85; duration
-                                       0.997 / 1.005 / 0.994
+K1    0.845 ± 0.064       no           LWR-4 round 0.66, square 0.64, UR5 0.85
+K2    0.967 ± 0.117       no           0.92 / 0.92 / 0.97
+K3    0.980 ± 0.001       no           0.980 / 0.991 (UR5 0.972)
+K4    0.0 ± 0.0           no           0/30 nearest, 0/30 generalized UR5 stops
+K5    1.002 ± 0.004       no           RMSE last/first 0.94 / 0.95 / 0.91; duration
+                                       1.001 / 1.002 / 1.002
 G1    0.0 ± 0.0           no           13/15 slip, all after the first half (mean
                                        t/tau 0.65; contact only begins at ~0.4)
 G2    0.064 ± 0.014       yes          0.32 cm with vs 5.04 cm without, 0 slips/stops
@@ -32,6 +31,10 @@ G4    0.318 ± 0.006       yes          15/15 onsets (at the first contact); the
                                        detector also fires in 15/30 default runs
 G5    0.40 ± 0.08         yes          interpolated 0.72 N, A 1.79 N, B 1.94 N
 ====  ==================  ===========  ============================================
+
+On the plain bore (``physics="bore"``; seed 2 fails there: the UR5 teacher's 4 cm
+demonstration starts on the bottom, 12 samples for the DMP's 50 basis functions): K1 0.905 ±
+0.187, K2 0.932 ± 0.123, K3 1.010 ± 0.015, K4 0/24, K5 1.14 ± 0.64 (4 seeds).
 """
 
 from __future__ import annotations
