@@ -33,7 +33,7 @@ Outputs in ``out``: ``insertion_sensitivity_runs.csv/.md`` (one row per point an
 :data:`RUN_FIELDS`), ``insertion_sensitivity_table.csv/.md`` (one row per point, mean and
 sample std over seeds, :data:`SUMMARY_FIELDS`), ``insertion_sensitivity_K1.png`` ...
 ``_K4.png`` (one panel per swept parameter, mean ± std over seeds, the criterion line
-drawn and labelled). Run time: see ``models/README.md`` (section "Optional insertion
+drawn and labelled). Run time: see ``models/README.md`` (section "The lab's insertion
 physics").
 
 Measured (:data:`DEFAULT_SWEEP`, 5 seeds, ``n_jobs=2`` on a loaded 2-core machine, 50 runs
