@@ -1,9 +1,10 @@
 """Compiled kernels of the 1 kHz control loop (optional, with numba).
 
 One source per kernel: the functions below are plain Python (NumPy and :mod:`math`), and
-the public classes always call them -- :meth:`asm.dmp.CartesianDMP.step`,
-:meth:`asm.admittance.AdmittanceAdapter.step`, :func:`asm.admittance.apply_offsets` and the
-LWR-RBF profile of :func:`asm.lwr_rbf.rbf_profile` at a scalar progress. With numba
+the public classes always call them -- :meth:`asm.dmp.DMP.step` (:func:`joint_step`),
+:meth:`asm.dmp.CartesianDMP.step`, :meth:`asm.admittance.AdmittanceAdapter.step`,
+:func:`asm.admittance.apply_offsets` and the LWR-RBF profile of
+:func:`asm.lwr_rbf.rbf_profile` at a scalar progress. With numba
 installed (``pip install ".[fast]"``) they are compiled with ``numba.njit(cache=True)`` on
 their first call, together with the scalar quaternion helpers of :mod:`asm.quaternion` they
 call; without numba, or with ``ASM_NO_NUMBA=1`` in the environment, the very same functions
@@ -24,7 +25,9 @@ version of its own); kernels do not validate (their callers do) and report a non
 by a negative code, before any state is changed. Both paths compute the same operations in
 the same order (NumPy's products in both); when they replaced the former pure-Python code
 of the classes, a scripted DMP/admittance/offsets scenario and the seeded ``asm insertion``
-experiment gave bit-identical results on both paths.
+experiment gave bit-identical results on both paths, and so did fixed joint-space DMP
+scenarios (with and without coupling, phase stopping, slow-downs, offsets) for
+:func:`joint_step` against the NumPy step it replaced (commit f39483f).
 
 numba's on-disk cache (``cache=True``, in ``asm/__pycache__``) is keyed on this file only
 (numba does not track a kernel's dependencies in other files), so :func:`_load` keeps a
@@ -53,6 +56,7 @@ __all__ = [
     "admittance_step",
     "apply_offsets",
     "dmp_step",
+    "joint_step",
     "rbf_profile_at",
 ]
 
@@ -142,6 +146,66 @@ def _dmp_step(W, Wext, Q, P, qs, x, k, m, inv, c, out):
     out[7:13] = res[2] * inv
     out[13:19] = res[3] * (inv * inv)
     out[16:19] += c * (res[0, 3:6] + qs[8:11])
+    return x
+
+
+def _joint_step(W, Wext, Q, P, abg, zeta, x, k, m, inv, out):
+    """Load the coupling and integrate ``m`` sub-steps of the joint-space DMP; return ``x``.
+
+    Parameters
+    ----------
+    W : ndarray of shape (5, n)
+        Rows ``[y, z, f(x_prev), f(x), alpha beta g + coupling]`` of the linear model,
+        updated in place (``n`` joints).
+    Wext : ndarray of shape (n_basis, n + 1)
+        Forcing-term weights with a column of ones (numerator and denominator at once).
+    Q : ndarray of shape (3, n_basis)
+        ``[x^2, x, 1] @ Q`` are the basis exponents ``-h (x - c)^2``.
+    P : ndarray of shape (4, 5)
+        One-step map of the transformation system.
+    abg : ndarray of shape (n,)
+        ``alpha_z beta_z g``, the right-hand side without coupling.
+    zeta : ndarray of shape (n,) or (0,)
+        Coupling term (Girgin and Ugur, eq. 6) held over the interval; empty for none.
+    x, k : float
+        Phase and its decay factor per sub-step.
+    m : int
+        Number of sub-steps (>= 1).
+    inv : float
+        Velocity scaling (1 / slow-down, 1 without); the acceleration is scaled by its square.
+    out : ndarray of shape (3, n)
+        Written: position, velocity and acceleration at the end of the interval.
+
+    Returns
+    -------
+    float
+        The phase after the interval, or -1.0 (nothing changed) if the sum of ``zeta`` is not
+        finite (a NaN or inf in it, or a sum beyond 1e308; summed left to right).
+    """
+    n = W.shape[1]
+    if zeta.shape[0] > 0:
+        s = 0.0
+        for j in range(n):
+            s += zeta[j]
+        if not math.isfinite(s):
+            return -1.0
+        W[4, :] = abg + zeta
+    else:
+        W[4, :] = abg
+    v = np.ones(3)
+    res = np.empty((4, n))
+    for _ in range(m):
+        x *= k
+        v[0] = x * x
+        v[1] = x
+        num = np.dot(np.exp(np.dot(v, Q)), Wext)
+        W[3, :] = num[:n] * (x / num[n])
+        res = np.dot(P, W)
+        W[:2] = res[:2]
+        W[2, :] = W[3, :]
+    out[0] = res[0]
+    out[1] = res[2] * inv
+    out[2] = res[3] * (inv * inv)
     return x
 
 
@@ -275,6 +339,7 @@ def _admittance_command(
 
 _SOURCES = {
     "dmp_step": _dmp_step,
+    "joint_step": _joint_step,
     "admittance_step": _admittance_step,
     "apply_offsets": _apply_offsets,
     "rbf_profile_at": _rbf_profile_at,
@@ -348,6 +413,7 @@ def _first_call(name: str):
 
 
 dmp_step = _first_call("dmp_step")
+joint_step = _first_call("joint_step")
 admittance_step = _first_call("admittance_step")
 apply_offsets = _first_call("apply_offsets")
 rbf_profile_at = _first_call("rbf_profile_at")
