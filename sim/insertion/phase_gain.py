@@ -9,7 +9,8 @@ evaluation depths (:func:`sim.insertion.runs.run_one`, the experiment's own exec
 result is the duration relative to ideal (and the K3 ratio nearest / generalized) as a curve
 over the gain, mean and std over seeds, with a figure.
 
-Measured 2026-12-17 (``sweep_phase_gain(seeds=5, n_jobs=1, out=...)``, LWR-4 round peg,
+Measured 2026-12-17 on the plain bore (``sweep_phase_gain(seeds=5, n_jobs=1, out=...,
+physics="bore")``, LWR-4 round peg,
 library 16-4 cm, held out at 13, 9, 5 cm; 255 s): ratio nearest / generalized 1.000, 1.001,
 1.003, 1.011, 1.030 ± 0.018, 1.087 ± 0.051 at ``alpha_s`` = 0, 0.01, 0.03, 0.1, 0.3, 1 (1/N);
 durations relative to ideal at 1/N: 1.14 ± 0.07 (generalized), 1.24 ± 0.12 (nearest).
@@ -25,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from sim.insertion.experiment import ExperimentConfig, _fit_models, _record_library
+from sim.insertion.experiment import ExperimentConfig, _fit_models, _physics, _record_library
 from sim.insertion.figures import save_figure
 
 __all__ = ["DEFAULT_GAINS", "summarize_phase_gain", "sweep_phase_gain"]
@@ -132,6 +133,7 @@ def sweep_phase_gain(
     seeds: int | Sequence[int] = 5,
     n_jobs: int = 2,
     out: str | Path | None = None,
+    physics: Any = "lab",
 ) -> dict[str, Any]:
     """Execute the generalized and the nearest forces over a range of phase-stopping gains.
 
@@ -149,6 +151,9 @@ def sweep_phase_gain(
         joblib processes over the executions.
     out : path, optional
         Folder for ``phase_gain_runs.csv``, ``phase_gain.csv`` and ``phase_gain.png``.
+    physics : {"lab", "bore"}, PhysicsOptions or dict, default="lab"
+        The insertion physics, as in :func:`sim.insertion.experiment.run_insertion_experiment`
+        (the library, the executions).
 
     Returns
     -------
@@ -163,10 +168,11 @@ def sweep_phase_gain(
 
     from sim.insertion.runs import seed_list
 
+    opts = _physics(physics)
     tasks = []
     for seed in seed_list(seeds):
-        cfg = ExperimentConfig(library_depths=tuple(library_depths), seed=seed)
-        library = _record_library(robot, peg, library_depths, seed, n_jobs)
+        cfg = ExperimentConfig(library_depths=tuple(library_depths), seed=seed, physics=opts)
+        library = _record_library(robot, peg, library_depths, seed, n_jobs, opts)
         movement, models = _fit_models(library, ("lwr", "nearest"), None, cfg)
         for i, depth in enumerate(eval_depths):
             for g in gains:
