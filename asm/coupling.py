@@ -314,6 +314,11 @@ class ForceCoupling:
         self._pinv = mapping == "damped_pinv"
         both_scalar = isinstance(self.K1, float) and isinstance(self.K2, float)
         self._scalar_gain = self.K1 * self.K2 if both_scalar else None
+        self._fast = self._scalar_gain is not None and not self._shaped and not self._pinv
+        self._gains_contiguous = all(
+            isinstance(K, float) or K.flags.c_contiguous or K.flags.f_contiguous
+            for K in (self.K1, self.K2)
+        )
 
     def _check_rows(self, n_rows: int) -> None:
         if self._ch_max >= n_rows:
@@ -372,6 +377,9 @@ class ForceCoupling:
             raise ValueError(f"J: expected a 2-D Jacobian (n_rows, n_joints), got shape {J.shape}")
         if F.ndim != 1 or F_des.ndim != 1:
             raise ValueError(f"F, F_des: expected 1-D wrenches, got {F.shape} and {F_des.shape}")
+        # ndarray.dot and take make the same BLAS products and copies as @ and fancy indexing
+        # (bit-identical results) with less overhead, for contiguous operands (a strided J
+        # keeps @, whose loop for it differs from dot's)
         ch = self.channels
         J_full = J
         if ch is not None:
@@ -382,34 +390,51 @@ class ForceCoupling:
                 F = F[ch]
             if F_des.shape[0] == n_rows:
                 F_des = F_des[ch]
-            J = J[ch]
+            J = J.take(ch, 0)  # a C-contiguous copy
+            dot = True
+        else:
+            dot = J.flags.c_contiguous or J.flags.f_contiguous
         e = F - F_des
-        if e.shape != (J.shape[0],):
+        if len(e) != len(J):
             raise ValueError(
                 f"F, F_des: expected {J.shape[0]} selected channels, got error of shape {e.shape}"
             )
-        if self._shaped:
-            e = self._shape(e, sigma, J.shape[0] if ch is None else J_full.shape[0])
-        if self._pinv:
-            if not np.all(np.isfinite(J_full)):
-                raise ValueError("J: expected finite values (found NaN or inf)")
-            z = self._damped_pinv(J_full, e)
-        elif self._scalar_gain is not None:
-            z = (self._scalar_gain * e) @ J  # = K1 K2 J^T e
+        if self._fast and dot:  # scalar gains, eq. 5 as written, no variance shaping
+            z = (self._scalar_gain * e).dot(J)  # = K1 K2 J^T e
         else:
-            w = self.K2 * e if isinstance(self.K2, float) else self.K2 @ e
-            z = w @ J
-            if isinstance(self.K1, float):
-                z = self.K1 * z
-            elif self.K1.shape[0] != z.shape[0]:
-                raise ValueError(
-                    f"K1: expected size {z.shape[0]} (the joints of J), got {self.K1.shape[0]}"
-                )
-            else:
-                z = self.K1 @ z
+            z = self._general(J, J_full, e, sigma, dot and self._gains_contiguous)
         if not math.isfinite(sum(z.tolist())):
             _raise_non_finite(J, F, F_des)
         return z
+
+    def _general(
+        self,
+        J: NDArray[np.float64],
+        J_full: NDArray[np.float64],
+        e: NDArray[np.float64],
+        sigma: ArrayLike | None,
+        dot: bool,
+    ) -> NDArray[np.float64]:
+        """Return ``zeta`` on the general path (matrix gains, shaping, pseudo-inverse, strides).
+
+        ``dot``: every operand is contiguous, so ``ndarray.dot`` gives what ``@`` gives.
+        """
+        if self._shaped:
+            e = self._shape(e, sigma, J.shape[0] if self.channels is None else J_full.shape[0])
+        if self._pinv:
+            if not np.all(np.isfinite(J_full)):
+                raise ValueError("J: expected finite values (found NaN or inf)")
+            return self._damped_pinv(J_full, e)
+        mm = np.ndarray.dot if dot else np.matmul
+        if self._scalar_gain is not None:
+            return mm(self._scalar_gain * e, J)  # = K1 K2 J^T e
+        K1, K2 = self.K1, self.K2
+        z = mm(K2 * e if isinstance(K2, float) else mm(K2, e), J)
+        if isinstance(K1, float):
+            return K1 * z
+        if K1.shape[0] != z.shape[0]:
+            raise ValueError(f"K1: expected size {z.shape[0]} (the joints of J), got {K1.shape[0]}")
+        return mm(K1, z)
 
     def _shape(self, e: NDArray[np.float64], sigma: ArrayLike, n_rows: int) -> NDArray[np.float64]:
         """Apply the dead-band and the scaling to the error (the variance-aware slow path)."""
