@@ -57,6 +57,8 @@ GAIN_MAX = 1e6
 #: Accepted values of ``variance_scaling`` (None: constant gains).
 VARIANCE_SCALINGS = (None, "inverse")
 
+_F64 = np.dtype(np.float64)
+
 
 def _gain(value: ArrayLike, n: int | None, name: str) -> NDArray[np.float64] | float:
     try:
@@ -315,6 +317,7 @@ class ForceCoupling:
         both_scalar = isinstance(self.K1, float) and isinstance(self.K2, float)
         self._scalar_gain = self.K1 * self.K2 if both_scalar else None
         self._fast = self._scalar_gain is not None and not self._shaped and not self._pinv
+        self._gain0d = None if self._scalar_gain is None else np.array(self._scalar_gain)
         self._gains_contiguous = all(
             isinstance(K, float) or K.flags.c_contiguous or K.flags.f_contiguous
             for K in (self.K1, self.K2)
@@ -400,7 +403,10 @@ class ForceCoupling:
                 f"F, F_des: expected {J.shape[0]} selected channels, got error of shape {e.shape}"
             )
         if self._fast and dot:  # scalar gains, eq. 5 as written, no variance shaping
-            z = (self._scalar_gain * e).dot(J)  # = K1 K2 J^T e
+            # = K1 K2 J^T e; a float64 error times the gain as a 0-d array: the same product
+            # as times the float, dispatched faster (NumPy 2 keeps another dtype's own type)
+            w = e * self._gain0d if e.dtype is _F64 else self._scalar_gain * e
+            z = w.dot(J)
         else:
             z = self._general(J, J_full, e, sigma, dot and self._gains_contiguous)
         if not math.isfinite(sum(z.tolist())):

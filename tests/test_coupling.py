@@ -83,3 +83,65 @@ def test_damped_pinv_mode_moves_the_sensor_along_the_error_only():
         ForceCoupling(mapping="inverse")
     with pytest.raises(ValueError, match="damping"):
         ForceCoupling(mapping="damped_pinv", damping=0.0)
+
+
+def _layouts(J):
+    """``J`` C-ordered, Fortran-ordered, a transposed view and a strided (non-contiguous) view."""
+    wide = np.repeat(J, 2, axis=1)
+    return [J, np.asfortranarray(J), np.ascontiguousarray(J.T).T, wide[:, ::2]]
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {"K1": 3.5, "K2": 0.7, "channels": (0, 1, 5)},
+        {"K1": np.linspace(1.0, 2.0, 7), "K2": np.array([1.0, 0.5, 2.0]), "channels": (5, 0, 1)},
+        {"K1": 2.0, "K2": np.linspace(0.5, 1.5, 6)},
+    ],
+    ids=["scalar", "scalar-channels", "diagonal-channels", "diagonal-K2"],
+)
+def test_the_fast_path_equals_the_matmul_expression_to_the_bit(kw):
+    # the call uses ndarray.dot / take for speed; known answer: the expression of eq. 5 with @
+    # and fancy indexing (the former implementation), bit for bit, on every memory layout
+    rng = np.random.default_rng(4)
+    c = ForceCoupling(**kw)
+    ch, K1 = c.channels, c.K1
+    for J in _layouts(rng.normal(size=(6, 7)) * 3.0):
+        F, F_des = rng.normal(size=6) * 10.0, rng.normal(size=6)
+        Js = J if ch is None else J[ch]
+        e = F - F_des if ch is None else F[ch] - F_des[ch]
+        if isinstance(c.K1, float) and isinstance(c.K2, float):
+            want = (c.K1 * c.K2 * e) @ Js
+        else:
+            w = c.K2 * e if isinstance(c.K2, float) else c.K2 @ e
+            want = K1 * (w @ Js) if isinstance(K1, float) else K1 @ (w @ Js)
+        got = c(J, F, F_des)
+        assert np.array_equal(got, want) and got.dtype == np.float64
+        np.testing.assert_allclose(got, c._general(Js, J, e, None, False), rtol=1e-15)
+
+
+def test_other_input_dtypes_keep_their_former_result_dtype():
+    J = np.random.default_rng(5).normal(size=(6, 7))
+    F = np.linspace(-1.0, 1.0, 6).astype(np.float32)
+    c = ForceCoupling(K1=2.0, K2=0.5)
+    got = c(J, F, np.zeros(6, dtype=np.float32))
+    assert np.array_equal(got, (1.0 * F) @ J)  # K1 K2 = 1, a float32 error as before
+    np.testing.assert_array_equal(c(J.tolist(), F.tolist(), [0.0] * 6), (1.0 * F.astype(float)) @ J)
+
+
+def test_a_non_finite_input_is_named_on_the_fast_path():
+    J = np.ones((6, 7))
+    c = ForceCoupling(K1=1.0, K2=1.0, channels=(0, 1, 5))
+    F = np.ones(6)
+    F[1] = np.nan
+    with pytest.raises(ValueError, match="F: expected finite values"):
+        c(J, F, np.zeros(6))
+    J[5, 3] = np.inf
+    with pytest.raises(ValueError, match="J: expected finite values"):
+        c(J, np.ones(6), np.zeros(6))
+    J = np.ones((6, 7))
+    J[2, 0] = np.nan  # a dropped row: not used, so not an error
+    assert np.array_equal(c(J, np.ones(6), np.zeros(6)), np.full(7, 3.0))
+    with np.errstate(over="ignore"), pytest.raises(ValueError, match="overflowed"):
+        ForceCoupling(K1=1e6, K2=1e6)(np.full((6, 7), 1e300), np.ones(6), np.zeros(6))
