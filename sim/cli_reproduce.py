@@ -85,8 +85,8 @@ def add_reproduce(sub: Any, func: Callable, common: Callable) -> None:
         description="Runs the default insertion and pushing experiments over --seeds seeds and "
         "evaluates ten observations of the two papers against criteria fixed in advance "
         "(sim/reproduce/criteria.py): a row is 'reproduced' only if its criterion holds. "
-        "Writes reproduce.json, reproduce.md and two figures. About 10 minutes on 2 cores "
-        "with the defaults; --quick for a smoke test.",
+        "Writes reproduce.json, reproduce.md and two figures. About 3 minutes on 2 free "
+        "cores with the defaults; --quick for a smoke test.",
     )
     p.add_argument(
         "--seeds",

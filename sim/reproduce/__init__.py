@@ -10,8 +10,8 @@ result. Modules: ``criteria`` (the row type and the criteria), ``insertion_measu
 ``table``, ``figures``.
 
 Measured (``run_reproduce(seeds=5, n_jobs=2, out=DIR)``, 2026-12-17, insertion on the lab
-physics, 704 s wall on 2 cores shared with other jobs, load average 6-8; more than the 5
-minutes aimed at -- the insertion experiment takes 100-140 s per seed): all 5 seeds completed.
+physics, 159 s wall on 2 cores with one light job beside it; 704 s on the same cores shared
+with four heavy jobs, every value identical): all 5 seeds completed.
 Value ± sample std over seeds:
 
 ====  ==================  ===========  ============================================
