@@ -186,7 +186,7 @@ def _joint_step(W, Wext, Q, P, abg, zeta, x, k, m, inv, out):
     if zeta.shape[0] > 0:
         s = 0.0
         for j in range(n):
-            s += zeta[j]
+            s += float(zeta[j])  # Python floats in Python: an overflow gives inf, no warning
         if not math.isfinite(s):
             return -1.0
         W[4, :] = abg + zeta

@@ -8,6 +8,7 @@ independent NumPy computation, and a whole closed-loop scenario run in a subproc
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 import subprocess
@@ -19,7 +20,8 @@ import pytest
 
 from asm import _control_kernels as ck
 from asm.admittance import AdmittanceAdapter, apply_offsets
-from asm.dmp import CartesianDMP
+from asm.dmp import DMP, CartesianDMP
+from asm.dmp._run import _interval
 from asm.lwr_rbf import rbf_profile
 from asm.quaternion import qexp, qmatrix, qmul
 
@@ -61,6 +63,51 @@ def test_dmp_step_compiled_equals_python():
     assert math.isclose(xa, xb, rel_tol=1e-15)
     for i in (0, 4, 10):  # W, orientation state, outputs
         np.testing.assert_allclose(a[i], b[i], rtol=1e-13, atol=1e-15)
+
+
+def _joint_dmp(n_dims: int = 7, **kw) -> DMP:
+    t = np.linspace(0.0, 1.0, 201)
+    mj = 10 * t**3 - 15 * t**4 + 6 * t**5
+    k = np.arange(1, n_dims + 1)
+    y = 0.3 * k * mj[:, None] + 0.1 * np.sin(np.pi * t)[:, None] ** 2 * np.cos(k * t[:, None])
+    return DMP(n_basis=30, **kw).fit(t, y)
+
+
+def _joint_args(d: DMP, dt: float, zeta):
+    r = d._run
+    P, k, inv, _ = _interval(r, dt, None, 1.0)
+    return [r.W.copy(), r.Wext, r.Q, P, r.abg, zeta, r.x, k, r.m, inv, np.zeros((3, r.n))]
+
+
+@needs_numba
+@pytest.mark.parametrize("dt", [1e-3, 7.3e-3])  # one and several sub-steps
+@pytest.mark.parametrize("coupled", [False, True])
+def test_joint_step_compiled_equals_python(dt, coupled):
+    d = _joint_dmp()
+    d.reset()
+    for _ in range(40):
+        d.step(2e-3, coupling=np.full(7, 0.2))
+    zeta = np.linspace(-1.0, 2.0, 7) if coupled else np.empty(0)
+    (xa, a), (xb, b) = _run_both(ck.joint_step, _joint_args(d, dt, zeta), mutable={0, 10})
+    assert xa == xb and 0.0 < xa < d.phase
+    for i in (0, 10):  # W and the outputs, to the bit (the same NumPy products in both)
+        np.testing.assert_array_equal(a[i], b[i])
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, "overflow"])
+def test_joint_step_refuses_a_non_finite_coupling_before_any_change(bad):
+    d = _joint_dmp()
+    d.reset()
+    d.step(2e-3, coupling=np.full(7, 0.2))
+    zeta = np.full(7, 1e308) if bad == "overflow" else np.full(7, 0.1)
+    if bad != "overflow":
+        zeta[3] = bad  # finite entries whose sum overflows are refused too (as before)
+    for fn in (ck.joint_step, getattr(ck.joint_step, "py_func", ck.joint_step)):
+        args = _joint_args(d, 2e-3, zeta)
+        W, out = args[0].copy(), args[10].copy()
+        assert fn(*args) == -1.0
+        np.testing.assert_array_equal(args[0], W)
+        np.testing.assert_array_equal(args[10], out)
 
 
 @needs_numba
@@ -192,10 +239,11 @@ _SCENARIO = textwrap.dedent(
     """
     import sys, numpy as np
     sys.path.insert(0, {here!r})
-    from test_control_kernels import _scenario
+    from test_control_kernels import _joint_scenario, _scenario
     from asm import _control_kernels as ck
     np.save(sys.argv[1], _scenario())
-    print(ck.AVAILABLE, type(ck.dmp_step).__name__)
+    np.save(sys.argv[2], _joint_scenario())
+    print(ck.AVAILABLE, type(ck.dmp_step).__name__, type(ck.joint_step).__name__)
     """
 )
 
@@ -227,15 +275,16 @@ def _scenario() -> np.ndarray:
 
 
 def test_python_path_equals_the_compiled_path(tmp_path):
-    out = tmp_path / "scenario.npy"
+    out, joint = tmp_path / "scenario.npy", tmp_path / "joint.npy"
     env = {**os.environ, "ASM_NO_NUMBA": "1"}
     code = _SCENARIO.format(here=os.path.dirname(__file__))
     res = subprocess.run(
-        [sys.executable, "-c", code, str(out)], env=env, capture_output=True, text=True
+        [sys.executable, "-c", code, str(out), str(joint)], env=env, capture_output=True, text=True
     )
     assert res.returncode == 0, res.stderr
-    assert res.stdout.split() == ["False", "function"]  # the un-jitted Python sources ran
+    assert res.stdout.split() == ["False", "function", "function"]  # the Python sources ran
     np.testing.assert_allclose(np.load(out), _scenario(), rtol=1e-12, atol=1e-14)
+    np.testing.assert_array_equal(np.load(joint), _joint_scenario())  # the same products
 
 
 # ----------------------------------------------------------------- against the former code
@@ -303,6 +352,76 @@ def test_results_equal_the_former_implementation():
     got = np.concatenate([dp, dr, ad.velocity_, [ad.n_saturated_]])
     np.testing.assert_allclose(got, _FORMER_ADAPTER, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(apply_offsets(y, dp, dr), _FORMER_OFFSETS, rtol=1e-12, atol=1e-15)
+
+
+def _former_joint_step(d: DMP, dt, coupling=None, phase_error=None, slowdown=1.0):
+    """The NumPy sub-steps :func:`joint_step` replaced (commit f39483f), on ``d``'s own run."""
+    r = d._run
+    P, k, inv, _ = _interval(r, dt, phase_error, slowdown)
+    r.W[4] = r.abg if coupling is None else r.abg + np.asarray(coupling, dtype=np.float64)
+    W, x, n, v = r.W, r.x, r.n, r.v
+    for _ in range(r.m):
+        x *= k
+        v[0], v[1] = x * x, x
+        num = np.exp(v.dot(r.Q)).dot(r.Wext)
+        np.multiply(num[:n], x / num.item(n), out=W[3])
+        res = P.dot(W)
+        W[:2] = res[:2]
+        W[2] = W[3]
+    r.x, r.t = x, r.t + dt
+    y, yd = res[0], res[2] * inv
+    y = y if r.dy is None else y + r.dy
+    yd = yd if r.dyd is None else yd + r.dyd
+    return y, yd, res[3] * (inv * inv)
+
+
+def _joint_scenario(step=None) -> np.ndarray:
+    """Joint-space DMP steps (coupling, phase-stopping intervals, slow-downs, offsets, dt)."""
+    rng = np.random.default_rng(7)
+    rows = []
+    for mode in ("time", "phase"):
+        d = _joint_dmp(alpha_s=3.0, phase_stopping=mode)
+        d.reset()
+        for i in range(400):
+            kw = {}
+            if i % 3:
+                kw["coupling"] = rng.normal(size=7) * 2.0
+            if 100 <= i < 160 or i % 17 == 0:  # a phase-stopping interval, and single steps
+                kw["phase_error"] = rng.normal(size=2) * 0.5
+            if i % 23 == 0:
+                kw["slowdown"] = 1.0 + 3.0 * rng.random()
+            if i == 250:
+                d.set_offset(rng.normal(size=7) * 0.01, rng.normal(size=7) * 0.1)
+            dt = [1e-3, 2.5e-3, 7e-3][i % 3]
+            out = d.step(dt, **kw) if step is None else step(d, dt, **kw)
+            rows.append(np.concatenate([*out, [d._run.x, d._run.t]]))
+    return np.array(rows)
+
+
+def test_joint_dmp_step_equals_the_numpy_step_it_replaced():
+    np.testing.assert_array_equal(_joint_scenario(), _joint_scenario(_former_joint_step))
+
+
+def test_a_refused_coupling_leaves_the_interval_of_the_former_dt():
+    d = _joint_dmp()
+    d.reset()
+    d.step(2e-3, coupling=np.full(7, 0.1))
+    twin = copy.deepcopy(d)
+    r = d._run
+    before = (r.dt, r.P.copy(), r.k, r.m, r.plan, r.W.copy(), r.x, r.t, r.coupled)
+    with pytest.raises(ValueError, match=r"coupling: expected finite values \(found NaN or inf"):
+        d.step(7e-3, coupling=np.full(7, math.nan))  # a new dt (its plan loaded), then refused
+    after = (r.dt, r.P, r.k, r.m, r.plan, r.W, r.x, r.t, r.coupled)
+    for a, b in zip(before, after, strict=True):
+        assert np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b
+    for g, w in zip(d.step(2e-3), twin.step(2e-3), strict=True):
+        np.testing.assert_array_equal(g, w)
+    with pytest.raises(ValueError, match="coupling: expected shape"):
+        d.step(2e-3, coupling=np.zeros(6))
+    zeta = np.full(7, 0.1, dtype=np.float32)  # another dtype: converted, as np.add did
+    want = twin.step(2e-3, coupling=zeta.astype(np.float64))
+    for g, w in zip(d.step(2e-3, coupling=zeta), want, strict=True):
+        np.testing.assert_array_equal(g, w)
 
 
 def test_a_changed_quaternion_helper_drops_the_stale_kernel_cache(tmp_path):
