@@ -228,6 +228,27 @@ def _cull(
     return n_off
 
 
+def _guard_flags(warn, warn_ref, qvel, qpos, max_qvel2):  # pragma: no cover - compiled
+    """Return :data:`GUARD` if the state fails :class:`sim.faults.PhysicsGuard`'s screen, else 0.
+
+    The screen: a MuJoCo warning fired (``warn`` differs from ``warn_ref``), ``|qvel|^2 >
+    max_qvel2``, or ``|qpos|^2`` is not finite.
+    """
+    flags = 0
+    for i in range(warn.shape[0]):
+        if warn[i] != warn_ref[i]:
+            flags |= GUARD
+    v2 = 0.0
+    for i in range(qvel.shape[0]):
+        v2 += qvel[i] * qvel[i]
+    p2 = 0.0
+    for i in range(qpos.shape[0]):
+        p2 += qpos[i] * qpos[i]
+    if not (v2 <= max_qvel2) or not math.isfinite(p2):
+        flags |= GUARD
+    return flags
+
+
 def _tool_wrench(filt, ft_xmat, grav, mass, com, rtip, out):  # pragma: no cover - compiled
     """:meth:`sim.wrench.WrenchSensor.compensate` into ``out[13:27]``; returns |F|^2, |M|^2."""
     r00, r01, r02 = ft_xmat[0], ft_xmat[1], ft_xmat[2]
@@ -392,18 +413,7 @@ def _post_step(
     pre-filters.
     """
     n = int(kc[_POST_N])
-    flags = 0
-    for i in range(warn.shape[0]):
-        if warn[i] != warn_ref[i]:
-            flags |= GUARD
-    v2 = 0.0
-    for i in range(qvel.shape[0]):
-        v2 += qvel[i] * qvel[i]
-    p2 = 0.0
-    for i in range(qpos.shape[0]):
-        p2 += qpos[i] * qpos[i]
-    if not (v2 <= kc[_POST_MAX_QVEL2]) or not math.isfinite(p2):
-        flags |= GUARD
+    flags = _guard_flags(warn, warn_ref, qvel, qpos, kc[_POST_MAX_QVEL2])
     alpha = kc[_POST_ALPHA]
     for i in range(6):
         filt[i] = (ft[i] - filt[i]) * alpha + filt[i]
@@ -478,18 +488,7 @@ def _substep_screen(warn, warn_ref, qvel, qpos, ft, filt, tcp, kc):  # pragma: n
     superset of it whatever the round-off of the sums); :data:`STATE` if ``[qpos[:n],
     qvel[:n], tcp]`` leaves ``[x_lo, x_hi]`` (the same comparisons as the NumPy path).
     """
-    flags = 0
-    for i in range(warn.shape[0]):
-        if warn[i] != warn_ref[i]:
-            flags |= GUARD
-    v2 = 0.0
-    for i in range(qvel.shape[0]):
-        v2 += qvel[i] * qvel[i]
-    p2 = 0.0
-    for i in range(qpos.shape[0]):
-        p2 += qpos[i] * qpos[i]
-    if not (v2 <= kc[_SUB_MAX_QVEL2]) or not math.isfinite(p2):
-        flags |= GUARD
+    flags = _guard_flags(warn, warn_ref, qvel, qpos, kc[_SUB_MAX_QVEL2])
     if flags:
         return flags
     alpha = kc[_SUB_ALPHA]
@@ -519,6 +518,7 @@ if AVAILABLE:
     _dls_step = _jit(_dls_step)
     _cull = _jit(_cull)
     _tool_wrench = _jit(_tool_wrench)
+    _guard_flags = _jit(_guard_flags)
     pre_step = _jit(_pre_step)
     post_step = _jit(_post_step)
     substep_screen = _jit(_substep_screen)

@@ -331,15 +331,6 @@ class InsertionPhysics:
         targets += q_prev
         cull = self._culler.update if self._cull_on else None
         kc = self._k_screen
-        if kc is None:  # the NumPy screens
-            for k in range(n_sub):
-                ctrl[:n] = targets[k]
-                if cull is not None:
-                    cull(self._poses_fresh)
-                mujoco.mj_step(m, d)
-                self._poses_fresh = False
-                self._screen_substep(_GUARD | _WRENCH | _STATE)
-            return
         guard, screen = self.guard, _substep_screen
         args = (d.qvel, d.qpos, self._v_ft, self._filt, self._v_tcp_xpos, kc)
         for k in range(n_sub):
@@ -348,8 +339,14 @@ class InsertionPhysics:
                 cull(self._poses_fresh)
             mujoco.mj_step(m, d)
             self._poses_fresh = False
-            flags = screen(guard._warn, guard._counts, *args)
-            if flags:  # a fault, or a limit that may be violated: the NumPy path decides
+            # the compiled screen flags a fault or a limit that may be violated, and the NumPy
+            # checks decide; without it (kc None) every NumPy check runs
+            flags = (
+                _GUARD | _WRENCH | _STATE
+                if kc is None
+                else screen(guard._warn, guard._counts, *args)
+            )
+            if flags:
                 self._screen_substep(flags)
 
     def _screen_substep(self, flags: int) -> None:
