@@ -2,9 +2,11 @@
 
 The run is built by :func:`new_run`; :func:`_set_dt` loads the (cached) step plan of an
 interval after checking ``dt``; :func:`_stopped_map` folds phase stopping into
-the step. ``step`` itself (in :mod:`asm.dmp._base`) checks every input that
-could poison the state before it changes anything, so a rejected step raises
-:class:`ValueError` naming the argument and leaves the state exactly as it was.
+the step; :func:`_interval` checks ``slowdown``, ``phase_error`` and ``dt`` for both DMPs.
+``step`` itself (in :mod:`asm.dmp._base`, and :meth:`asm.dmp.DMP.step`, whose compiled
+kernel checks the coupling term and restores the former interval when it refuses it)
+checks every input that could poison the state before it changes anything, so a rejected
+step raises :class:`ValueError` naming the argument and leaves the state exactly as it was.
 
 References
 ----------
