@@ -6,14 +6,16 @@
 #
 # 1. cross-validates sensory models over held-out hole depths **scored by executing the
 #    peg-in-hole skill** (Kramberger et al. 2016, §IV) in simulation, beside the usual offline
-#    score, and compares the two rankings (Spearman's rho);
+#    score, and compares the two rankings (Spearman's rho); then the same for the box push
+#    of Girgin and Ugur over held-out wrist angles;
 # 2. compares constant coupling/admittance gains with gains that follow the model's predicted
 #    standard deviation, and with a dead-band of k·σ;
 # 3. lets the library grow from its own successful executions and draws the learning curve.
 #
 # `ASM_QUICK=1` (set by the test suite) runs everything on small settings; the numbers quoted
-# in the module docstrings of `sim/insertion/scoring.py`, `sim/variance_study.py` and
-# `sim/insertion/growth.py` come from the full settings (several seeds).
+# in the module docstrings of `sim/insertion/scoring.py`, `sim/pushing/model_selection.py`,
+# `sim/variance_study.py` and `sim/insertion/growth.py` come from the full settings (several
+# seeds).
 
 # %%
 import os
@@ -26,6 +28,7 @@ from sklearn.model_selection import LeaveOneGroupOut, cross_validate
 from asm.registry import make_model
 from sim.insertion.growth import run_growth
 from sim.insertion.scoring import InsertionScorer, closed_loop_model_selection
+from sim.pushing.model_selection import pushing_model_selection
 from sim.variance_study import run_variance_comparison
 
 QUICK = bool(os.environ.get("ASM_QUICK"))
@@ -82,6 +85,31 @@ print("best LWR bandwidth (cm) by each way of scoring:", report["best_bandwidth_
 
 # %%
 img = plt.imread(os.path.join(OUT, "closed_loop_model_selection.png"))
+plt.figure(figsize=(10, 4))
+plt.imshow(img)
+plt.axis("off")
+plt.show()
+
+# %% [markdown]
+# The same question for Girgin and Ugur's push: leave one final wrist angle out, score each
+# force model offline (force RMSE against the held-out angle's demonstrations) and by the push
+# executed at that angle with the model's `F_des` in the coupling term and the box misplaced
+# by 5 cm (the final box error), and compare the two rankings. Over 10 seeds on the planar
+# arm the agreement is weak (rho 0.34 ± 0.25): both ways put the angle-blind HMM-GMR last,
+# the other three models end within 0.03 cm of each other
+# (`sim/pushing/model_selection.py`).
+
+# %%
+push = pushing_model_selection(
+    seeds=1 if QUICK else 3,
+    wrists=(0.7, 0.95, 1.2) if QUICK else None,
+    n_demos=2 if QUICK else 3,
+    out=os.path.join(OUT, "pushing"),
+)
+for row in push["models"]:
+    print(row)
+print("Spearman's rho per seed:", push["rho"], "mean:", push["rho_mean"])
+img = plt.imread(os.path.join(OUT, "pushing", "pushing_model_selection.png"))
 plt.figure(figsize=(10, 4))
 plt.imshow(img)
 plt.axis("off")
