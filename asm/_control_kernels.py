@@ -149,24 +149,21 @@ def _dmp_step(W, Wext, Q, P, qs, x, k, m, inv, c, out):
     return x
 
 
-def _joint_step(W, Wext, Q, P, abg, zeta, x, k, m, inv, out):
-    """Load the coupling and integrate ``m`` sub-steps of the joint-space DMP; return ``x``.
+def _joint_step(W, Wext, Q, P, x, k, m, inv, out):
+    """Integrate ``m`` sub-steps of the joint-space DMP; return the new phase ``x``.
 
     Parameters
     ----------
     W : ndarray of shape (5, n)
         Rows ``[y, z, f(x_prev), f(x), alpha beta g + coupling]`` of the linear model,
-        updated in place (``n`` joints).
+        updated in place (``n`` joints); the caller has loaded the coupling term (Girgin and
+        Ugur, eq. 6) into the last row and checked it.
     Wext : ndarray of shape (n_basis, n + 1)
         Forcing-term weights with a column of ones (numerator and denominator at once).
     Q : ndarray of shape (3, n_basis)
         ``[x^2, x, 1] @ Q`` are the basis exponents ``-h (x - c)^2``.
     P : ndarray of shape (4, 5)
         One-step map of the transformation system.
-    abg : ndarray of shape (n,)
-        ``alpha_z beta_z g``, the right-hand side without coupling.
-    zeta : ndarray of shape (n,) or (0,)
-        Coupling term (Girgin and Ugur, eq. 6) held over the interval; empty for none.
     x, k : float
         Phase and its decay factor per sub-step.
     m : int
@@ -179,19 +176,9 @@ def _joint_step(W, Wext, Q, P, abg, zeta, x, k, m, inv, out):
     Returns
     -------
     float
-        The phase after the interval, or -1.0 (nothing changed) if the sum of ``zeta`` is not
-        finite (a NaN or inf in it, or a sum beyond 1e308; summed left to right).
+        The phase after the interval.
     """
     n = W.shape[1]
-    if zeta.shape[0] > 0:
-        s = 0.0
-        for j in range(n):
-            s += float(zeta[j])  # Python floats in Python: an overflow gives inf, no warning
-        if not math.isfinite(s):
-            return -1.0
-        W[4, :] = abg + zeta
-    else:
-        W[4, :] = abg
     v = np.ones(3)
     res = np.empty((4, n))
     for _ in range(m):

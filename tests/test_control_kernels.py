@@ -21,7 +21,6 @@ import pytest
 from asm import _control_kernels as ck
 from asm.admittance import AdmittanceAdapter, apply_offsets
 from asm.dmp import DMP, CartesianDMP
-from asm.dmp._run import _interval
 from asm.lwr_rbf import rbf_profile
 from asm.quaternion import qexp, qmatrix, qmul
 
@@ -74,9 +73,8 @@ def _joint_dmp(n_dims: int = 7, **kw) -> DMP:
 
 
 def _joint_args(d: DMP, dt: float, zeta):
-    r = d._run
-    P, k, inv, _ = _interval(r, dt, None, 1.0)
-    return [r.W.copy(), r.Wext, r.Q, P, r.abg, zeta, r.x, k, r.m, inv, np.zeros((3, r.n))]
+    r, P, k, inv, _ = d._prepare(dt, zeta, None, 1.0)  # loads the coupling into W's last row
+    return [r.W.copy(), r.Wext, r.Q, P, r.x, k, r.m, inv, np.zeros((3, r.n))]
 
 
 @needs_numba
@@ -87,27 +85,27 @@ def test_joint_step_compiled_equals_python(dt, coupled):
     d.reset()
     for _ in range(40):
         d.step(2e-3, coupling=np.full(7, 0.2))
-    zeta = np.linspace(-1.0, 2.0, 7) if coupled else np.empty(0)
-    (xa, a), (xb, b) = _run_both(ck.joint_step, _joint_args(d, dt, zeta), mutable={0, 10})
+    zeta = np.linspace(-1.0, 2.0, 7) if coupled else None
+    (xa, a), (xb, b) = _run_both(ck.joint_step, _joint_args(d, dt, zeta), mutable={0, 8})
     assert xa == xb and 0.0 < xa < d.phase
-    for i in (0, 10):  # W and the outputs, to the bit (the same NumPy products in both)
+    for i in (0, 8):  # W and the outputs, to the bit (the same NumPy products in both)
         np.testing.assert_array_equal(a[i], b[i])
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, "overflow"])
-def test_joint_step_refuses_a_non_finite_coupling_before_any_change(bad):
+def test_joint_dmp_refuses_a_non_finite_coupling_before_any_change(bad):
     d = _joint_dmp()
     d.reset()
     d.step(2e-3, coupling=np.full(7, 0.2))
     zeta = np.full(7, 1e308) if bad == "overflow" else np.full(7, 0.1)
     if bad != "overflow":
         zeta[3] = bad  # finite entries whose sum overflows are refused too (as before)
-    for fn in (ck.joint_step, getattr(ck.joint_step, "py_func", ck.joint_step)):
-        args = _joint_args(d, 2e-3, zeta)
-        W, out = args[0].copy(), args[10].copy()
-        assert fn(*args) == -1.0
-        np.testing.assert_array_equal(args[0], W)
-        np.testing.assert_array_equal(args[10], out)
+    r = d._run
+    W, x, t = r.W.copy(), r.x, r.t
+    with pytest.raises(ValueError, match=r"coupling: expected finite values \(found NaN or inf"):
+        d.step(2e-3, coupling=zeta)
+    np.testing.assert_array_equal(r.W, W)
+    assert (r.x, r.t) == (x, t)
 
 
 @needs_numba
@@ -356,9 +354,8 @@ def test_results_equal_the_former_implementation():
 
 def _former_joint_step(d: DMP, dt, coupling=None, phase_error=None, slowdown=1.0):
     """The NumPy sub-steps :func:`joint_step` replaced (commit f39483f), on ``d``'s own run."""
-    r = d._run
-    P, k, inv, _ = _interval(r, dt, phase_error, slowdown)
-    r.W[4] = r.abg if coupling is None else r.abg + np.asarray(coupling, dtype=np.float64)
+    # the checks, the interval and the coupling row as DMP.step loads them (r.W[4])
+    r, P, k, inv, _ = d._prepare(dt, coupling, phase_error, slowdown)
     W, x, n, v = r.W, r.x, r.n, r.v
     for _ in range(r.m):
         x *= k

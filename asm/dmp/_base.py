@@ -23,7 +23,7 @@ from asm._checks import check_int, check_scalar
 from asm.dmp._forcing import design, make_basis, solve_weights
 from asm.dmp._persistence import from_state
 from asm.dmp._plan import _PlanCache, _StepPlan
-from asm.dmp._run import _NOT_FINITE, _interval, _Run, new_run
+from asm.dmp._run import _Run, _set_dt, _stopped_map, new_run
 from asm.dmp._validation import _check_array, _check_times
 from asm.phase import ALPHA_S_MAX, ALPHA_X_MAX, CanonicalSystem, check_tau
 
@@ -382,8 +382,22 @@ class _BaseDMP(BaseEstimator):
                 raise ValueError(f"coupling: expected shape {r.shape}, got {coupling.shape}")
             # one sum: NaN or inf anywhere makes it non-finite (cheaper than np.isfinite)
             if not math.isfinite(sum(coupling.tolist())):
-                raise ValueError(_NOT_FINITE)
-        P, k, inv, fac = _interval(r, dt, phase_error, slowdown)
+                raise ValueError(
+                    "coupling: expected finite values (found NaN or inf, or a sum beyond 1e308)"
+                )
+        fac = slowdown
+        if fac != 1.0 and not 0.0 < fac < math.inf:
+            raise ValueError(f"slowdown: expected a finite positive factor, got {slowdown!r}")
+        if phase_error is not None:
+            if type(phase_error) is not np.ndarray:
+                phase_error = np.asarray(phase_error, dtype=np.float64)
+            if phase_error.ndim != 1:
+                raise ValueError(f"phase_error: expected shape (k,), got {phase_error.shape}")
+            fac *= 1.0 + r.alpha_s * float(np.dot(phase_error, phase_error))
+            if not fac < math.inf:  # also NaN
+                raise ValueError("phase_error: expected a finite error (and 1 + alpha_s ||e||^2)")
+        if dt != r.dt:
+            _set_dt(r, dt)  # validates dt (and its sub-step count) before any change
         if coupling is None:
             if r.coupled:
                 r.W4[:] = r.abg
@@ -391,6 +405,9 @@ class _BaseDMP(BaseEstimator):
         else:
             np.add(r.abg, coupling, out=r.W4)
             r.coupled = True
+        if fac == 1.0:
+            return r, r.P, r.k, 1.0, fac
+        P, k, inv = _stopped_map(r, fac)
         return r, P, k, inv, fac
 
     # ----------------------------------------------------------------- open loop

@@ -9,17 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.signal
-from numpy.typing import ArrayLike, NDArray
 
 from asm import _control_kernels as _ck
 from asm.dmp._base import _BaseDMP
-from asm.dmp._run import _NOT_FINITE, _interval, _load_plan
 from asm.dmp._validation import _check_array
 from asm.phase import check_tau
-
-_F64 = np.dtype(np.float64)
-#: the coupling argument of the kernel when there is none
-_NO_COUPLING = np.empty(0)
 
 
 class DMP(_BaseDMP):
@@ -168,79 +162,16 @@ class DMP(_BaseDMP):
     def _start_run(self, y0, g, tau) -> None:
         self._init_run(y0, g, tau, self._az * self._bz * g)
 
-    def step(
-        self,
-        dt: float,
-        *,
-        coupling: ArrayLike | None = None,
-        phase_error: ArrayLike | None = None,
-        slowdown: float = 1.0,
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """Integrate the closed loop over ``dt`` seconds.
+    def _integrate(self, r, P, k, inv, fac, dt):
+        """Run the sub-steps of :meth:`step` after its checks (one-step map ``P``, decay ``k``).
 
-        Parameters
-        ----------
-        dt : float
-            Interval (s), > 0 (at most 1e5 sub-steps of ``tau / (10 n_basis)``).
-        coupling : array of shape (n_dims,), optional
-            ``zeta``, added to the right-hand side of ``tau dz/dt`` (Girgin and Ugur, §II-B,
-            eq. 6), held over the interval; finite (and of a finite sum).
-        phase_error : array of shape (k,), optional
-            Error vector ``e`` for phase stopping (rate divided by ``1 + alpha_s ||e||^2``).
-        slowdown : float, default=1.0
-            Extra divisor (> 0) of the speed: of the phase rate, and with
-            ``phase_stopping="time"`` of the whole DMP; 2 runs at half speed.
-
-        Returns
-        -------
-        y, yd, ydd : ndarray of shape (n_dims,)
-            Position, velocity and acceleration at the end of the interval (fresh arrays),
-            with any :meth:`set_offset` offsets added to ``y`` and ``yd``.
-
-        Raises
-        ------
-        ValueError
-            If ``dt`` is not a finite positive interval, ``coupling`` is not a finite array
-            of the right shape, ``slowdown`` is not a finite positive factor or
-            ``phase_error`` is not a finite vector. The state is then left as it was.
-
-        Notes
-        -----
-        This is the control-loop fast path: the sub-steps, the loading of the coupling term
-        and its finiteness check (one sum) are :func:`asm._control_kernels.joint_step`
-        (compiled with numba when installed), which refuses a non-finite term before it
-        changes anything.
-
-        References
-        ----------
-        Kramberger et al. 2016, Appendix, eqs. 16-18; Girgin and Ugur, §II-B, eq. 6.
+        The sub-steps are :func:`asm._control_kernels.joint_step` (compiled with numba when
+        installed); :meth:`step` has loaded the coupling term into ``r.W4``.
         """
-        r = self._run
-        if r is None:
-            r = self._running()
-        if coupling is None:
-            zeta = _NO_COUPLING
-        else:
-            zeta = coupling
-            if type(zeta) is not np.ndarray or zeta.dtype is not _F64:
-                zeta = np.asarray(zeta, dtype=np.float64)
-            if zeta.shape != r.shape:
-                raise ValueError(f"coupling: expected shape {r.shape}, got {zeta.shape}")
-        dt0 = r.dt
-        plan0 = None if dt == dt0 or dt0 is None else r.plan
-        P, k, inv, _ = _interval(r, dt, phase_error, slowdown)
         out = np.empty((3, r.n))
-        x = _ck.joint_step(r.W, r.Wext, r.Q, P, r.abg, zeta, r.x, k, r.m, inv, out)
-        if x < 0.0:  # a non-finite coupling term: nothing integrated; restore the interval
-            if plan0 is not None:
-                _load_plan(r, plan0, dt0)
-            r.dt = dt0
-            raise ValueError(_NOT_FINITE)
-        r.x = x
+        r.x = _ck.joint_step(r.W, r.Wext, r.Q, P, r.x, k, r.m, inv, out)
         r.t += dt
-        r.coupled = coupling is not None
-        y = out[0]
-        yd = out[1]
+        y, yd = out[0], out[1]
         if r.dy is not None:
             y = y + r.dy
         if r.dyd is not None:

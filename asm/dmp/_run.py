@@ -2,11 +2,9 @@
 
 The run is built by :func:`new_run`; :func:`_set_dt` loads the (cached) step plan of an
 interval after checking ``dt``; :func:`_stopped_map` folds phase stopping into
-the step; :func:`_interval` checks ``slowdown``, ``phase_error`` and ``dt`` for both DMPs.
-``step`` itself (in :mod:`asm.dmp._base`, and :meth:`asm.dmp.DMP.step`, whose compiled
-kernel checks the coupling term and restores the former interval when it refuses it)
-checks every input that could poison the state before it changes anything, so a rejected
-step raises :class:`ValueError` naming the argument and leaves the state exactly as it was.
+the step. ``step`` itself (in :mod:`asm.dmp._base`) checks every input that
+could poison the state before it changes anything, so a rejected step raises
+:class:`ValueError` naming the argument and leaves the state exactly as it was.
 
 References
 ----------
@@ -22,9 +20,6 @@ import numpy as np
 
 from asm._checks import check_scalar
 from asm.dmp._discretisation import _discretisation
-
-#: The message of a coupling term whose sum is not finite (both DMPs).
-_NOT_FINITE = "coupling: expected finite values (found NaN or inf, or a sum beyond 1e308)"
 
 
 class _Run:
@@ -120,41 +115,10 @@ def _set_dt(r: _Run, dt: float) -> None:
     dt = check_scalar(dt, "dt", unit="s")
     if r.dt is not None and abs(dt - r.dt) <= 1e-9 * r.dt:
         return  # rounding jitter of the same interval: keep the plan
-    _load_plan(r, r.plans.get(dt, r.tau), dt)
-
-
-def _load_plan(r: _Run, plan, dt: float | None) -> None:
-    """Make ``plan`` (a :class:`asm.dmp._plan._StepPlan`) the run's plan for the interval ``dt``."""
+    plan = r.plans.get(dt, r.tau)
     r.P, r.m, r.decay, r.h, r.dt = plan.P, plan.m, plan.decay, plan.h, dt
     r.plan = plan
     r.k = math.exp(-plan.decay)
-
-
-def _interval(r: _Run, dt: float, phase_error, slowdown: float):
-    """Check ``slowdown``, ``phase_error`` and ``dt`` and load the interval of a step.
-
-    Returns ``(P, k, inv, fac)``: the one-step map and the phase decay per sub-step, the
-    velocity scaling and the total slow-down ``(1 + alpha_s ||e||^2) * slowdown``. Raises a
-    ValueError naming the argument before any change of state; the only change it makes is
-    loading the plan of a new ``dt``.
-    """
-    fac = slowdown
-    if fac != 1.0 and not 0.0 < fac < math.inf:
-        raise ValueError(f"slowdown: expected a finite positive factor, got {slowdown!r}")
-    if phase_error is not None:
-        if type(phase_error) is not np.ndarray:
-            phase_error = np.asarray(phase_error, dtype=np.float64)
-        if phase_error.ndim != 1:
-            raise ValueError(f"phase_error: expected shape (k,), got {phase_error.shape}")
-        fac *= 1.0 + r.alpha_s * float(np.dot(phase_error, phase_error))
-        if not fac < math.inf:  # also NaN
-            raise ValueError("phase_error: expected a finite error (and 1 + alpha_s ||e||^2)")
-    if dt != r.dt:
-        _set_dt(r, dt)  # validates dt (and its sub-step count) before any change
-    if fac == 1.0:
-        return r.P, r.k, 1.0, fac
-    P, k, inv = _stopped_map(r, fac)
-    return P, k, inv, fac
 
 
 def _stopped_map(r: _Run, fac: float):
