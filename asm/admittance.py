@@ -359,8 +359,8 @@ class AdmittanceAdapter:
     def reset(self) -> None:
         """Zero the offsets and their velocities."""
         # rows: spring-damper part of the offset, its velocity, integral part, total offset
-        # (the state of :func:`asm._control_kernels.admittance_step`); the attributes below
-        # are read-only copies of it
+        # (the state of :func:`asm._control_kernels.admittance_step`); offset_, velocity_ and
+        # integral_ return copies of its rows
         self._st = np.zeros((4, 6))
         self.n_saturated_ = 0
 
