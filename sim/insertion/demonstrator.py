@@ -41,7 +41,7 @@ import numpy as np
 
 from sim.insertion.env import InsertionEnv
 from sim.insertion.plates import PhysicsOptions, make_env
-from sim.insertion.replay import replay, resolve_recording
+from sim.insertion.replay import WRENCH_SOURCES, replay, resolve_recording
 
 __all__ = ["TeacherStyle", "demonstrate", "record_library", "sample_style"]
 
@@ -346,11 +346,13 @@ def demonstrate(
         Optional physics (plate fixture, compliant grip) and the teacher
         (``teacher="reactive"``: :mod:`sim.insertion.teacher`, its spreads scaled by
         ``variability``); default: the plain bore, rigid grip and this module's teacher.
-    recording : {"replayed", "guided"} or None, default=None
+    recording : {"replayed", "replayed_wrist", "guided"} or None, default=None
         ``"replayed"``: after the guided demonstration the scene is reset and the recorded
         motion replayed on the robot's position control; the wrench is the one the robot
         estimates from its joint torques during the replay, segmented at the same tick
-        (:func:`sim.insertion.replay.replay`). ``"guided"``: the wrist sensor's wrench
+        (:func:`sim.insertion.replay.replay`). ``"replayed_wrist"``: the same replay, the
+        wrist sensor's wrench during it (the wrench source apart from the replay).
+        ``"guided"``: the wrist sensor's wrench
         during the guiding (teach mode). ``None``: the paper's per robot
         (:data:`sim.insertion.replay.PAPER_RECORDING`: replayed for the LWR-4, guided for
         the UR5). With ``return_env`` and ``"replayed"`` the environment holds the replay.
@@ -455,18 +457,19 @@ def _recorded_wrench(
     ``guided_wrench`` (T, 6) is the wrist sensor's during the guiding, from ``start_tick``
     on. ``mode="replayed"``: the scene is reset, the guided tool poses replayed
     (:func:`sim.insertion.replay.replay`) and the wrench estimated from the joint torques
-    returned; ``"guided"``: None (the recording's own wrench stays).
+    returned (``"replayed_wrist"``: the wrist sensor's during the replay); ``"guided"``:
+    None (the recording's own wrench stays).
     """
     meta = {
         "recording": mode,
-        "wrench_source": "wrist_sensor",
+        "wrench_source": WRENCH_SOURCES[mode],
         "guided_peak_force_N": float(np.max(np.linalg.norm(guided_wrench[:, :3], axis=1))),
     }
-    if mode != "replayed":
+    if mode == "guided":
         return None, meta
-    wrench, info = replay(env, [o.tcp_pose for o in env.observations], start_tick)
+    poses = [o.tcp_pose for o in env.observations]
+    wrench, info = replay(env, poses, start_tick, source=WRENCH_SOURCES[mode])
     meta.update(
-        wrench_source="joint_torques",
         replay_max_error_m=info["max_error_m"],
         replay_max_error_rad=info["max_error_rad"],
     )
@@ -479,7 +482,14 @@ def _teacher(opts: PhysicsOptions, style, rng, depth: float, habit):
         from sim.insertion.teacher import ReactiveHand, sample_reactive_style
 
         if style is None:
-            style = sample_reactive_style(rng, depth, habit, opts.variability)
+            style = sample_reactive_style(
+                rng,
+                depth,
+                habit,
+                opts.variability,
+                landing_speed=opts.landing_speed,
+                press_time=opts.press_time,
+            )
         return ReactiveHand, style
     return _Hand, (style if style is not None else sample_style(rng, depth, habit))
 
@@ -555,7 +565,7 @@ def record_library(
         Parallel workers (joblib processes).
     physics : sim.insertion.plates.PhysicsOptions or dict, optional
         Optional physics and teacher, see :func:`demonstrate`.
-    recording : {"replayed", "guided"} or None, default=None
+    recording : {"replayed", "replayed_wrist", "guided"} or None, default=None
         How the wrench is recorded (:func:`demonstrate`); ``None``: the paper's per robot.
     **env_kwargs
         Passed to the environment.

@@ -37,6 +37,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from asm._checks import check_scalar
@@ -49,6 +50,7 @@ from sim.insertion.compliant_grip import (
 )
 from sim.insertion.env import InsertionEnv
 from sim.insertion.env_arguments import check_hole_offset, check_seed
+from sim.insertion.holes import SOLREF
 from sim.insertion.plate_materials import (
     FRICTION_PAIRS,
     FRICTION_SOURCES,
@@ -75,6 +77,7 @@ from sim.insertion.scene import (
 from sim.wrench import WrenchSensor
 
 __all__ = [
+    "BOTTOM_TIMECONST_SWEEP",
     "COMMAND_LATENCY_SWEEP",
     "FIXTURE_STIFFNESS_SWEEP",
     "FRICTION_PAIRS",
@@ -83,6 +86,7 @@ __all__ = [
     "HOLE_OFFSET_SWEEP",
     "LAB",
     "LAB_ALUMINIUM",
+    "LANDING_SPEED_SWEEP",
     "MAX_GRIP_STIFFNESS",
     "MAX_PLATES",
     "MAX_VARIABILITY",
@@ -91,6 +95,7 @@ __all__ = [
     "PLATE_THICKNESS",
     "POSITION_TOLERANCE",
     "PRESETS",
+    "PRESS_TIME_SWEEP",
     "THICKNESS_TOLERANCE",
     "PhysicsInsertionEnv",
     "PhysicsOptions",
@@ -108,10 +113,20 @@ FIXTURE_STIFFNESS_SWEEP = (1.0e4, 2.0e4, 5.0e4, 1.0e5)
 #: the UR5 command latencies the sensitivity study sweeps (s): 0-40 ms (issue 19, item 8;
 #: 0-2 periods of the 50 Hz loop; users measured 34-35 ms with servoj, no driver documents it)
 COMMAND_LATENCY_SWEEP = (0.0, 0.01, 0.02, 0.03, 0.04)
+#: the reactive teacher's landing speeds the sensitivity study sweeps (fraction of its pace)
+LANDING_SPEED_SWEEP = (1.0, 0.5, 0.25, 0.1)
+#: the reactive teacher's nominal dwells on the bottom the sensitivity study sweeps (s)
+PRESS_TIME_SWEEP = (0.1, 0.2, 0.5, 1.0)
+#: the bottom's contact time constants the sensitivity study sweeps (s; MuJoCo solref[0])
+BOTTOM_TIMECONST_SWEEP = (0.002, 0.005, 0.01, 0.02)
 #: hole offsets (m, along world x) for the K5 setting: from none to the 2 mm entry chamfer
 #: (beyond it a peg aimed at the demonstrated pose lands on the top face); Abu-Dakka et al.
 #: 2015's own displacement could not be found in the searchable sources (an assumption, swept)
 HOLE_OFFSET_SWEEP = (0.0, 0.0005, 0.001, 0.002)
+#: the reactive teacher's nominal dwell on the bottom (s; an assumption): the nominal of
+#: ``sim.insertion.teacher.SPREADS["press_time"]`` (that module imports this one; a test
+#: checks the two agree)
+REACTIVE_PRESS_TIME = 0.2
 #: largest scale of the reactive teacher's spreads (10 x the lab's)
 MAX_VARIABILITY = 10.0
 
@@ -152,6 +167,20 @@ class PhysicsOptions:
     command_latency_s : float, default=0
         Command latency of the robot's control path (s, a multiple of 1 ms, up to 0.5 s),
         see :class:`sim.insertion.env.InsertionEnv`; swept (:data:`COMMAND_LATENCY_SWEEP`).
+    landing_speed : float, default=1.0
+        The reactive teacher's pace left at the bottom, as a fraction of its pace, in
+        [0.05, 1]; 1: it does not brake (an assumption, :mod:`sim.insertion.teacher`).
+        Swept (:data:`LANDING_SPEED_SWEEP`). Needs ``teacher="reactive"``.
+    press_time : float, default=0.2
+        The reactive teacher's nominal dwell on the bottom (s, 0.05 ... 2; the default is an
+        assumption, :data:`sim.insertion.teacher.SPREADS`). Swept (:data:`PRESS_TIME_SWEEP`).
+        Another value needs ``teacher="reactive"``.
+    bottom_timeconst : float, default=0.002
+        Time constant of the hole bottom's contact (MuJoCo ``solref[0]``, s, 0.001 ... 0.05;
+        the default is every fixture box's, :data:`sim.insertion.holes.SOLREF`): larger is
+        a softer base. MuJoCo's contact stiffness per unit effective mass goes as
+        ``1 / (timeconst^2 dampratio^2)``, so 0.005 s is about 6x and 0.02 s 100x softer.
+        Swept (:data:`BOTTOM_TIMECONST_SWEEP`).
     """
 
     fixture: str = "bore"
@@ -168,6 +197,9 @@ class PhysicsOptions:
     fixture_stiffness: float | None = FIXTURE_STIFFNESS
     hole_offset: tuple[float, float] = (0.0, 0.0)
     command_latency_s: float = 0.0
+    landing_speed: float = 1.0
+    press_time: float = REACTIVE_PRESS_TIME
+    bottom_timeconst: float = SOLREF[0]
 
     def __post_init__(self) -> None:
         """Validate every field (TypeError / ValueError naming the field).
@@ -198,6 +230,18 @@ class PhysicsOptions:
         check_scalar(self.grip_damping_ratio, "grip_damping_ratio", high=10.0, low_open=False)
         if self.grip_stiffness is not None:
             check_scalar(self.grip_stiffness, "grip_stiffness", high=MAX_GRIP_STIFFNESS)
+        check_scalar(self.landing_speed, "landing_speed", low=0.05, high=1.0, low_open=False)
+        check_scalar(self.press_time, "press_time", low=0.05, high=2.0, low_open=False)
+        changed = self.landing_speed != 1.0 or self.press_time != REACTIVE_PRESS_TIME
+        if self.teacher != "reactive" and changed:
+            raise ValueError(
+                "landing_speed, press_time: the reactive teacher's (teacher='reactive'); "
+                f"got teacher={self.teacher!r} with landing_speed={self.landing_speed!r}, "
+                f"press_time={self.press_time!r}"
+            )
+        check_scalar(
+            self.bottom_timeconst, "bottom_timeconst", low=0.001, high=0.05, low_open=False
+        )
 
     @property
     def is_default(self) -> bool:
@@ -208,6 +252,7 @@ class PhysicsOptions:
             and self.fixture_stiffness == FIXTURE_STIFFNESS
             and self.hole_offset == (0.0, 0.0)
             and self.command_latency_s == 0.0
+            and self.bottom_timeconst == SOLREF[0]
         )
 
     def plate_material_for(self, peg_material: str) -> str:
@@ -337,6 +382,11 @@ class PhysicsInsertionEnv(InsertionEnv):
             grip_stiffness=physics.grip_stiffness,
             grip_damping_ratio=physics.grip_damping_ratio,
         )
+        if physics.bottom_timeconst != SOLREF[0]:
+            bottom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "hole_bottom")
+            if bottom < 0:
+                raise RuntimeError("bottom_timeconst: the scene has no geom 'hole_bottom'")
+            model.geom_solref[bottom, 0] = physics.bottom_timeconst
         sensor = WrenchSensor.from_model(
             model, PHYSICS_DT, kw.get("ft_cutoff", 15.0), self.ft_filter
         )

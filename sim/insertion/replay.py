@@ -51,10 +51,25 @@ import numpy as np
 from sim.faults import SafetyStop
 from sim.insertion.joint_torque_wrench import JointTorqueWrench
 
-__all__ = ["PAPER_RECORDING", "RECORDINGS", "SERVO_LAG", "replay", "resolve_recording"]
+__all__ = [
+    "PAPER_RECORDING",
+    "RECORDINGS",
+    "SERVO_LAG",
+    "WRENCH_SOURCES",
+    "replay",
+    "resolve_recording",
+]
 
-#: the two ways of recording a demonstration's wrench
-RECORDINGS = ("replayed", "guided")
+#: the ways of recording a demonstration's wrench: replayed with the joint-torque estimate
+#: (the paper's LWR-4), replayed with the wrist sensor (the wrench source apart from the
+#: replay, for the sensitivity study), guided with the wrist sensor (the paper's UR5)
+RECORDINGS = ("replayed", "replayed_wrist", "guided")
+#: where each recording's wrench comes from
+WRENCH_SOURCES = {
+    "replayed": "joint_torques",
+    "replayed_wrist": "wrist_sensor",
+    "guided": "wrist_sensor",
+}
 #: Kramberger et al. 2016, §III-A, §IV: the LWR-4 replays and estimates from its joint
 #: torques; the UR5 is guided in teach mode with its wrist F/T sensor (ATI Gamma SI-130-10)
 PAPER_RECORDING = {"lwr4": "replayed", "ur5": "guided"}
@@ -68,7 +83,7 @@ def resolve_recording(recording: str | None, robot: str) -> str:
 
     Parameters
     ----------
-    recording : {"replayed", "guided"} or None
+    recording : {"replayed", "replayed_wrist", "guided"} or None
         ``None``: :data:`PAPER_RECORDING` (replayed for the LWR-4, guided for the UR5).
     robot : str
         The robot's name (``"lwr4"`` or ``"ur5"``).
@@ -88,8 +103,8 @@ def resolve_recording(recording: str | None, robot: str) -> str:
     return recording
 
 
-def replay(env, poses: Sequence[np.ndarray], start: int):
-    """Reset ``env``, command ``poses`` one per control period, estimate the wrench.
+def replay(env, poses: Sequence[np.ndarray], start: int, source: str = "joint_torques"):
+    """Reset ``env``, command ``poses`` one per control period, record the wrench.
 
     Parameters
     ----------
@@ -100,11 +115,15 @@ def replay(env, poses: Sequence[np.ndarray], start: int):
         not commanded).
     start : int
         The segmentation tick: the returned arrays start there.
+    source : {"joint_torques", "wrist_sensor"}, default="joint_torques"
+        The robot's estimate from its joint torques (the LWR-4's,
+        :mod:`sim.insertion.joint_torque_wrench`), or the wrist F/T sensor's filtered
+        reading during the replay (``obs.wrench``).
 
     Returns
     -------
     wrench : ndarray of shape (T - start, 6)
-        The filtered joint-torque estimate (N, N·m), tool frame, moments about the tip.
+        The filtered wrench (N, N·m), tool frame, environment on peg, moments about the tip.
     info : dict
         ``"max_error_m"``: the largest distance between the replayed and the commanded tool
         positions after ``start`` (m); ``"max_error_rad"``: the largest angle between the
@@ -115,14 +134,16 @@ def replay(env, poses: Sequence[np.ndarray], start: int):
     RuntimeError
         If the replay is stopped (a protective stop), naming ``recording``.
     """
+    if source not in ("joint_torques", "wrist_sensor"):
+        raise ValueError(f"source: expected 'joint_torques' or 'wrist_sensor', got {source!r}")
     obs = env.reset()
-    est = JointTorqueWrench(env)
-    wrench = [est.reset(obs.jacobian)]
+    est = JointTorqueWrench(env) if source == "joint_torques" else None
+    wrench = [est.reset(obs.jacobian) if est else obs.wrench.copy()]
     replayed = [obs.tcp_pose.copy()]
     try:
         for p in poses[1:]:
             obs = env.step(p)
-            wrench.append(est.update(obs.jacobian))
+            wrench.append(est.update(obs.jacobian) if est else obs.wrench.copy())
             replayed.append(obs.tcp_pose.copy())
     except SafetyStop as exc:
         raise RuntimeError(

@@ -60,13 +60,21 @@ from typing import Any
 
 import numpy as np
 
+from sim.insertion.experiment import EVAL_DEPTHS, LIBRARY_DEPTHS
 from sim.insertion.figures import save_figure
-from sim.insertion.plates import LAB, PhysicsOptions
+from sim.insertion.plates import (
+    BOTTOM_TIMECONST_SWEEP,
+    LAB,
+    LANDING_SPEED_SWEEP,
+    PRESS_TIME_SWEEP,
+    PhysicsOptions,
+)
 
 __all__ = [
     "BASE",
     "CRITERIA",
     "DEFAULT_SWEEP",
+    "RECORDING_PARAM",
     "RUN_FIELDS",
     "SUMMARY_FIELDS",
     "plot_sensitivity",
@@ -78,11 +86,22 @@ BASE = LAB
 #: the default sweep (parameter -> values, the base value included: it runs once);
 #: ``None`` in grip_stiffness is the rigid tool
 DEFAULT_SWEEP: dict[str, tuple[Any, ...]] = {
+    # what the audit of the papers' protocol found decisive
+    "recording": (None, "guided", "replayed_wrist", "replayed"),
+    "landing_speed": LANDING_SPEED_SWEEP,
+    "press_time": PRESS_TIME_SWEEP,
+    "plate_material": ("matched", "aluminium"),
+    "bottom_timeconst": BOTTOM_TIMECONST_SWEEP,
+    "command_latency_s": (0.0, 0.02, 0.04),
+    # the earlier sweeps
     "position_tolerance": (0.0, 12e-6, 50e-6, 100e-6),
     "friction_where": (0.0, 0.5, 1.0),
     "variability": (0.5, 1.0, 2.0),
     "grip_stiffness": (None, 200.0, 50.0),
 }
+#: the swept parameter that is not a physics option: how the demonstrations' wrench is
+#: recorded (``None``: the paper's per robot, :data:`sim.insertion.replay.PAPER_RECORDING`)
+RECORDING_PARAM = "recording"
 #: observation -> (criterion value, "<=" or ">=", label)
 CRITERIA = {
     "K1": (0.5, "<=", "K1 criterion <= 0.5"),
@@ -99,6 +118,10 @@ RUN_FIELDS = (
     "K2",
     "K3",
     "K4",
+    "K1_insertion",
+    "K1_landing",
+    "rmse_lwr_N",
+    "rmse_nearest_N",
     "stops_lwr_ur5",
     "n_nearest_ur5",
     "peak_force_nearest_ur5_N",
@@ -118,9 +141,19 @@ SUMMARY_FIELDS = (
 
 def _options(base: PhysicsOptions, param: str, value: Any, seed: int) -> PhysicsOptions:
     opts = base.with_(fixture_seed=int(seed))
+    if param == RECORDING_PARAM:
+        return opts
     if param not in PhysicsOptions.__dataclass_fields__:
-        raise ValueError(f"params: unknown parameter {param!r}")
+        raise ValueError(
+            f"params: unknown parameter {param!r}; expected {RECORDING_PARAM!r} or a "
+            "PhysicsOptions field"
+        )
     return opts.with_(**{param: value})
+
+
+def _recording(param: str, value: Any, experiment: dict) -> str | None:
+    """Return the recording of a point: the swept value, or the experiment's."""
+    return value if param == RECORDING_PARAM else experiment.get("recording")
 
 
 def _one_point(
@@ -135,7 +168,8 @@ def _one_point(
     from sim.reproduce import insertion_measures as im
 
     row: dict[str, Any] = {"param": param, "value": value, "seed": int(seed)}
-    row["recording"] = experiment.get("recording") or "paper"
+    recording = _recording(param, value, experiment)
+    row["recording"] = recording or "paper"
     t0 = time.perf_counter()
     try:
         rows = run_insertion_experiment(
@@ -145,14 +179,21 @@ def _one_point(
             quiet=True,
             figures=False,
             ilc_repetitions=0,
-            **experiment,
+            **{**experiment, "recording": recording},
         )
         setups = [tuple(rp) for rp in experiment["robots_pegs"]]
         lwr = next((rp for rp in setups if rp[0] == "lwr4"), None)
         nan = math.nan
         row["K1"] = im.tracking_over_gap(rows, *lwr) if lwr else nan
+        row["K1_insertion"] = im.tracking_over_gap(rows, *lwr, "_insertion") if lwr else nan
+        row["K1_landing"] = im.tracking_over_gap(rows, *lwr, "_landing") if lwr else nan
         row["K2"] = im.prediction_ratio(rows, *lwr) if lwr else nan
         row["K3"] = im.duration_ratio(rows, *lwr) if lwr else nan
+        for method in ("lwr", "nearest"):
+            sel = [r for r in rows if (r["robot"], r["peg"], r["method"]) == (*lwr, method)]
+            vals = [float(r["force_rmse_N"]) for r in sel if "force_rmse_N" in r]
+            vals = [v for v in vals if math.isfinite(v)]
+            row[f"rmse_{method}_N"] = float(np.mean(vals)) if vals else nan
         ur5 = next((rp for rp in setups if rp[0] == "ur5"), None)
         if ur5 is not None:
             c = im.stop_counts(rows, *ur5)
@@ -275,8 +316,8 @@ def run_insertion_sensitivity(
     *,
     base: PhysicsOptions = BASE,
     robots_pegs: Sequence[tuple[str, str]] = (("lwr4", "round"), ("ur5", "round")),
-    library_depths: Sequence[float] = (0.16, 0.12, 0.08),
-    eval_depths: Sequence[float] = (0.13,),
+    library_depths: Sequence[float] = LIBRARY_DEPTHS,
+    eval_depths: Sequence[float] = EVAL_DEPTHS,
     quiet: bool = True,
     recording: str | None = None,
 ) -> tuple[list[dict], list[dict]]:
@@ -285,8 +326,8 @@ def run_insertion_sensitivity(
     Parameters
     ----------
     params : mapping of str to sequence, optional
-        Parameter (a :class:`PhysicsOptions` field) -> values; default
-        :data:`DEFAULT_SWEEP`.
+        Parameter (a :class:`PhysicsOptions` field, or :data:`RECORDING_PARAM` with values
+        of ``recording`` below) -> values; default :data:`DEFAULT_SWEEP`.
     seeds : int, default=5
         Seeds per point (0 ... seeds - 1), at least 1.
     n_jobs : int, default=2
@@ -298,13 +339,15 @@ def run_insertion_sensitivity(
     robots_pegs : sequence of (robot, peg)
         Setups (K1-K3 from the first LWR-4 one, K4 from the UR5 one).
     library_depths, eval_depths : sequence of float
-        Depths of the library and of the evaluation (m); default the experiment's quick set.
+        Depths of the library and of the evaluation (m); default the experiment's full
+        protocol (7 library depths 16 ... 4 cm, 6 held-out depths 15 ... 5 cm).
     quiet : bool, default=True
         No progress bar.
-    recording : {"replayed", "guided"} or None, default=None
+    recording : {"replayed", "replayed_wrist", "guided"} or None, default=None
         How every library's and held-out demonstration's wrench is recorded
-        (:func:`sim.insertion.demonstrator.demonstrate`; ``None`` the paper's per robot);
-        each run row's ``recording`` says ``"paper"`` or the mode.
+        (:func:`sim.insertion.demonstrator.demonstrate`; ``None`` the paper's per robot)
+        at every point but those of a swept ``"recording"``; each run row's ``recording``
+        says ``"paper"`` or the mode.
 
     Returns
     -------
@@ -320,13 +363,15 @@ def run_insertion_sensitivity(
         raise ValueError("params: expected at least one parameter to sweep")
     if int(seeds) < 1:
         raise ValueError(f"seeds: expected >= 1, got {seeds!r}")
+    from sim.insertion.replay import resolve_recording
+
     for p, vals in sweep.items():
         if not list(vals):
             raise ValueError(f"params: no values for {p!r}")
         for v in vals:
             _options(base, p, v, 0)  # validates name and value before any run
-    from sim.insertion.replay import resolve_recording
-
+            if p == RECORDING_PARAM:
+                resolve_recording(v, "lwr4")
     for robot, _peg in robots_pegs:
         resolve_recording(recording, robot)  # names ``recording`` before any run
     experiment = {
@@ -338,18 +383,23 @@ def run_insertion_sensitivity(
     tasks = [
         (p, v, s, base, experiment) for p, vals in sweep.items() for v in vals for s in range(seeds)
     ]
-    # the same options at the same seed (e.g. the base value in every panel) run once
+
+    # the same options and recording at the same seed (e.g. the base value in every
+    # panel) run once
+    def point(p: str, v: Any, s: int) -> tuple:
+        return (_options(base, p, v, s), _recording(p, v, experiment), s)
+
     unique: dict[tuple, int] = {}
     for p, v, s, _, _ in tasks:
-        unique.setdefault((_options(base, p, v, s), s), len(unique))
+        unique.setdefault(point(p, v, s), len(unique))
     first = {}
     for t in tasks:
-        first.setdefault(unique[(_options(base, t[0], t[1], t[2]), t[2])], t)
+        first.setdefault(unique[point(*t[:3])], t)
     t0 = time.perf_counter()
     done = run_parallel(_one_point, [first[i] for i in range(len(first))], n_jobs, quiet, "runs")
     runs = []
     for p, v, s, _, _ in tasks:
-        row = dict(done[unique[(_options(base, p, v, s), s)]])
+        row = dict(done[unique[point(p, v, s)]])
         row.update({"param": p, "value": v, "seed": s})
         runs.append(row)
     table = _summarize(runs)

@@ -35,6 +35,26 @@ tilt in the hand            1.5 mrad    50 %
 comfortable push force      15 N        none (a fixed assumption)
 ==========================  ==========  ===========================================
 
+The landing and the dwell (issue of the papers' protocol: the two values that decide the
+force spike at the bottom, which the generalization must blend between depths). No
+measurement of how fast a person guiding a peg meets a bottom they cannot see, or how long
+they rest on it, was found. What is known about braking before a contact: people reaching
+for an object decelerate so that the time to contact ``tau = gap / closing speed`` falls at
+a nearly constant rate (Lee, "A theory of visual control of braking based on information
+about time-to-collision", *Perception* 5(4):437-459, 1976; for reaching, Zaal and Bootsma,
+*J. Motor Behavior* 27(3):193-207, 1995, and Hopkins, Churchill, Vogt and Rönnqvist,
+*J. Motor Behavior* 36(1):3-12, 2004, who find it with and without sight of the target).
+``d tau / dt = -1/2`` is constant deceleration, a stop just at the contact. So:
+
+- ``landing_speed`` (:class:`sim.insertion.plates.PhysicsOptions`): the fraction of its
+  pace the teacher still has when it meets the bottom. Below 1 it brakes over the last
+  :data:`LANDING_ZONE` (5 mm, an assumption) above the depth it built the hole to, at
+  constant deceleration (Lee's ``-1/2``: ``v = v_trial sqrt(gap / zone)``), floored at
+  ``landing_speed`` (the depth it knows is the nominal one: the plates' thickness errors
+  move the real bottom). The default 1 (no braking) is an **assumption**, the one the
+  experiments always used; :mod:`sim.insertion.sensitivity` sweeps it.
+- ``press_time``: the nominal dwell on the bottom (0.2 s below, an **assumption**), swept.
+
 The nominal pace, press force and hand stiffness (4000 N/m) are the middles of the scripted
 teacher's habit ranges, so the two teachers differ in the speed law, not in their pace. The
 session's habits (the side the aim errs to, the tilt's direction) follow from ``habit_rng``.
@@ -51,14 +71,18 @@ from sim.insertion.demonstrator import TeacherStyle, _Hand
 
 __all__ = [
     "COMFORT_FORCE",
+    "LANDING_ZONE",
     "ReactiveHand",
     "ReactiveStyle",
+    "landing_scale",
     "reactive_speed",
     "sample_reactive_style",
 ]
 
 #: comfortable axial push force of the teacher (N; an assumption)
 COMFORT_FORCE = 15.0
+#: height above the known bottom over which a braking teacher decelerates (m; an assumption)
+LANDING_ZONE = 0.005
 #: slowest pace as a fraction of the nominal one
 MIN_SPEED_FRACTION = 0.1
 #: (nominal, relative spread) of the per-demonstration quantities (see the module)
@@ -121,6 +145,8 @@ class ReactiveStyle(TeacherStyle):
         Its direction (unit vector, world x/y).
     max_retries : int
         Back-offs allowed after a jam.
+    landing_speed : float
+        Fraction of the pace left at the bottom it knows (1: no braking, see the module).
     """
 
     comfort_force: float = COMFORT_FORCE
@@ -129,11 +155,38 @@ class ReactiveStyle(TeacherStyle):
     lateral_phase: float = 0.0
     lateral_dir: tuple[float, float] = (1.0, 0.0)
     max_retries: int = 3
+    landing_speed: float = 1.0
 
 
-def _spread(rng: np.random.Generator, key: str, variability: float) -> float:
-    nominal, rel = SPREADS[key]
-    return float(nominal * np.clip(1.0 + variability * rel * rng.normal(), 0.3, 1.7))
+def _spread(
+    rng: np.random.Generator, key: str, variability: float, nominal: float | None = None
+) -> float:
+    base, rel = SPREADS[key]
+    base = base if nominal is None else nominal
+    return float(base * np.clip(1.0 + variability * rel * rng.normal(), 0.3, 1.7))
+
+
+def landing_scale(gap: float, landing_speed: float, zone: float = LANDING_ZONE) -> float:
+    """Return the braking teacher's pace factor at ``gap`` above the bottom it knows.
+
+    Parameters
+    ----------
+    gap : float
+        Height of the tool above the known bottom (m; at or below 0: on it).
+    landing_speed : float
+        Fraction of the pace left at the bottom, in (0, 1]; 1: no braking.
+    zone : float, default=LANDING_ZONE
+        Height over which it brakes (m).
+
+    Returns
+    -------
+    float
+        ``max(sqrt(gap / zone), landing_speed)`` inside the zone, 1 above it: constant
+        deceleration to the bottom (Lee 1976's ``d tau / dt = -1/2``), floored.
+    """
+    if landing_speed >= 1.0 or gap >= zone:
+        return 1.0
+    return max(math.sqrt(max(gap, 0.0) / zone), landing_speed)
 
 
 def sample_reactive_style(
@@ -141,6 +194,9 @@ def sample_reactive_style(
     depth: float,
     habit_rng: np.random.Generator | None = None,
     variability: float = 1.0,
+    *,
+    landing_speed: float = 1.0,
+    press_time: float | None = None,
 ) -> ReactiveStyle:
     """Draw one demonstration's style (the module's table, spreads times ``variability``).
 
@@ -154,6 +210,11 @@ def sample_reactive_style(
         The session's habits (aim and tilt directions); default ``rng``.
     variability : float, default=1.0
         Scale of every spread (0: every demonstration at the nominal values).
+    landing_speed : float, default=1.0
+        Fraction of the pace left at the bottom (:func:`landing_scale`; 1: no braking).
+    press_time : float, optional
+        Nominal dwell on the bottom (s); default the module's 0.2 s. Its spread is the
+        table's either way (the same random draws: only the nominal changes).
 
     Returns
     -------
@@ -179,7 +240,7 @@ def sample_reactive_style(
         tilt=(float(tmag * np.cos(tang)), float(tmag * np.sin(tang))),
         hand_stiffness=4000.0,
         press_force=_spread(rng, "press_force", v),
-        press_time=_spread(rng, "press_time", v),
+        press_time=_spread(rng, "press_time", v, press_time),
         slow_zone=0.0,
         drift=0.0,
         comfort_force=COMFORT_FORCE,
@@ -187,6 +248,7 @@ def sample_reactive_style(
         lateral_freq=float(rng.uniform(0.3, 1.0)),
         lateral_phase=float(rng.uniform(0.0, 2.0 * np.pi)),
         lateral_dir=(float(np.cos(lat)), float(np.sin(lat))),
+        landing_speed=float(landing_speed),
     )
 
 
@@ -233,6 +295,8 @@ class ReactiveHand(_Hand):
             v = float(
                 reactive_speed(fz, st.speed * (1.0 + st.speed_wobble * wob), st.comfort_force)
             )
+            if st.landing_speed < 1.0:
+                v *= landing_scale(float(obs.tcp_pose[2]) - self.bottom_z, st.landing_speed)
             self.speeds.append(v)
             cmd[2] += min(-v * dt + self.C_AX * max(fz - st.comfort_force, 0.0) * dt, 0.0)
             z = float(obs.tcp_pose[2])
