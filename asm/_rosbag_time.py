@@ -17,7 +17,6 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation, Slerp
 
 from asm._rosbag_messages import _NS, _fmt_stamp, _Series
-from asm.data import QUATERNION_NORM_TOL
 
 __all__ = ["DEFAULT_MAX_GAP", "MAX_RATE", "MAX_RESAMPLED_SAMPLES", "TIME_SOURCES"]
 
@@ -58,8 +57,14 @@ def _choose_time(s: _Series, time_source: str) -> None:
         )
 
 
-def _check_series(s: _Series, path: Path) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-    """Stamps and values of one topic as arrays; empty, unordered or bad values raise."""
+def _check_series(
+    s: _Series, path: Path, unit_tol: float
+) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """Stamps and values of one topic as arrays; empty, unordered or bad values raise.
+
+    ``unit_tol`` bounds ``| |q| - 1 |`` of a pose's quaternions (the recordings' own,
+    :data:`asm.data.QUATERNION_NORM_TOL`, passed in: this module is below :mod:`asm.data`).
+    """
     if len(s.stamps) < 2:
         raise ValueError(
             f"{s.arg}: topic {s.topic!r} in {path} has {len(s.stamps)} usable "
@@ -86,12 +91,12 @@ def _check_series(s: _Series, path: Path) -> tuple[NDArray[np.int64], NDArray[np
         raise ValueError(f"{s.arg}: message {k} on {s.topic!r} holds NaN or inf")
     if s.role == "pose":
         norm = np.linalg.norm(rows[:, 3:], axis=1)
-        off = np.flatnonzero(np.abs(norm - 1.0) > QUATERNION_NORM_TOL)
+        off = np.flatnonzero(np.abs(norm - 1.0) > unit_tol)
         if off.size:
             k = int(off[0])
             raise ValueError(
                 f"pose_topic: orientation of message {k} on {s.topic!r} has norm {norm[k]:.6g}, "
-                f"expected a unit quaternion (tolerance {QUATERNION_NORM_TOL})"
+                f"expected a unit quaternion (tolerance {unit_tol})"
             )
     return stamps, rows
 

@@ -73,8 +73,10 @@ Modules
 The reader is split by concern into private modules: :mod:`asm._rosbag_messages` (message
 types and their decoding), :mod:`asm._rosbag_tf` (the transform tree), :mod:`asm._rosbag_time`
 (time sources, checks, alignment), :mod:`asm._rosbag_bag` (opening a bag, collecting its
-messages), :mod:`asm._rosbag_arguments` (the argument checks). This module holds the public
-readers and re-exports the constants.
+messages), :mod:`asm._rosbag_arguments` (the argument checks), :mod:`asm.data._rosbag_read` (one
+bag into arrays, several into recordings: below :mod:`asm.data`, so that
+:meth:`asm.data.Demonstration.from_rosbag` needs no import of this module). This module holds
+the public readers and re-exports the constants.
 """
 
 from __future__ import annotations
@@ -84,17 +86,6 @@ from os import PathLike
 from pathlib import Path
 from typing import Any
 
-from asm._rosbag_arguments import (
-    _check_joint_names,
-    _check_path,
-    _check_positive,
-    _check_rate,
-    _check_tf,
-    _check_time_source,
-    _check_topic,
-    _make_series,
-)
-from asm._rosbag_bag import _import_rosbags, _markers, _read_series
 from asm._rosbag_messages import (
     JOINT_TYPE,
     POSE_TYPE,
@@ -102,7 +93,6 @@ from asm._rosbag_messages import (
     TF_TYPES,
     WRENCH_TYPE,
     WRENCH_TYPES,
-    _Series,
 )
 from asm._rosbag_tf import TF_TOPICS
 from asm._rosbag_time import (
@@ -110,10 +100,9 @@ from asm._rosbag_time import (
     MAX_RATE,
     MAX_RESAMPLED_SAMPLES,
     TIME_SOURCES,
-    _align,
-    _check_series,
 )
 from asm.data import Demonstration, DemonstrationLibrary
+from asm.data._rosbag_read import read_bag, read_bags
 
 __all__ = [
     "DEFAULT_MAX_GAP",
@@ -130,37 +119,6 @@ __all__ = [
     "read_rosbag",
     "read_rosbags",
 ]
-
-
-def _metadata(
-    p: Path,
-    series: Sequence[_Series],
-    origin: int,
-    rate: float | None,
-    names: list[str] | None,
-    tf_info: dict[str, Any] | None,
-) -> dict[str, Any]:
-    """Build the recording's metadata (see the module notes)."""
-    metadata: dict[str, Any] = {
-        "source": str(p),
-        "format": "rosbag1" if p.suffix == ".bag" else "rosbag2",
-        "topics": {s.role: s.topic for s in series},
-        "types": {s.role: s.msgtype for s in series},
-        "frames": {s.role: next(iter(s.frames)) for s in series},
-        "stamp_origin_ns": origin,
-        "alignment": "wrench" if rate is None else {"rate": rate},
-        "time_source": {s.role: s.source for s in series},
-    }
-    children = {s.role: next(iter(s.children)) for s in series if len(s.children) == 1}
-    if children:
-        metadata["child_frames"] = children
-    if any(s.role == "joints" for s in series):
-        metadata["joint_names"] = list(names or [])
-    if any(s.skipped for s in series):
-        metadata["skipped_messages"] = {s.role: s.skipped for s in series if s.skipped}
-    if tf_info is not None:
-        metadata["tf"] = tf_info
-    return metadata
 
 
 def read_rosbag(
@@ -245,24 +203,20 @@ def read_rosbag(
     >>> demo.kind, demo.channel_names[:3], demo.metadata["frames"]  # doctest: +SKIP
     ('cartesian', ('Fx', 'Fy', 'Fz'), {'wrench': 'ft_link', 'pose': 'base_link'})
     """
-    rosbags = _import_rosbags()
-    p = _check_path(path)
-    frames, tf_topics = _check_tf(tf_frames, tf_topics)
-    series = _make_series(wrench_topic, pose_topic, joint_topic, frames)
-    rate = _check_rate(rate)
-    max_gap = _check_positive(max_gap, "max_gap", allow_none=True)
-    time_source = _check_time_source(time_source)
-    marker_topic = _check_topic(marker_topic, "marker_topic")
-    names = _check_joint_names(joint_names, joint_topic)
-    series, names, tf_info = _read_series(rosbags, p, series, names, frames, tf_topics, time_source)
-    origin, t, aligned = _align(series, [_check_series(s, p) for s in series], rate, max_gap)
-    metadata = _metadata(p, series, origin, rate, names, tf_info)
-    if marker_topic is not None:
-        metadata["topics"]["marker"] = marker_topic
-        metadata["markers_t"] = _markers(rosbags, p, marker_topic, time_source, origin)
-    kind = "cartesian" if "pose" in aligned else "joint"
-    motion = aligned.get("pose", aligned.get("joints"))
-    return Demonstration(t, motion, aligned["wrench"], kind=kind, params=params, metadata=metadata)
+    t, motion, wrench, kw = read_bag(
+        path,
+        wrench_topic=wrench_topic,
+        pose_topic=pose_topic,
+        joint_topic=joint_topic,
+        rate=rate,
+        joint_names=joint_names,
+        max_gap=max_gap,
+        tf_frames=tf_frames,
+        tf_topics=tf_topics,
+        time_source=time_source,
+        marker_topic=marker_topic,
+    )
+    return Demonstration(t, motion, wrench, params=params, **kw)
 
 
 def read_rosbags(
@@ -317,39 +271,5 @@ def read_rosbags(
     >>> len(lib), lib.param_names  # doctest: +SKIP
     (2, ('depth',))
     """
-    if "params" in kwargs or "path" in kwargs:
-        raise ValueError("kwargs: 'path' and 'params' are arguments of read_rosbags itself")
-    if isinstance(paths, str | PathLike) or not isinstance(paths, Sequence):
-        raise ValueError(f"paths: expected a sequence of bag paths, got {paths!r}")
-    if len(paths) == 0:
-        raise ValueError("paths: expected at least one bag, got none")
-    if param_names is not None and (
-        isinstance(param_names, str)
-        or not isinstance(param_names, Sequence)
-        or not all(isinstance(n, str) for n in param_names)
-    ):
-        raise ValueError(
-            f"param_names: expected a sequence of task parameter names (str), got {param_names!r}"
-        )
-    if params is None:
-        per_bag: list[Mapping[str, float] | None] = [None] * len(paths)
-    elif callable(params):
-        per_bag = [params(Path(x)) for x in paths]
-    elif isinstance(params, Mapping) or not isinstance(params, Sequence):
-        raise ValueError(
-            "params: expected one dict per bag (a list), a callable path -> dict or None, "
-            f"got {type(params).__name__}"
-        )
-    elif len(params) != len(paths):
-        raise ValueError(f"params: expected {len(paths)} dicts (one per bag), got {len(params)}")
-    else:
-        per_bag = list(params)
-    demos = []
-    for i, (x, q) in enumerate(zip(paths, per_bag, strict=True)):
-        try:
-            demos.append(read_rosbag(x, params=q, **kwargs))
-        except FileNotFoundError as exc:
-            raise FileNotFoundError(f"paths[{i}] = {str(x)!r}: {exc}") from exc
-        except ValueError as exc:
-            raise ValueError(f"paths[{i}] = {str(x)!r}: {exc}") from exc
+    demos = read_bags(read_rosbag, paths, params, param_names, kwargs)
     return DemonstrationLibrary(demos, param_names=param_names)

@@ -1,16 +1,21 @@
 """Reading ROS bags as recordings: the ``from_rosbag`` / ``from_rosbags`` class methods.
 
-Thin wrappers of :mod:`asm.rosbag` (which imports the optional ``rosbags`` package only when
-called), bound to :class:`asm.data.Demonstration` and :class:`asm.data.DemonstrationLibrary`.
+The reading of :mod:`asm.data._rosbag_read` (which imports the optional ``rosbags`` package only
+when called), bound to :class:`asm.data.Demonstration`; the library's ``from_rosbags`` is in
+:mod:`asm.data._library_files`. Neither imports :mod:`asm.rosbag` (which imports this package).
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
-__all__ = ["demonstration_from_rosbag", "library_from_rosbags"]
+from asm._rosbag_tf import TF_TOPICS
+from asm._rosbag_time import DEFAULT_MAX_GAP
+from asm.data._rosbag_read import read_bag
+
+__all__ = ["demonstration_from_rosbag"]
 
 
 def demonstration_from_rosbag(
@@ -22,7 +27,12 @@ def demonstration_from_rosbag(
     joint_topic: str | None = None,
     params: Mapping[str, float] | None = None,
     rate: float | None = None,
-    **kwargs: Any,
+    joint_names: Sequence[str] | None = None,
+    max_gap: float | None = DEFAULT_MAX_GAP,
+    tf_frames: tuple[str, str] | None = None,
+    tf_topics: Sequence[str] = TF_TOPICS,
+    time_source: str = "auto",
+    marker_topic: str | None = None,
 ) -> Any:
     """Read one recording from a ROS 1 or ROS 2 bag (needs the ``ros`` extra).
 
@@ -44,59 +54,25 @@ def demonstration_from_rosbag(
         Task parameters of the recording, e.g. ``{"depth": 0.13}``.
     rate : float, optional
         Resample onto this rate (Hz) instead of the wrench stamps.
-    **kwargs
-        ``joint_names``, ``max_gap`` (s), ``tf_frames``, ``tf_topics``, ``time_source``
-        (``"auto"``, ``"header"``, ``"receive"``), ``marker_topic``: as in
-        :func:`asm.rosbag.read_rosbag`.
+    joint_names, max_gap, tf_frames, tf_topics, time_source, marker_topic
+        As in :func:`asm.rosbag.read_rosbag` (``max_gap`` in s; ``time_source`` ``"auto"``,
+        ``"header"`` or ``"receive"``).
 
     Returns
     -------
     Demonstration
     """
-    from asm.rosbag import read_rosbag
-
-    return read_rosbag(
+    t, motion, wrench, kw = read_bag(
         path,
         wrench_topic=wrench_topic,
         pose_topic=pose_topic,
         joint_topic=joint_topic,
-        params=params,
         rate=rate,
-        **kwargs,
+        joint_names=joint_names,
+        max_gap=max_gap,
+        tf_frames=tf_frames,
+        tf_topics=tf_topics,
+        time_source=time_source,
+        marker_topic=marker_topic,
     )
-
-
-def library_from_rosbags(
-    cls: type, paths: Iterable[str | os.PathLike], *, params: Any, **kwargs: Any
-) -> Any:
-    """Read several ROS 1 / ROS 2 bags, one recording each (needs the ``ros`` extra).
-
-    Parameters
-    ----------
-    paths : iterable of str or os.PathLike
-        The bags, in library order.
-    params : sequence of dict, callable or None
-        The task parameters of each bag: one dict per bag, or ``f(path) -> dict``.
-    **kwargs
-        ``wrench_topic`` (required), ``pose_topic``, ``joint_topic``, ``rate``,
-        ``joint_names``, ``max_gap``, ``tf_frames``, ``tf_topics``, ``time_source``,
-        ``marker_topic``, ``param_names``: see :func:`asm.rosbag.read_rosbags`.
-
-    Returns
-    -------
-    DemonstrationLibrary
-
-    Raises
-    ------
-    ValueError
-        If ``paths`` is one path (a str or path-like, not a list of them) or not iterable;
-        the other errors of :func:`asm.rosbag.read_rosbags`.
-    """
-    from asm.rosbag import read_rosbags
-
-    if isinstance(paths, str | bytes | os.PathLike) or not isinstance(paths, Iterable):
-        raise ValueError(
-            f"paths: expected an iterable of bag paths (e.g. a list), got {type(paths).__name__} "
-            f"{paths!r}"
-        )
-    return read_rosbags(list(paths), params=params, **kwargs)
+    return cls(t, motion, wrench, params=params, **kw)

@@ -91,6 +91,7 @@ def _column(pa: Any, pc: Any, table: Any, key: str, width: int, where: str) -> N
 
 def read_lerobot(
     cls: type,
+    demo_cls: type,
     root: str | os.PathLike,
     *,
     wrench: str | Sequence[str],
@@ -109,9 +110,8 @@ def read_lerobot(
     """Read a LeRobot dataset (v2.x or v3.0) as a library, one recording per episode.
 
     See :meth:`asm.data.DemonstrationLibrary.from_lerobot` for the parameters.
+    ``cls`` is the library's class, ``demo_cls`` the recordings'.
     """
-    from asm.data._recording import Demonstration
-
     check_max_bytes(max_bytes)
     if not isinstance(root, str | os.PathLike):
         raise TypeError(f"root: expected a folder name, got {type(root).__name__}")
@@ -171,7 +171,7 @@ def read_lerobot(
             meta["tasks"] = tasks
         demos.append(
             assemble(
-                Demonstration,
+                demo_cls,
                 where,
                 t=t,
                 time_key=time if time is not None else f"frame_index / fps ({info.fps:g} Hz)",

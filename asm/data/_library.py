@@ -13,12 +13,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from asm.data import _bags, _state
+from asm.data import _state
 from asm.data._library_files import (
     library_from_csv,
     library_from_lerobot,
     library_from_mat,
     library_from_robomimic,
+    library_from_rosbags,
     library_to_csv,
 )
 from asm.data._library_table import library_from_table
@@ -252,7 +253,7 @@ class DemonstrationLibrary(_state.Persistent):
     def _from_state(cls, arrays: dict[str, NDArray], meta: dict[str, Any]) -> DemonstrationLibrary:
         return _state.library_from_state(cls, Demonstration, arrays, meta)
 
-    from_rosbags = classmethod(_bags.library_from_rosbags)
+    from_rosbags = classmethod(library_from_rosbags)
 
     # ---------------------------------------------------------------- other tools' formats
     from_lerobot = classmethod(library_from_lerobot)

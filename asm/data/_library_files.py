@@ -10,16 +10,19 @@ documentation (the parameters, the metadata, the errors). The formats are read b
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from asm.data._bags import demonstration_from_rosbag
 from asm.data._csv import csv_files
 from asm.data._lerobot import read_lerobot
 from asm.data._matlab import read_mat_library
 from asm.data._recording import Demonstration
 from asm.data._robomimic import read_robomimic
+from asm.data._rosbag_read import read_bags
 from asm.persistence import MAX_ARCHIVE_BYTES
 
 if TYPE_CHECKING:
@@ -30,6 +33,7 @@ __all__ = [
     "library_from_lerobot",
     "library_from_mat",
     "library_from_robomimic",
+    "library_from_rosbags",
     "library_to_csv",
 ]
 
@@ -115,11 +119,11 @@ def library_from_lerobot(
         infinity, time not strictly increasing, an episode whose frame count differs
         from its ``length``, a missing task parameter, or more than ``max_bytes``.
     ValueError
-        For bad arguments, naming them (``units`` of the wrong quantity: a unit
-        mismatch).
+        For bad arguments, naming them (``units`` of the wrong quantity: a mismatch).
     """
     return read_lerobot(
         cls,
+        Demonstration,
         root,
         wrench=wrench,
         pose=pose,
@@ -204,10 +208,8 @@ def library_from_robomimic(
 
     Raises
     ------
-    ImportError
-        Without h5py (naming the ``hdf5`` extra).
-    FileNotFoundError
-        If there is no such file.
+    ImportError, FileNotFoundError
+        Without h5py (naming the ``hdf5`` extra); if there is no such file.
     asm.persistence.FileFormatError
         Naming the file, the demo, the key and what was expected: not an HDF5 file, no
         ``data`` group, a missing demo, filter key or dataset (listing the demo's
@@ -220,6 +222,7 @@ def library_from_robomimic(
     """
     return read_robomimic(
         cls,
+        Demonstration,
         path,
         wrench=wrench,
         pose=pose,
@@ -291,6 +294,7 @@ def library_from_mat(
     """
     return read_mat_library(
         cls,
+        Demonstration,
         path,
         trials=trials,
         t=t,
@@ -380,3 +384,45 @@ def library_to_csv(
         d.to_csv(folder / f"{stem}{i:0{width}d}.csv", max_bytes=max_bytes)
         for i, d in enumerate(library)
     ]
+
+
+def library_from_rosbags(
+    cls: type[DemonstrationLibrary],
+    paths: Iterable[str | os.PathLike],
+    *,
+    params: Any,
+    param_names: Sequence[str] | None = None,
+    **kwargs: Any,
+) -> DemonstrationLibrary:
+    """Read several ROS 1 / ROS 2 bags, one recording each (needs the ``ros`` extra).
+
+    Parameters
+    ----------
+    paths : iterable of str or os.PathLike
+        The bags, in library order.
+    params : sequence of dict, callable or None
+        The task parameters of each bag: one dict per bag, or ``f(path) -> dict``.
+    param_names : sequence of str, optional
+        Task parameters of the library's table.
+    **kwargs
+        ``wrench_topic`` (required), ``pose_topic``, ``joint_topic``, ``rate``,
+        ``joint_names``, ``max_gap``, ``tf_frames``, ``tf_topics``, ``time_source``,
+        ``marker_topic``: see :func:`asm.rosbag.read_rosbags`.
+
+    Returns
+    -------
+    DemonstrationLibrary
+
+    Raises
+    ------
+    ValueError
+        If ``paths`` is one path (a str or path-like, not a list of them) or not iterable;
+        the other errors of :func:`asm.rosbag.read_rosbags`.
+    """
+    if isinstance(paths, str | bytes | os.PathLike) or not isinstance(paths, Iterable):
+        raise ValueError(
+            f"paths: expected an iterable of bag paths (e.g. a list), got {type(paths).__name__} "
+            f"{paths!r}"
+        )
+    read = functools.partial(demonstration_from_rosbag, Demonstration)
+    return cls(read_bags(read, list(paths), params, param_names, kwargs), param_names=param_names)

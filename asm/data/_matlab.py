@@ -30,7 +30,9 @@ from typing import Any
 
 import numpy as np
 
+from asm.data._csv_read import check_max_bytes
 from asm.data._mapped import assemble, attr_text, check_key, join_columns, resolve_params
+from asm.data._robomimic import h5py_module
 from asm.persistence import MAX_ARCHIVE_BYTES, FileFormatError, check_path
 
 __all__ = ["read_mat", "read_mat_library"]
@@ -95,8 +97,6 @@ class _Mat:
             )
 
     def _load_v73(self, name: str) -> Any:
-        from asm.data._robomimic import h5py_module
-
         h5py = h5py_module("reading a MATLAB v7.3 .mat file")
         try:
             f = h5py.File(self.path, "r")
@@ -197,6 +197,7 @@ def _rate(rate: Any) -> float:
 
 
 def _one(
+    demo_cls: type,
     mat: _Mat,
     root: Any,
     where: str,
@@ -211,8 +212,6 @@ def _one(
     param_units: Mapping[str, str] | None,
     metadata: Mapping[str, Any] | None,
 ) -> Any:
-    from asm.data._recording import Demonstration
-
     got = {}
     for role, keys in roles.items():
         if keys is None:
@@ -237,7 +236,7 @@ def _one(
     meta = {"source": "mat", **({"sample_rate_hz": rate} if rate is not None else {})}
     meta.update(metadata or {})
     return assemble(
-        Demonstration,
+        demo_cls,
         where,
         t=np.asarray(times, dtype=np.float64),
         time_key=time_key,
@@ -255,9 +254,7 @@ def _one(
 
 
 def _setup(path: Any, t: Any, rate: Any, wrench: Any, pose: Any, joints: Any, max_bytes: Any):
-    from asm.data._csv import _check_max_bytes
-
-    _check_max_bytes(max_bytes)
+    check_max_bytes(max_bytes)
     path = check_path(path)
     if not path.is_file():
         raise FileNotFoundError(f"path: no such file {os.fspath(path)!r}")
@@ -306,6 +303,7 @@ def read_mat(
         values = {n: _lookup(mat, None, n, where) for n in names}
         p = resolve_params(names, [0], [values], [where], what="file")[0]
     return _one(
+        cls,
         mat,
         None,
         where,
@@ -323,6 +321,7 @@ def read_mat(
 
 def read_mat_library(
     cls: type,
+    demo_cls: type,
     path: str | os.PathLike,
     *,
     trials: str,
@@ -339,7 +338,10 @@ def read_mat_library(
     channel_names: Sequence[str] | None = None,
     max_bytes: int = MAX_ARCHIVE_BYTES,
 ) -> Any:
-    """Read the trials of a struct or cell array (``DemonstrationLibrary.from_mat``)."""
+    """Read the trials of a struct or cell array (``DemonstrationLibrary.from_mat``).
+
+    ``cls`` is the library's class, ``demo_cls`` the recordings'.
+    """
     if not isinstance(trials, str) or not trials:
         raise TypeError(f"trials: expected the name of a struct or cell array, got {trials!r}")
     path, hz, roles = _setup(path, t, rate, wrench, pose, joints, max_bytes)
@@ -366,6 +368,7 @@ def read_mat_library(
     per_trial = resolve_params(params, ids, available, sources, what="trial")
     demos = [
         _one(
+            demo_cls,
             mat,
             tr,
             src,

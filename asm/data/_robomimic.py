@@ -160,6 +160,7 @@ def _rate(source: str, data: Any, rate: Any) -> tuple[float | None, str]:
 
 def read_robomimic(
     cls: type,
+    demo_cls: type,
     path: str | os.PathLike,
     *,
     wrench: str | Sequence[str],
@@ -180,9 +181,8 @@ def read_robomimic(
     """Read a robomimic HDF5 file as a library, one recording per demo.
 
     See :meth:`asm.data.DemonstrationLibrary.from_robomimic` for the parameters.
+    ``cls`` is the library's class, ``demo_cls`` the recordings'.
     """
-    from asm.data._recording import Demonstration
-
     check_max_bytes(max_bytes)
     path = check_path(path)
     roles = _roles(wrench, pose, joints, rate, time, units)
@@ -218,7 +218,7 @@ def read_robomimic(
             meta["env_name"] = str(env)
         out.append(
             assemble(
-                Demonstration,
+                demo_cls,
                 where,
                 t=t,
                 time_key=time_key,

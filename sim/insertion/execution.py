@@ -24,7 +24,6 @@ parameters), so it can be fitted and plotted like a demonstration.
 
 from __future__ import annotations
 
-import copy
 import math
 import time
 from collections.abc import Callable
@@ -43,6 +42,7 @@ from sim.insertion.schemes import (
     DEFAULT_JOINT_K1,
     SCHEMES,
     ExecutionScheme,
+    _cached_copy,  # noqa: F401 - where the plan-cache tests find it
     _dmp_start,
     _obs,
     joint_trajectory,
@@ -575,13 +575,3 @@ def _quantise(slowdown: float) -> float:
     if slowdown <= 1.0:
         return 1.0
     return _Q ** round(math.log(slowdown) / _LOG_Q)
-
-
-def _cached_copy(dmp):
-    """Return a private copy of a DMP for one execution.
-
-    The copy caches its own step plans (per ``(dt, tau)``, see :class:`asm.dmp.DMP`), so the
-    few intervals :func:`_quantise` produces while phase stopping are integrated with plans
-    built once; copying carries the plans the original had already built.
-    """
-    return copy.deepcopy(dmp)

@@ -175,10 +175,19 @@ def _obs(obs, name):
     return obs[name] if isinstance(obs, dict) else getattr(obs, name)
 
 
-def _private_dmp(dmp):
-    """Return a reset private copy of a DMP (with the execution module's plan cache)."""
-    from sim.insertion.execution import _cached_copy
+def _cached_copy(dmp):
+    """Return a private copy of a DMP for one execution.
 
+    The copy caches its own step plans (per ``(dt, tau)``, see :class:`asm.dmp.DMP`), so the
+    few intervals the execution's quantised slow-down produces while phase stopping are
+    integrated with plans built once; copying carries the plans the original had already
+    built.
+    """
+    return copy.deepcopy(dmp)
+
+
+def _private_dmp(dmp):
+    """Return a reset private copy of a DMP (with its plan cache, :func:`_cached_copy`)."""
     d = _cached_copy(dmp)
     d.reset()
     return d
@@ -425,7 +434,6 @@ class JointCoupling:
     def start(self, env: Any, skill: Any, obs: Any, dt: float) -> None:
         """Fit the joint-space DMP to the inverse kinematics of the nominal Cartesian path."""
         from asm.dmp import DMP
-        from sim.insertion.execution import _cached_copy
 
         self.coupling_ = (
             ForceCoupling(K1=DEFAULT_JOINT_K1, K2=1.0) if self.coupling is None else self.coupling
