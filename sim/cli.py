@@ -120,18 +120,12 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
 
 
 def _cmd_cv(args: argparse.Namespace) -> int:
-    from sim.cli_cv import cv_summary, run_cv
+    from sim.cli_cv import cv_summary, cv_text, execution_summary, run_cv
 
     rows, title = run_cv(args)
-    summary = cv_summary(rows)
-    key = next((k for k in (rows[0] if rows else {}) if k.startswith("held_out")), "held_out_cm")
-    means = [
-        {"model": r["model"], key: "mean", "rmse_N": r["rmse_N_mean"]}
-        | ({"error": f"failed on {r['failed']} of {r['n']} conditions"} if r["failed"] else {})
-        for r in summary
-    ]
-    text = [r for m in means for r in (*(r for r in rows if r["model"] == m["model"]), m)]
-    finish(args, [(title, text)], {"rows": rows, "summary": summary})
+    execution = args.score == "execution"
+    summary = execution_summary(rows) if execution else cv_summary(rows)
+    finish(args, [(title, cv_text(rows, summary, execution))], {"rows": rows, "summary": summary})
     return 0
 
 
@@ -360,7 +354,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_dmp_demo(sub, _cmd_dmp_demo)
     add_insertion(sub, _cmd_insertion)
     add_pushing(sub, _cmd_pushing)
-    add_cv(sub, lambda p: common(p, out=False, jobs=False), _cmd_cv)
+    add_cv(sub, lambda p: common(p, out=False), _cmd_cv)
     add_import_bag(sub)
     add_import(sub)
     add_reproduce(sub, _cmd_reproduce, common)

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from sim.cli_options import CLIError
+from sim.cli_output import report_library
 
 __all__ = ["add_import_bag"]
 
@@ -201,8 +202,8 @@ def _cmd_import_bag(args: argparse.Namespace) -> int:
     params = _params_per_bag(args)
     library = _read_bags(args, params)
     _write_whole(library, output, args.output)
-    if not args.quiet:
-        print(f"wrote {output} ({len(library)} recordings from {len(args.bags)} bags)")
+    message = f"wrote {output} ({len(library)} recordings from {len(args.bags)} bags)"
+    report_library(args, Path(output), library, message)
     return 0
 
 
@@ -250,6 +251,73 @@ def _topics(text: str) -> list[str]:
     return topics
 
 
+def _add_topic_options(p: argparse.ArgumentParser) -> None:
+    """Add the options naming the motion's topic (pose, joints or a /tf lookup)."""
+    motion = p.add_mutually_exclusive_group()
+    motion.add_argument(
+        "--pose-topic",
+        default=None,
+        help="geometry_msgs/PoseStamped, TransformStamped, PoseWithCovarianceStamped or "
+        "nav_msgs/Odometry topic (default: no pose)",
+    )
+    motion.add_argument(
+        "--joint-topic", default=None, help="sensor_msgs/JointState topic (default: none)"
+    )
+    motion.add_argument(
+        "--tf-frames",
+        nargs=2,
+        default=None,
+        metavar=("PARENT", "CHILD"),
+        help="the pose of CHILD in PARENT, looked up in /tf and /tf_static (default: none)",
+    )
+    p.add_argument(
+        "--joint-names",
+        type=_names,
+        default=None,
+        metavar="J1,J2,...",
+        help="joints to keep, in this column order (with --joint-topic; default: those of the "
+        "first message)",
+    )
+    p.add_argument(
+        "--tf-topics",
+        type=_topics,
+        default=["/tf", "/tf_static"],
+        metavar="DYNAMIC[,STATIC]",
+        help="topics of the transform tree for --tf-frames (default /tf,/tf_static)",
+    )
+
+
+def _add_time_options(p: argparse.ArgumentParser) -> None:
+    """Add the options about message times, trial markers and resampling."""
+    p.add_argument(
+        "--time-source",
+        choices=["auto", "header", "receive"],
+        default="auto",
+        help="message times: 'auto' (default) header stamps, the bag's receive time on a topic "
+        "whose stamps are all 0 or that has no header; 'header' only header stamps; "
+        "'receive' the receive time everywhere (kept in the metadata)",
+    )
+    p.add_argument(
+        "--marker-topic",
+        default=None,
+        help="topic whose messages mark trial starts (times kept in metadata['markers_t']; "
+        "default: none)",
+    )
+    p.add_argument(
+        "--rate",
+        type=_rate,
+        default=None,
+        help="resample onto this rate (Hz, at most 1e5; default: onto the wrench stamps)",
+    )
+    p.add_argument(
+        "--max-gap",
+        type=_max_gap,
+        default=0.1,
+        metavar="SECONDS",
+        help="largest admissible time between two messages of a topic (s), or 'none' (default 0.1)",
+    )
+
+
 def add_import_bag(sub: Any) -> None:
     """Add the ``import-bag`` sub-command to the ``asm`` parser's sub-parsers ``sub``.
 
@@ -272,65 +340,21 @@ def add_import_bag(sub: Any) -> None:
         metavar="BAG",
         help="bag files (.bag) or ROS 2 bag folders / .db3 / .mcap",
     )
-    p.add_argument("-o", "--output", required=True, help="library file to write (.npz)")
+    p.add_argument(
+        "--out",
+        "-o",
+        "--output",
+        dest="output",
+        required=True,
+        help="library file to write (.npz; --out as in every command, -o for short)",
+    )
     p.add_argument(
         "--wrench-topic",
         required=True,
         help="geometry_msgs/WrenchStamped topic (or unstamped Wrench, timed by the receive time)",
     )
-    motion = p.add_mutually_exclusive_group()
-    motion.add_argument(
-        "--pose-topic",
-        default=None,
-        help="geometry_msgs/PoseStamped, TransformStamped, PoseWithCovarianceStamped or "
-        "nav_msgs/Odometry topic",
-    )
-    motion.add_argument("--joint-topic", default=None, help="sensor_msgs/JointState topic")
-    motion.add_argument(
-        "--tf-frames",
-        nargs=2,
-        default=None,
-        metavar=("PARENT", "CHILD"),
-        help="the pose of CHILD in PARENT, looked up in /tf and /tf_static",
-    )
-    p.add_argument(
-        "--joint-names",
-        type=_names,
-        default=None,
-        metavar="J1,J2,...",
-        help="joints to keep, in this column order (with --joint-topic; default: those of the "
-        "first message)",
-    )
-    p.add_argument(
-        "--tf-topics",
-        type=_topics,
-        default=["/tf", "/tf_static"],
-        metavar="DYNAMIC[,STATIC]",
-        help="topics of the transform tree for --tf-frames (default /tf,/tf_static)",
-    )
-    p.add_argument(
-        "--time-source",
-        choices=["auto", "header", "receive"],
-        default="auto",
-        help="message times: 'auto' (default) header stamps, the bag's receive time on a topic "
-        "whose stamps are all 0 or that has no header; 'header' only header stamps; "
-        "'receive' the receive time everywhere (kept in the metadata)",
-    )
-    p.add_argument(
-        "--marker-topic",
-        default=None,
-        help="topic whose messages mark trial starts (times kept in metadata['markers_t'])",
-    )
-    p.add_argument(
-        "--rate", type=_rate, default=None, help="resample onto this rate (Hz, at most 1e5)"
-    )
-    p.add_argument(
-        "--max-gap",
-        type=_max_gap,
-        default=0.1,
-        metavar="SECONDS",
-        help="largest admissible time between two messages of a topic (s), or 'none' (default 0.1)",
-    )
+    _add_topic_options(p)
+    _add_time_options(p)
     p.add_argument(
         "--param",
         type=_param,
@@ -342,7 +366,14 @@ def add_import_bag(sub: Any) -> None:
     p.add_argument(
         "--params-csv",
         default=None,
-        help="CSV with a column 'bag' and one column per task parameter, one row per bag",
+        help="CSV with a column 'bag' and one column per task parameter, one row per bag "
+        "(default: none)",
     )
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON document on stdout and nothing else: the file written and one "
+        "row per recording (samples, duration, task parameters; sim.cli_json.SCHEMAS)",
+    )
     p.set_defaults(func=_cmd_import_bag)

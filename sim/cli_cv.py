@@ -27,6 +27,16 @@ from typing import Any
 
 import numpy as np
 
+from sim.cli_cv_execution import (
+    OneSplit as _OneSplit,
+)
+from sim.cli_cv_execution import (
+    cv_text,
+    execution_row,
+    execution_summary,
+    insertion_execution_rows,
+    pushing_execution_rows,
+)
 from sim.cli_options import CLIError, check_settings, make_model, model_list, noise
 
 __all__ = [
@@ -35,6 +45,9 @@ __all__ = [
     "cli_advice",
     "cv_rows",
     "cv_summary",
+    "cv_text",
+    "execution_row",
+    "execution_summary",
     "held_out_key",
     "paper_split_check",
     "run_cv",
@@ -114,16 +127,6 @@ def cli_advice(message: str) -> str:
 
 #: what the offline columns hold (the title of the table)
 _UNITS = "rmse_N forces in N, rmse_torque_Nm torques in N·m, rmse_mixed_units all channels"
-
-
-class _OneSplit:
-    """A splitter yielding one given ``(train, test)`` pair (scores one fold at a time)."""
-
-    def __init__(self, train: np.ndarray, test: np.ndarray) -> None:
-        self.train, self.test = train, test
-
-    def split(self, X: Any = None, y: Any = None, groups: Any = None):
-        yield self.train, self.test
 
 
 def held_out_key(param: str) -> str:
@@ -321,28 +324,7 @@ def _execution_rows(args, models, X, y, groups, cv, param) -> list[dict]:
             "--score execution: needs a LIBRARY of hole depths recorded by the simulated "
             "teacher (e.g. the library.npz `asm demo` saves)"
         )
-    from sim.insertion.scoring import InsertionScorer, execution_cv_rows
-
-    library = _load_library(args.library)
-    scorer = InsertionScorer(
-        robot=args.robot, peg=args.peg, scheme=args.scheme, library=library, seed=args.seed
-    )
-    rows = execution_cv_rows(list(args.model), models, scorer, X, y, groups, cv)
-    return [
-        {
-            "model": r["model"],
-            "held_out_cm": r["held_out_cm"],
-            "rmse_N": r["force_rmse_N"],
-            # the torque-tracking RMSE, once execution_cv_rows reports it (never mixed in)
-            **({"rmse_torque_Nm": r["torque_rmse_Nm"]} if "torque_rmse_Nm" in r else {}),
-            "relative_duration": r["relative_duration"],
-            "peak_force_N": r["peak_force_N"],
-            "success": None if r["success"] is None else int(bool(r["success"])),
-            "stopped": int(bool(r["stop_reason"])),  # a protective stop, fault or timeout
-            "error": r["error"],
-        }
-        for r in rows
-    ]
+    return insertion_execution_rows(args, models, X, y, groups, cv, _load_library(args.library))
 
 
 def _pushing_rows(args: argparse.Namespace) -> tuple[list[dict], str]:
@@ -351,7 +333,6 @@ def _pushing_rows(args: argparse.Namespace) -> tuple[list[dict], str]:
 
     from sim.pushing.model_selection import (
         SELECTION_WRISTS,
-        pushing_cv_rows,
         selection_scorer,
     )
 
@@ -382,7 +363,7 @@ def _pushing_rows(args: argparse.Namespace) -> tuple[list[dict], str]:
             per_channel=getattr(args, "per_channel", False),
         )
         return rows, f"held-out RMSE ({_UNITS}; leave one wrist angle out) on {where}"
-    rows = pushing_cv_rows(list(args.model), models, scorer, X, y, g, LeaveOneGroupOut())
+    rows = pushing_execution_rows(args, models, scorer, X, y, g)
     out = [
         {
             "model": r["model"],
@@ -455,7 +436,7 @@ def add_cv(sub: Any, common: Any, func: Any) -> None:
     sub : argparse sub-parsers action
         What ``ArgumentParser.add_subparsers`` returned.
     common : callable
-        Adds the shared options (``--seed``, ``--quiet``, ``--json``) to a parser.
+        Adds the shared options (``--seed``, ``--jobs``, ``--quiet``, ``--json``) to a parser.
     func : callable
         The command, ``func(args) -> int``.
     """

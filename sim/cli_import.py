@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from sim.cli_options import CLIError
+from sim.cli_output import report_library
 
 __all__ = ["FORMATS", "add_import"]
 
@@ -376,36 +377,14 @@ def _cmd_import(args: argparse.Namespace) -> int:
             f"--out: cannot write {args.out!r}: {exc.strerror or exc} (nothing written; a file "
             "already there is unchanged)"
         ) from None
-    if not args.quiet:
-        n = len(library)
-        print(f"wrote {out} ({n} recording{'s' if n != 1 else ''} from {src}, {args.format})")
+    n = len(library)
+    message = f"wrote {out} ({n} recording{'s' if n != 1 else ''} from {src}, {args.format})"
+    report_library(args, Path(out), library, message)
     return 0
 
 
-def add_import(subparsers: Any) -> None:
-    """Add the ``import`` sub-command to the ``asm`` parser's sub-parsers.
-
-    Parameters
-    ----------
-    subparsers : argparse sub-parsers action
-        What ``ArgumentParser.add_subparsers`` returned.
-    """
-    p = subparsers.add_parser(
-        "import",
-        help="read CSV, LeRobot, robomimic or MATLAB recordings into a library .npz",
-        description="Reads recordings written by other tools through a mapping of their "
-        "keys (--wrench, --pose, --joints, --time/--rate, --column, --unit) and saves them as "
-        "one DemonstrationLibrary. LeRobot needs pip install '.[lerobot]'; robomimic and "
-        "MATLAB v7.3 need '.[hdf5]'.",
-    )
-    p.add_argument(
-        "source",
-        metavar="FILE_OR_FOLDER",
-        help="a CSV file or folder of CSV files, a LeRobot dataset folder, a robomimic .hdf5, "
-        "a .mat file",
-    )
-    p.add_argument("--format", required=True, choices=FORMATS, help="the input's format")
-    p.add_argument("--out", "-o", required=True, help="library file to write (.npz)")
+def _add_key_options(p: argparse.ArgumentParser) -> None:
+    """Add the mapping of the input's keys: roles, time, rate, columns, units, parameters."""
     for role, what in (
         ("wrench", "the wrench [Fx..Mz] (N, N·m) or 3 forces"),
         ("pose", "the pose [x, y, z, qw, qx, qy, qz] (m)"),
@@ -425,7 +404,13 @@ def add_import(subparsers: Any) -> None:
         help="time stamps: a CSV column, a LeRobot feature (default timestamp; 'none' for "
         "frame_index / fps), a robomimic dataset, a .mat variable",
     )
-    p.add_argument("--rate", type=_positive, default=None, metavar="HZ", help="fixed sample rate")
+    p.add_argument(
+        "--rate",
+        type=_positive,
+        default=None,
+        metavar="HZ",
+        help="fixed sample rate (Hz; default: times from --time)",
+    )
     p.add_argument(
         "--column",
         type=_pair("SRC=DST (a CSV column's name -> asm's)"),
@@ -464,18 +449,93 @@ def add_import(subparsers: Any) -> None:
         default=None,
         metavar="FILE",
         help="CSV table of task parameters: a column episode / demo / trial (1-based) / file, "
-        "and one column per parameter",
+        "and one column per parameter (default: none)",
     )
-    p.add_argument("--quaternion", choices=("wxyz", "xyzw"), default="wxyz")
-    p.add_argument("--channel-names", type=_names, default=None, metavar="A,B,...")
-    p.add_argument("--channels", type=_names, default=None, help="CSV: extra sensor columns")
-    p.add_argument("--ignore", type=_names, default=None, help="CSV: columns to skip")
-    p.add_argument("--episodes", type=_episodes, default=None, help="LeRobot: episode indices")
-    p.add_argument("--demos", type=_names, default=None, help="robomimic: demo names")
-    p.add_argument("--filter-key", default=None, help="robomimic: a split under mask/")
+
+
+def _add_reader_options(p: argparse.ArgumentParser) -> None:
+    """Add the options of one reader or another (quaternion order, selections, limits)."""
     p.add_argument(
-        "--trials", default=None, metavar="NAME", help=".mat: struct or cell array of trials"
+        "--quaternion",
+        choices=("wxyz", "xyzw"),
+        default="wxyz",
+        help="order of the input's quaternion components",
     )
-    p.add_argument("--max-bytes", type=_bytes, default=None, help="largest input read (bytes)")
+    p.add_argument(
+        "--channel-names",
+        type=_names,
+        default=None,
+        metavar="A,B,...",
+        help="names of the wrench channels (default Fx,Fy,Fz,Mx,My,Mz)",
+    )
+    p.add_argument(
+        "--channels",
+        type=_names,
+        default=None,
+        help="CSV: extra sensor columns (default: none)",
+    )
+    p.add_argument(
+        "--ignore", type=_names, default=None, help="CSV: columns to skip (default: none)"
+    )
+    p.add_argument(
+        "--episodes",
+        type=_episodes,
+        default=None,
+        help="LeRobot: episode indices (default: every episode)",
+    )
+    p.add_argument(
+        "--demos", type=_names, default=None, help="robomimic: demo names (default: every demo)"
+    )
+    p.add_argument(
+        "--filter-key",
+        default=None,
+        help="robomimic: a split under mask/ (default: none, every demo)",
+    )
+    p.add_argument(
+        "--trials",
+        default=None,
+        metavar="NAME",
+        help=".mat: struct or cell array of trials (default: the file is one recording)",
+    )
+    p.add_argument(
+        "--max-bytes",
+        type=_bytes,
+        default=None,
+        help="largest input read (bytes; default asm.persistence.MAX_ARCHIVE_BYTES, 512 MiB)",
+    )
+
+
+def add_import(subparsers: Any) -> None:
+    """Add the ``import`` sub-command to the ``asm`` parser's sub-parsers.
+
+    Parameters
+    ----------
+    subparsers : argparse sub-parsers action
+        What ``ArgumentParser.add_subparsers`` returned.
+    """
+    p = subparsers.add_parser(
+        "import",
+        help="read CSV, LeRobot, robomimic or MATLAB recordings into a library .npz",
+        description="Reads recordings written by other tools through a mapping of their "
+        "keys (--wrench, --pose, --joints, --time/--rate, --column, --unit) and saves them as "
+        "one DemonstrationLibrary. LeRobot needs pip install '.[lerobot]'; robomimic and "
+        "MATLAB v7.3 need '.[hdf5]'.",
+    )
+    p.add_argument(
+        "source",
+        metavar="FILE_OR_FOLDER",
+        help="a CSV file or folder of CSV files, a LeRobot dataset folder, a robomimic .hdf5, "
+        "a .mat file",
+    )
+    p.add_argument("--format", required=True, choices=FORMATS, help="the input's format")
+    p.add_argument("--out", "-o", required=True, help="library file to write (.npz)")
+    _add_key_options(p)
+    _add_reader_options(p)
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON document on stdout and nothing else: the file written and one "
+        "row per recording (samples, duration, task parameters; sim.cli_json.SCHEMAS)",
+    )
     p.set_defaults(func=_cmd_import)

@@ -3,7 +3,7 @@
 With ``--json`` standard output carries exactly one JSON object and nothing else (progress
 and notes go to standard error)::
 
-    {"schema_version": 1, "command": "cv", "asm_version": "0.1.0",
+    {"schema_version": 2, "command": "cv", "asm_version": "0.1.0",
      "tables": {"rows": [...], "summary": [...]}, "files": [...]}
 
 Every value is a JSON number, string, boolean or null: no formatted ``"0.38 ± 0.18"``
@@ -31,8 +31,10 @@ __all__ = [
     "pushing_sweep",
 ]
 
-#: version of the documents' layout (bumped when a field is renamed or removed)
-SCHEMA_VERSION = 1
+#: version of the documents' layout (bumped when a field is renamed or removed; 2: the
+#: insertion summary's ``rmse_ratio_to_lwr`` (method / LWR) became
+#: ``rmse_ratio_lwr_over_method`` (LWR / method), the direction of every other table)
+SCHEMA_VERSION = 2
 
 _NUM = {"type": "number"}
 _NUM_OR_NULL = {"type": ["number", "null"]}
@@ -42,12 +44,21 @@ _STR_OR_NULL = {"type": ["string", "null"]}
 _BOOL = {"type": "boolean"}
 
 
-def _rows(properties: dict[str, Any], *, extra: dict[str, Any] | None = None) -> dict[str, Any]:
-    """JSON Schema of a table: an array of objects with these (required) properties."""
+def _rows(
+    properties: dict[str, Any],
+    *,
+    extra: dict[str, Any] | None = None,
+    optional: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """JSON Schema of a table: an array of objects with these (required) properties.
+
+    ``optional`` properties may be left out; any other property must match ``extra``
+    (none is allowed without it).
+    """
     row: dict[str, Any] = {
         "type": "object",
         "required": list(properties),
-        "properties": properties,
+        "properties": {**properties, **(optional or {})},
         "additionalProperties": extra if extra is not None else False,
     }
     return {"type": "array", "items": row}
@@ -85,13 +96,15 @@ _INSERTION_SUMMARY = {
     "force_rmse_N_mean": _NUM,
     "force_rmse_N_std": _NUM,
     "force_rmse_vs_lwr_N_mean": _NUM,
-    "rmse_ratio_to_lwr": _NUM,
+    "rmse_ratio_lwr_over_method": _NUM,  # LWR / this method (issue 23: one direction)
     "relative_duration_mean": _NUM_OR_NULL,
     "peak_force_N_max": _NUM,
     "successes": _INT,
     "protective_stops": _INT,
     "recording": _STR,
 }
+#: one recording an import wrote (its task parameters are further numeric fields)
+_RECORDING = {"recording": _INT, "n_samples": _INT, "duration_s": _NUM}
 _MEAN_STD = {
     f"{m}_{k}": _NUM
     for m in ("final_pos_error_cm", "final_yaw_error_deg", "path_deviation_cm")
@@ -135,6 +148,7 @@ SCHEMAS: dict[str, dict[str, Any]] = {
             "rows": _rows(
                 {"model": _STR, "rmse_N": _NUM_OR_NULL, "error": _STR_OR_NULL},
                 extra=_NUM_OR_NULL,  # execution scores may be null where a run failed
+                optional={"stop_reason": _STR_OR_NULL},  # --score execution: why not a success
             ),
             "summary": _rows(
                 {
@@ -144,7 +158,9 @@ SCHEMAS: dict[str, dict[str, Any]] = {
                     "rmse_mixed_units_mean": _NUM_OR_NULL,
                     "n": _INT,
                     "failed": _INT,
-                }
+                },
+                # --score execution: the successes apart (rmse_N_mean is over them)
+                optional={"succeeded": _INT, "rmse_N_mean_failed": _NUM_OR_NULL},
             ),
         },
         ["rows", "summary"],
@@ -172,6 +188,8 @@ SCHEMAS: dict[str, dict[str, Any]] = {
         },
         ["rows"],
     ),
+    "import": _document({"rows": _rows(_RECORDING, extra=_NUM)}, ["rows"]),
+    "import-bag": _document({"rows": _rows(_RECORDING, extra=_NUM)}, ["rows"]),
     "insertion": _document(
         {
             "rows": _rows(_INSERTION_ROW, extra={"type": ["number", "null"]}),

@@ -21,6 +21,7 @@ from asm.registry import make_model as registry_make_model
 __all__ = [
     "SCHEMES",
     "CLIError",
+    "DefaultsFormatter",
     "Parser",
     "check_settings",
     "choice_list",
@@ -37,6 +38,7 @@ __all__ = [
     "number_list",
     "positive_int",
     "scheme_list",
+    "show_default",
     "unrecognized",
 ]
 
@@ -210,14 +212,48 @@ _NEGATIVE_NUMBERS = re.compile(
 )
 
 
+def show_default(value: Any) -> str:
+    """Word an option's default for its help: a list comma-separated, as it is typed."""
+    if isinstance(value, (list, tuple)):
+        return ",".join(show_default(v) for v in value)
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
+
+
+class DefaultsFormatter(argparse.HelpFormatter):
+    """A help formatter that ends each option's help with its default, unless it names one.
+
+    An option whose help already says ``default`` (e.g. ``default: calibrated``) is left as
+    it is; a flag (``--quick``) has no default to show; an option whose default is None
+    must say in its own words what happens without it (a test walks every sub-parser).
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        flag = action.nargs == 0
+        if (
+            flag
+            or not action.option_strings
+            or action.default in (None, argparse.SUPPRESS)
+            or "default" in text.lower()
+        ):
+            return text
+        return f"{text} (default {show_default(action.default).replace('%', '%%')})"
+
+
 class Parser(argparse.ArgumentParser):
     """An argument parser whose errors are one line naming the flag, exit code 2.
 
     ``--K1: expected a non-negative gain, got -5`` rather than argparse's ``argument --K1:
     invalid ... value``; a value starting with a minus sign (``--K2 -1,0,0``) is a value.
+    Options must be spelled in full (``allow_abbrev=False``: ``--seed`` is never taken as
+    ``--seeds``), and every option's help shows its default (:class:`DefaultsFormatter`).
     """
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("allow_abbrev", False)
+        kwargs.setdefault("formatter_class", DefaultsFormatter)
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_NUMBERS
 
@@ -230,6 +266,13 @@ class Parser(argparse.ArgumentParser):
 def unrecognized(extra: Sequence[str]) -> str:
     """Word the error for arguments no option takes (a hint when they look like a list)."""
     message = f"unrecognized arguments: {' '.join(extra)}"
-    if any(re.fullmatch(r"[-+]?[\d.][\d.eE+-]*", a) for a in extra):
+    number = re.compile(r"[-+]?[\d.][\d.eE+-]*")
+    # a stray number is a list's value typed with spaces; not the value of an unknown option
+    stray = [
+        a
+        for i, a in enumerate(extra)
+        if number.fullmatch(a) and not (i and extra[i - 1].startswith("-"))
+    ]
+    if stray:
         message += " (lists are comma-separated, e.g. --K2 1,0,0)"
     return message

@@ -28,6 +28,7 @@ __all__ = [
     "finish",
     "report_failure",
     "report_interrupt",
+    "report_library",
     "results_in",
 ]
 
@@ -171,3 +172,41 @@ def report_failure(command: str, failure: RunFailed) -> None:
             f"incomplete",
             file=sys.stderr,
         )
+
+
+def recording_rows(library: Any) -> list[dict]:
+    """One row per recording of a library: index, samples, duration (s), task parameters."""
+    rows = []
+    for i, demo in enumerate(library):
+        row: dict[str, Any] = {
+            "recording": i,
+            "n_samples": int(demo.n_samples),
+            "duration_s": float(demo.duration),
+        }
+        row.update({str(k): float(v) for k, v in dict(demo.params).items()})
+        rows.append(row)
+    return rows
+
+
+def report_library(args: argparse.Namespace, path: Path, library: Any, message: str) -> None:
+    """Report a library an import wrote: one line, or with ``--json`` the document.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``command``, ``quiet``, ``json`` (and ``stdout``, where the document goes).
+    path : Path
+        The library file written.
+    library : asm.data.DemonstrationLibrary
+        What was written (its recordings are the table ``rows``).
+    message : str
+        The line printed without ``--json`` (``wrote ...``).
+    """
+    if getattr(args, "json", False):
+        from sim.cli_json import document
+
+        rows = recording_rows(library)
+        doc = document(args.command, {"rows": rows}, [path.name], str(path.parent))
+        print(json.dumps(doc, indent=1, allow_nan=False), file=getattr(args, "stdout", sys.stdout))
+    elif not getattr(args, "quiet", False):
+        print(message)

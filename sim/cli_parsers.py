@@ -91,7 +91,7 @@ def common(
             default=None,
             metavar="ADDRESS",
             help="run the parallel executions on an existing Dask cluster, e.g. "
-            "tcp://scheduler:8786 (needs the 'cluster' extra)",
+            "tcp://scheduler:8786 (needs the 'cluster' extra; default: local processes)",
         )
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     p.add_argument(
@@ -159,7 +159,8 @@ def add_insertion(sub: Any, func: Callable) -> None:
         "--peg",
         action="append",
         type=choice_list(("round", "square")),
-        help="peg shape(s) for --robot: one for all, or one per robot (e.g. round,square)",
+        help="peg shape(s) for --robot: one for all, or one per robot (e.g. round,square; "
+        "default: the paper's pegs of each robot)",
     )
     ins.add_argument(
         "--library-depths",
@@ -273,7 +274,7 @@ def add_pushing(sub: Any, func: Callable) -> None:
         "--sweep-K1",
         type=gain_list,
         default=None,
-        help="comma-separated K1 values: also plot final error against gain",
+        help="comma-separated K1 values: also plot final error against gain (default: no sweep)",
     )
     push.add_argument(
         "--gain-offset",

@@ -14,7 +14,7 @@ from typing import Any
 from sim.cli_options import positive_int
 from sim.cli_parsers import add_recording, recording_mode
 
-__all__ = ["ROW_SCHEMA", "add_reproduce", "run_command"]
+__all__ = ["DEFAULT_SEEDS", "QUICK_SEEDS", "ROW_SCHEMA", "add_reproduce", "run_command", "seeds_of"]
 
 _STR = {"type": "string"}
 _NUM_OR_NULL = {"type": ["number", "null"]}
@@ -48,6 +48,17 @@ ROW_SCHEMA: dict[str, Any] = {
 }
 
 
+#: seeds per experiment without ``--seeds``: the full table, and ``--quick``'s smoke test
+DEFAULT_SEEDS, QUICK_SEEDS = 5, 1
+
+
+def seeds_of(args: argparse.Namespace) -> int:
+    """Return the seeds to run: ``--seeds``, else 1 with ``--quick`` and 5 without."""
+    if args.seeds is not None:
+        return int(args.seeds)
+    return QUICK_SEEDS if args.quick else DEFAULT_SEEDS
+
+
 def run_command(args: argparse.Namespace, run: Any) -> tuple[list[dict], str]:
     """Run the observation table for the parsed ``args``; return its JSON rows and Markdown.
 
@@ -68,7 +79,7 @@ def run_command(args: argparse.Namespace, run: Any) -> tuple[list[dict], str]:
     from sim.reproduce import format_table, rows_to_json, run_reproduce
 
     rows = run_reproduce(
-        seeds=args.seeds,
+        seeds=seeds_of(args),
         n_jobs=args.jobs,
         quick=args.quick,
         out=run.out,
@@ -93,11 +104,15 @@ def add_reproduce(sub: Any, func: Callable, common: Callable) -> None:
     p.add_argument(
         "--seeds",
         type=positive_int,
-        default=5,
-        help="seeds per experiment (the spread is over them; default 5)",
+        default=None,
+        help=f"seeds per experiment (the spread is over them; default {DEFAULT_SEEDS}, "
+        f"{QUICK_SEEDS} with --quick)",
     )
     p.add_argument(
-        "--quick", action="store_true", help="small configuration (one seed, short runs)"
+        "--quick",
+        action="store_true",
+        help=f"small configuration: {QUICK_SEEDS} seed unless --seeds is given, short runs "
+        "(insertion library 16/12/8 cm, one held-out depth; one push per condition)",
     )
     p.add_argument(
         "--physics",

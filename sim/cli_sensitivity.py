@@ -11,6 +11,7 @@ figure per observation into ``--out``.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from collections.abc import Callable
 from typing import Any
@@ -23,14 +24,26 @@ __all__ = ["add_sensitivity", "run_command"]
 _EXPERIMENTS = ("insertion", "pushing")
 
 
+def _say(args: argparse.Namespace, text: str) -> None:
+    """Print one progress line on stderr (unless ``--quiet`` or ``--json``)."""
+    if not (args.quiet or args.json):
+        print(f"asm sensitivity: {text}", file=sys.stderr, flush=True)
+
+
 def run_command(args: argparse.Namespace, run: Any) -> list[dict]:
     """Run the study for the parsed ``args``; return one summary row per swept point.
+
+    Progress goes to stderr from the start (unless ``--quiet`` or ``--json``): a line when
+    each experiment starts and ends, with the elapsed time; the insertion study's runs
+    count up as they finish (:func:`sim.insertion.runs.run_parallel`), the pushing study's
+    points through joblib's own report (``verbose``) when they run in parallel.
 
     Parameters
     ----------
     args : argparse.Namespace
-        ``experiment`` (list of names), ``seeds``, ``jobs``, ``quick``, ``recording``
-        (the insertion demonstrations' wrench, :func:`sim.cli_parsers.recording_mode`).
+        ``experiment`` (list of names), ``seeds``, ``jobs``, ``quick``, ``quiet``, ``json``,
+        ``recording`` (the insertion demonstrations' wrench,
+        :func:`sim.cli_parsers.recording_mode`).
     run : sim.cli_run.Run
         The run whose folder receives the tables and figures (one subfolder per experiment).
 
@@ -39,25 +52,32 @@ def run_command(args: argparse.Namespace, run: Any) -> list[dict]:
     list of dict
         The per-point summaries of each experiment, with a leading ``experiment`` field.
     """
+    from joblib import parallel_config
+
     rows: list[dict] = []
+    quiet = bool(args.quiet or args.json)
+    start = time.perf_counter()
     for name in args.experiment:
         out = run.out / name
         t0 = time.perf_counter()
+        _say(args, f"{name} study started ({args.seeds} seeds per point, --jobs {args.jobs})")
         if name == "insertion":
             from sim.insertion.sensitivity import run_insertion_sensitivity
 
             params = {"variability": (0.5, 2.0)} if args.quick else None
             recording = recording_mode(getattr(args, "recording", "paper"))
             _, summary = run_insertion_sensitivity(
-                params, args.seeds, args.jobs, out, recording=recording
+                params, args.seeds, args.jobs, out, recording=recording, quiet=quiet
             )
             summary = [{**r, "recording": recording or "paper"} for r in summary]
         else:
             from sim.pushing.sensitivity import run_pushing_sensitivity
 
             params = {"rated_deflection": (0.05, 0.2)} if args.quick else None
-            summary = run_pushing_sensitivity(params, args.seeds, args.jobs, out)["summary"]
+            with parallel_config(verbose=0 if quiet else 10):  # a line per finished point
+                summary = run_pushing_sensitivity(params, args.seeds, args.jobs, out)["summary"]
         wall = round(time.perf_counter() - t0, 1)
+        _say(args, f"{name} study done in {wall:.0f} s ({time.perf_counter() - start:.0f} s)")
         rows.extend({"experiment": name, **r, "experiment_wall_s": wall} for r in summary)
     return rows
 

@@ -20,7 +20,7 @@ def _document(argv, capsys) -> dict:
     out = capsys.readouterr().out
     doc = json.loads(out)  # the whole of stdout is the document
     jsonschema.validate(doc, SCHEMAS[argv[0]])
-    assert doc["command"] == argv[0] and doc["schema_version"] == 1
+    assert doc["command"] == argv[0] and doc["schema_version"] == 2
     return doc
 
 
@@ -36,11 +36,11 @@ def _numbers_are_numbers(doc: dict) -> None:
 def test_the_schemas_are_valid_json_schemas():
     for schema in SCHEMAS.values():
         jsonschema.Draft202012Validator.check_schema(schema)
-    # every command that prints a JSON document has a schema (import-bag, import write one file)
+    # every command prints a JSON document with --json, and each has a schema
     from sim.cli import build_parser
 
     sub = next(a for a in build_parser()._actions if a.dest == "command")
-    assert set(SCHEMAS) == set(sub.choices) - {"import-bag", "import"}
+    assert set(SCHEMAS) == set(sub.choices)
     assert set(SCHEMAS) == {
         "cv", "demo", "dmp-demo", "insertion", "pushing", "reproduce", "sensitivity"
     }  # fmt: skip
@@ -85,7 +85,7 @@ def test_insertion(tmp_path, capsys):
     assert {r["method"] for r in rows} == {"lwr", "nearest"}
     assert all(np.isfinite(r["force_rmse_N"]) and r["stop_reason"] is None for r in rows)
     lwr = next(r for r in summary if r["method"] == "lwr")
-    assert lwr["n"] == 1 and lwr["successes"] == 1 and lwr["rmse_ratio_to_lwr"] == 1.0
+    assert lwr["n"] == 1 and lwr["successes"] == 1 and lwr["rmse_ratio_lwr_over_method"] == 1.0
     assert isinstance(lwr["protective_stops"], int)
     assert (tmp_path / "insertion_results.csv").is_file()
 

@@ -93,3 +93,23 @@ def test_reproduce_rejects_bad_seeds(capsys, fake_rows):
     assert main(["reproduce", "--seeds", "0"]) == 2
     assert "--seeds" in capsys.readouterr().err
     assert fake_rows == []
+
+
+@pytest.mark.parametrize(
+    ("argv", "seeds", "quick"),
+    [
+        ([], 5, False),
+        (["--quick"], 1, True),  # as its help says: one seed
+        (["--quick", "--seeds", "3"], 3, True),
+        (["--seeds", "2"], 2, False),
+    ],
+)
+def test_quick_runs_one_seed_unless_seeds_is_given(tmp_path, fake_rows, argv, seeds, quick):
+    assert main(["reproduce", *argv, "--out", str(tmp_path), "--quiet"]) == 0
+    assert (fake_rows[0]["seeds"], fake_rows[0]["quick"]) == (seeds, quick)
+
+
+def test_quick_help_and_seeds_help_agree(capsys):
+    assert main(["reproduce", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "default 5, 1 with --quick" in text and "1 seed unless --seeds is given" in text

@@ -9,12 +9,16 @@ import sim.pushing.sensitivity as push
 from sim.cli import main
 from sim.cli_json import SCHEMAS
 
+quiets: list[bool] = []
+
 
 def _fakes(monkeypatch):
     calls = []
+    quiets.clear()
 
-    def fake_ins(params, seeds, n_jobs, out, recording=None):
+    def fake_ins(params, seeds, n_jobs, out, recording=None, quiet=True):
         calls.append(("insertion", params, seeds, n_jobs))
+        quiets.append(quiet)
         assert recording in (None, "replayed", "guided")  # --recording reaches it (None: paper)
         return [], [{"parameter": "variability", "value": 0.5, "K1_mean": 0.63, "K1_ok": 0}]
 
@@ -49,3 +53,19 @@ def test_unknown_experiment_is_named(capsys, monkeypatch):
     assert main(["sensitivity", "--experiment", "stacking"]) == 2
     assert "--experiment" in capsys.readouterr().err
     assert calls == []
+
+
+def test_progress_is_printed_from_the_start(tmp_path, monkeypatch, capsys):
+    calls = _fakes(monkeypatch)
+    assert main(["sensitivity", "--experiment", "insertion", "--out", str(tmp_path)]) == 0
+    err = capsys.readouterr().err
+    assert calls and quiets == [False]  # the runs count up as they finish
+    started, done = err.index("insertion study started"), err.index("insertion study done in")
+    assert started < done
+
+
+def test_no_progress_with_json(tmp_path, monkeypatch, capsys):
+    _fakes(monkeypatch)
+    argv = ["sensitivity", "--experiment", "insertion", "--out", str(tmp_path), "--json"]
+    assert main(argv) == 0
+    assert quiets == [True] and "study started" not in capsys.readouterr().err

@@ -136,23 +136,47 @@ def seed_list(seeds: int | Sequence[int]) -> list[int]:
     return out
 
 
+def _progress(results, total: int, desc: str):
+    """Yield ``results``, reporting progress on stderr as each one finishes.
+
+    On a terminal a tqdm bar; otherwise (a log file, a pipe, CI) one line per finished run
+    with the elapsed time, ``desc: 3/40 done, 71 s``, so a log shows progress from the start
+    instead of a single line of carriage returns.
+    """
+    import sys
+    import time
+
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+
+        yield from tqdm(results, total=total, desc=desc)
+        return
+    t0 = time.perf_counter()
+    print(f"{desc}: 0/{total} started", file=sys.stderr, flush=True)
+    for k, result in enumerate(results, 1):
+        print(
+            f"{desc}: {k}/{total} done, {time.perf_counter() - t0:.0f} s",
+            file=sys.stderr,
+            flush=True,
+        )
+        yield result
+
+
 def run_parallel(fn, tasks, n_jobs, quiet, desc):
-    """Run ``fn(*task)`` over tasks with joblib, a tqdm bar unless quiet; results in order."""
+    """Run ``fn(*task)`` over tasks with joblib; results in order.
+
+    Unless ``quiet``, progress goes to stderr as each task finishes (:func:`_progress`: a
+    tqdm bar on a terminal, else a line per finished task with the elapsed time).
+    """
     from joblib import Parallel, delayed
 
     if n_jobs == 1 or len(tasks) <= 1:
         it = (fn(*t) for t in tasks)
-        if not quiet:
-            from tqdm import tqdm
-
-            it = tqdm(it, total=len(tasks), desc=desc)
-        return list(it)
-    gen = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(fn)(*t) for t in tasks)
+    else:
+        it = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(fn)(*t) for t in tasks)
     if not quiet:
-        from tqdm import tqdm
-
-        gen = tqdm(gen, total=len(tasks), desc=desc)
-    return list(gen)
+        it = _progress(it, len(tasks), desc)
+    return list(it)
 
 
 def ilc_run(robot, peg, depth, movement, model, cfg: ExperimentConfig) -> list[ExecutionResult]:

@@ -163,7 +163,9 @@ def method_summary(rows: list[dict]) -> list[dict]:
     list of dict
         ``robot``, ``peg``, ``scheme``, ``method``, ``n`` executions, ``force_rmse_N_mean``
         and ``_std`` (N, each against its own reference), ``force_rmse_vs_lwr_N_mean`` (N),
-        ``rmse_ratio_to_lwr`` (this method's mean RMSE over the LWR method's; 1 for ``lwr``),
+        ``rmse_ratio_lwr_over_method`` (the LWR method's mean RMSE over this method's, the
+        direction of :func:`summarize`'s ``rmse_ratio_lwr_over_<method>`` and of the README:
+        below 1 where the generalized forces are tracked better; 1 for ``lwr``),
         ``prediction_rmse_N_mean`` (N, when measured), ``relative_duration_mean`` (over the
         finished runs; None if none finished), ``peak_force_N_max`` (N), ``successes`` and
         ``protective_stops`` (counts).
@@ -189,7 +191,7 @@ def method_summary(rows: list[dict]) -> list[dict]:
                 "force_rmse_N_mean": float(rmse.mean()),
                 "force_rmse_N_std": float(rmse.std()),
                 "force_rmse_vs_lwr_N_mean": float(np.mean([r["force_rmse_vs_lwr_N"] for r in rs])),
-                "rmse_ratio_to_lwr": float(rmse.mean() / max(lwr_rmse, 1e-12)),
+                "rmse_ratio_lwr_over_method": float(lwr_rmse / max(rmse.mean(), 1e-12)),
             }
             if all("prediction_rmse_N" in r for r in rs):
                 row["prediction_rmse_N_mean"] = float(np.mean([r["prediction_rmse_N"] for r in rs]))
