@@ -108,3 +108,31 @@ def test_experiment_physics_option_default_is_none():
     assert _physics({"fixture": "plates"}) == PhysicsOptions(fixture="plates")
     with pytest.raises(ValueError, match="fixture"):
         _physics({"fixture": "pipe"})
+
+
+def test_recording_is_swept_like_a_physics_option(tmp_path):
+    """``"recording"`` is a parameter of its own: ``None`` (the paper's) is the base point
+    and runs once with every other panel's base value; a bad value is named before any run."""
+    from sim.insertion.sensitivity import DEFAULT_SWEEP, RECORDING_PARAM
+
+    assert RECORDING_PARAM in DEFAULT_SWEEP and DEFAULT_SWEEP[RECORDING_PARAM][0] is None
+    for p in ("landing_speed", "press_time", "bottom_timeconst", "command_latency_s"):
+        assert p in DEFAULT_SWEEP
+    with pytest.raises(ValueError, match="recording"):
+        run_insertion_sensitivity({"recording": ("taped",)}, seeds=1)
+    runs, _ = run_insertion_sensitivity(
+        {"recording": (None, "replayed_wrist"), "variability": (1.0,)},
+        seeds=1,
+        n_jobs=1,
+        robots_pegs=(("lwr4", "round"),),
+        library_depths=(0.06, 0.04),
+        eval_depths=(0.05,),
+    )
+    by = {(r["param"], r["value"]): r for r in runs}
+    base, wrist = by[("recording", None)], by[("recording", "replayed_wrist")]
+    assert base["recording"] == "paper" and wrist["recording"] == "replayed_wrist"
+    assert by[("variability", 1.0)]["wall_s"] == base["wall_s"]  # one run for the base
+    assert wrist["wall_s"] != base["wall_s"]
+    for r in (base, wrist):
+        assert r["error"] == "", r["error"]
+        assert math.isfinite(r["K1_insertion"]) and math.isfinite(r["rmse_lwr_N"])
