@@ -85,12 +85,16 @@ def test_every_dashed_line_of_the_overview_has_a_label(drawn, runs, tmp_path):
         for line in ax.get_lines():
             if line.get_linestyle() in ("--", ":"):
                 assert not line.get_label().startswith("_"), line.get_label()
-    bars = {matplotlib.colors.to_hex(p.get_facecolor()) for p in fig.axes[0].patches}
-    assert bars == {matplotlib.colors.to_hex(figures.COLORS[m]) for m in ("lwr", "nearest")}
+    points = {
+        matplotlib.colors.to_hex(line.get_color())
+        for line in fig.axes[0].get_lines()
+        if line.get_marker() == "o"
+    }
+    assert points == {matplotlib.colors.to_hex(figures.COLORS[m]) for m in ("lwr", "nearest")}
 
 
 def test_execution_panels_show_torques_too(drawn, runs, tmp_path):
-    figures._execution_panels(tmp_path, "lwr4", "round", 0.13, runs, None)
+    figures._execution_panels(tmp_path, "lwr4", "round", 0.13, runs)
     wrench, phase = drawn
     assert len(phase.axes[0].texts) == 0  # progress 0.2 behind the ideal (tau 0.8): no overlap note
     assert [ax.get_ylabel() for ax in wrench.axes] == [

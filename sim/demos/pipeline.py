@@ -29,7 +29,15 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from asm.atomic import save_figure
-from sim.insertion.figures import CH, COLORS, LABELS, UNITS, phase_panel
+from sim.insertion.figure_style import (
+    CH,
+    COLORS,
+    DISPLAY_FILTER,
+    UNITS,
+    depth_grey,
+    display_filtered,
+)
+from sim.insertion.figures import execution_wrench, phase_panel
 
 __all__ = ["run"]
 
@@ -266,15 +274,24 @@ def _result_rows(fitted: dict, results: dict, query_depth: float) -> list[dict]:
 
 
 def _wrench_grid(title: str, bottom: bool = True):
-    """Return a figure, its six wrench axes (forces left, torques right) and a wide bottom one."""
-    fig = plt.figure(figsize=(11, 8.5 if bottom else 6.8))
+    """Return a figure, its six wrench axes (forces left, torques right) and a wide bottom one.
+
+    Every axis shares the time (or progress) axis of its column; the lowest wrench panels
+    carry its label, the bottom panel its own.
+    """
+    fig = plt.figure(figsize=(11, 9.0 if bottom else 6.8))
     grid = fig.add_gridspec(4 if bottom else 3, 2)
-    axes = [fig.add_subplot(grid[k % 3, k // 3]) for k in range(6)]
+    axes: list = []
+    for k in range(6):
+        share = axes[k - 1] if k % 3 else None
+        axes.append(fig.add_subplot(grid[k % 3, k // 3], sharex=share))
     for k, ax in enumerate(axes):
         ax.set_ylabel(f"{CH[k]} ({UNITS[k]})")
         ax.grid(alpha=0.3)
+        if k % 3 != 2:
+            ax.tick_params(labelbottom=False)
     fig.suptitle(title, fontsize=10)
-    return fig, axes, fig.add_subplot(grid[3, :]) if bottom else None
+    return fig, axes, fig.add_subplot(grid[3, :], sharex=axes[0]) if bottom else None
 
 
 def _figures(out: Path, library, fitted, results, query_depth: float) -> None:
@@ -283,20 +300,20 @@ def _figures(out: Path, library, fitted, results, query_depth: float) -> None:
     s = np.linspace(0, 1, 300)
     # library forces and torques, and the generalized profile (Kramberger et al. 2016, Figs. 5-6)
     fig, axes, _ = _wrench_grid(
-        f"library recordings (grey, darker = deeper) and the LWR-generalized profile at {h:.0f} cm",
+        f"library recordings (grey, darker = deeper; through a {DISPLAY_FILTER})\n"
+        f"and the LWR-generalized profile at {h:.0f} cm",
         bottom=False,
     )
     depths = [float(d.params["depth"]) for d in library]
-    order = np.argsort(depths)
-    for j, i in enumerate(order):
+    for i in np.argsort(depths):
         d = library[int(i)]
-        grey = str(0.75 - 0.6 * j / max(1, len(order) - 1))  # deeper: darker
+        w = display_filtered(d.t, d.wrench)
         for k, ax in enumerate(axes):
             ax.plot(
                 d.progress,
-                d.wrench[:, k],
-                color=grey,
-                lw=0.7,
+                w[:, k],
+                color=depth_grey(depths[i], depths),
+                lw=0.8,
                 label=f"{100 * depths[i]:.0f} cm" if k == 0 else None,
             )
     gen = fitted["lwr"].profile([query_depth])(s)
@@ -317,27 +334,15 @@ def _figures(out: Path, library, fitted, results, query_depth: float) -> None:
 
     # each reference and the run that tracked it (Fig. 7) and the phase (Fig. 8)
     fig, axes, bottom = _wrench_grid(
-        f"execution at {h:.0f} cm (held out): each reference (dashed) and the wrench measured "
-        "while tracking it (solid)"
+        f"execution at {h:.0f} cm (held out): each reference (dashed, on top) and the wrench "
+        f"measured while tracking it\nmeasured: raw (pale) and through a {DISPLAY_FILTER}, "
+        "references through the same; RMSE of the raw signals above each panel"
     )
-    for style, lw, alpha, key, what in (
-        ("-", 0.7, 0.6, "measured_wrench", "measured, tracking"),
-        ("--", 1.4, 1.0, "expected_wrench", "reference:"),
-    ):  # what was measured first, the references on top
-        for m, res in results.items():
-            c, name = COLORS.get(m, "tab:gray"), LABELS.get(m, m)
-            for k, ax in enumerate(axes):
-                ax.plot(
-                    res.t,
-                    getattr(res, key)[:, k],
-                    style,
-                    color=c,
-                    lw=lw,
-                    alpha=alpha,
-                    label=f"{what} {name}" if k == 0 else None,
-                )
-    fig.legend(fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, 0.965))
+    execution_wrench(axes, results)
+    for ax in (axes[2], axes[5]):
+        ax.set_xlabel("t (s)")
+    fig.legend(fontsize=7, ncol=4, loc="lower center", bbox_to_anchor=(0.5, 0.0))
     phase_panel(bottom, results, results["lwr"].tau)
-    fig.tight_layout(rect=(0, 0, 1, 0.945))
+    fig.tight_layout(rect=(0, 0.035, 1, 1))
     save_figure(fig, out / "demo_execution.png", dpi=110)
     plt.close(fig)
