@@ -4,7 +4,10 @@ A class's ``_from_state`` fetches its arrays with :func:`require_array` (finite 
 given dimension) or :func:`require_bounded` (also at most :data:`asm._checks.MAGNITUDE_MAX`
 in magnitude, as ``fit`` bounds its input), its counts with :func:`require_int` (integers up
 to :data:`MAX_COUNT`), checks knots with :func:`require_nondecreasing`, and stores nested
-objects with :func:`nest_state` / :func:`unnest_state`. Each check raises a ``ValueError``
+objects with :func:`nest_state` / :func:`unnest_state`. The hyper-parameters of an estimator
+are stored by :func:`json_params` under the key ``"params"`` and rebuilt by
+:func:`estimator_from_meta`: the one format of every estimator of :mod:`asm` (the sensory
+models, :class:`~asm.generalization.MovementGeneralizer`). Each check raises a ``ValueError``
 naming the field (``path: ...``), which :func:`asm.persistence.load` turns into a
 :class:`~asm.persistence.FileFormatError` naming the file. The names are re-exported by
 :mod:`asm.persistence`.
@@ -20,6 +23,8 @@ from asm._checks import MAGNITUDE_MAX, check_magnitude
 
 __all__ = [
     "MAX_COUNT",
+    "estimator_from_meta",
+    "json_params",
     "nest_state",
     "require_array",
     "require_bounded",
@@ -47,6 +52,67 @@ def require_int(
         shown = f"an integer of {len(str(abs(v)))} digits" if big else repr(v)
         raise ValueError(f"path: field {key!r} must be an integer in [{low}, {high}], got {shown}")
     return v
+
+
+def json_params(est: Any, *, skip: tuple[str, ...] = ()) -> dict[str, Any]:
+    """Return the hyper-parameters of an estimator as plain JSON data (a state's ``"params"``).
+
+    NumPy scalars become Python numbers, arrays lists; a random-number generator
+    (``RandomState``, ``Generator``) is stored as ``None`` (its state is not persisted).
+
+    Parameters
+    ----------
+    est : estimator
+        A scikit-learn estimator (``get_params(deep=False)``).
+    skip : tuple of str
+        Hyper-parameters that are not stored (e.g. an object rebuilt from other state).
+
+    Raises
+    ------
+    ValueError
+        If a hyper-parameter is not plain data (naming it).
+    """
+    out: dict[str, Any] = {}
+    for k, v in est.get_params(deep=False).items():
+        if k in skip:
+            continue
+        if isinstance(v, np.random.RandomState | np.random.Generator):
+            v = None
+        elif isinstance(v, np.ndarray):
+            v = v.tolist()
+        elif isinstance(v, np.bool_ | np.integer | np.floating):
+            v = v.item()
+        if not _plain(v):
+            raise ValueError(
+                f"obj: hyper-parameter {k}={v!r} is not plain data (a number, string, list or "
+                f"None) and cannot be saved"
+            )
+        out[k] = v
+    return out
+
+
+def _plain(v: Any) -> bool:
+    if v is None or isinstance(v, bool | int | float | str):
+        return True
+    if isinstance(v, list | tuple):
+        return all(_plain(x) for x in v)
+    return False
+
+
+def estimator_from_meta(cls: type, meta: Any) -> Any:
+    """Build an unfitted estimator from the ``"params"`` of a saved state, or raise.
+
+    Raises
+    ------
+    ValueError
+        Naming the class: the state lacks its hyper-parameters, or they are not the class's.
+    """
+    if not isinstance(meta, dict) or not isinstance(meta.get("params"), dict):
+        raise ValueError(f"path: {cls.__name__} state lacks its hyper-parameters")
+    try:
+        return cls(**meta["params"])
+    except TypeError as exc:
+        raise ValueError(f"path: invalid {cls.__name__} hyper-parameters: {exc}") from exc
 
 
 def nest_state(prefix: str, arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:

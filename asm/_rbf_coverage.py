@@ -39,6 +39,8 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+from asm._rbf_encoding import phase_rbf_design
+
 __all__ = [
     "COVERAGE_THRESHOLD",
     "RBFEncodingWarning",
@@ -108,8 +110,6 @@ def unit_gram(
     ndarray of shape (n_basis, n_basis)
         ``R^T R / M`` on ``M = max(2000, 40 n_basis)`` even progress values.
     """
-    from asm.lwr_rbf import phase_rbf_design
-
     M = max(2000, 40 * centres.shape[0])
     R = phase_rbf_design(np.linspace(0.0, 1.0, M), centres, widths, alpha_x)
     return (R.T @ R) / M

@@ -2,13 +2,38 @@
 
 Group labels of a table's rows by task condition (:func:`condition_groups`) or by recording
 (:func:`recording_groups`); the splitters :class:`LeaveOneConditionOut` and
-:class:`HeldOutConditions` (the split of Kramberger et al. 2016, §IV); and
-:func:`split_cuts_recordings`, which checks any splitter against a table. Why these and not
-scikit-learn's ``KFold``: see the notes of :mod:`asm.model_selection`.
+:class:`HeldOutConditions` (the split of Kramberger et al. 2016, §IV);
+:func:`split_cuts_recordings`, which checks any splitter against a table; and
+:func:`cut_recordings` / :class:`RecordingSplitWarning`, the check every sensory model makes
+of its training table. Why these and not scikit-learn's ``KFold``: see the notes of
+:mod:`asm.model_selection`.
+
+How a cut recording is recognised
+---------------------------------
+A sensory model sees only its training rows, not the splitter, so ``cross_val_score(model,
+X, y, cv=5)`` (an unshuffled ``KFold``) or ``cv=KFold(5, shuffle=True)`` cannot be refused
+up front. What they leave behind can be recognised: every model's ``fit`` runs
+:func:`warn_cut_recordings`, which judges the recordings of at least
+:data:`CUT_CHECK_MIN_SAMPLES` samples whose progress steps lie on a grid (95 % of them
+whole multiples of the median step within 1 %: recordings sampled at a fixed rate, as
+recorders and :meth:`asm.data.DemonstrationLibrary.to_table` give them; irregularly
+sampled recordings are not judged), and flags one
+
+- whose progress has *gaps*: at least :data:`GAP_SHARE` (5 %) of its steps longer than
+  :data:`GAP_FACTOR` (1.9) times its median step (rows removed from inside it: a shuffled
+  ``KFold``, ``ShuffleSplit``, ``train_test_split``), or
+- that starts more than :data:`END_MARGIN` (0.05) later in progress, or ends more than 0.05
+  earlier, than the median recording of the table (at least 3 recordings; its beginning or
+  end went to the test fold: an unshuffled ``KFold``).
+
+Recordings sampled on one grid (the tables of :meth:`asm.data.DemonstrationLibrary.to_table`,
+of :mod:`asm.synthetic`) never trip it; a recording with dropped samples or one that really
+stopped early does, and the warning says what it saw.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterator
 from typing import Any
 
@@ -20,13 +45,20 @@ from asm._checks import check_scalar
 from asm.table import check_table, recording_bounds
 
 __all__ = [
+    "CUT_CHECK_MIN_SAMPLES",
+    "END_MARGIN",
+    "GAP_FACTOR",
+    "GAP_SHARE",
     "PAPER_EVALUATION_DEPTHS",
     "PAPER_LIBRARY_DEPTHS",
     "HeldOutConditions",
     "LeaveOneConditionOut",
+    "RecordingSplitWarning",
     "condition_groups",
+    "cut_recordings",
     "recording_groups",
     "split_cuts_recordings",
+    "warn_cut_recordings",
 ]
 
 #: Library depths of Kramberger et al. 2016 (§IV) in metres: 0.16 + [0, -0.02, ..., -0.12].
@@ -36,6 +68,104 @@ PAPER_EVALUATION_DEPTHS: NDArray[np.float64] = np.round(0.15 - 0.02 * np.arange(
 
 PAPER_LIBRARY_DEPTHS.setflags(write=False)
 PAPER_EVALUATION_DEPTHS.setflags(write=False)
+
+#: Fewest samples of a recording that :func:`cut_recordings` judges.
+CUT_CHECK_MIN_SAMPLES = 10
+#: A progress step longer than this many median steps of its recording is a gap.
+GAP_FACTOR = 1.9
+#: Share of a recording's steps that must be gaps for it to count as thinned out.
+GAP_SHARE = 0.05
+#: Progress missing at a recording's start or end, against the table's median recording.
+END_MARGIN = 0.05
+
+
+class RecordingSplitWarning(UserWarning):
+    """A training table's recordings look cut by a splitter that ignores groups.
+
+    Issued by every sensory model's ``fit`` (see :func:`cut_recordings`). The usual cause is
+    ``cross_val_score(model, X, y, cv=5)`` or ``KFold(shuffle=True)`` without ``groups=``:
+    the model is then scored on rows of recordings it was trained on, which gives an
+    optimistic figure (on :func:`asm.synthetic.make_insertion_like_library` with noise
+    0.2 N, a shuffled 5-fold RMSE well below the leave-one-depth-out one). Split by
+    condition instead (:mod:`asm.model_selection`).
+    """
+
+
+def cut_recordings(X: ArrayLike, bounds: list[tuple[int, int]] | None = None) -> list[int]:
+    """Find the recordings of a table that look cut by a splitter (rows removed from them).
+
+    Parameters
+    ----------
+    X : array-like of shape (n_samples, n_params + 1)
+        Estimator table (task parameters, then progress ``s``).
+    bounds : list of (int, int), optional
+        Its recordings' row ranges (default :func:`asm.table.recording_bounds`).
+
+    Returns
+    -------
+    list of int
+        Indices of the recordings with gaps in their progress or a missing start or end
+        (see the module notes for the thresholds).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = np.linspace(0, 1, 50)
+    >>> X = np.column_stack([np.repeat([0.1, 0.2, 0.3], 50), np.tile(s, 3)])
+    >>> cut_recordings(X)
+    []
+    >>> cut_recordings(np.delete(X, np.arange(60, 100, 3), axis=0))  # thinned out
+    [1]
+    >>> cut_recordings(X[20:])  # its beginning went elsewhere
+    [0]
+    """
+    Xa = np.asarray(X, dtype=np.float64)
+    if bounds is None:
+        bounds = recording_bounds(Xa)
+    s = Xa[:, -1]
+    judged = [(i, a, b) for i, (a, b) in enumerate(bounds) if b - a >= CUT_CHECK_MIN_SAMPLES]
+    out = set()
+    judged = [(i, a, b) for i, a, b in judged if _on_a_grid(s[a:b])]
+    for i, a, b in judged:
+        ds = np.diff(s[a:b])
+        pos = ds[ds > 0]
+        if np.count_nonzero(ds > GAP_FACTOR * np.median(pos)) >= max(2, GAP_SHARE * ds.size):
+            out.add(i)
+    if len(judged) >= 3:
+        lo = np.median([s[a] for _, a, _ in judged])
+        hi = np.median([s[b - 1] for _, _, b in judged])
+        for i, a, b in judged:
+            if s[a] > lo + END_MARGIN or s[b - 1] < hi - END_MARGIN:
+                out.add(i)
+    return sorted(out)
+
+
+def _on_a_grid(s: NDArray[np.float64]) -> bool:
+    """Whether a recording's progress steps are whole multiples of its median step (1 %)."""
+    pos = np.diff(s)
+    pos = pos[pos > 0]
+    if pos.size < CUT_CHECK_MIN_SAMPLES - 1:
+        return False
+    k = pos / np.median(pos)
+    return bool(np.mean(np.abs(k - np.round(k)) <= 0.01) >= 0.95)
+
+
+def warn_cut_recordings(X: NDArray[np.float64], bounds: list[tuple[int, int]]) -> None:
+    """Issue a :class:`RecordingSplitWarning` if :func:`cut_recordings` finds any."""
+    cut = cut_recordings(X, bounds)
+    if not cut:
+        return
+    shown = ", ".join(map(str, cut[:6])) + (", ..." if len(cut) > 6 else "")
+    warnings.warn(
+        f"{len(cut)} of the {len(bounds)} recordings of the training table look cut (rows "
+        f"missing inside them or at their start or end: recordings {shown}); a splitter that "
+        "ignores groups (cv=5, KFold, ShuffleSplit, train_test_split) has split recordings, "
+        "and the score will be optimistic. Pass groups= to a group splitter, e.g. "
+        "cv=LeaveOneGroupOut() with groups=asm.model_selection.condition_groups(X), or use "
+        "cv=asm.model_selection.LeaveOneConditionOut()",
+        RecordingSplitWarning,
+        stacklevel=5,  # the caller of fit (through _validate_fit_table and restore_on_error)
+    )
 
 
 def _columns(columns: Any, n_params: int, name: str = "columns") -> list[int]:
@@ -51,7 +181,7 @@ def _columns(columns: Any, n_params: int, name: str = "columns") -> list[int]:
     return [int(c) for c in cols]
 
 
-def _real_values(values: Any, name: str, n: int | None = None) -> NDArray[np.float64]:
+def real_values(values: Any, name: str, n: int | None = None) -> NDArray[np.float64]:
     """Return ``values`` as a flat array of finite floats (``n`` of them if given)."""
     what = "finite real numbers" if n is None else f"{n} finite real numbers (one per row)"
     if isinstance(values, str | bytes) or values is None:
@@ -262,7 +392,7 @@ class HeldOutConditions(BaseCrossValidator):
             (col,) = _columns(self.column, Xa.shape[1] - 1, "column")
             g = Xa[:, col]
         else:
-            g = _real_values(groups, "groups")
+            g = real_values(groups, "groups")
         train = self._match(g, self.train_values, "train_values")
         test = self._match(g, self.test_values, "test_values")
         if np.any(train & test):
@@ -270,7 +400,7 @@ class HeldOutConditions(BaseCrossValidator):
         yield np.flatnonzero(train), np.flatnonzero(test)
 
     def _match(self, g: NDArray, values: ArrayLike, name: str) -> NDArray[np.bool_]:
-        vals = _real_values(values, name)
+        vals = real_values(values, name)
         if vals.size == 0:
             raise ValueError(f"{name}: expected at least one value")
         hit = np.abs(g[:, None] - vals[None, :]) <= self.atol
@@ -278,3 +408,7 @@ class HeldOutConditions(BaseCrossValidator):
         if missing.size:
             raise ValueError(f"{name}: no rows at {missing.tolist()}")
         return hit.any(axis=1)
+
+
+#: The former private name, still imported by :mod:`asm._wrench_scores`.
+_real_values = real_values

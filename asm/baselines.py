@@ -197,7 +197,7 @@ class NearestDemoRegressor(ProfileRegressorBase):
     def nearest(self, params: ArrayLike) -> int:
         """Index of the recording nearest to ``params`` (ties resolved by ``ties``)."""
         check_is_fitted(self)
-        return self._nearest(self._check_params(params))
+        return self._nearest(self._check_query(params))
 
     def _nearest(self, h: NDArray[np.float64]) -> int:
         if self.n_params_ == 0:
@@ -230,7 +230,7 @@ class NearestDemoRegressor(ProfileRegressorBase):
     def _from_state(cls, arrays: dict[str, np.ndarray], meta: dict) -> NearestDemoRegressor:
         est = cls._base_from_state(meta)
         est._check_hyper(est.n_params_)
-        n_rec, p, C = est.n_recordings_, est.n_params_, est.n_channels_
+        n_rec, p, C = est.n_recordings_, est.n_params_, est.n_outputs_
         est.supports_ = require_shape(arrays, "supports_", (n_rec, p))
         offsets = require_array(arrays, "offsets_", ndim=1)
         if (
@@ -331,6 +331,6 @@ class StoredProfileRegressor(ProfileRegressorBase):
     def _from_state(cls, arrays: dict[str, np.ndarray], meta: dict) -> StoredProfileRegressor:
         est = cls._base_from_state(meta)
         est._check_hyper()
-        est.profile_ = require_shape(arrays, "profile_", (est.n_grid, est.n_channels_))
+        est.profile_ = require_shape(arrays, "profile_", (est.n_grid, est.n_outputs_))
         est.grid_ = np.linspace(0.0, 1.0, est.n_grid)
         return est

@@ -27,10 +27,17 @@ from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 
 from asm._checks import WEIGHT_MAX, check_magnitude, check_radius
-from asm._profile_base import query_params, restore_on_error
+from asm._loaded_state import estimator_from_meta, json_params
+from asm._profile_base import check_task_params, query_params, restore_on_error
 from asm.dmp._validation import VALUE_MAX
 from asm.kernels import OUT_OF_RANGE_MODES, lwr_weights, resolve_bandwidth
-from asm.persistence import nest_state, require_array, require_bounded, unnest_state
+from asm.persistence import (
+    nest_state,
+    require_array,
+    require_bounded,
+    resolve_class,
+    unnest_state,
+)
 from asm.quaternion import check_unit
 
 __all__ = ["MovementGeneralizer"]
@@ -218,16 +225,7 @@ class MovementGeneralizer(BaseEstimator):
     # ------------------------------------------------------------------ queries
     def _check_query(self, params: ArrayLike) -> NDArray[np.float64]:
         check_is_fitted(self)
-        h = query_params(params)
-        if h.shape[0] != self.n_params_:
-            raise ValueError(
-                f"params: expected {self.n_params_} task parameter(s) as seen in fit, got "
-                f"{h.shape[0]}"
-            )
-        if not np.all(np.isfinite(h)):
-            raise ValueError("params: expected finite task parameters, got NaN or inf")
-        check_magnitude(h, "params")
-        return h
+        return check_task_params(params, self.n_params_)
 
     def kernel_weights(self, params: ArrayLike) -> NDArray[np.float64]:
         """Equivalent-kernel weights of the library's DMPs at a query, shape (n_recordings,)."""
@@ -304,13 +302,9 @@ class MovementGeneralizer(BaseEstimator):
         }
         t_arrays, t_meta = self.dmps_[0]._get_state()
         arrays.update(nest_state("template", t_arrays))
-        bw = self.bandwidth
         meta = {
-            "params": {
-                "bandwidth": bw.tolist() if isinstance(bw, np.ndarray) else bw,
-                "degree": self.degree,
-                "out_of_range": self.out_of_range,
-            },
+            # the template DMP (hyper-parameter dmp) is stored as the state's "template"
+            "params": json_params(self, skip=("dmp",)),
             "template": {
                 "module": type(self.dmps_[0]).__module__,
                 "class": type(self.dmps_[0]).__qualname__,
@@ -321,19 +315,12 @@ class MovementGeneralizer(BaseEstimator):
 
     @classmethod
     def _from_state(cls, arrays: dict[str, np.ndarray], meta: dict) -> MovementGeneralizer:
-        from asm.persistence import _resolve_class
-
-        if not isinstance(meta, dict) or not isinstance(meta.get("params"), dict):
-            raise ValueError("path: MovementGeneralizer state lacks its hyper-parameters")
-        try:
-            obj = cls(**meta["params"])
-        except TypeError as exc:
-            raise ValueError(f"path: invalid MovementGeneralizer parameters: {exc}") from exc
+        obj = estimator_from_meta(cls, meta)
         obj._check_hyper()
         tm = meta.get("template")
         if not isinstance(tm, dict):
             raise ValueError("path: MovementGeneralizer state lacks its template DMP")
-        tcls = _resolve_class(tm.get("module"), tm.get("class"))
+        tcls = resolve_class(tm.get("module"), tm.get("class"))
         template = tcls._from_state(unnest_state("template", arrays), tm.get("state", {}))
         P = require_bounded(arrays, "supports_", ndim=2)
         V = require_bounded(arrays, "vectors_", ndim=2, bound=WEIGHT_MAX)

@@ -37,7 +37,14 @@ Choices made here (the paper does not state them):
   log-densities are computed for all states in one batched product. BLAS is limited to one
   thread during the fit (the products are small; threads only add contention).
 - **Task parameters.** Columns of ``X`` before the last (task parameters) are ignored by this
-  model except that they delimit recordings (table contract, :mod:`asm.table`).
+  model except that they delimit recordings (table contract, :mod:`asm.table`);
+  ``profile(params)`` still checks their number, the rule of every sensory model
+  (:mod:`asm._profile_base`).
+- **hmmlearn's spellings.** ``fit(X, y, lengths=...)`` takes hmmlearn's sequence lengths
+  and :meth:`HMMGMRRegressor.sample` is hmmlearn's ``sample`` of ``hmm_`` (joint samples of
+  ``(s, channels)``). hmmlearn's ``n_components`` is ``n_states`` here, and not offered as a
+  second name: scikit-learn's estimator checks treat an estimator with an ``n_components``
+  attribute as a decomposition and set it. ``docs/migration.md`` has the whole table.
 """
 
 from __future__ import annotations
@@ -50,18 +57,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import linalg
-from sklearn.base import BaseEstimator, MultiOutputMixin, RegressorMixin
 from sklearn.exceptions import ConvergenceWarning
-from sklearn.utils.validation import check_is_fitted, validate_data
 
-from asm._checks import MAGNITUDE_MAX, check_magnitude
-from asm._profile_base import check_named, query_params, restore_on_error
+from asm._checks import MAGNITUDE_MAX
+from asm._loaded_state import require_array, require_bounded, require_int
+from asm._profile_base import ProfileRegressorBase, restore_on_error
 from asm.gmr import ScalarInputGMR
-from asm.persistence import require_array, require_bounded, require_int
 from asm.regularized_hmm import build_hmm, fit_hmm
 from asm.table import check_table, recording_bounds
 
-__all__ = ["HMMGMRRegressor"]
+__all__ = ["HMMGMRRegressor", "check_hmm_hyperparameters"]
 
 _COVARIANCE_TYPES = ("full", "diag", "tied")
 
@@ -78,7 +83,7 @@ _MAX_STATES = 10_000
 _MAX_ITER = 1_000_000
 
 
-class HMMGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
+class HMMGMRRegressor(ProfileRegressorBase):
     """Hidden Markov model + Gaussian mixture regression over the progress ``s``.
 
     Girgin and Ugur, §II-C/D: a Gaussian HMM on the joint ``(s, wrench)`` sequences, fitted by
@@ -126,10 +131,14 @@ class HMMGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
         Total log-likelihood of the standardised training data before each M-step.
     n_features_in_ : int
         Number of columns of ``X`` seen in fit (task parameters + 1).
+    n_params_ : int
+        Number of task parameters (``n_features_in_ - 1``).
     n_outputs_ : int
         Number of channels.
     n_recordings_ : int
-        Number of recordings (sequences) found in the training table.
+        Number of recordings (sequences) in the training table (``len(lengths)`` when given).
+    feature_names_in_ : ndarray of str
+        Column names of ``X`` (when it had them).
 
     Notes
     -----
@@ -160,9 +169,11 @@ class HMMGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
         self.reg_covar = reg_covar
         self.random_state = random_state
 
+    _uses_params = False
+
     # ------------------------------------------------------------------ fitting
     @restore_on_error
-    def fit(self, X: ArrayLike, y: ArrayLike) -> HMMGMRRegressor:
+    def fit(self, X: ArrayLike, y: ArrayLike, lengths: ArrayLike | None = None) -> HMMGMRRegressor:
         """Fit the HMM by Baum–Welch and build the GMR.
 
         Parameters
@@ -172,62 +183,34 @@ class HMMGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
             ``[0, 1]`` as the last column. Rows of one recording are contiguous.
         y : array-like of shape (n_samples, n_channels) or (n_samples,)
             Channels (e.g. the wrench, N and N m).
+        lengths : array-like of int, optional
+            hmmlearn's sequence lengths (summing to ``n_samples``), each sequence one
+            Baum–Welch sequence. Default: the recordings of the table
+            (:func:`asm.table.recording_bounds`). Given lengths may split recordings further
+            but no sequence may run across a recording boundary of ``X`` (a change of the
+            task parameters or a step back in progress).
 
         Returns
         -------
         self
         """
-        self._check_params()
-        X_arr, y_arr, y_1d = _validate_fit(self, X, y, min_features=1)
-        bounds = recording_bounds(X_arr)
-        lengths = np.array([b - a for a, b in bounds])
-        self._fit_sequences(X_arr[:, -1], y_arr, lengths)
-        self._y_1d = y_1d
+        self._check_hyper()
+        Xa, ya, bounds = self._validate_fit_table(X, y)
+        seq = _sequence_lengths(lengths, bounds, Xa.shape[0])
+        self._fit_sequences(Xa[:, -1], ya, seq)
+        self.n_recordings_ = len(seq)
         return self
 
-    def _check_params(self) -> None:
-        n = self.n_states
-        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 1 <= n <= _MAX_STATES:
-            raise ValueError(f"n_states: expected an integer in [1, {_MAX_STATES}], got {n!r}")
-        cov_type = self.covariance_type
-        if not isinstance(cov_type, str) or cov_type not in _COVARIANCE_TYPES:
-            raise ValueError(
-                f"covariance_type: expected one of {_COVARIANCE_TYPES}, got "
-                f"{self.covariance_type!r}"
-            )
-        it = self.n_iter
-        if isinstance(it, bool) or not isinstance(it, int | np.integer) or not 1 <= it <= _MAX_ITER:
-            raise ValueError(f"n_iter: expected an integer in [1, {_MAX_ITER}], got {it!r}")
-        if not _is_real(self.tol) or not 0.0 <= self.tol <= _MAX_TOL:  # False for NaN
-            raise ValueError(f"tol: expected a number in [0, {_MAX_TOL:g}] nats, got {self.tol!r}")
-        rs = self.random_state
-        if not (
-            rs is None
-            or isinstance(rs, np.random.RandomState)
-            or (
-                isinstance(rs, int | np.integer)
-                and not isinstance(rs, bool)
-                and 0 <= rs <= _MAX_SEED
-            )
-        ):
-            raise ValueError(
-                f"random_state: expected None, an integer seed in [0, 2**32 - 1] or a "
-                f"numpy RandomState, got {rs!r}"
-            )
-        if not _is_real(self.reg_covar) or not _MIN_REG_COVAR <= self.reg_covar <= 1.0:
-            raise ValueError(
-                f"reg_covar: expected a number in [{_MIN_REG_COVAR:g}, 1] (standardised units: "
-                f"1 is the variance of every column), got {self.reg_covar!r}"
-            )
+    def _check_hyper(self) -> None:
+        check_hmm_hyperparameters(self)
 
     def _fit_sequences(
         self, s: NDArray[np.float64], y: NDArray[np.float64], lengths: NDArray[np.int_]
     ) -> None:
         """Fit on validated progress ``s`` (n,), channels ``y`` (n, c) and sequence lengths."""
-        self._check_params()
         n_states = int(self.n_states)
         Z = np.column_stack([s, y])
-        n, d = Z.shape
+        n = Z.shape[0]
         if n < n_states:
             raise ValueError(
                 f"n_states: {n_states} states need at least {n_states} samples, got {n}"
@@ -289,8 +272,6 @@ class HMMGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
         self.n_iter_ = int(hmm.monitor_.iter)
         self.log_likelihood_history_ = history
         self.converged_ = bool(hmm.monitor_.converged)
-        self.n_outputs_ = d - 1
-        self.n_recordings_ = len(lengths)
         try:  # the regression must be finite on [0, 1] (ScalarInputGMR checks it)
             self.gmr_ = ScalarInputGMR(weights, means, covs, in_idx=0)
         except ValueError as exc:  # pragma: no cover - reg_covar >= 1e-12 and the data bound
@@ -306,95 +287,65 @@ class HMMGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
             )
 
     # ------------------------------------------------------------------ prediction
-    def predict(
-        self, X: ArrayLike, return_std: bool = False
-    ) -> NDArray[np.float64] | tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Predict the expected channels (eq. 8) at the rows of ``X``.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_params + 1)
-            Task parameters (ignored), then progress ``s`` in ``[0, 1]``.
-        return_std : bool, default=False
-            Also return the conditional standard deviation of every channel.
-
-        Returns
-        -------
-        y_mean : ndarray of shape (n_samples, n_channels) (or (n_samples,) if fit on 1-D y)
-        y_std : ndarray of the same shape
-            Only when ``return_std`` is true.
-        """
-        check_is_fitted(self, "gmr_")
-        X_arr = _validate_predict(self, X, min_features=1)
-        s = X_arr[:, -1]
-        if return_std:
-            mean, std = self.gmr_.mean_std(s)
-            return self._shape(mean), self._shape(std)
-        return self._shape(self.gmr_(s))
-
     def predict_cov(self, X: ArrayLike) -> NDArray[np.float64]:
         """Conditional covariance ``(n_samples, n_channels, n_channels)`` at the rows of X."""
-        check_is_fitted(self, "gmr_")
-        X_arr = _validate_predict(self, X, min_features=1)
-        return self.gmr_.cov(X_arr[:, -1])
+        return self.gmr_.cov(self._validate_query_table(X)[:, -1])
 
-    def _shape(self, a: NDArray[np.float64]) -> NDArray[np.float64]:
-        return a[:, 0] if getattr(self, "_y_1d", False) else a
+    def _make_profile(self, h: NDArray[np.float64]) -> ScalarInputGMR:
+        return self.gmr_
 
-    def profile(self, params: ArrayLike | None = None, *, return_std: bool = False) -> Any:
-        """Fast callable ``p(s)`` for the control loop.
+    def _make_spread(self, h: NDArray[np.float64]) -> Any:
+        return self.gmr_.mean_std
 
-        ``s`` must lie in ``[0, 1]``: NaN, inf, complex or values outside raise a
-        ``ValueError`` naming ``s`` (one comparison per scalar call; the contract of every
-        sensory model, see :mod:`asm._profile_base`).
+    def sample(
+        self, n_samples: int = 1, random_state: Any = None, currstate: int | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.int_]]:
+        """Draw a sequence from the fitted HMM (hmmlearn's ``sample`` of ``hmm_``).
 
         Parameters
         ----------
-        params : array-like of shape (n_params,) or None
-            Task parameters. This model does not depend on them; they are only checked for
-            the right length (``None`` or empty is accepted when the table has none).
-        return_std : bool, default=False
-            Return ``p.mean_std`` instead, a callable giving ``(mean, std)``.
+        n_samples : int, default=1
+            Length of the sequence.
+        random_state : int, RandomState instance or None, default=None
+            Seed (default: the model's ``random_state``, as hmmlearn does).
+        currstate : int, optional
+            State to start from (default: drawn from the start distribution).
 
         Returns
         -------
-        asm.gmr.ScalarInputGMR or callable
-            ``p(s)``: float -> (n_channels,), array (m,) -> (m, n_channels); also ``p.std``,
-            ``p.cov`` and ``p.mean_std``.
+        Z : ndarray of shape (n_samples, 1 + n_outputs)
+            Joint samples ``(s, channels)`` in the original units; ``s`` is not clipped to
+            ``[0, 1]`` (a Gaussian state reaches beyond).
+        state_sequence : ndarray of shape (n_samples,)
+            The hidden states visited.
         """
-        check_is_fitted(self, "gmr_")
-        _check_profile_params(params, self.n_features_in_ - 1)
-        return self.gmr_.mean_std if return_std else self.gmr_
+        self._require_fitted()
+        if random_state is None:
+            random_state = self.random_state
+        return self.hmm_.sample(n_samples, random_state=random_state, currstate=currstate)
 
     def log_likelihood(self, X: ArrayLike, y: ArrayLike) -> float:
         """Compute the total log-likelihood of a table under ``hmm_``.
 
         Original units, one sequence per recording; e.g. to compare numbers of states.
         """
-        check_is_fitted(self, "gmr_")
+        self._require_fitted()
         X_arr, y_arr = check_table(X, y, n_features=self.n_features_in_)
         lengths = [b - a for a, b in recording_bounds(X_arr)]
         return float(self.hmm_.score(np.column_stack([X_arr[:, -1], y_arr]), lengths))
 
     # ------------------------------------------------------------------ persistence
     def _get_state(self) -> tuple[dict[str, np.ndarray], dict]:
-        check_is_fitted(self, "gmr_")
-        arrays = {
-            "startprob": np.asarray(self.hmm_.startprob_),
-            "transmat": np.asarray(self.hmm_.transmat_),
-            "means": np.asarray(self.hmm_.means_),
-            "covars": np.asarray(self.hmm_.covars_),
-            "weights": self.weights_,
-            "log_likelihood_history": self.log_likelihood_history_,
-        }
-        meta = {
-            "params": _json_params(self.get_params()),
-            "n_features_in": int(self.n_features_in_),
-            "n_iter": int(self.n_iter_),
-            "converged": bool(self.converged_),
-            "n_recordings": int(self.n_recordings_),
-            "y_1d": bool(getattr(self, "_y_1d", False)),
-        }
+        arrays, meta = self._base_state()
+        arrays.update(
+            startprob=np.asarray(self.hmm_.startprob_),
+            transmat=np.asarray(self.hmm_.transmat_),
+            means=np.asarray(self.hmm_.means_),
+            covars=np.asarray(self.hmm_.covars_),
+            weights=self.weights_,
+            log_likelihood_history=self.log_likelihood_history_,
+        )
+        meta.update(n_iter_=int(self.n_iter_), converged_=bool(self.converged_))
         return arrays, meta
 
     @classmethod
@@ -404,16 +355,17 @@ class HMMGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
         The means are bounded by :data:`asm._checks.MAGNITUDE_MAX` (the bound on the data
         ``fit`` accepts) and the covariances by its square; the rebuilt regression must
         predict finite means, standard deviations and covariances on a grid of progress
-        values (:class:`asm.gmr.ScalarInputGMR` checks it).
+        values (:class:`asm.gmr.ScalarInputGMR` checks it). Files of the earlier format
+        (``n_features_in``, ``n_iter``, ``converged``, ``y_1d``) load too.
         """
+        means = require_bounded(arrays, "means", ndim=2)
         with _malformed_metadata(cls):
-            est = cls(**meta["params"])
-            est._check_params()
-        n_features_in = require_int(meta, "n_features_in", low=1)
+            meta = {_LEGACY.get(k, k): v for k, v in meta.items()}
+            est = cls._base_from_state(meta, defaults={"n_outputs_": means.shape[1] - 1})
+            est._check_hyper()
         startprob = require_array(arrays, "startprob", ndim=1).astype(np.float64)
         k = startprob.shape[0]
         transmat = require_array(arrays, "transmat", ndim=2).astype(np.float64)
-        means = require_bounded(arrays, "means", ndim=2)
         covars = require_bounded(arrays, "covars", ndim=3, bound=MAGNITUDE_MAX**2)
         weights = require_array(arrays, "weights", ndim=1).astype(np.float64)
         history = require_array(arrays, "log_likelihood_history", ndim=1).astype(np.float64)
@@ -429,6 +381,7 @@ class HMMGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
             or covars.shape != (k, d, d)
             or weights.shape != (k,)
             or d < 2
+            or est.n_outputs_ != d - 1
         ):
             raise ValueError("path: HMMGMRRegressor arrays have inconsistent shapes")
         for key, a in (("weights", weights), ("startprob", startprob), ("transmat", transmat)):
@@ -436,9 +389,8 @@ class HMMGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
                 raise ValueError(f"path: array {key!r} must hold probabilities in [0, 1]")
         if not np.isclose(weights.sum(), 1.0):
             raise ValueError("path: HMMGMRRegressor weights must be a distribution")
-        for key in ("converged", "y_1d"):
-            if not isinstance(meta.get(key, False), bool):
-                raise ValueError(f"path: field {key!r} must be true or false")
+        if not isinstance(meta.get("converged_", False), bool):
+            raise ValueError("path: field 'converged_' must be true or false")
         try:
             est.gmr_ = ScalarInputGMR(weights, means, covars, in_idx=0)
             est.hmm_ = build_hmm(startprob, transmat, means, covars, est.covariance_type)
@@ -446,59 +398,80 @@ class HMMGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
             raise ValueError(f"path: invalid HMMGMRRegressor state: {exc}") from exc
         est.weights_ = weights
         est.log_likelihood_history_ = history
-        est.n_features_in_ = n_features_in
-        est.n_iter_ = require_int(meta, "n_iter", default=history.size)
-        est.converged_ = meta.get("converged", False)
-        est.n_outputs_ = d - 1
-        est.n_recordings_ = require_int(meta, "n_recordings", default=0)
-        est._y_1d = meta.get("y_1d", False)
+        est.n_iter_ = require_int(meta, "n_iter_", default=history.size)
+        est.converged_ = meta.get("converged_", False)
         return est
 
 
+#: Keys of HMM-GMR's earlier state format -> the current ones.
+_LEGACY = {"n_iter": "n_iter_", "converged": "converged_"}
+
+
 # ---------------------------------------------------------------------- helpers
-def _validate_fit(
-    est: BaseEstimator, X: ArrayLike, y: ArrayLike, *, min_features: int
-) -> tuple[NDArray[np.float64], NDArray[np.float64], bool]:
-    """Validate a fit table: scikit-learn's checks, then the table contract.
+def check_hmm_hyperparameters(est: Any) -> None:
+    """Check the HMM hyper-parameters of an estimator (HMM-GMR and interpolated GMR).
 
-    Each argument is checked alone first (errors name ``X`` or ``y``), then by
-    ``validate_data`` (``n_features_in_``) and :mod:`asm.table` (progress in ``[0, 1]``).
+    Reads ``n_states``, ``covariance_type``, ``n_iter``, ``tol``, ``reg_covar`` and
+    ``random_state`` from ``est`` (see :class:`HMMGMRRegressor` for their ranges).
+
+    Raises
+    ------
+    ValueError
+        Naming the first hyper-parameter out of its range.
     """
-    check_named(X, "X")
-    if y is None:
+    n = est.n_states
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 1 <= n <= _MAX_STATES:
+        raise ValueError(f"n_states: expected an integer in [1, {_MAX_STATES}], got {n!r}")
+    cov_type = est.covariance_type
+    if not isinstance(cov_type, str) or cov_type not in _COVARIANCE_TYPES:
         raise ValueError(
-            f"y: {type(est).__name__} requires y to be passed, but the target y is None"
+            f"covariance_type: expected one of {_COVARIANCE_TYPES}, got {est.covariance_type!r}"
         )
-    check_named(y, "y")
-    if len(X) != len(y):
-        raise ValueError(f"y: expected {len(X)} rows to match X, got {len(y)}")
-    X_arr, y_arr = validate_data(
-        est,
-        X,
-        y,
-        reset=True,
-        multi_output=True,
-        y_numeric=True,
-        dtype=np.float64,
-        ensure_min_samples=2,
-        ensure_min_features=min_features,
-    )
-    y_1d = np.ndim(y_arr) == 1
-    X_arr, y_arr = check_table(X_arr, y_arr, min_features=min_features)
-    check_magnitude(X_arr, "X")
-    check_magnitude(y_arr, "y")
-    return X_arr, y_arr, y_1d
+    it = est.n_iter
+    if isinstance(it, bool) or not isinstance(it, int | np.integer) or not 1 <= it <= _MAX_ITER:
+        raise ValueError(f"n_iter: expected an integer in [1, {_MAX_ITER}], got {it!r}")
+    if not is_real(est.tol) or not 0.0 <= est.tol <= _MAX_TOL:  # False for NaN
+        raise ValueError(f"tol: expected a number in [0, {_MAX_TOL:g}] nats, got {est.tol!r}")
+    rs = est.random_state
+    if not (
+        rs is None
+        or isinstance(rs, np.random.RandomState)
+        or (isinstance(rs, int | np.integer) and not isinstance(rs, bool) and 0 <= rs <= _MAX_SEED)
+    ):
+        raise ValueError(
+            f"random_state: expected None, an integer seed in [0, 2**32 - 1] or a "
+            f"numpy RandomState, got {rs!r}"
+        )
+    if not is_real(est.reg_covar) or not _MIN_REG_COVAR <= est.reg_covar <= 1.0:
+        raise ValueError(
+            f"reg_covar: expected a number in [{_MIN_REG_COVAR:g}, 1] (standardised units: "
+            f"1 is the variance of every column), got {est.reg_covar!r}"
+        )
 
 
-def _validate_predict(est: BaseEstimator, X: ArrayLike, *, min_features: int) -> NDArray:
-    check_named(X, "X")
-    X_arr = validate_data(est, X, reset=False, dtype=np.float64)
-    X_arr, _ = check_table(X_arr, n_features=est.n_features_in_, min_features=min_features)
-    check_magnitude(X_arr, "X")
-    return X_arr
+def _sequence_lengths(
+    lengths: ArrayLike | None, bounds: list[tuple[int, int]], n: int
+) -> NDArray[np.int_]:
+    """Return the sequence lengths (hmmlearn's ``lengths``) checked against the recordings."""
+    if lengths is None:
+        return np.array([b - a for a, b in bounds])
+    a = np.asarray(lengths)
+    if a.ndim != 1 or a.size == 0 or a.dtype.kind not in "iu" or np.any(a < 1):
+        raise ValueError(f"lengths: expected positive integers (one per sequence), got {lengths!r}")
+    if int(a.sum()) != n:
+        raise ValueError(f"lengths: expected lengths summing to the {n} rows of X, got {a.sum()}")
+    starts = set(np.cumsum(a)[:-1].tolist())
+    across = [b0 for b0, _ in bounds[1:] if b0 not in starts]
+    if across:
+        raise ValueError(
+            f"lengths: a sequence runs across a recording boundary of X at row {across[0]} "
+            f"(a change of the task parameters or a step back in progress)"
+        )
+    return a.astype(np.int64)
 
 
-def _is_real(v: Any) -> bool:
+def is_real(v: Any) -> bool:
+    """Whether ``v`` is a real number (int or float, numpy's included; not a bool)."""
     return not isinstance(v, bool) and isinstance(v, int | float | np.integer | np.floating)
 
 
@@ -509,37 +482,3 @@ def _malformed_metadata(cls: type) -> Iterator[None]:
         yield
     except (KeyError, TypeError) as exc:
         raise ValueError(f"path: malformed {cls.__name__} metadata: {exc}") from exc
-
-
-def _json_params(params: dict) -> dict:
-    out = {}
-    for k, v in params.items():
-        if isinstance(v, np.integer):
-            v = int(v)
-        elif isinstance(v, np.floating):
-            v = float(v)
-        elif not (v is None or isinstance(v, int | float | str | bool)):
-            v = None  # e.g. a RandomState instance: not persisted
-        out[k] = v
-    return out
-
-
-def _check_profile_params(params: ArrayLike | None, n_params: int) -> NDArray[np.float64]:
-    return _check_param_vector(np.zeros(0) if params is None else params, n_params)
-
-
-def _check_param_vector(params: ArrayLike, n_params: int) -> NDArray[np.float64]:
-    """Return task parameters as a finite float vector of ``n_params`` entries.
-
-    Raises
-    ------
-    ValueError
-        Naming ``params``: the wrong number of entries, NaN or inf.
-    """
-    p = query_params(params)
-    if p.size != n_params:
-        raise ValueError(f"params: expected {n_params} task parameter(s), got {p.size}")
-    if not np.all(np.isfinite(p)):
-        raise ValueError("params: expected finite values, got NaN or inf")
-    check_magnitude(p, "params")
-    return p

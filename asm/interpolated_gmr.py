@@ -32,22 +32,11 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from sklearn.base import BaseEstimator, MultiOutputMixin, RegressorMixin
-from sklearn.utils.validation import check_is_fitted
 
-from asm._profile_base import restore_on_error
+from asm._loaded_state import nest_state, require_bounded, unnest_state
+from asm._profile_base import ProfileRegressorBase, check_task_params, restore_on_error
 from asm.gmr import ScalarInputGMR
-from asm.hmm_gmr import (
-    HMMGMRRegressor,
-    _check_param_vector,
-    _is_real,
-    _json_params,
-    _malformed_metadata,
-    _validate_fit,
-    _validate_predict,
-)
-from asm.persistence import nest_state, require_bounded, require_int, unnest_state
-from asm.table import recording_bounds
+from asm.hmm_gmr import HMMGMRRegressor, check_hmm_hyperparameters, is_real
 
 __all__ = ["InterpolatedGMRRegressor", "InterpolatedProfile"]
 
@@ -109,7 +98,7 @@ class InterpolatedProfile:
         return out
 
 
-class InterpolatedGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
+class InterpolatedGMRRegressor(ProfileRegressorBase):
     """One HMM-GMR per known task condition, interpolated by distance for new conditions.
 
     Girgin and Ugur, §II-E / §III-G. See the module docstring for the interpolation rule.
@@ -139,8 +128,10 @@ class InterpolatedGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
     param_scale_ : ndarray of shape (n_params,)
         Range of each parameter over the conditions (1 where it does not vary); distances
         for several parameters are measured in these units.
-    n_features_in_ : int
-    n_outputs_ : int
+    n_features_in_, n_params_, n_outputs_, n_recordings_ : int
+        Columns of ``X``, task parameters, channels and recordings seen in fit.
+    feature_names_in_ : ndarray of str
+        Column names of ``X`` (when it had them).
 
     References
     ----------
@@ -170,11 +161,14 @@ class InterpolatedGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
         self.n_neighbors = n_neighbors
         self.power = power
 
-    def _sub_estimator(self) -> HMMGMRRegressor:
-        return HMMGMRRegressor(**{k: getattr(self, k) for k in HMMGMRRegressor._get_param_names()})
+    _min_features = 2
 
-    def _check_params(self) -> None:
-        self._sub_estimator()._check_params()
+    def _sub_estimator(self) -> HMMGMRRegressor:
+        params = HMMGMRRegressor().get_params(deep=False)
+        return HMMGMRRegressor(**{k: getattr(self, k) for k in params})
+
+    def _check_hyper(self) -> None:
+        check_hmm_hyperparameters(self)
         if not isinstance(self.out_of_range, str) or self.out_of_range not in OUT_OF_RANGE_MODES:
             raise ValueError(
                 f"out_of_range: expected one of {OUT_OF_RANGE_MODES}, got {self.out_of_range!r}"
@@ -182,7 +176,7 @@ class InterpolatedGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
         k = self.n_neighbors
         if k is not None and (isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 1):
             raise ValueError(f"n_neighbors: expected None or an integer >= 1, got {k!r}")
-        if not _is_real(self.power) or not 0.0 < self.power <= _MAX_POWER:  # False for NaN
+        if not is_real(self.power) or not 0.0 < self.power <= _MAX_POWER:  # False for NaN
             raise ValueError(f"power: expected a number in (0, {_MAX_POWER:g}], got {self.power!r}")
 
     @restore_on_error
@@ -199,9 +193,8 @@ class InterpolatedGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
         -------
         self
         """
-        self._check_params()
-        X_arr, y_arr, y_1d = _validate_fit(self, X, y, min_features=2)
-        bounds = recording_bounds(X_arr)
+        self._check_hyper()
+        X_arr, y_arr, bounds = self._validate_fit_table(X, y)
         params = X_arr[:, :-1]
         rec_params = np.array([params[a] for a, _ in bounds])
         conditions, rec_label = np.unique(rec_params, axis=0, return_inverse=True)
@@ -216,17 +209,12 @@ class InterpolatedGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
             recs = [bounds[i] for i in np.flatnonzero(rec_label == c)]
             rows = np.concatenate([np.arange(a, b) for a, b in recs])
             lengths = np.array([b - a for a, b in recs])
-            sub = self._sub_estimator()
             try:
-                sub._fit_sequences(X_arr[rows, -1], y_arr[rows], lengths)
+                sub = self._sub_estimator().fit(X_arr[rows], y_arr[rows], lengths=lengths)
             except ValueError as exc:
                 raise ValueError(f"at task parameters {conditions[c].tolist()}: {exc}") from exc
-            sub.n_features_in_ = X_arr.shape[1]
-            sub._y_1d = y_1d
             models.append(sub)
         self._set_conditions(models, conditions)
-        self.n_outputs_ = y_arr.shape[1]
-        self._y_1d = y_1d
         return self
 
     def _set_conditions(self, models: list[HMMGMRRegressor], conditions: NDArray) -> None:
@@ -252,8 +240,8 @@ class InterpolatedGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
         weights : ndarray of float
             Non-negative weights summing to 1.
         """
-        check_is_fitted(self, "models_")
-        return self._weights(_check_param_vector(params, self.conditions_.shape[1]))
+        self._require_fitted()
+        return self._weights(check_task_params(params, self.n_params_))
 
     def _weights(self, p: NDArray[np.float64]) -> tuple[NDArray[np.int_], NDArray]:
         C = self.conditions_
@@ -291,67 +279,18 @@ class InterpolatedGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
             idx, w = self._weights(uniq[u])
             yield np.flatnonzero(inv == u), idx, w
 
-    def profile(self, params: ArrayLike, *, return_std: bool = False) -> Any:
-        """Fast callable ``p(s)`` for fixed task parameters.
+    def _make_profile(self, h: NDArray[np.float64]) -> ScalarInputGMR | InterpolatedProfile:
+        """At a known condition, that sub-model's profile; otherwise the weighted combination.
 
-        ``s`` must lie in ``[0, 1]``: NaN, inf, complex or values outside raise a
-        ``ValueError`` naming ``s`` (the contract of every sensory model, see
-        :mod:`asm._profile_base`).
-
-        Parameters
-        ----------
-        params : array-like of shape (n_params,)
-        return_std : bool, default=False
-            Return ``p.mean_std`` instead (a callable giving ``(mean, std)``).
-
-        Returns
-        -------
-        asm.gmr.ScalarInputGMR or InterpolatedProfile
-            At a known condition, that sub-model's profile; otherwise the weighted
-            combination. Both offer ``p(s)``, ``p.std``, ``p.cov``, ``p.mean_std``.
+        Both offer ``p(s)``, ``p.std``, ``p.cov`` and ``p.mean_std``.
         """
-        idx, w = self.interpolation_weights(params)
+        idx, w = self._weights(h)
         if idx.size == 1:
-            prof = self.models_[int(idx[0])].gmr_
-        else:
-            prof = InterpolatedProfile([self.models_[int(i)].gmr_ for i in idx], w)
-        return prof.mean_std if return_std else prof
+            return self.models_[int(idx[0])].gmr_
+        return InterpolatedProfile([self.models_[int(i)].gmr_ for i in idx], w)
 
-    def predict(
-        self, X: ArrayLike, return_std: bool = False
-    ) -> NDArray[np.float64] | tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Interpolated expected channels at the rows of ``X``.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_params + 1)
-            Task parameters, then progress ``s`` in ``[0, 1]``.
-        return_std : bool, default=False
-            Also return the interpolated standard deviation.
-
-        Returns
-        -------
-        y_mean : ndarray of shape (n_samples, n_channels) (or (n_samples,) if fit on 1-D y)
-        y_std : ndarray of the same shape, only when ``return_std`` is true.
-        """
-        check_is_fitted(self, "models_")
-        X_arr = _validate_predict(self, X, min_features=2)
-        n = X_arr.shape[0]
-        mean = np.zeros((n, self.n_outputs_))
-        var = np.zeros((n, self.n_outputs_))
-        for rows, idx, w in self._groups(X_arr):
-            s = X_arr[rows, -1]
-            for i, wi in zip(idx, w, strict=True):
-                g = self.models_[int(i)].gmr_
-                if return_std:
-                    m, sd = g.mean_std(s)
-                    var[rows] += wi * sd**2
-                else:
-                    m = g(s)
-                mean[rows] += wi * m
-        if return_std:
-            return self._shape(mean), self._shape(np.sqrt(var))
-        return self._shape(mean)
+    def _make_spread(self, h: NDArray[np.float64]) -> Any:
+        return self._make_profile(h).mean_std
 
     def predict_cov(self, X: ArrayLike) -> NDArray[np.float64]:
         """Interpolated conditional covariance ``(n_samples, n_channels, n_channels)``.
@@ -359,46 +298,41 @@ class InterpolatedGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
         ``sum_i w_i Cov_i[y | s]`` with the interpolation weights of each row's task
         parameters.
         """
-        check_is_fitted(self, "models_")
-        X_arr = _validate_predict(self, X, min_features=2)
+        X_arr = self._validate_query_table(X)
         out = np.zeros((X_arr.shape[0], self.n_outputs_, self.n_outputs_))
         for rows, idx, w in self._groups(X_arr):
             for i, wi in zip(idx, w, strict=True):
                 out[rows] += wi * self.models_[int(i)].gmr_.cov(X_arr[rows, -1])
         return out
 
-    _shape = HMMGMRRegressor._shape
-
     # ------------------------------------------------------------------ persistence
     def _get_state(self) -> tuple[dict[str, np.ndarray], dict]:
-        check_is_fitted(self, "models_")
-        arrays: dict[str, np.ndarray] = {"conditions": self.conditions_}
+        arrays, meta = self._base_state()
+        arrays["conditions"] = self.conditions_
         sub_meta = []
         for i, m in enumerate(self.models_):
-            a, meta = m._get_state()
+            a, m_meta = m._get_state()
             arrays.update(nest_state(f"model{i}", a))
-            sub_meta.append(meta)
-        meta = {
-            "params": _json_params(self.get_params()),
-            "n_features_in": int(self.n_features_in_),
-            "n_outputs": int(self.n_outputs_),
-            "y_1d": bool(getattr(self, "_y_1d", False)),
-            "models": sub_meta,
-        }
+            sub_meta.append(m_meta)
+        meta["models"] = sub_meta
         return arrays, meta
 
     @classmethod
     def _from_state(cls, arrays: dict[str, np.ndarray], meta: dict) -> InterpolatedGMRRegressor:
-        with _malformed_metadata(cls):
-            est = cls(**meta["params"])
-            est._check_params()
-            sub_meta = meta["models"]
+        """Rebuild a fitted model and its sub-models (files of the earlier format too)."""
+        sub_meta = meta.get("models") if isinstance(meta, dict) else None
         if not isinstance(sub_meta, list):
             raise ValueError("path: field 'models' must be a list (one entry per condition)")
-        n_features_in = require_int(meta, "n_features_in", low=2)
-        n_outputs = require_int(meta, "n_outputs", low=1)
-        if not isinstance(meta.get("y_1d", False), bool):
-            raise ValueError("path: field 'y_1d' must be true or false")
+        models = [
+            HMMGMRRegressor._from_state(unnest_state(f"model{i}", arrays), m)
+            for i, m in enumerate(sub_meta)
+        ]
+        # the earlier format stored no count of recordings: the sub-models' sum
+        est = cls._base_from_state(
+            meta, defaults={"n_recordings_": sum(m.n_recordings_ for m in models)}
+        )
+        est._check_hyper()
+        n_features_in = est.n_features_in_
         conditions = require_bounded(arrays, "conditions", ndim=2)
         if conditions.shape[0] != len(sub_meta) or conditions.shape[0] < 2:
             raise ValueError("path: InterpolatedGMRRegressor needs one model per condition")
@@ -410,11 +344,7 @@ class InterpolatedGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
                 "path: array 'conditions' must hold distinct rows in sorted order, as fit "
                 "stores them"
             )
-        models = [
-            HMMGMRRegressor._from_state(unnest_state(f"model{i}", arrays), m)
-            for i, m in enumerate(sub_meta)
-        ]
-        if any(m.n_outputs_ != n_outputs for m in models):
+        if any(m.n_outputs_ != est.n_outputs_ for m in models):
             raise ValueError("path: InterpolatedGMRRegressor sub-models disagree on channels")
         if any(m.n_features_in_ != n_features_in for m in models):
             raise ValueError(
@@ -422,7 +352,4 @@ class InterpolatedGMRRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
                 f"{n_features_in}"
             )
         est._set_conditions(models, conditions)
-        est.n_features_in_ = n_features_in
-        est.n_outputs_ = n_outputs
-        est._y_1d = bool(meta.get("y_1d", False))
         return est

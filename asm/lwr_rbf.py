@@ -48,6 +48,7 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.utils.validation import check_is_fitted
 
 from asm._checks import WEIGHT_MAX, check_radius
+from asm._lwr_spread import MeanStd, noise_variance_weights, spread_terms
 from asm._profile_base import (
     ProfileFn,
     ProfileRegressorBase,
@@ -142,15 +143,28 @@ class LWRRBFRegressor(ProfileRegressorBase):
         RBF weights ``v_i`` of each recording (eq. 11).
     encoding_rmse_ : ndarray of shape (n_recordings, n_channels)
         RMS error of each recording's RBF encoding (units of ``y``).
+    noise_var_weights_ : ndarray of shape (n_recordings, n_basis, n_channels)
+        RBF weights of each recording's within-recording residual variance over progress
+        (units of ``y`` squared; see :mod:`asm._lwr_spread`).
     bandwidth_ : ndarray of shape (n_params,)
         Kernel radius used per parameter (``inf``: the parameter had a single value).
-    centres_, widths_ : ndarray of shape (n_basis,)
-        Phase RBF centres and widths.
-    n_features_in_, n_params_, n_channels_, n_recordings_ : int
+    centers_, widths_ : ndarray of shape (n_basis,)
+        Phase RBF centers and widths.
+    n_features_in_, n_params_, n_outputs_, n_recordings_ : int
+        Columns of ``X``, task parameters, channels and recordings seen in fit.
+    feature_names_in_ : ndarray of str
+        Column names of ``X`` (when it had them).
 
     Notes
     -----
     ``profile(params)(s)`` and ``predict`` accept progress ``s`` in ``[0, 1]`` only.
+
+    ``predict(X, return_std=True)`` and ``profile(params, return_std=True)`` give the
+    standard deviation of a new recording's sample about the prediction, per channel and
+    per progress value: the weighted residual variance of the local fit (the recordings'
+    samples about their own encodings, and their encodings about the local model, with the
+    kernel weights of eq. 13; :mod:`asm._lwr_spread`). ``profile(params)`` itself stays the
+    plain mean (no ``std`` attribute).
 
     Warnings (:class:`RBFEncodingWarning`) are given when a recording has fewer samples than
     basis functions or leaves part of the progress range uncovered (the message names the
@@ -253,6 +267,7 @@ class LWRRBFRegressor(ProfileRegressorBase):
         n_rec, N, C = len(bounds), int(self.n_basis), ya.shape[1]
         supports, rmse = np.empty((n_rec, self.n_params_)), np.empty((n_rec, C))
         weights = np.empty((n_rec, N, C))
+        noise = np.empty((n_rec, N, C))
         gram = np.empty((n_rec, N, N)) if self.solver == "profile" else None
         rhs = np.empty((n_rec, N, C)) if self.solver == "profile" else None
         alpha = float(self.alpha_x)
@@ -270,6 +285,10 @@ class LWRRBFRegressor(ProfileRegressorBase):
                 rank = n_det
             if min(rank, n_det) < N:
                 warn_uncovered(i, (a, b), supports[i], s, min(rank, n_det), N, self.gap_ridge)
+            gaps = n_det < N and self.gap_ridge > 0
+            noise[i] = noise_variance_weights(
+                Phi, ya[a:b], weights[i], rank, L if gaps else None, float(self.gap_ridge)
+            )
             if gram is not None:
                 gram[i] = Phi.T @ Phi
                 if n_det < N and self.gap_ridge > 0:
@@ -284,7 +303,8 @@ class LWRRBFRegressor(ProfileRegressorBase):
             )
         self.bandwidth_ = check_radius(resolve_bandwidth(self.bandwidth, supports))
         self.supports_, self.weights_, self.encoding_rmse_ = supports, weights, rmse
-        self.centres_, self.widths_ = centres, widths
+        self.centers_, self.widths_ = centres, widths
+        self.noise_var_weights_ = noise
         if gram is not None:
             self.gram_ = gram
             self.rhs_ = rhs
@@ -304,7 +324,7 @@ class LWRRBFRegressor(ProfileRegressorBase):
             The generalized RBF weights are ``sum_i l_i weights_[i]``.
         """
         check_is_fitted(self)
-        h = self._check_params(params)
+        h = self._check_query(params)
         return lwr_weights(
             h, self.supports_, self.bandwidth_, degree=self.degree, out_of_range=self.out_of_range
         )
@@ -328,7 +348,7 @@ class LWRRBFRegressor(ProfileRegressorBase):
             with ``out_of_range="raise"``.
         """
         self._require_fitted()
-        return self._generalize(self._check_params(params))
+        return self._generalize(self._check_query(params))
 
     def _generalize(self, h: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.solver == "profile":
@@ -390,7 +410,21 @@ class LWRRBFRegressor(ProfileRegressorBase):
         return sol[0] - np.einsum("j,jnc->nc", dbar, sol[1:])
 
     def _make_profile(self, h: NDArray[np.float64]) -> ProfileFn:
-        return rbf_profile(self._generalize(h), self.centres_, self.widths_, float(self.alpha_x))
+        return rbf_profile(self._generalize(h), self.centers_, self.widths_, float(self.alpha_x))
+
+    def _make_spread(self, h: NDArray[np.float64]) -> MeanStd:
+        if not hasattr(self, "noise_var_weights_"):
+            raise ValueError(
+                "return_std: this LWRRBFRegressor was loaded from a file saved before the "
+                "spread was stored (2026-12-25); fit it again to get return_std=True"
+            )
+        active, w, G, c = spread_terms(
+            h, self.supports_, self.bandwidth_, self.weights_, int(self.degree), self.out_of_range
+        )
+        basis = (self.centers_, self.widths_, float(self.alpha_x))
+        return MeanStd(
+            self._make_profile(h), self.noise_var_weights_[active], G * np.sqrt(c), w, basis
+        )
 
     # ------------------------------------------------------------------ persistence
     def _get_state(self) -> tuple[dict[str, np.ndarray], dict]:
@@ -398,6 +432,7 @@ class LWRRBFRegressor(ProfileRegressorBase):
         arrays["supports_"] = self.supports_
         arrays["weights_"] = self.weights_
         arrays["encoding_rmse_"] = self.encoding_rmse_
+        arrays["noise_var_weights_"] = self.noise_var_weights_
         arrays["bandwidth_finite"] = np.where(np.isinf(self.bandwidth_), 1.0, self.bandwidth_)
         arrays["bandwidth_isinf"] = np.isinf(self.bandwidth_)
         if self.solver == "profile":
@@ -417,7 +452,7 @@ class LWRRBFRegressor(ProfileRegressorBase):
         """
         est = cls._base_from_state(meta)
         est._check_hyper()
-        n_rec, p, C, N = est.n_recordings_, est.n_params_, est.n_channels_, int(est.n_basis)
+        n_rec, p, C, N = est.n_recordings_, est.n_params_, est.n_outputs_, int(est.n_basis)
         est.supports_ = require_shape(arrays, "supports_", (n_rec, p))
         w = require_array(arrays, "weights_", ndim=3)
         if w.shape[1] != N:
@@ -439,10 +474,14 @@ class LWRRBFRegressor(ProfileRegressorBase):
                 "path: array 'bandwidth_finite' is not the kernel radius fit computes from "
                 "'supports_' and the bandwidth hyper-parameter"
             )
+        if "noise_var_weights_" in arrays:  # absent from files saved before 2026-12-25
+            est.noise_var_weights_ = require_shape(
+                arrays, "noise_var_weights_", (n_rec, N, C), bound=WEIGHT_MAX
+            )
         if est.solver == "profile":
             est.gram_ = require_shape(arrays, "gram_", (n_rec, N, N), bound=WEIGHT_MAX)
             est.rhs_ = require_shape(arrays, "rhs_", (n_rec, N, C), bound=WEIGHT_MAX)
-        est.centres_, est.widths_ = phase_rbf_basis(N, float(est.alpha_x), float(est.overlap))
+        est.centers_, est.widths_ = phase_rbf_basis(N, float(est.alpha_x), float(est.overlap))
         check_profile_output(est)
         return est
 

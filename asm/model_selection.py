@@ -31,7 +31,11 @@ Split by *condition* instead:
   several recordings at one condition (holds out recordings, not conditions: a repeated
   condition stays in training, so this measures repeatability rather than generalization).
 
-:func:`split_cuts_recordings` checks any splitter against a table. :func:`held_out_rmse`
+:func:`split_cuts_recordings` checks any splitter against a table. A splitter that cuts
+recordings anyway is noticed by the model itself: every sensory model's ``fit`` warns with a
+:class:`RecordingSplitWarning` when its training table's recordings have rows missing inside
+them or at their ends (:func:`cut_recordings`), so ``cross_val_score(model, X, y, cv=5)``
+does not run silently. :func:`held_out_rmse`
 scores a model per held-out condition (offline: predicted against recorded wrench), over all
 channels; that one number mixes newtons and newton-metres. :func:`held_out_scores` and
 :func:`wrench_rmse` report the force (N) and torque (N·m) RMSE separately, per channel on
@@ -80,8 +84,10 @@ from asm._splitters import (
     PAPER_LIBRARY_DEPTHS,
     HeldOutConditions,
     LeaveOneConditionOut,
-    _real_values,
+    RecordingSplitWarning,
     condition_groups,
+    cut_recordings,
+    real_values,
     recording_groups,
     split_cuts_recordings,
 )
@@ -95,7 +101,9 @@ __all__ = [
     "ExecutionScorer",
     "HeldOutConditions",
     "LeaveOneConditionOut",
+    "RecordingSplitWarning",
     "condition_groups",
+    "cut_recordings",
     "held_out_conditions",
     "held_out_rmse",
     "held_out_scores",
@@ -147,7 +155,7 @@ def plot_held_out(
     import matplotlib.pyplot as plt
 
     Xa, ya = check_table(X, y)
-    g = condition_groups(Xa) if groups is None else _real_values(groups, "groups", len(Xa))
+    g = condition_groups(Xa) if groups is None else real_values(groups, "groups", len(Xa))
     cv = LeaveOneGroupOut() if cv is None else cv
     if isinstance(cv, str | bytes) or not callable(getattr(cv, "split", None)):
         raise TypeError(f"cv: expected a scikit-learn splitter (with split) or None, got {cv!r}")

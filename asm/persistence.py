@@ -87,6 +87,8 @@ from asm._archive_limits import (
 from asm._file_checks import FileFormatError, check_path, damaged, file_name
 from asm._loaded_state import (
     MAX_COUNT,
+    estimator_from_meta,
+    json_params,
     nest_state,
     require_array,
     require_bounded,
@@ -103,7 +105,9 @@ __all__ = [
     "SCHEMA_VERSION",
     "FileFormatError",
     "check_path",
+    "estimator_from_meta",
     "file_name",
+    "json_params",
     "load",
     "nest_state",
     "parse_json",
@@ -111,6 +115,7 @@ __all__ = [
     "require_bounded",
     "require_int",
     "require_nondecreasing",
+    "resolve_class",
     "save",
     "unnest_state",
 ]
@@ -201,7 +206,7 @@ def _check_loads_back(obj: Any, target: str, data: bytes, max_bytes: int) -> Non
     """Load the archive ``data`` from memory as :func:`load` would; raise if it refuses."""
     try:
         arrays, doc = _decode(target, data, max_bytes)
-        cls = _resolve_class(doc.get("module"), doc.get("class"))
+        cls = resolve_class(doc.get("module"), doc.get("class"))
         cls._from_state(arrays, doc["state"])
     except (ValueError, TypeError, KeyError, IndexError, OverflowError, AttributeError) as exc:
         detail = str(exc)
@@ -244,7 +249,7 @@ def load(path: str | os.PathLike, *, max_bytes: int = MAX_ARCHIVE_BYTES) -> Any:
     """
     arrays, doc = read_archive(path, max_bytes=max_bytes)
     try:
-        cls = _resolve_class(doc.get("module"), doc.get("class"))
+        cls = resolve_class(doc.get("module"), doc.get("class"))
         return cls._from_state(arrays, doc["state"])
     except FileFormatError:
         raise
@@ -386,7 +391,13 @@ def _check_document(path: str | os.PathLike, doc: Any) -> None:
     doc.setdefault("state", {})
 
 
-def _resolve_class(module: Any, qualname: Any) -> type:
+def resolve_class(module: Any, qualname: Any) -> type:
+    """Return the :mod:`asm` class a saved document names, or raise ``ValueError``.
+
+    Only classes of :mod:`asm` with a ``_from_state`` are resolved (a nested object's state,
+    e.g. the template DMP of a :class:`~asm.generalization.MovementGeneralizer`, names its
+    class the same way).
+    """
     if not isinstance(module, str) or not isinstance(qualname, str):
         raise ValueError("path: metadata lacks the object's module and class")
     if module != "asm" and not module.startswith("asm."):
@@ -398,3 +409,7 @@ def _resolve_class(module: Any, qualname: Any) -> type:
     if not hasattr(cls, "_from_state"):
         raise ValueError(f"path: class {module}.{qualname} cannot be loaded (no _from_state)")
     return cls
+
+
+#: The former private name, still imported by :mod:`asm.skill`.
+_resolve_class = resolve_class

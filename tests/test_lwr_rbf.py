@@ -56,8 +56,8 @@ def library(f, depths, n=300, jitter=0):
 def encoded_truth(model, f, h, s):
     """The RBF encoding (eq. 11) of the true profile at depth h, evaluated at s."""
     s_fit = np.linspace(0, 1, 300)
-    V, _, _ = encode_profile(s_fit, f(h, s_fit), model.centres_, model.widths_, ALPHA)
-    return phase_rbf_design(s, model.centres_, model.widths_, ALPHA) @ V
+    V, _, _ = encode_profile(s_fit, f(h, s_fit), model.centers_, model.widths_, ALPHA)
+    return phase_rbf_design(s, model.centers_, model.widths_, ALPHA) @ V
 
 
 # ----------------------------------------------------------------------------- kernel
@@ -202,7 +202,7 @@ def test_profile_solver_is_eq12_literally():
     K = tricube(np.abs(model.supports_[:, 0] - h) / 0.05)
     rows, rhs = [], []
     for k, (a, b) in zip(K, _bounds(X), strict=True):
-        Phi = phase_rbf_design(X[a:b, 1], model.centres_, model.widths_, ALPHA)
+        Phi = phase_rbf_design(X[a:b, 1], model.centers_, model.widths_, ALPHA)
         rows.append(np.sqrt(k) * Phi)
         rhs.append(np.sqrt(k) * y[a:b])
     v = np.linalg.lstsq(np.vstack(rows), np.vstack(rhs), rcond=None)[0]
@@ -236,10 +236,10 @@ def test_two_task_parameters_with_per_parameter_bandwidth():
     model = LWRRBFRegressor(n_basis=25, bandwidth=[0.06, 0.3]).fit(X, y)
     s = np.linspace(0, 1, 150)
     for q in ([0.06, 0.1], [0.1, -0.1], [0.07, 0.05]):
-        V, _, _ = encode_profile(s, f(q, s), model.centres_, model.widths_, ALPHA)
+        V, _, _ = encode_profile(s, f(q, s), model.centers_, model.widths_, ALPHA)
         np.testing.assert_allclose(
             model.profile(q)(s),
-            phase_rbf_design(s, model.centres_, model.widths_, ALPHA) @ V,
+            phase_rbf_design(s, model.centers_, model.widths_, ALPHA) @ V,
             atol=1e-8,
         )
     with pytest.raises(ValueError, match="bandwidth"):
