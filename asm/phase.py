@@ -30,12 +30,26 @@ from numpy.typing import ArrayLike, NDArray
 from asm._checks import check_scalar
 from asm.quaternion import _is_complex
 
-__all__ = ["ALPHA_S_MAX", "ALPHA_X_MAX", "TAU_MAX", "TAU_MIN", "CanonicalSystem", "check_tau"]
+__all__ = [
+    "ALPHA_S_DEFAULT",
+    "ALPHA_S_MAX",
+    "ALPHA_X_MAX",
+    "TAU_MAX",
+    "TAU_MIN",
+    "CanonicalSystem",
+    "check_tau",
+]
 
 #: Largest accepted decay constant ``alpha_x`` (``x(tau) = exp(-100)``).
 ALPHA_X_MAX = 100.0
 #: Largest accepted phase-stopping gain ``alpha_s`` (1 / unit(e)^2).
 ALPHA_S_MAX = 1e12
+#: The phase-stopping gain ``alpha_s`` of the executions (the insertion experiments, the
+#: closed-loop scorer, the demonstration, ``sim.insertion.execution.execute``), in 1/N^2:
+#: with the force error ``e`` in N the phase rate is divided by ``1 + 0.03 ||e||^2`` (a 10 N
+#: disagreement slows it four times). The canonical system and the DMPs themselves default to
+#: 0 (no phase stopping unless asked for).
+ALPHA_S_DEFAULT = 0.03
 #: Accepted range of a duration ``tau`` (s).
 TAU_MIN, TAU_MAX = 1e-6, 1e6
 

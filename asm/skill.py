@@ -352,8 +352,7 @@ def wrench_std(model: Any, params: ArrayLike = (), library: Any = None, n_grid: 
     progress values and interpolated (:class:`GridStd`).
     """
     h = _task_params(params)
-    n_params = getattr(model, "n_features_in_", 1) - 1
-    prof = model.profile(h if n_params else None)
+    prof = model.profile(h if model.n_params_ else None)
     if hasattr(prof, "std"):
         return prof.std
     if library is None:

@@ -230,6 +230,7 @@ def _execute_generalized(
     from asm.baselines import NearestDemoRegressor
     from asm.generalization import MovementGeneralizer
     from asm.lwr_rbf import LWRRBFRegressor
+    from asm.phase import ALPHA_S_DEFAULT
     from asm.skill import Skill
     from sim.insertion.env import InsertionEnv
     from sim.insertion.execution import execute
@@ -247,7 +248,7 @@ def _execute_generalized(
         env = InsertionEnv("lwr4", "round", depth=query_depth, seed=seed)
         skill = Skill(movement, model, [query_depth])
         scheme = CartesianAdmittance(adapter=default_adapter("lwr4"))
-        results[name] = execute(env, skill, scheme=scheme, alpha_s=0.005)
+        results[name] = execute(env, skill, scheme=scheme, alpha_s=ALPHA_S_DEFAULT)
         envs[name] = env
     return fitted, results, envs
 

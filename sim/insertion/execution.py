@@ -37,6 +37,7 @@ from asm._checks import check_scalar
 from asm.admittance import AdmittanceAdapter
 from asm.coupling import ForceCoupling
 from asm.ilc import IterativeOffsetLearner
+from asm.phase import ALPHA_S_DEFAULT
 from sim.faults import SafetyStop, SimulationFault
 from sim.insertion.schemes import (
     DEFAULT_JOINT_K1,
@@ -431,7 +432,7 @@ def execute(
     *,
     scheme: str | ExecutionScheme = "cartesian_admittance",
     phase_stopping: bool = True,
-    alpha_s: float = 0.01,
+    alpha_s: float = ALPHA_S_DEFAULT,
     torque_weight: float = 10.0,
     adapter: AdmittanceAdapter | None = None,
     feedforward: IterativeOffsetLearner | None = None,
@@ -458,7 +459,7 @@ def execute(
         arguments below) or a scheme object with its own parameters (those four stay None).
     phase_stopping : bool, default=True
         Slow the phase by ``1 + alpha_s ||e||^2`` where the forces disagree.
-    alpha_s : float, default=0.01
+    alpha_s : float, default=asm.phase.ALPHA_S_DEFAULT (0.03 1/N^2)
         Phase-stopping gain (1/N²): an error of 10 N halves the phase rate.
     torque_weight : float, default=10.0
         Weight of the torque error in the phase-stopping error (N per N·m).

@@ -107,6 +107,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from asm.phase import ALPHA_S_DEFAULT
 from sim.insertion.methods import METHODS, NEAREST_TIES, make_method_model
 from sim.insertion.runs import (
     LATERAL_INTEGRAL_GAIN,
@@ -153,7 +154,7 @@ class ExperimentConfig:
     eval_depths: tuple = EVAL_DEPTHS
     methods: tuple = ("lwr", "nearest")
     schemes: tuple = ("cartesian_admittance",)
-    alpha_s: float = 0.03
+    alpha_s: float = ALPHA_S_DEFAULT
     ilc_depth: float = FIG_DEPTH
     ilc_repetitions: int = 4
     ilc_gain: float = 0.5
@@ -222,7 +223,7 @@ def run_insertion_experiment(
     out: str | Path | None = None,
     quick: bool = False,
     quiet: bool = False,
-    alpha_s: float = 0.03,
+    alpha_s: float = ALPHA_S_DEFAULT,
     ilc_repetitions: int = 4,
     ilc_depth: float = FIG_DEPTH,
     figures: bool = True,

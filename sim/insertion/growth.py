@@ -54,6 +54,8 @@ from typing import Any
 
 import numpy as np
 
+from asm.phase import ALPHA_S_DEFAULT
+
 __all__ = [
     "CURVE_FIELDS",
     "GUARD_RMSE_N",
@@ -130,7 +132,7 @@ def _execute(robot: str, peg: str, skill: Any, depth: float, seed: int, record: 
     sk = Skill(skill.movement, skill.sensory_model, [depth])
     env = make_env(robot, peg, depth, seed)
     scheme = CartesianAdmittance(adapter=default_adapter(robot))
-    return execute(env, sk, scheme=scheme, alpha_s=0.03, record=record)
+    return execute(env, sk, scheme=scheme, alpha_s=ALPHA_S_DEFAULT, record=record)
 
 
 def _evaluate(robot, peg, skill, test_depths, heldout, seed) -> dict[str, Any]:

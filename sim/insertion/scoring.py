@@ -56,6 +56,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from asm.model_selection import ExecutionScorer, held_out_conditions
+from asm.phase import ALPHA_S_DEFAULT
 from sim.insertion._scoring_report import figure, rank
 from sim.insertion.experiment import EVAL_DEPTHS, LIBRARY_DEPTHS, ExperimentConfig
 from sim.insertion.schemes import SCHEMES
@@ -155,7 +156,7 @@ class InsertionScorer(ExecutionScorer):
         library: Any = None,
         seed: int = 0,
         library_depths: Sequence[float] = LIBRARY_DEPTHS,
-        alpha_s: float = 0.03,
+        alpha_s: float = ALPHA_S_DEFAULT,
         n_jobs: int = 1,
     ) -> None:
         if scheme not in SCHEMES:

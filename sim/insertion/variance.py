@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from asm.admittance import AdmittanceAdapter
+from asm.phase import ALPHA_S_DEFAULT
 from sim.insertion.schemes import CartesianAdmittance
 
 __all__ = [
@@ -117,7 +118,7 @@ def variant_run(
     model: Any,
     library: Any,
     seed: int,
-    alpha_s: float = 0.03,
+    alpha_s: float = ALPHA_S_DEFAULT,
 ) -> dict[str, Any]:
     """Execute the skill at one depth with one variant; return its row.
 

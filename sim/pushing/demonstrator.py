@@ -332,8 +332,7 @@ class PushingSkill:
 
     def profile(self) -> Callable[[float], NDArray[np.float64]]:
         """``F_des(s)`` of the fitted model (task parameter: the final wrist angle if used)."""
-        n_params = getattr(self.model, "n_features_in_", 1) - 1
-        return self.model.profile([self.final_wrist_angle] if n_params else None)
+        return self.model.profile([self.final_wrist_angle] if self.model.n_params_ else None)
 
 
 def compensate(

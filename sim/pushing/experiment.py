@@ -201,8 +201,7 @@ def calibrated_gain(
 
 
 def _profile_fn(model: Any, params: Any):
-    n_params = getattr(model, "n_features_in_", 1) - 1
-    return model.profile(params if n_params else None)
+    return model.profile(params if model.n_params_ else None)
 
 
 def with_physics(env_kwargs: dict[str, Any] | None, physics: Any) -> dict[str, Any]:
