@@ -105,8 +105,8 @@ def save_seed_figure(fig: Any, title: str, summary: list[dict[str, Any]], path: 
     ----------
     fig : matplotlib.figure.Figure
     title : str
-        Its title; ``{n}`` stands for the number of seeds (``summary[0]["n_seeds"]``, 0 for
-        an empty summary).
+        Its title; ``{seeds}`` stands for the number of seeds with its noun ("1 seed",
+        "5 seeds"; ``summary[0]["n_seeds"]``, 0 for an empty summary), ``{n}`` for the number.
     summary : list of dict
         The rows the figure draws.
     path : path or None
@@ -116,7 +116,8 @@ def save_seed_figure(fig: Any, title: str, summary: list[dict[str, Any]], path: 
     matplotlib.figure.Figure
         ``fig``.
     """
-    fig.suptitle(title.format(n=summary[0]["n_seeds"] if summary else 0))
+    n = int(summary[0]["n_seeds"]) if summary else 0
+    fig.suptitle(title.format(n=n, seeds=f"{n} seed" + ("" if n == 1 else "s")))
     if path is not None:
         from asm.atomic import save_figure
 
@@ -192,9 +193,11 @@ def plot_variance(summary: list[dict[str, Any]], path: Path | None = None) -> An
         hi = np.array([r[f"{metric}_hi"] for r in sel])
         ax.bar(x, m, yerr=np.vstack([m - lo, hi - m]), capsize=4, color="C0", alpha=0.8)
         ax.set_xticks(x, [r["variant"] for r in sel], rotation=30)
+        ax.set_xlabel("gains")
+        ax.set_ylabel(title.split(": ", 1)[1])
         ax.set_title(title, fontsize=9)
         ax.grid(axis="y", alpha=0.3)
-    title = "constant vs variance-aware gains, mean and 95 % interval over {n} seeds"
+    title = "constant vs variance-aware gains, mean and 95 % interval over {seeds}"
     return save_seed_figure(fig, title, summary, path)
 
 

@@ -260,14 +260,21 @@ def summarize_growth(curve: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def plot_growth(summary: list[dict[str, Any]], path: Path | None = None) -> Any:
-    """Learning curve: held-out prediction RMSE and execution RMSE against the step."""
+    """Learning curve: held-out prediction RMSE and execution RMSE against the step.
+
+    One point per step (the mean over seeds), its 95 % interval shaded when there are two
+    seeds or more; the steps are whole numbers. Returns the figure (written to ``path``
+    when given).
+    """
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
     from sim.variance_study import save_seed_figure
 
     fig = Figure(figsize=(9.6, 3.4), layout="constrained")
     axes = fig.subplots(1, 3)
     x = np.array([r["step"] for r in summary])
+    spread = bool(summary) and int(summary[0]["n_seeds"]) > 1
     for ax, m, title in zip(
         axes,
         ("prediction_rmse_N", "force_rmse_N", "relative_duration"),
@@ -275,15 +282,21 @@ def plot_growth(summary: list[dict[str, Any]], path: Path | None = None) -> Any:
         strict=True,
     ):
         mean = np.array([r[f"{m}_mean"] for r in summary])
-        lo = np.array([r[f"{m}_lo"] for r in summary])
-        hi = np.array([r[f"{m}_hi"] for r in summary])
-        ax.plot(x, mean, "o-", color="C0")
-        ax.fill_between(x, lo, hi, color="C0", alpha=0.2, label="95 % interval")
+        ax.plot(x, mean, "o-", color="C0", label="mean over seeds" if spread else "one seed")
+        if spread:
+            lo = np.array([r[f"{m}_lo"] for r in summary])
+            hi = np.array([r[f"{m}_hi"] for r in summary])
+            ax.fill_between(x, lo, hi, color="C0", alpha=0.2, label="95 % interval")
+        lo_y, hi_y = ax.get_ylim()
+        mid, half = (lo_y + hi_y) / 2, max((hi_y - lo_y) / 2, 0.02 * abs(np.nanmean(mean)))
+        ax.set_ylim(mid - half, mid + half)  # a change of a few per mille stays small
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.ticklabel_format(axis="y", useOffset=False)
         ax.set_xlabel("executions offered (step)")
-        ax.set_title(title, fontsize=9)
+        ax.set_ylabel(title)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
-    title = "library growing with its executions, LWR-4 round peg, {n} seeds"
+    title = "library growing with its executions, LWR-4 round peg, {seeds}"
     return save_seed_figure(fig, title, summary, path)
 
 
