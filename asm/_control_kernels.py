@@ -29,7 +29,13 @@ experiment gave bit-identical results on both paths, and so did fixed joint-spac
 scenarios (with and without coupling, phase stopping, slow-downs, offsets) for
 :func:`joint_step` against the NumPy step it replaced (commit f39483f).
 
-numba's on-disk cache (``cache=True``, in ``asm/__pycache__``) is keyed on this file only
+numba's on-disk cache (``cache=True``) is kept out of the package folders
+(:func:`numba_cache_dir`): in ``NUMBA_CACHE_DIR`` when it is set, else in the user's cache
+folder (``$XDG_CACHE_HOME/asm/numba``, by default ``~/.cache/asm/numba``). A cache file in
+``site-packages/asm/__pycache__`` would survive ``pip uninstall`` and leave an ``asm``
+folder without ``__init__.py`` that a later editable install cannot import past
+(``ImportError: cannot import name '__version__' from 'asm' (unknown location)``, issue 23).
+The cache is keyed on this file only
 (numba does not track a kernel's dependencies in other files), so :func:`_load` keeps a
 stamp of :mod:`asm.quaternion`'s source beside it and drops this module's cached kernels
 when the helpers they compiled in have changed.
@@ -39,9 +45,10 @@ that first use is safe when they do: the stamp is checked, the stale kernels dro
 the new stamp written under an exclusive lock (``_control_kernels.lock``, ``fcntl.flock``
 on POSIX) and the stamp written whole (:func:`asm.atomic.write_text`), while numba writes
 its own cache files through temporary files and :func:`os.replace` and tolerates a data
-file that vanished. The stamp lives wherever numba caches this module: ``asm/__pycache__``,
-the folder under ``NUMBA_CACHE_DIR``, or numba's user-wide cache when the package folder
-is read-only. Where nothing is writable the kernels are compiled in memory only
+file that vanished. The stamp lives wherever numba caches this module: the folder of
+:func:`numba_cache_dir`, or, when that cannot be written, numba's own choice (the package's
+``__pycache__`` or numba's user-wide cache). Where nothing is writable the kernels are
+compiled in memory only
 (``cache=False``), and a cache folder that cannot be written keeps what it holds.
 
 References
@@ -66,8 +73,10 @@ __all__ = [
     "admittance_command",
     "admittance_step",
     "apply_offsets",
+    "cache_dir",
     "dmp_step",
     "joint_step",
+    "numba_cache_dir",
     "rbf_profile_at",
 ]
 
@@ -411,6 +420,43 @@ def _cache_dir_of(dispatcher) -> str | None:
     return getattr(getattr(dispatcher, "_cache", None), "_cache_path", None)
 
 
+def cache_dir() -> str:
+    """Return the folder asm's numba kernels are cached in (outside the package folders).
+
+    Returns
+    -------
+    str
+        ``NUMBA_CACHE_DIR`` when it is set (numba's own setting), else
+        ``$XDG_CACHE_HOME/asm/numba`` (``~/.cache/asm/numba`` without ``XDG_CACHE_HOME``).
+    """
+    given = os.environ.get("NUMBA_CACHE_DIR", "")
+    if given:
+        return given
+    base = os.environ.get("XDG_CACHE_HOME", "") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "asm", "numba")
+
+
+@contextlib.contextmanager
+def numba_cache_dir():
+    """Create ``cache=True`` dispatchers inside this block to cache them in :func:`cache_dir`.
+
+    numba picks a dispatcher's cache folder when the dispatcher is created; inside the
+    block its ``config.CACHE_DIR`` is :func:`cache_dir` (numba's user-provided locator,
+    with a subfolder per source folder), and it is restored after, so numba functions of
+    other packages keep numba's defaults. A folder that cannot be created or written
+    leaves numba's own choice.
+    """
+    from numba.core import config
+
+    before = config.CACHE_DIR
+    if not before:
+        config.CACHE_DIR = cache_dir()
+    try:
+        yield
+    finally:
+        config.CACHE_DIR = before
+
+
 def _load() -> None:
     """Bind every kernel name to its compiled dispatcher (or its Python function)."""
     global _loaded
@@ -420,18 +466,19 @@ def _load() -> None:
     if AVAILABLE:
         from numba import njit
 
-        jit = njit(cache=True, nogil=True)
-        try:  # a dispatcher is not compiled until called: this only finds numba's cache folder
-            where = _cache_dir_of(jit(_dmp_step))
-        except RuntimeError:  # no writable cache folder anywhere: compile in memory only
-            jit = njit(cache=False, nogil=True)
-        else:
-            _drop_stale_cache(where)
-        # helpers first: numba resolves the globals of a kernel when it first compiles it
-        for name in _HELPERS:
-            g[name] = jit(g[name])
-        for name, fn in _SOURCES.items():
-            g["_" + name] = g[name] = jit(fn)
+        with numba_cache_dir():
+            jit = njit(cache=True, nogil=True)
+            try:  # a dispatcher is not compiled until called: this only finds its cache folder
+                where = _cache_dir_of(jit(_dmp_step))
+            except RuntimeError:  # no writable cache folder anywhere: compile in memory only
+                jit = njit(cache=False, nogil=True)
+            else:
+                _drop_stale_cache(where)
+            # helpers first: numba resolves the globals of a kernel when it first compiles it
+            for name in _HELPERS:
+                g[name] = jit(g[name])
+            for name, fn in _SOURCES.items():
+                g["_" + name] = g[name] = jit(fn)
     else:
         for name, fn in _SOURCES.items():
             g[name] = fn

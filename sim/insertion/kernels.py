@@ -511,16 +511,19 @@ def _substep_screen(warn, warn_ref, qvel, qpos, ft, filt, tcp, kc):  # pragma: n
 
 
 if AVAILABLE:
-    _jit = njit(cache=True, nogil=True)
-    mat2quat = _jit(_mat2quat)
-    _mat2quat = mat2quat  # the compiled kernels call the compiled helpers
-    _pose_error = _jit(_pose_error)
-    _dls_step = _jit(_dls_step)
-    _cull = _jit(_cull)
-    _tool_wrench = _jit(_tool_wrench)
-    _guard_flags = _jit(_guard_flags)
-    pre_step = _jit(_pre_step)
-    post_step = _jit(_post_step)
-    substep_screen = _jit(_substep_screen)
+    from asm._control_kernels import numba_cache_dir
+
+    with numba_cache_dir():  # cached outside the package folders: pip uninstall leaves none
+        _jit = njit(cache=True, nogil=True)
+        mat2quat = _jit(_mat2quat)
+        _mat2quat = mat2quat  # the compiled kernels call the compiled helpers
+        _pose_error = _jit(_pose_error)
+        _dls_step = _jit(_dls_step)
+        _cull = _jit(_cull)
+        _tool_wrench = _jit(_tool_wrench)
+        _guard_flags = _jit(_guard_flags)
+        pre_step = _jit(_pre_step)
+        post_step = _jit(_post_step)
+        substep_screen = _jit(_substep_screen)
 else:  # pragma: no cover - without numba
     mat2quat = pre_step = post_step = substep_screen = None
