@@ -432,7 +432,8 @@ class LWRRBFRegressor(ProfileRegressorBase):
         arrays["supports_"] = self.supports_
         arrays["weights_"] = self.weights_
         arrays["encoding_rmse_"] = self.encoding_rmse_
-        arrays["noise_var_weights_"] = self.noise_var_weights_
+        if hasattr(self, "noise_var_weights_"):  # absent when loaded from an earlier file
+            arrays["noise_var_weights_"] = self.noise_var_weights_
         arrays["bandwidth_finite"] = np.where(np.isinf(self.bandwidth_), 1.0, self.bandwidth_)
         arrays["bandwidth_isinf"] = np.isinf(self.bandwidth_)
         if self.solver == "profile":
