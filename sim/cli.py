@@ -34,7 +34,7 @@ from sim.cli_parsers import (
     recording_mode,
 )
 from sim.cli_reproduce import add_reproduce
-from sim.cli_run import Run, release_all, silenced_stdout
+from sim.cli_run import Run, mujoco_log_restored, release_all, silenced_stdout
 from sim.cli_sensitivity import add_sensitivity
 from sim.cli_stop import exit_code, stop_on_signals, stop_workers
 
@@ -395,7 +395,7 @@ def main(argv: list[str] | None = None) -> int:
         args.model = list(dict.fromkeys(m for ms in args.model or [["lwr", "nearest"]] for m in ms))
     func: Callable[[argparse.Namespace], int] = args.func
     try:
-        with stop_on_signals():
+        with stop_on_signals(), mujoco_log_restored():
             try:
                 address = getattr(args, "dask_scheduler", None)
                 if address:

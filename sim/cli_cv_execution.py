@@ -71,9 +71,11 @@ def insertion_execution_rows(
     list of dict
         The rows of :func:`execution_row`.
     """
+    from sim.cli_run import log_mujoco_into
     from sim.insertion.runs import run_parallel
     from sim.insertion.scoring import InsertionScorer, execution_cv_rows
 
+    log_mujoco_into(None)  # no output folder: MuJoCo's warnings to the console only
     scorer = InsertionScorer(
         robot=args.robot, peg=args.peg, scheme=args.scheme, library=library, seed=args.seed
     )

@@ -44,7 +44,10 @@ __all__ = [
     "LOCK",
     "MANIFEST",
     "MANIFEST_VERSION",
+    "MUJOCO_LOG",
     "Run",
+    "log_mujoco_into",
+    "mujoco_log_restored",
     "output_dir",
     "release",
     "release_all",
@@ -57,6 +60,51 @@ MANIFEST = "manifest.json"
 LOCK = ".asm_run.lock"
 #: version of the manifest's layout (bumped when a field is renamed or removed)
 MANIFEST_VERSION = 1
+
+
+#: file name of MuJoCo's warnings log (written on a simulation warning, e.g. a NaN state)
+MUJOCO_LOG = "MUJOCO_LOG.TXT"
+
+_MUJOCO_LOG_BEFORE: list[tuple[str, bool]] = []  # MuJoCo's log settings before a command
+
+
+def log_mujoco_into(folder: Path | None) -> None:
+    """Send MuJoCo's warnings log into ``folder`` (the run's), never the current folder.
+
+    MuJoCo appends its warnings (``Nan, Inf or huge value in QACC ...``) to
+    ``MUJOCO_LOG.TXT`` in the current working directory by default; a command writes it
+    into its own output folder instead, or, without one (``None``: ``asm cv``), only to
+    the console. Worker processes (``--jobs``) keep MuJoCo's default. The settings before
+    the first call are put back by :func:`mujoco_log_restored`.
+    """
+    try:
+        import mujoco
+
+        cfg = mujoco.MjLogConfig.get()
+    except (ImportError, AttributeError):  # no MuJoCo, or one without a log configuration
+        return
+    if not _MUJOCO_LOG_BEFORE:
+        _MUJOCO_LOG_BEFORE.append((cfg.logfile, bool(cfg.logto_file)))
+    if folder is None:
+        cfg.logto_file = False
+    else:
+        cfg.logfile, cfg.logto_file = str(Path(folder).resolve() / MUJOCO_LOG), True
+    cfg.set()
+
+
+@contextlib.contextmanager
+def mujoco_log_restored() -> Iterator[None]:
+    """Put MuJoCo's log settings back after a command that changed them."""
+    try:
+        yield
+    finally:
+        if _MUJOCO_LOG_BEFORE and "mujoco" in sys.modules:
+            import mujoco
+
+            cfg = mujoco.MjLogConfig.get()
+            cfg.logfile, cfg.logto_file = _MUJOCO_LOG_BEFORE.pop()
+            cfg.set()
+        _MUJOCO_LOG_BEFORE.clear()
 
 
 def _writable(out: Path) -> Path:
@@ -200,6 +248,7 @@ class Run:
             )
         self._before = run_files(self.out)
         self.files: list[str] = []
+        log_mujoco_into(self.out)
 
     def finish(self) -> list[str]:
         """Write ``manifest.json``; return the written files (relative, the manifest last)."""

@@ -1,0 +1,50 @@
+"""MuJoCo's warnings log lands in the run's folder, never the current one (issue 23)."""
+
+from __future__ import annotations
+
+import json
+
+import mujoco
+import pytest
+
+from sim import cli
+
+_XML = "<mujoco><worldbody><body><freejoint/><geom size='0.1'/></body></worldbody></mujoco>"
+
+
+def _warn() -> None:
+    """Make MuJoCo warn once (a NaN position), as a diverging simulation does."""
+    m = mujoco.MjModel.from_xml_string(_XML)
+    d = mujoco.MjData(m)
+    d.qpos[0] = float("nan")
+    mujoco.mj_step(m, d)
+
+
+@pytest.fixture
+def warning_run(monkeypatch):
+    from sim.insertion import experiment as insertion
+
+    def fake(**kwargs):
+        _warn()
+        return []
+
+    monkeypatch.setattr(insertion, "run_insertion_experiment", fake)
+
+
+def test_the_log_goes_into_the_run_folder(tmp_path, monkeypatch, warning_run):
+    here, out = tmp_path / "cwd", tmp_path / "out"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    before = mujoco.MjLogConfig.get().logfile
+    assert cli.main(["insertion", "--out", str(out), "--quiet"]) == 0
+    assert not (here / "MUJOCO_LOG.TXT").exists()
+    assert "Nan, Inf or huge value in QPOS" in (out / "MUJOCO_LOG.TXT").read_text()
+    assert "MUJOCO_LOG.TXT" in json.loads((out / "manifest.json").read_text())["files"]
+    assert mujoco.MjLogConfig.get().logfile == before  # put back after the command
+
+
+def test_the_log_is_ignored_by_git():
+    from pathlib import Path
+
+    lines = (Path(__file__).resolve().parents[1] / ".gitignore").read_text().splitlines()
+    assert "MUJOCO_LOG.TXT" in lines
