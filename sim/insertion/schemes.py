@@ -38,11 +38,9 @@ from typing import Any, NamedTuple, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from asm import _control_kernels as _ck
-from asm._checks import check_scalar
-from asm.admittance import DT_MAX, AdmittanceAdapter, apply_offsets, quat_to_matrix
+from asm.admittance import AdmittanceAdapter, quat_to_matrix
+from asm.control import AdmittanceLoop
 from asm.coupling import ForceCoupling
-from asm.dmp import CartesianDMP
 from asm.ilc import IterativeOffsetLearner
 
 __all__ = [
@@ -69,7 +67,6 @@ the default here is small (rad per N·m of ``J^T (F - F_des)``, through the DMP'
 
 _ZERO6 = np.zeros(6)
 _ZERO6.setflags(write=False)
-_NO_FF = np.zeros(6)  # no feed-forward (writable: numba types read-only arrays apart)
 
 
 class Command(NamedTuple):
@@ -95,6 +92,9 @@ class Command(NamedTuple):
     dmp_pose: Any
     offsets: NDArray[np.float64] = _ZERO6
     adapter_offsets: NDArray[np.float64] = _ZERO6
+
+
+_new_tuple = tuple.__new__  # builds a Command from its five fields (all given)
 
 
 @runtime_checkable
@@ -285,11 +285,11 @@ class CartesianAdmittance:
 
     Notes
     -----
-    With the library's own :class:`~asm.admittance.AdmittanceAdapter` and
-    :class:`~asm.dmp.CartesianDMP` (not subclasses overriding ``step``), a period is one call
-    of :func:`asm._control_kernels.admittance_command` on their state arrays, built from the
-    kernels their ``step`` methods call (the same arithmetic, tested equal); otherwise the
-    adapter's ``step``, the DMP's ``step`` and :func:`~asm.admittance.apply_offsets`.
+    Each period is one step of :class:`asm.control.AdmittanceLoop` (the adapter and a
+    private copy of the DMP): with the library's own :class:`~asm.admittance.AdmittanceAdapter`
+    and :class:`~asm.dmp.CartesianDMP` (not subclasses overriding ``step``) one compiled
+    kernel, the same arithmetic as the composition of their ``step`` methods and
+    :func:`~asm.admittance.apply_offsets` (tested equal in ``tests/test_control.py``).
 
     References
     ----------
@@ -315,16 +315,10 @@ class CartesianAdmittance:
         self.adapter_ = AdmittanceAdapter() if self.adapter is None else self.adapter
         self.adapter_.reset()
         self.dmp_ = _private_dmp(skill.dmp)
-        self.dt_ = check_scalar(dt, "dt", high=DT_MAX, unit="s")
         # one fused kernel per period when both parts are the library's own (not overridden)
-        self._fused = (
-            type(self.adapter_).step is AdmittanceAdapter.step
-            and isinstance(self.dmp_, CartesianDMP)
-            and type(self.dmp_).step is CartesianDMP.step
-            and type(self.dmp_)._integrate is CartesianDMP._integrate
-        )
-        # the adapter's discretisation over the (fixed) control period
-        self._coef = self.adapter_._discrete(self.dt_) if self._fused else None
+        self.loop_ = AdmittanceLoop(self.adapter_, self.dmp_, dt)
+        self.dt_ = self.loop_.dt
+        self._period = self.loop_.step  # bound once: the control loop's fast path
 
     def progress(self) -> float:
         """Return the Cartesian DMP's progress ``s`` in [0, 1]."""
@@ -340,50 +334,17 @@ class CartesianAdmittance:
     ) -> Command:
         """Admittance offsets from the rotated error, added to the DMP's next pose.
 
-        With the built-in adapter and Cartesian DMP (and no :meth:`~asm.dmp.CartesianDMP.
-        set_offset` offsets) the period is one call of
-        :func:`asm._control_kernels.admittance_command`, made of the kernels the adapter's
-        and the DMP's ``step`` call (the same arithmetic); otherwise the three calls.
+        One period of :class:`asm.control.AdmittanceLoop`: with the built-in adapter and
+        Cartesian DMP (and no :meth:`~asm.dmp.CartesianDMP.set_offset` offsets) one compiled
+        kernel, otherwise the adapter's step, the DMP's step and
+        :func:`~asm.admittance.apply_offsets`.
         """
         tcp = obs["tcp_pose"] if isinstance(obs, dict) else obs.tcp_pose
-        if type(tcp) is not np.ndarray:
-            tcp = np.asarray(tcp, dtype=np.float64)
-        ad = self.adapter_
         sigma = None if self.std is None else self.std(min(max(float(s), 0.0), 1.0))
-        ff = _NO_FF if self.feedforward is None else _offsets(self.feedforward(s))
-        run = self.dmp_._run
-        if not (self._fused and run.dy is None and run.dyd is None):
-            return self._split_command(tcp, error, sigma, ff, dt_dmp)
-        # arrays of another layout or dtype get a compiled version of their own
-        err = error if type(error) is np.ndarray else np.asarray(error, dtype=np.float64)
-        if ad._shaped:
-            err = np.concatenate(ad._shape(err[:3], err[3:], sigma))
-        # one kernel over the adapter's and the DMP's state arrays
-        r, P, k, inv, _ = self.dmp_._prepare(dt_dmp, None, None, 1.0)
-        out = np.empty(_ck.COMMAND_SIZE)
-        n, r.x = _ck.admittance_command(
-            tcp, err, ad.sign, self.dt_, ad.max_offset, ad._st, self._coef, ff,
-            r.W, r.Wext, r.Q, P, r.q, r.x, k, r.m, inv, r.ab_tau2, out,
-        )  # fmt: skip
-        if n:
-            if n < 0:  # nothing changed: the adapter's own step names the bad input
-                ad.step(self.dt_, err[:3], err[3:], quat_to_matrix(tcp[3:7].tolist()))
-                raise ValueError("error: expected finite errors")  # pragma: no cover
-            ad.n_saturated_ += n
-        r.t += dt_dmp
-        cmd = out[:7]
-        return Command(cmd, cmd, out[7:14], out[14:20], out[20:])
-
-    def _split_command(self, tcp, error, sigma, ff, dt_dmp: float) -> Command:
-        """:meth:`command` by the adapter's step, the DMP's step and :func:`apply_offsets`."""
-        R = quat_to_matrix(tcp[3:7].tolist())
-        dp, drot = self.adapter_.step(self.dt_, error[:3], error[3:], R, sigma=sigma)
-        ad_off = np.concatenate([dp, drot])
-        # never modified in place, so no copy is needed
-        off = ad_off if self.feedforward is None else ad_off + ff
-        pose_d, _, _ = self.dmp_.step(dt_dmp)
-        cmd = apply_offsets(pose_d, off[:3], off[3:])
-        return Command(cmd, cmd, pose_d, off, ad_off)
+        ff = None if self.feedforward is None else _offsets(self.feedforward(s))
+        cmd, pose_d, off, ad_off = self._period(tcp, error, dt_dmp, ff, sigma)
+        # Command(cmd, cmd, pose_d, off, ad_off) without the frame of its __new__ (hot path)
+        return _new_tuple(Command, (cmd, cmd, pose_d, off, ad_off))
 
     def send(self, env: Any, target: Any) -> Any:
         """Send the pose to the robot's Cartesian controller (``env.step``)."""
