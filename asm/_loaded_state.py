@@ -26,6 +26,8 @@ __all__ = [
     "estimator_from_meta",
     "json_params",
     "nest_state",
+    "object_from_state",
+    "object_state",
     "require_array",
     "require_bounded",
     "require_int",
@@ -113,6 +115,21 @@ def estimator_from_meta(cls: type, meta: Any) -> Any:
         return cls(**meta["params"])
     except TypeError as exc:
         raise ValueError(f"path: invalid {cls.__name__} hyper-parameters: {exc}") from exc
+
+
+def object_state(obj: Any) -> tuple[dict[str, np.ndarray], dict]:
+    """Return the state ``(arrays, meta)`` of a nested object (its state protocol).
+
+    With :func:`object_from_state`, how a class stores an object it holds (interpolated
+    GMR's sub-models, a generalizer's template DMP) without calling the object's private
+    methods itself; nest the arrays with :func:`nest_state`.
+    """
+    return obj._get_state()
+
+
+def object_from_state(cls: type, arrays: dict[str, np.ndarray], meta: dict) -> Any:
+    """Rebuild a nested object of class ``cls`` from its state (its state protocol)."""
+    return cls._from_state(arrays, meta)
 
 
 def nest_state(prefix: str, arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:

@@ -27,7 +27,7 @@ from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_is_fitted
 
 from asm._checks import WEIGHT_MAX, check_magnitude, check_radius
-from asm._loaded_state import estimator_from_meta, json_params
+from asm._loaded_state import estimator_from_meta, json_params, object_from_state, object_state
 from asm._profile_base import check_task_params, query_params, restore_on_error
 from asm.dmp._validation import VALUE_MAX
 from asm.kernels import OUT_OF_RANGE_MODES, lwr_weights, resolve_bandwidth
@@ -300,7 +300,7 @@ class MovementGeneralizer(BaseEstimator):
             "bandwidth_finite": np.where(np.isinf(self.bandwidth_), 1.0, self.bandwidth_),
             "bandwidth_isinf": np.isinf(self.bandwidth_),
         }
-        t_arrays, t_meta = self.dmps_[0]._get_state()
+        t_arrays, t_meta = object_state(self.dmps_[0])
         arrays.update(nest_state("template", t_arrays))
         meta = {
             # the template DMP (hyper-parameter dmp) is stored as the state's "template"
@@ -321,7 +321,7 @@ class MovementGeneralizer(BaseEstimator):
         if not isinstance(tm, dict):
             raise ValueError("path: MovementGeneralizer state lacks its template DMP")
         tcls = resolve_class(tm.get("module"), tm.get("class"))
-        template = tcls._from_state(unnest_state("template", arrays), tm.get("state", {}))
+        template = object_from_state(tcls, unnest_state("template", arrays), tm.get("state", {}))
         P = require_bounded(arrays, "supports_", ndim=2)
         V = require_bounded(arrays, "vectors_", ndim=2, bound=WEIGHT_MAX)
         S = require_bounded(arrays, "starts_", ndim=2, bound=VALUE_MAX)

@@ -33,7 +33,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from asm._loaded_state import nest_state, require_bounded, unnest_state
+from asm._loaded_state import (
+    nest_state,
+    object_from_state,
+    object_state,
+    require_bounded,
+    unnest_state,
+)
 from asm._profile_base import ProfileRegressorBase, check_task_params, restore_on_error
 from asm.gmr import ScalarInputGMR
 from asm.hmm_gmr import HMMGMRRegressor, check_hmm_hyperparameters, is_real
@@ -311,7 +317,7 @@ class InterpolatedGMRRegressor(ProfileRegressorBase):
         arrays["conditions"] = self.conditions_
         sub_meta = []
         for i, m in enumerate(self.models_):
-            a, m_meta = m._get_state()
+            a, m_meta = object_state(m)
             arrays.update(nest_state(f"model{i}", a))
             sub_meta.append(m_meta)
         meta["models"] = sub_meta
@@ -324,7 +330,7 @@ class InterpolatedGMRRegressor(ProfileRegressorBase):
         if not isinstance(sub_meta, list):
             raise ValueError("path: field 'models' must be a list (one entry per condition)")
         models = [
-            HMMGMRRegressor._from_state(unnest_state(f"model{i}", arrays), m)
+            object_from_state(HMMGMRRegressor, unnest_state(f"model{i}", arrays), m)
             for i, m in enumerate(sub_meta)
         ]
         # the earlier format stored no count of recordings: the sub-models' sum

@@ -28,7 +28,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from asm._checks import check_scalar
-from asm.quaternion import _is_complex
 
 __all__ = [
     "ALPHA_S_DEFAULT",
@@ -66,7 +65,7 @@ def _phase_value(x: float, name: str = "x") -> float:
 
 def _real_array(a: ArrayLike, name: str, what: str) -> NDArray[np.float64]:
     """Return ``a`` as a float64 array, or raise ValueError naming ``name`` (no NaN check)."""
-    if _is_complex(a) or isinstance(a, str | bytes) or a is None:
+    if isinstance(a, str | bytes) or a is None or np.iscomplexobj(a):
         raise ValueError(f"{name}: expected {what}, got {a!r}")
     try:
         return np.asarray(a, dtype=np.float64)
