@@ -336,8 +336,8 @@ def _figures(out: Path, library, fitted, results, query_depth: float) -> None:
     # each reference and the run that tracked it (Fig. 7) and the phase (Fig. 8)
     fig, axes, bottom = _wrench_grid(
         f"execution at {h:.0f} cm (held out): each reference (dashed, on top) and the wrench "
-        f"measured while tracking it\nmeasured: raw (pale) and through a {DISPLAY_FILTER}, "
-        "references through the same; RMSE of the raw signals above each panel"
+        f"measured while tracking it\nmeasured: raw (pale) and through a {DISPLAY_FILTER};\n"
+        "references through the same; the RMSE (of the raw signals) above each panel"
     )
     execution_wrench(axes, results)
     for ax in (axes[2], axes[5]):

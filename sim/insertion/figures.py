@@ -325,6 +325,7 @@ def _overview_column(ax_r, ax_d, sel) -> None:
     ax_d.axhline(1.0, color="k", ls="--", lw=0.8, label="ideal (1.0)")
     ax_r.set_ylabel("force RMSE (N)")
     ax_d.set_ylabel("time / ideal")
+    ax_r.set_xlabel("depth (cm)")
     ax_d.set_xlabel("depth (cm), one execution each")
     ax_r.legend(fontsize=7)
     ax_d.legend(fontsize=7)

@@ -21,15 +21,19 @@ __all__ = ["insertion_figure", "pushing_figure"]
 
 
 def _bars(ax, row: ObservationRow, key: str | None, line: float, title: str) -> None:
+    """One observation per setup: mean ± std over seeds, the criterion's threshold dashed."""
     per = row.details["per_setup"]
     labs = list(per)
     m = [per[k][key]["mean"] if key else per[k]["mean"] for k in labs]
     s = [per[k][key]["std"] if key else per[k]["std"] for k in labs]
     m = [np.nan if v is None else v for v in m]
     s = [0.0 if v is None else v for v in s]
-    ax.bar(range(len(labs)), m, yerr=s, capsize=4, color="tab:blue")
-    ax.axhline(line, color="tab:red", ls="--", label="criterion")
+    ax.bar(range(len(labs)), m, yerr=s, capsize=4, color="tab:blue", label="mean ± std")
+    ax.axhline(line, color="tab:red", ls="--", label=f"criterion ({line:g})")
     ax.set_xticks(range(len(labs)), labs, rotation=20, fontsize=8)
+    ax.set_xlabel("setup")
+    ax.set_ylabel("ratio")
+    ax.legend(fontsize=7, loc="lower right")
     ax.set_title(
         f"{row.id} {'reproduced' if row.reproduced else 'NOT reproduced'}: {title}", fontsize=9
     )
@@ -55,8 +59,14 @@ def insertion_figure(rows: list[ObservationRow], out: str | Path) -> Path:
         capsize=4,
         color=["tab:green", "tab:orange"],
     )
-    axs[1, 2].axhline(0.5, color="tab:red", ls="--")
+    axs[1, 2].axhline(0.5, color="tab:red", ls="--", label="criterion (0.5)")
+    axs[1, 2].legend(fontsize=7)
+    shares = [d["stops_generalized"] / max(d["n_generalized"], 1), k4.value or 0.0]
+    for x, v in enumerate(shares):
+        axs[1, 2].annotate(f"{v:.2f}", (x, v), ha="center", va="bottom", fontsize=8)
     axs[1, 2].set_xticks([0, 1], ["generalized", "nearest"])
+    axs[1, 2].set_xlabel("method")
+    axs[1, 2].set_ylabel("share of UR5 executions stopped")
     axs[1, 2].set_ylim(0, 1)
     axs[1, 2].set_title(
         f"K4 {'reproduced' if k4.reproduced else 'NOT reproduced'}: UR5 protective-stop share",
@@ -91,27 +101,32 @@ def pushing_figure(rows: list[ObservationRow], seeds: list[dict], out: str | Pat
         t = band["t"]
         for c, col in zip(range(band["force"].shape[1]), ("tab:blue", "tab:orange"), strict=False):
             axs[1].plot(t, band["force"][:, c], color=col, lw=0.8, label=f"F{'xy'[c]} measured")
-            axs[1].plot(t, band["predicted"][:, c], color=col, ls="--", lw=0.8)
+            axs[1].plot(
+                t, band["predicted"][:, c], color=col, ls="--", lw=0.8, label=f"F{'xy'[c]}_des"
+            )
             axs[1].fill_between(
                 t,
                 band["predicted"][:, c] - 2 * band["std"][:, c],
                 band["predicted"][:, c] + 2 * band["std"][:, c],
                 color=col,
                 alpha=0.2,
+                label=f"F{'xy'[c]}_des ± 2 std",
             )
     r4 = by["G4"]
     tau = seeds[0]["runs"][0]["tau_s"]
-    for f in (
+    onsets = [
         r["onset_fraction"]
         for s in seeds
         for r in s["runs"]
         if r["condition"] == "Misplaced-With-Force" and r["onset_fraction"] is not None
-    ):
-        axs[1].axvline(f * tau, color="k", lw=0.5, alpha=0.5)
+    ]
+    for k, f in enumerate(onsets):
+        label = "coupling onsets (all seeds)" if k == 0 else None
+        axs[1].axvline(f * tau, color="k", lw=0.5, alpha=0.5, label=label)
     axs[1].axvline(0.6 * tau, color="tab:red", ls="--", label="60 % of the push")
     axs[1].set_xlabel("t (s)")
     axs[1].set_ylabel("force (N)")
-    axs[1].legend(fontsize=7)
+    axs[1].legend(fontsize=7, loc="best")
     axs[1].set_title(
         f"G4 {'yes' if r4.reproduced else 'NO'}: misplaced + coupling, "
         "F, F_des ± 2 std, onsets (Fig. 3)",
@@ -129,6 +144,7 @@ def pushing_figure(rows: list[ObservationRow], seeds: list[dict], out: str | Pat
     axs[2].set_xticks(
         range(len(labs)), [k.replace(" (A,B -> C)", "") for k in labs], rotation=15, fontsize=8
     )
+    axs[2].set_xlabel("model")
     axs[2].set_ylabel("force RMSE at C (N)")
     axs[2].set_title(f"G5 {'yes' if r5.reproduced else 'NO'}: prediction at C (Fig. 6)", fontsize=9)
     fig.suptitle("Girgin and Ugur: observations (planar env, all seeds)")
