@@ -85,6 +85,26 @@ class PhysicsGuard:
         self._max_qpos2 = MAX_STATE**2
         self.reset()
 
+    @property
+    def warnings(self) -> NDArray:
+        """MuJoCo's warning counters (``data.warning.number``), a live view: read, never write."""
+        return self._warn
+
+    @property
+    def counts(self) -> NDArray[np.int64]:
+        """The counters at the last :meth:`reset` or :meth:`check`: a warning fired if exceeded."""
+        return self._counts
+
+    @property
+    def max_qvel2(self) -> float:
+        """Bound of ``|qvel|^2`` (``max_abs_qvel`` squared), for compiled screens."""
+        return self._max_qvel2
+
+    @property
+    def max_qpos2(self) -> float:
+        """Bound of ``|qpos|^2`` (``MAX_STATE`` squared), for compiled screens."""
+        return self._max_qpos2
+
     def _read(self) -> NDArray[np.int64]:
         # vectorised read (a per-item list comprehension cost ~250 µs per call)
         return np.array(self.data.warning.number, dtype=np.int64)

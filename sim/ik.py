@@ -222,6 +222,13 @@ class DLSInverseKinematics:
         mujoco.mj_kinematics(self.model, self.data)
         mujoco.mj_comPos(self.model, self.data)
 
+    def kernel_views(self) -> tuple[NDArray | None, NDArray, NDArray]:
+        """Return views into :attr:`data` for compiled kernels (never reallocated by MuJoCo).
+
+        The arm's ``qpos`` (n,) (None unless contiguous), the site's position (3,) and matrix (9,).
+        """
+        return (self._v_qpos if self._contiguous else None), self._v_xpos, self._v_xmat
+
     def pose(self) -> NDArray[np.float64]:
         """Pose ``[x, y, z, qw, qx, qy, qz]`` of the frame at the last :meth:`forward`, (7,)."""
         out = np.empty(7)

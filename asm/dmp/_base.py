@@ -172,6 +172,16 @@ class _BaseDMP(BaseEstimator):
             raise ValueError("t: expected times since the start of the movement (>= 0 s)")
         return t
 
+    @property
+    def gains_(self) -> tuple[float, float]:
+        """The fitted transformation system's gains ``(alpha_z, beta_z)`` (eq. 16).
+
+        ``beta_z`` resolved (``alpha_z / 4`` when the parameter is None, critical damping);
+        ``alpha_z * beta_z`` is the spring of ``tau^2 ydd`` towards the goal.
+        """
+        self._check_fitted()
+        return self._az, self._bz
+
     # ----------------------------------------------------------------- parameter vector
 
     @property

@@ -182,7 +182,8 @@ class InsertionPhysics(CommandDelayLine, InsertionEpisodeLog):
         """Choose the compiled or the NumPy per-tick path and allocate the kernels' buffers."""
         if compiled not in (None, True, False):
             raise ValueError(f"compiled: expected None, True or False, got {compiled!r}")
-        fits = self._n_sub == 1 and self.wrench_sensor.first_order and self.ik._contiguous
+        self._k_qpos = self.ik.kernel_views()[0]  # the IK's qpos view (None: not contiguous)
+        fits = self._n_sub == 1 and self.wrench_sensor.first_order and self._k_qpos is not None
         fits = fits and getattr(self, "_delay", 0) == 0  # the kernels have no command delay
         if compiled and not _kernels.AVAILABLE:
             raise ValueError(
@@ -202,7 +203,7 @@ class InsertionPhysics(CommandDelayLine, InsertionEpisodeLog):
         if _kernels.AVAILABLE and compiled is None and self._n_sub > 1 and sensor.first_order:
             fpre, (tq, r_tip) = self._force_prefilter**2, self._torque_prefilter
             self._k_screen = _kernels.substep_constants(
-                self.guard._max_qvel2, float(sensor.alpha), fpre - 1e-9 * abs(fpre),
+                self.guard.max_qvel2, float(sensor.alpha), fpre - 1e-9 * abs(fpre),
                 tq - 1e-9 * abs(tq), r_tip, self._x_lo, self._x_hi,
             )  # fmt: skip
         if not self.compiled:
@@ -370,7 +371,7 @@ class InsertionPhysics(CommandDelayLine, InsertionEpisodeLog):
             flags = (
                 _GUARD | _WRENCH | _STATE
                 if kc is None
-                else screen(guard._warn, guard._counts, *args)
+                else screen(guard.warnings, guard.counts, *args)
             )
             if flags:
                 self._screen_substep(flags)
@@ -425,7 +426,7 @@ class InsertionPhysics(CommandDelayLine, InsertionEpisodeLog):
         if self._opt.timestep != self._timestep:
             self._clock_fault()
         q_cmd = self._q_cmd
-        ik._v_qpos[:] = q_cmd
+        self._k_qpos[:] = q_cmd  # the IK's qpos view (contiguous on this path)
         mujoco.mj_kinematics(ik.model, ik.data)
         q_new = np.empty(self.n_joints)
         code, n_off = _pre_step(pose, d.qpos, d.qvel, q_cmd, q_new, *self._k_pre)
@@ -448,7 +449,7 @@ class InsertionPhysics(CommandDelayLine, InsertionEpisodeLog):
         self._poses_fresh = True
         guard = self.guard  # the fault screen, filter, wrench and observation
         out = np.empty(self._k_out_size)
-        flags = _post_step(guard._warn, guard._counts, *self._k_post, out, self._k_kc_post)
+        flags = _post_step(guard.warnings, guard.counts, *self._k_post, out, self._k_kc_post)
         if flags & _GUARD:
             guard.check()  # raises SimulationFault, or clears a false alarm of the screen
         n, oq = self.n_joints, _OUT_Q
@@ -538,15 +539,16 @@ def _kernel_arguments(env: InsertionPhysics) -> tuple[tuple, tuple, NDArray[np.f
         planes = (0.0, 0.0, np.zeros((2, 0)), np.zeros(0), np.zeros(0, dtype=np.intp))
     guard = env.guard
     kc_pre = _kernels.pre_constants(
-        ik.damping2, ik.max_step, env._cull_on, planes[0], planes[1], guard._max_qpos2,
-        guard._max_qvel2, lim.joint_lower, lim.joint_upper, planes[2], planes[3],
+        ik.damping2, ik.max_step, env._cull_on, planes[0], planes[1], guard.max_qpos2,
+        guard.max_qvel2, lim.joint_lower, lim.joint_upper, planes[2], planes[3],
     )  # fmt: skip
     kc_post = _kernels.post_constants(
-        guard._max_qvel2, float(sensor.alpha), sensor.tool_mass, env._f2_pre,
+        guard.max_qvel2, float(sensor.alpha), sensor.tool_mass, env._f2_pre,
         env._m2_pre, n, sensor.gravity, sensor.tool_com, sensor.tip_offset,
         env._state_lo, env._state_hi,
     )  # fmt: skip
-    pre = (ik._v_xpos, ik._v_xmat, env._jac6, env._k_work, kc_pre, *views)
+    _, xpos, xmat = ik.kernel_views()
+    pre = (xpos, xmat, env._jac6, env._k_work, kc_pre, *views)
     pre += (planes[4], env.model.geom_conaffinity)
     post = (d.qvel, d.qpos, env._v_ft, env._filt, env._v_tcp_xpos)
     post += (env._v_tcp_xmat, env._v_ft_xmat, env._prev_quat, env._jac6)

@@ -195,8 +195,8 @@ def calibrated_gain(
     zeta = cp(J, np.zeros(J.shape[0]), fd[k])
     trans = [j for j, c in enumerate(full) if c in ("Fx", "Fy", "Fz")]
     dx = (J @ zeta)[trans]
-    dmp = skill.dmp
-    ab = dmp._az * dmp._bz
+    az, bz = skill.dmp.gains_
+    ab = az * bz
     return float(offset * ab / np.linalg.norm(dx))
 
 

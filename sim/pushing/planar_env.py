@@ -243,12 +243,6 @@ class PlanarPushingEnv(PlanarClock, PlanarEpisodeLog):
         max_force = a["max_force"]
         if arm is not None and not isinstance(arm, PlanarArm):
             raise TypeError(f"arm: expected a PlanarArm or None, got {arm!r}")
-        if wrist_stiffness is not None:
-            # damping ratio 0.7 of the gripper on its wrist spring
-            self._wrist_damping = (
-                1.4 * math.sqrt(wrist_stiffness[0] * self.gripper_mass),
-                1.4 * math.sqrt(wrist_stiffness[1] * self.gripper_inertia),
-            )
         self.arm = arm or PlanarArm()
         self.q_home, self.safety = check_home_and_limits(
             self.arm, q_home, max_force, self.joint_names

@@ -34,15 +34,12 @@ import pymunk
 from numpy.typing import NDArray
 
 from sim.faults import SafetyStop
-
-try:  # pymunk's cffi functions: the control tick calls them directly, skipping the wrappers
-    from pymunk._chipmunk import lib as _cp
-except ImportError:  # pragma: no cover - other pymunk layouts use the public API only
-    _cp = None
+from sim.pushing import pymunk_adapter as _pa
 
 __all__ = ["GRAVITY", "PlanarScene"]
 
 GRAVITY = 9.81
+_CP = _pa.functions()  # pymunk's C functions (None without them: the public API only)
 
 
 class PlanarScene:
@@ -101,22 +98,14 @@ class PlanarScene:
         self.box_shape, self.grip_shape = box_shape, grip_shape
         self.compliant = env.wrist_stiffness is not None
         if self.compliant:
-            self.stiffness = env.wrist_stiffness
-            self.damping = env._wrist_damping
-        self.direct = (
-            _cp is not None
-            and all(hasattr(b, "_body") for b in (box, grip))
-            and all(
-                hasattr(space, a)
-                for a in (
-                    "_space",
-                    "_bodies_to_check",
-                    "_add_later",
-                    "_remove_later",
-                    "_post_step_callbacks",
-                )
+            self.stiffness = kl, kr = env.wrist_stiffness
+            # damping ratio 0.7 of the gripper on its wrist spring
+            self.damping = (
+                1.4 * math.sqrt(kl * env.gripper_mass),
+                1.4 * math.sqrt(kr * env.gripper_inertia),
             )
-        )
+        # pymunk's C functions directly where they apply (sim.pushing.pymunk_adapter)
+        self.direct = _pa.supports(space, box, grip)
 
     # ---------------------------------------------------------------- queries
     def penetration(self) -> float:
@@ -160,11 +149,11 @@ class PlanarScene:
         """Box ``(x, y, yaw, vx, vy)`` (m, rad, m/s)."""
         box = self.box
         if self.direct:
-            bb = box._body
-            v = _cp.cpBodyGetPosition(bb)
+            cp, bb = _CP, _pa.body_handle(box)
+            v = cp.cpBodyGetPosition(bb)
             bpx, bpy = v.x, v.y
-            v = _cp.cpBodyGetVelocity(bb)
-            return bpx, bpy, _cp.cpBodyGetAngle(bb), v.x, v.y
+            v = cp.cpBodyGetVelocity(bb)
+            return bpx, bpy, cp.cpBodyGetAngle(bb), v.x, v.y
         bpx, bpy = box.position
         bvx, bvy = box.velocity
         return bpx, bpy, box.angle, bvx, bvy
@@ -173,8 +162,9 @@ class PlanarScene:
         """Gripper ``(x, y, phi)`` (m, rad)."""
         grip = self.grip
         if self.direct:
-            v = _cp.cpBodyGetPosition(grip._body)
-            return v.x, v.y, _cp.cpBodyGetAngle(grip._body)
+            cp, gb = _CP, _pa.body_handle(grip)
+            v = cp.cpBodyGetPosition(gb)
+            return v.x, v.y, cp.cpBodyGetAngle(gb)
         gx, gy = grip.position
         return gx, gy, grip.angle
 
@@ -240,20 +230,14 @@ class PlanarScene:
         h = dt / n_sub
         impulse_x = impulse_y = moment = 0.0
         penetration = 0.0
-        # pymunk's C functions directly (same calls as its Python wrappers, whose Space.step
-        # extras - deferred adds/removes, post-step callbacks, the first step's body checks -
-        # have nothing to do here; otherwise the wrappers are used)
-        direct = self.direct and not (
-            space._bodies_to_check
-            or space._add_later
-            or space._remove_later
-            or space._post_step_callbacks
-        )
+        # pymunk's C functions directly (the same calls as its Python wrappers, whose
+        # Space.step extras - deferred adds/removes, post-step callbacks, the first step's body
+        # checks - have nothing to do here; otherwise the wrappers are used)
+        direct = self.direct and _pa.idle(space)
         kl, kr = self.stiffness
         cl, cr = self.damping
         if direct:
-            cp = _cp
-            gb = grip._body
+            cp, gb, sc = _CP, _pa.body_handle(grip), _pa.space_handle(space)
             get_pos, get_vel = cp.cpBodyGetPosition, cp.cpBodyGetVelocity
             get_angle, get_avel = cp.cpBodyGetAngle, cp.cpBodyGetAngularVelocity
         max_f2 = max_force * max_force
@@ -278,7 +262,7 @@ class PlanarScene:
                 tz = kr * (phi1 - get_angle(gb)) + cr * (w - get_avel(gb))
                 cp.cpBodyApplyForceAtWorldPoint(gb, (fx, fy), (gpx, gpy))
                 cp.cpBodySetTorque(gb, cp.cpBodyGetTorque(gb) + tz)
-                cp.cpSpaceStep(space._space, h)
+                cp.cpSpaceStep(sc, h)
             else:
                 gp = grip.position
                 gv = grip.velocity
