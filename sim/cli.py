@@ -42,12 +42,12 @@ from sim.cli_stop import exit_code, stop_on_signals, stop_workers
 
 
 def _check_video(args: argparse.Namespace) -> None:
-    """Fail early, in one line, when ``--video`` is asked for without the extra."""
-    import os
+    """Fail early, in one line, when ``--video`` is asked for without the extra.
 
+    The offscreen OpenGL backend is chosen by :func:`sim.video.offscreen_renderer`.
+    """
     if not getattr(args, "video", False):
         return
-    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering without a screen
     try:
         import imageio_ffmpeg  # noqa: F401
         import mediapy  # noqa: F401

@@ -114,7 +114,8 @@ def add_demo(sub: Any, func: Callable) -> None:
     demo.add_argument(
         "--video",
         action="store_true",
-        help="also write demo_execution.mp4 (needs the 'video' extra; renders with MUJOCO_GL=egl)",
+        help="also write demo_execution.mp4 (needs the 'video' extra; offscreen OpenGL, EGL or "
+        "OSMesa, chosen by itself)",
     )
     demo.add_argument(
         "--quick",
@@ -225,7 +226,7 @@ def add_insertion(sub: Any, func: Callable) -> None:
         "--video",
         action="store_true",
         help="also write insertion_ROBOT_PEG_13cm.mp4 per condition: the generalized skill at "
-        "13 cm (needs the 'video' extra; renders with MUJOCO_GL=egl)",
+        "13 cm (needs the 'video' extra; offscreen OpenGL, EGL or OSMesa, chosen by itself)",
     )
     common(ins)
     ins.set_defaults(func=func)

@@ -1,21 +1,34 @@
 """MP4 videos of simulated executions (optional extra ``video``: mediapy + imageio-ffmpeg).
 
 - :func:`insertion_video` / :func:`write_replay_video`: MuJoCo scenes, rendered offscreen
-  with ``mujoco.Renderer``; on a machine without a screen set ``MUJOCO_GL=egl`` (Debian:
-  ``libegl1 libegl-mesa0 libgl1-mesa-dri``) or ``MUJOCO_GL=osmesa``. An execution is
-  re-rendered from its logged joint positions (the rest of the state — fixtures, a held
-  peg — follows from the kinematics).
+  (:func:`offscreen_renderer`). An execution is re-rendered from its logged joint positions
+  (the rest of the state — fixtures, a held peg — follows from the kinematics).
 - :func:`push_video` / :func:`push_frames`: pushing executions (planar or Baxter) seen from
   above, drawn with matplotlib (no OpenGL needed), several executions side by side — e.g.
-  the misplaced box without and with force coupling.
+  the misplaced box without and with force coupling; :class:`PushTopView` draws one such
+  view at a time (the planar Gymnasium environment's ``render()``).
 
 Only writing the MP4 needs the extra; the tests use :func:`push_frames` alone.
+
+Offscreen OpenGL (:func:`offscreen_renderer`, used by the videos and by the MuJoCo
+Gymnasium environments' ``render()``) runs on one backend per process, chosen before the
+first render. MuJoCo picks its backend from ``MUJOCO_GL`` when it is first imported;
+without a screen the default (GLFW) cannot create a context, the render raises, and a second
+attempt in the same process aborts the interpreter (``libc++abi ... recursive
+initialization``, exit code 134). So each candidate is first tried in a subprocess, where a
+crash costs nothing: ``MUJOCO_GL`` when it is set (the user's choice, alone), else GLFW when
+there is a display (``DISPLAY`` or ``WAYLAND_DISPLAY``), then EGL (Debian: ``libegl1
+libegl-mesa0 libgl1-mesa-dri``), then OSMesa (``libosmesa6``). The first that renders is
+used in this process; when none does, every render raises the same :class:`RuntimeError`,
+naming what was tried and what to install, and no context is attempted in this process.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import subprocess
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -23,7 +36,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["insertion_video", "push_frames", "push_video", "write_replay_video"]
+__all__ = [
+    "GL_PROBE_TIMEOUT_S",
+    "PushTopView",
+    "gl_backend",
+    "gl_candidates",
+    "insertion_video",
+    "offscreen_renderer",
+    "push_frames",
+    "push_video",
+    "write_replay_video",
+]
 
 
 def _need_video_packages():
@@ -103,7 +126,7 @@ def write_replay_video(
     opt = mujoco.MjvOption()
     opt.geomgroup[:] = 1  # also collision-only geoms (fixtures, pegs) kept in hidden groups
     frames = []
-    renderer = mujoco.Renderer(model, height=int(height), width=int(width))
+    renderer = offscreen_renderer(model, int(height), int(width))
     try:
         for r in rows:
             data.qpos[idx] = qpos[r]
@@ -258,6 +281,98 @@ def push_video(executions: dict[str, Any], path: str | os.PathLike, **kwargs: An
     return _write_whole(media, Path(path), frames, fps)
 
 
+class PushTopView:
+    """One pushing scene seen from above, drawn afresh for each frame (matplotlib, no OpenGL).
+
+    The view of :func:`push_frames` for one execution as it runs: the target pose dashed,
+    the box's path and outline, the gripper's path and position, the time. The limits are
+    set when the view is made (the start, the target and a margin) and only grow, when the
+    box or the gripper leaves them, so frames of one episode line up.
+
+    Parameters
+    ----------
+    target : array-like of shape (3,)
+        Target box pose (x, y, yaw; m, rad).
+    box : array-like of shape (3,)
+        The box's pose at the start (x, y, yaw).
+    gripper : array-like of shape (2,)
+        The gripper's position at the start (x, y; m).
+    box_side : float, default=0.08
+        Side of the square box (m).
+    width, height : int, default=320, 240
+        Image size (pixels).
+    """
+
+    def __init__(
+        self,
+        target: ArrayLike,
+        box: ArrayLike,
+        gripper: ArrayLike,
+        box_side: float = 0.08,
+        width: int = 320,
+        height: int = 240,
+    ) -> None:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        from sim.pushing.baxter_scene import box_outline
+
+        self._outline = box_outline
+        self.target = np.asarray(target, dtype=np.float64)
+        self.box_side = float(box_side)
+        b0 = np.asarray(box, dtype=np.float64).reshape(1, 3)
+        g0 = np.asarray(gripper, dtype=np.float64).reshape(1, 2)
+        lo, hi = _push_view([b0], [g0], self.target, box_side)
+        self.fig = Figure(figsize=(width / 100, height / 100), dpi=100)
+        self.canvas = FigureCanvasAgg(self.fig)
+        ax = self.fig.subplots()
+        self._ax, self._lo, self._hi = ax, lo, hi
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)", fontsize=7)
+        ax.set_ylabel("y (m)", fontsize=7)
+        ax.tick_params(labelsize=6)
+        ax.plot(*box_outline(self.target, self.box_side).T, "r--", lw=1.0, label="target")
+        (self._trail,) = ax.plot([], [], color="tab:blue", lw=0.8, label="box")
+        (self._box,) = ax.plot([], [], color="tab:blue", lw=1.6)
+        (self._grip_trail,) = ax.plot([], [], color="0.4", lw=0.6, label="gripper")
+        (self._grip,) = ax.plot([], [], "o", color="0.2", ms=4)
+        self._clock = ax.text(0.02, 0.95, "", transform=ax.transAxes, fontsize=7, va="top")
+        ax.legend(loc="lower right", fontsize=6)
+        self.fig.tight_layout()
+
+    def draw(self, boxes: ArrayLike, grippers: ArrayLike, t: float) -> NDArray[np.uint8]:
+        """Return the frame (height, width, 3) of the paths so far.
+
+        Parameters
+        ----------
+        boxes : array-like of shape (K, 3)
+            Box poses since the start (x, y, yaw), the current one last.
+        grippers : array-like of shape (K, 2)
+            Gripper positions since the start (m), the current one last.
+        t : float
+            Simulated time of the frame (s).
+        """
+        b = np.asarray(boxes, dtype=np.float64).reshape(-1, 3)
+        g = np.asarray(grippers, dtype=np.float64).reshape(-1, 2)
+        self._trail.set_data(b[:, 0], b[:, 1])
+        self._box.set_data(*self._outline(b[-1], self.box_side).T)
+        self._grip_trail.set_data(g[:, 0], g[:, 1])
+        self._grip.set_data([g[-1, 0]], [g[-1, 1]])
+        self._clock.set_text(f"t = {t:.2f} s")
+        pts = np.vstack([b[-1:, :2], g[-1:]])
+        if np.any(pts < self._lo + 0.5 * self.box_side) or np.any(
+            pts > self._hi - 0.5 * self.box_side
+        ):
+            self._lo = np.minimum(self._lo, pts.min(axis=0) - 2.0 * self.box_side)
+            self._hi = np.maximum(self._hi, pts.max(axis=0) + 2.0 * self.box_side)
+            self._ax.set_xlim(self._lo[0], self._hi[0])
+            self._ax.set_ylim(self._lo[1], self._hi[1])
+        self.canvas.draw()
+        return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+
+
 def _push_paths(executions: dict[str, Any]) -> tuple[list[NDArray], list[NDArray]]:
     """Return the box paths (T, 3) and gripper positions (T, 2) of each execution, checked."""
     boxes, ees = [], []
@@ -284,3 +399,138 @@ def _push_view(
     span = hi - lo
     grow = np.maximum(0.0, 0.6 * span[::-1] - span)
     return lo - 0.5 * grow, hi + 0.5 * grow
+
+
+# ------------------------------------------------------------------ offscreen OpenGL
+
+#: how long one backend's probe may take (s) before it counts as failed
+GL_PROBE_TIMEOUT_S = 60.0
+
+#: the probe: a 16 x 16 render of an empty model in a fresh interpreter
+_PROBE = (
+    "import mujoco; r = mujoco.Renderer(mujoco.MjModel.from_xml_string('<mujoco/>'), 16, 16); "
+    "r.render(); r.close()"
+)
+
+_gl_chosen: dict[str, Any] = {}  # "backend" -> the working one, or "error" -> why none works
+
+
+def reset_gl_backend() -> None:
+    """Forget the choice (tests; a process renders with one backend for its lifetime)."""
+    _gl_chosen.clear()
+
+
+def gl_candidates(environ: dict[str, str] | None = None) -> tuple[str, ...]:
+    """Return the backends to try, in order, for this environment.
+
+    Parameters
+    ----------
+    environ : mapping, optional
+        The environment variables (default ``os.environ``).
+
+    Returns
+    -------
+    tuple of str
+        ``(MUJOCO_GL,)`` when it is set; else ``("glfw", "egl", "osmesa")`` with a display
+        and ``("egl", "osmesa")`` without.
+    """
+    env = os.environ if environ is None else environ
+    given = env.get("MUJOCO_GL", "").strip().lower()
+    if given:
+        return (given,)
+    if env.get("DISPLAY") or env.get("WAYLAND_DISPLAY"):
+        return ("glfw", "egl", "osmesa")
+    return ("egl", "osmesa")
+
+
+def _probe(name: str) -> str | None:
+    """Render once with backend ``name`` in a subprocess: None if it works, else why not."""
+    env = {**os.environ, "MUJOCO_GL": name}
+    try:
+        done = subprocess.run(
+            [sys.executable, "-c", _PROBE],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=GL_PROBE_TIMEOUT_S,
+        )
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return f"{type(exc).__name__}: {exc}"
+    if done.returncode == 0:
+        return None
+    lines = [line for line in done.stderr.strip().splitlines() if line.strip()]
+    return lines[-1].strip() if lines else f"exit code {done.returncode}"
+
+
+def gl_backend() -> str:
+    """Return the backend this process renders with, probing the candidates the first time.
+
+    Returns
+    -------
+    str
+        ``"glfw"``, ``"egl"``, ``"osmesa"`` (or another value of ``MUJOCO_GL`` given).
+
+    Raises
+    ------
+    RuntimeError
+        No candidate renders; raised again, without a new attempt, on every later call.
+    """
+    if "backend" in _gl_chosen:
+        return _gl_chosen["backend"]
+    if "error" in _gl_chosen:
+        raise RuntimeError(_gl_chosen["error"])
+    tried = []
+    for name in gl_candidates():
+        why = _probe(name)
+        if why is None:
+            _gl_chosen["backend"] = name
+            return name
+        tried.append(f"MUJOCO_GL={name}: {why}")
+    _gl_chosen["error"] = (
+        "render: no offscreen OpenGL backend works on this machine (tried "
+        + "; ".join(tried)
+        + "); install EGL (Debian: libegl1 libegl-mesa0 libgl1-mesa-dri) or OSMesa "
+        "(libosmesa6), or make the environment without render_mode"
+    )
+    raise RuntimeError(_gl_chosen["error"])
+
+
+def _context_class(name: str) -> Any:
+    if name == "egl":
+        from mujoco.egl import GLContext
+    elif name == "osmesa":
+        from mujoco.osmesa import GLContext
+    else:
+        from mujoco.glfw import GLContext
+    return GLContext
+
+
+def offscreen_renderer(model: Any, height: int, width: int) -> Any:
+    """Return a ``mujoco.Renderer`` on the backend of :func:`gl_backend`.
+
+    MuJoCo bound its backend when it was imported (before any render, since the scenes
+    need it); when that is not the chosen one, ``mujoco.Renderer``'s context class is
+    pointed at the chosen backend's.
+
+    Raises
+    ------
+    RuntimeError
+        No backend works (:func:`gl_backend`), or the chosen one failed here after all (then
+        it is not tried again in this process).
+    """
+    name = gl_backend()
+    import mujoco
+
+    try:
+        from mujoco.rendering.classic import gl_context
+    except ImportError:  # an older layout: mujoco.gl_context holds the class itself
+        from mujoco import gl_context
+    if getattr(gl_context, "_MUJOCO_GL", name) != name:
+        gl_context.GLContext = _context_class(name)
+        gl_context._MUJOCO_GL = name
+    try:
+        return mujoco.Renderer(model, height=height, width=width)
+    except Exception as exc:  # mujoco.FatalError, ImportError of the GL library
+        _gl_chosen.pop("backend", None)
+        _gl_chosen["error"] = f"render: MUJOCO_GL={name} failed in this process ({exc})"
+        raise RuntimeError(_gl_chosen["error"]) from exc

@@ -8,10 +8,6 @@ import sys
 import textwrap
 import warnings
 
-# MuJoCo picks its OpenGL backend when first imported: offscreen EGL on a machine without a
-# screen (no effect if an earlier test module imported mujoco already; see gl_problem)
-os.environ.setdefault("MUJOCO_GL", "egl")
-
 import numpy as np
 import pytest
 
@@ -29,17 +25,13 @@ MUJOCO_IDS = IDS[:3]
 
 @pytest.fixture(scope="module")
 def gl_problem():
-    """None if this process can render offscreen with MuJoCo, else why not (after trying)."""
-    import mujoco
+    """None if this process can render offscreen with MuJoCo, else why not (probed safely)."""
+    from sim.video import gl_backend
 
-    model = mujoco.MjModel.from_xml_string(
-        '<mujoco><worldbody><geom type="sphere" size="0.1"/></worldbody></mujoco>'
-    )
     try:
-        renderer = mujoco.Renderer(model, height=16, width=16)
-    except Exception as exc:
-        return f"{type(exc).__name__}: {exc} (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r})"
-    renderer.close()
+        gl_backend()  # each candidate is tried in a subprocess first
+    except RuntimeError as exc:
+        return str(exc)
     return None
 
 
@@ -107,13 +99,13 @@ def test_pushing_spaces():
     assert planar.observation_space.dtype == np.float64
     with pytest.raises(ValueError, match="render_mode"), warnings.catch_warnings():
         warnings.simplefilter("ignore")  # gymnasium's own warning about the mode
-        gymnasium.make("asm/PlanarPush-v0", render_mode="rgb_array")
+        gymnasium.make("asm/PlanarPush-v0", render_mode="ansi")
 
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_check_env_passes(env_id, gl_problem):
-    env = gymnasium.make(env_id)
     no_render = env_id in MUJOCO_IDS and gl_problem is not None
+    env = gymnasium.make(env_id, render_mode=None if no_render else "rgb_array")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the advice on unbounded / unnormalized boxes
         check_env(env.unwrapped, skip_render_check=no_render)
@@ -331,27 +323,26 @@ def test_reward_errors_name_the_argument():
 
 
 # ---------------------------------------------------------------------------- render
-def test_render_rgb_array_offscreen():
-    # in a fresh interpreter: MuJoCo picks its OpenGL backend when it is first imported
+def test_render_rgb_array_offscreen_without_mujoco_gl():
+    # in a fresh interpreter, MUJOCO_GL unset and no screen: the backend is chosen by itself
     r = _run(
         """
         import gymnasium, numpy as np, sim.gym
         for env_id in ("asm/PegInHole-v0", "asm/BaxterPush-v0"):
             env = gymnasium.make(env_id, render_mode="rgb_array", width=64, height=48)
             env.reset(seed=0)
-            img = env.render()
-            assert img.shape == (48, 64, 3) and img.dtype == np.uint8, img.shape
-            assert img.std() > 5.0  # not a blank frame
+            for _ in range(2):  # a second render in the same process
+                img = env.render()
+                assert img.shape == (48, 64, 3) and img.dtype == np.uint8, img.shape
+                assert img.std() > 5.0  # not a blank frame
             env.close()
         print("rendered")
         """,
-        env={"MUJOCO_GL": "egl"},
+        env={"MUJOCO_GL": "", "DISPLAY": "", "WAYLAND_DISPLAY": ""},
     )
+    assert r.returncode == 0 or "no offscreen OpenGL backend works" in r.stderr, r.stderr
     if r.returncode != 0:
-        last = (r.stderr.strip().splitlines() or ["(no message)"])[-1]
-        if "OpenGL" in r.stderr or "EGL" in r.stderr or "render:" in r.stderr:
-            pytest.skip(f"no offscreen OpenGL context with MUJOCO_GL=egl on this machine: {last}")
-        raise AssertionError(r.stderr)
+        pytest.skip(f"no offscreen OpenGL on this machine: {r.stderr.strip().splitlines()[-1]}")
     assert "rendered" in r.stdout
 
 

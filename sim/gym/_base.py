@@ -323,27 +323,27 @@ class AsmGymEnv(gymnasium.Env):
     def render(self) -> NDArray[np.uint8] | None:
         """Return an RGB image (height, width, 3) of the scene, or None without a mode.
 
+        The offscreen OpenGL backend is chosen once per process, each candidate tried in a
+        subprocess first (:func:`sim.video.offscreen_renderer`: ``MUJOCO_GL`` if set, else
+        EGL, then OSMesa without a screen), so a render never crashes the interpreter.
+
         Raises
         ------
         RuntimeError
-            No offscreen OpenGL context: on a machine without a screen set
-            ``MUJOCO_GL=egl`` (or ``osmesa``) before MuJoCo is first imported.
+            No offscreen OpenGL backend works here (the message names what was tried and
+            what to install); every later render raises it again without a new attempt.
         """
         if self.render_mode is None:
             return None
         import mujoco
 
+        from sim.video import offscreen_renderer
+
         if self._renderer is None:
             model = self.sim.model
             model.vis.global_.offwidth = max(int(model.vis.global_.offwidth), self.width)
             model.vis.global_.offheight = max(int(model.vis.global_.offheight), self.height)
-            try:
-                self._renderer = mujoco.Renderer(model, height=self.height, width=self.width)
-            except Exception as exc:  # mujoco.FatalError, ImportError of the GL backend
-                raise RuntimeError(
-                    f"render: cannot create an offscreen OpenGL context ({exc}); on a machine "
-                    "without a screen set MUJOCO_GL=egl (or osmesa) before importing mujoco"
-                ) from exc
+            self._renderer = offscreen_renderer(model, self.height, self.width)
         cam = mujoco.MjvCamera()
         lookat, distance, azimuth, elevation = self._camera()
         cam.lookat[:] = lookat

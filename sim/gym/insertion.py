@@ -34,8 +34,10 @@ over hole depth, clipped to ``[0, 1]``. Termination: success when the peg tip is
 ``success_tolerance`` of the bottom; a protective stop or a simulation fault (reason in
 ``info["stop_reason"]``). The time limit (``max_episode_steps``) is the registered one.
 
-Rendering: ``render_mode="rgb_array"`` through ``mujoco.Renderer``; without a screen set
-``MUJOCO_GL=egl`` before MuJoCo is first imported.
+Rendering: ``render_mode="rgb_array"`` through ``mujoco.Renderer`` on an offscreen OpenGL
+backend chosen by itself, each candidate tried in a subprocess first
+(:func:`sim.video.offscreen_renderer`: ``MUJOCO_GL`` if set, else EGL, then OSMesa without a
+screen); when none works, ``render()`` raises a ``RuntimeError`` saying what to install.
 """
 
 from __future__ import annotations

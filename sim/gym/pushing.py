@@ -38,16 +38,17 @@ n             joint velocities (rad/s)                     ``±`` joint speed li
 simulation fault (reason in ``info["stop_reason"]``). After a stop the observation holds the
 last completed tick's joints with the wrench and box pose at the stop.
 
-Rendering: Baxter through ``mujoco.Renderer`` (``render_mode="rgb_array"``; without a screen
-set ``MUJOCO_GL=egl`` before MuJoCo is first imported); the planar pymunk scene has no render
-mode.
+Rendering (``render_mode="rgb_array"``): Baxter through ``mujoco.Renderer`` on an offscreen
+OpenGL backend chosen by itself (:func:`sim.video.offscreen_renderer`: ``MUJOCO_GL`` if set,
+else EGL, then OSMesa without a screen); the planar pymunk scene seen from above, drawn with
+matplotlib as the pushing videos draw it (:class:`sim.video.PushTopView`).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces
@@ -239,7 +240,7 @@ success_bonus, stop_penalty, torque_weight, force_scale
 
 
 class PlanarPushEnv(_PushEnv):
-    """The planar three-joint arm pushing a 5 kg box (pymunk); no render mode.
+    """The planar three-joint arm pushing a 5 kg box (pymunk), rendered from above.
 
     Parameters
     ----------
@@ -248,13 +249,15 @@ class PlanarPushEnv(_PushEnv):
     expected_wrench, profile_duration, profile_start, force_weight, progress_weight, \
 success_bonus, stop_penalty, torque_weight, force_scale
         The reward; the expected wrench is ``[Fx, Fy, Mz]`` (N, N·m), world frame.
-    render_mode : None
-        The pymunk scene is not rendered (``render_mode="rgb_array"`` is a ``ValueError``).
+    render_mode : {"rgb_array"} or None, default=None
+        ``"rgb_array"``: the table seen from above, as the pushing videos draw it (the
+        target dashed, the box's and the gripper's paths since the reset; matplotlib, no
+        OpenGL; :class:`sim.video.PushTopView`).
+    width, height : int, default=320, 240
+        Image size (pixels).
     **env_kwargs
         Passed to :class:`sim.pushing.planar_env.PlanarPushingEnv`.
     """
-
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": [], "render_fps": 50}
 
     def __init__(
         self,
@@ -273,9 +276,14 @@ success_bonus, stop_penalty, torque_weight, force_scale
         torque_weight: float = 10.0,
         force_scale: float = 10.0,
         render_mode: str | None = None,
+        width: int = 320,
+        height: int = 240,
         **env_kwargs: Any,
     ) -> None:
         from sim.pushing.planar_env import PlanarPushingEnv
+
+        self._view: Any = None
+        self._trail: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
 
         inner = PlanarPushingEnv(misplacement=misplacement, **env_kwargs)
         speed = np.asarray(inner.arm.max_speed, dtype=np.float64)
@@ -286,8 +294,43 @@ success_bonus, stop_penalty, torque_weight, force_scale
             success_tolerance,
             locals(),
             render_mode,
-            320,
-            240,
+            width,
+            height,
             speed,
             math.inf,
         )
+
+    def _start_common(self) -> None:
+        super()._start_common()
+        self._view = None  # the start moved: a new view
+        self._trail = [(self._box.copy(), self._gripper())]
+
+    def _advance(self, action: NDArray[np.float64]) -> None:
+        try:
+            super()._advance(action)
+        finally:
+            if self.render_mode is not None:
+                self._trail.append((self._box.copy(), self._gripper()))
+
+    def _gripper(self) -> NDArray[np.float64]:
+        return np.asarray(self._obs.ee_pose[:2], dtype=np.float64).copy()
+
+    def render(self) -> NDArray[np.uint8] | None:
+        """Return the table seen from above (height, width, 3), or None without a mode."""
+        if self.render_mode is None:
+            return None
+        if self._view is None:
+            from sim.video import PushTopView
+
+            box0, grip0 = self._trail[0]
+            self._view = PushTopView(
+                self.target, box0, grip0, self.sim.box_side, self.width, self.height
+            )
+        boxes = np.array([b for b, _ in self._trail])
+        grippers = np.array([g for _, g in self._trail])
+        return self._view.draw(boxes, grippers, self._time())
+
+    def close(self) -> None:
+        """Release the view."""
+        self._view = None
+        super().close()
