@@ -35,7 +35,7 @@ from sim.insertion.figure_style import (
     DISPLAY_FILTER,
     UNITS,
     depth_grey,
-    display_filtered,
+    measured_line,
 )
 from sim.insertion.figures import execution_wrench, phase_panel
 
@@ -301,19 +301,20 @@ def _figures(out: Path, library, fitted, results, query_depth: float) -> None:
     s = np.linspace(0, 1, 300)
     # library forces and torques, and the generalized profile (Kramberger et al. 2016, Figs. 5-6)
     fig, axes, _ = _wrench_grid(
-        f"library recordings (grey, darker = deeper; through a {DISPLAY_FILTER})\n"
+        f"library recordings (grey, darker = deeper; raw, pale, and through a {DISPLAY_FILTER})\n"
         f"and the LWR-generalized profile at {h:.0f} cm",
         bottom=False,
     )
     depths = [float(d.params["depth"]) for d in library]
     for i in np.argsort(depths):
         d = library[int(i)]
-        w = display_filtered(d.t, d.wrench)
         for k, ax in enumerate(axes):
-            ax.plot(
-                d.progress,
-                w[:, k],
-                color=depth_grey(depths[i], depths),
+            measured_line(
+                ax,
+                d.t,
+                d.wrench[:, k],
+                depth_grey(depths[i], depths),
+                x=d.progress,
                 lw=0.8,
                 label=f"{100 * depths[i]:.0f} cm" if k == 0 else None,
             )

@@ -140,14 +140,31 @@ def reference_line(ax: Any, t: ArrayLike, y: ArrayLike, color: str, **kw: Any) -
     return ax.plot(t, display_filtered(t, y), "--", color=color, **style)[0]
 
 
-def measured_line(ax: Any, t: ArrayLike, y: ArrayLike, color: str, **kw: Any) -> Any:
+def measured_line(
+    ax: Any, t: ArrayLike, y: ArrayLike, color: str, x: ArrayLike | None = None, **kw: Any
+) -> Any:
     """Draw a measured signal: raw, pale, and :func:`display_filtered` over it.
 
-    Returns the filtered line (the one to put in a legend).
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    t, y : array_like
+        Sample times (s) and the signal.
+    color : str
+    x : array_like, optional
+        Abscissa (e.g. the progress ``s``); default ``t``.
+    **kw
+        Passed to ``ax.plot`` for the filtered line (e.g. ``label``, ``lw``).
+
+    Returns
+    -------
+    matplotlib.lines.Line2D
+        The filtered line (the one to put in a legend).
     """
     t, y = np.asarray(t), np.asarray(y)
-    ax.plot(t, y, color=color, lw=0.5, alpha=0.18, zorder=2)
-    return ax.plot(t, display_filtered(t, y), color=color, **{"lw": 1.1, "zorder": 3, **kw})[0]
+    x = t if x is None else np.asarray(x)
+    ax.plot(x, y, color=color, lw=0.5, alpha=0.18, zorder=2)
+    return ax.plot(x, display_filtered(t, y), color=color, **{"lw": 1.1, "zorder": 3, **kw})[0]
 
 
 def channel_rmse(measured: NDArray[np.float64], reference: NDArray[np.float64]) -> NDArray:
