@@ -7,7 +7,9 @@
   associative skill memories (IROS 2011): the mean of the recordings' profiles over progress,
   the same for every query (task parameters are ignored).
 
-Both follow the table contract of :mod:`asm.table` and offer the fast ``profile(params)``.
+Both follow the table contract of :mod:`asm.table` and offer the fast ``profile(params)``
+(the rule of every sensory model, :mod:`asm._profile_base`); neither has a spread
+(``predict(X, return_std=True)`` says so).
 """
 
 from __future__ import annotations
@@ -133,6 +135,10 @@ class NearestDemoRegressor(ProfileRegressorBase):
         Channels of all samples.
     offsets_ : ndarray of shape (n_recordings + 1,)
         Row ranges of the recordings in ``s_`` / ``y_``.
+    n_features_in_, n_params_, n_outputs_, n_recordings_ : int
+        Columns of ``X``, task parameters, channels and recordings seen in fit.
+    feature_names_in_ : ndarray of str
+        Column names of ``X`` (when it had them).
 
     Notes
     -----
@@ -275,6 +281,10 @@ class StoredProfileRegressor(ProfileRegressorBase):
         Progress grid.
     profile_ : ndarray of shape (n_grid, n_channels)
         The stored (mean) profile on the grid.
+    n_features_in_, n_params_, n_outputs_, n_recordings_ : int
+        Columns of ``X``, task parameters, channels and recordings seen in fit.
+    feature_names_in_ : ndarray of str
+        Column names of ``X`` (when it had them).
 
     Notes
     -----
