@@ -99,9 +99,22 @@ def test_states_that_cannot_be_stepped_are_refused_before_the_step(field, value,
 
 
 def test_the_state_bound_is_mujocos():
+    """MAX_STATE is MuJoCo's own bound (mjMAXVAL): mj_checkPos warns just beyond it, not on it."""
     from sim.faults import MAX_STATE
 
     model, data = _model()
-    guard = PhysicsGuard(model, data)
+    guard = PhysicsGuard(model, data)  # MuJoCo's auto-reset off: it only counts the warning
+    bad = int(mujoco.mjtWarning.mjWARN_BADQPOS)
+    for value, beyond in ((MAX_STATE, False), (MAX_STATE * (1 + 1e-12), True)):
+        mujoco.mj_resetData(model, data)
+        data.qpos[0] = value
+        before = int(data.warning[bad].number)
+        mujoco.mj_checkPos(model, data)
+        assert (int(data.warning[bad].number) > before) is beyond, value
+    mujoco.mj_resetData(model, data)
+    guard.reset()
     data.qpos[0] = MAX_STATE  # on the bound: accepted
     guard.check_before_step()
+    data.qpos[0] = MAX_STATE * (1 + 1e-12)  # where MuJoCo warns: refused
+    with pytest.raises(SimulationFault, match="qpos"):
+        guard.check_before_step()

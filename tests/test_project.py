@@ -28,17 +28,39 @@ def test_ci_runs_the_readme_test_command_verbatim():
 
 
 def test_core_package_does_not_import_simulators():
+    """Every asm module and every public name loads, and none of them loads a simulator.
+
+    In a fresh interpreter: every module under ``asm/`` is imported and every name of
+    ``asm.__all__`` resolved, with nothing swallowed (a broken export or module fails here).
+    """
+    modules = sorted(
+        ".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
+        for p in (ROOT / "asm").rglob("*.py")
+    )
     code = (
-        "import sys, asm\n"
-        "for name in asm.__all__:\n"
-        "    try:\n"
-        "        getattr(asm, name)\n"
-        "    except (ImportError, AttributeError):\n"
-        "        pass\n"
+        "import importlib, sys, asm\n"
+        f"modules = {modules!r}\n"
+        "for m in modules:\n"
+        "    importlib.import_module(m)\n"
+        "values = [getattr(asm, name) for name in asm.__all__]\n"
+        "assert all(v is not None for v in values)\n"
         "bad = [m for m in ('sim', 'mujoco', 'pymunk') if m in sys.modules]\n"
         "assert not bad, bad\n"
+        "print(len(modules), len(values))\n"
     )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=False
+    )
+    assert out.returncode == 0, out.stderr
+    n_modules, n_names = map(int, out.stdout.split())
+    assert n_modules == len(modules) > 50 and n_names == len(__import__("asm").__all__) > 10
+
+
+def test_a_broken_export_fails_the_export_check():
+    """The check above cannot pass a name that does not resolve (what it used to swallow)."""
+    code = "import asm\nasm._EXPORTS['NoSuchName'] = 'asm.phase'\ngetattr(asm, 'NoSuchName')\n"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert out.returncode != 0 and "NoSuchName" in out.stderr
 
 
 def test_asm_sources_never_mention_simulator_imports():

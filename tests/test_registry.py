@@ -69,4 +69,10 @@ def test_unknown_name_lists_the_valid_ones(bad):
 def test_aliases_never_shadow_a_canonical_name():
     assert not set(ALIASES) & set(MODELS)
     assert set(ALIASES.values()) <= set(MODELS)
-    assert registry.__all__
+
+
+def test_the_public_names_are_exported_and_defined():
+    used = {"ALIASES", "MODELS", "canonical_name", "make_model", "model_class", "model_names"}
+    assert used <= set(registry.__all__)  # what this file imports is public
+    missing = [n for n in registry.__all__ if not hasattr(registry, n)]
+    assert not missing, missing
