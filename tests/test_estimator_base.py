@@ -132,3 +132,38 @@ def test_the_task_parameter_check_is_shared_with_movement_generalization():
         with pytest.raises(ValueError) as shared:
             check_task_params(bad, 1)
         assert str(ours.value) == str(shared.value)
+
+
+ESTIMATOR_MODULES = [
+    "_profile_base",
+    "lwr_rbf",
+    "_lwr_spread",
+    "_rbf_coverage",
+    "_rbf_encoding",
+    "hmm_gmr",
+    "interpolated_gmr",
+    "baselines",
+    "generalization",
+    "_splitters",
+    "_loaded_state",
+]
+
+
+@pytest.mark.parametrize("name", ESTIMATOR_MODULES)
+def test_no_import_inside_a_function_and_no_cycle_through_lwr_rbf(name):
+    import ast
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "asm" / f"{name}.py"
+    tree = ast.parse(path.read_text())
+    inner = [
+        node.lineno
+        for fn in ast.walk(tree)
+        if isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef)
+        for node in ast.walk(fn)
+        if isinstance(node, ast.Import | ast.ImportFrom)
+    ]
+    assert not inner, f"{name}.py imports inside a function at lines {inner}"
+    if name != "lwr_rbf":  # lwr_rbf imports its parts; none of them imports it back
+        imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+        assert "asm.lwr_rbf" not in imported
