@@ -1,9 +1,11 @@
-"""The control-loop kernels of :mod:`asm._control_kernels`: compiled vs Python, known answers.
+"""The control-loop kernels of :mod:`asm._control_kernels`, through the public classes.
 
-Each kernel is checked three ways: its compiled dispatcher against its own Python source
-(``py_func``) on the same inputs, the public class that calls it against a closed form or an
-independent NumPy computation, and a whole closed-loop scenario run in a subprocess with
-``ASM_NO_NUMBA=1`` (the un-jitted path) against the same scenario in this process.
+The DMP's and the admittance law's steps are checked against closed forms (a DMP without
+forcing term is a critically damped linear system; the first-order admittance's step
+response), the kernels that take plain arrays against their own Python source (``py_func``),
+and a whole closed-loop scenario of the public classes run in a subprocess with
+``ASM_NO_NUMBA=1`` (the un-jitted path) against the same scenario in this process. The fused
+control period is tested in ``tests/test_control.py``.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from asm import _control_kernels as ck
 from asm.admittance import AdmittanceAdapter, apply_offsets
 from asm.dmp import DMP, CartesianDMP
 from asm.lwr_rbf import rbf_profile
-from asm.quaternion import qexp, qmatrix, qmul
+from asm.quaternion import qexp, qmul, rotation_error
 
 needs_numba = pytest.mark.skipif(not ck.AVAILABLE, reason="numba not installed or disabled")
 
@@ -32,11 +34,6 @@ def _demo_dmp(**kw) -> CartesianDMP:
     p = np.stack([0.1 * np.sin(t), 0.05 * t, 0.2 - 0.03 * t**2], axis=1)
     q = qexp(0.5 * np.stack([0.3 * np.sin(t), 0.2 * t, -0.1 * t], axis=1))
     return CartesianDMP(n_basis=30, **kw).fit(t, np.hstack([p, q]))
-
-
-def _dmp_args(d: CartesianDMP, dt: float):
-    r, P, k, inv, _ = d._prepare(dt, None, None, 1.0)
-    return [r.W.copy(), r.Wext, r.Q, P, r.q.copy(), r.x, k, r.m, inv, r.ab_tau2, np.empty(19)]
 
 
 def _run_both(kernel, args, mutable):
@@ -59,45 +56,12 @@ def _run_both(kernel, args, mutable):
 ACROSS_CPUS = {"rtol": 1e-10, "atol": 1e-11}
 
 
-@needs_numba
-def test_dmp_step_compiled_equals_python():
-    d = _demo_dmp()
-    d.reset()
-    for _ in range(50):
-        d.step(0.002)
-    args = _dmp_args(d, 0.0013)
-    (xa, a), (xb, b) = _run_both(ck.dmp_step, args, mutable={0, 4, 10})
-    assert math.isclose(xa, xb, rel_tol=1e-15)
-    for i in (0, 4, 10):  # W, orientation state, outputs
-        np.testing.assert_allclose(a[i], b[i], rtol=1e-13, atol=1e-15)
-
-
 def _joint_dmp(n_dims: int = 7, **kw) -> DMP:
     t = np.linspace(0.0, 1.0, 201)
     mj = 10 * t**3 - 15 * t**4 + 6 * t**5
     k = np.arange(1, n_dims + 1)
     y = 0.3 * k * mj[:, None] + 0.1 * np.sin(np.pi * t)[:, None] ** 2 * np.cos(k * t[:, None])
     return DMP(n_basis=30, **kw).fit(t, y)
-
-
-def _joint_args(d: DMP, dt: float, zeta):
-    r, P, k, inv, _ = d._prepare(dt, zeta, None, 1.0)  # loads the coupling into W's last row
-    return [r.W.copy(), r.Wext, r.Q, P, r.x, k, r.m, inv, np.zeros((3, r.n))]
-
-
-@needs_numba
-@pytest.mark.parametrize("dt", [1e-3, 7.3e-3])  # one and several sub-steps
-@pytest.mark.parametrize("coupled", [False, True])
-def test_joint_step_compiled_equals_python(dt, coupled):
-    d = _joint_dmp()
-    d.reset()
-    for _ in range(40):
-        d.step(2e-3, coupling=np.full(7, 0.2))
-    zeta = np.linspace(-1.0, 2.0, 7) if coupled else None
-    (xa, a), (xb, b) = _run_both(ck.joint_step, _joint_args(d, dt, zeta), mutable={0, 8})
-    assert xa == xb and 0.0 < xa < d.phase
-    for i in (0, 8):  # W and the outputs: the same products, up to an ulp of exp
-        np.testing.assert_allclose(a[i], b[i], rtol=1e-13, atol=1e-15)
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, "overflow"])
@@ -108,25 +72,13 @@ def test_joint_dmp_refuses_a_non_finite_coupling_before_any_change(bad):
     zeta = np.full(7, 1e308) if bad == "overflow" else np.full(7, 0.1)
     if bad != "overflow":
         zeta[3] = bad  # finite entries whose sum overflows are refused too (as before)
-    r = d._run
-    W, x, t = r.W.copy(), r.x, r.t
+    twin = copy.deepcopy(d)
     with pytest.raises(ValueError, match=r"coupling: expected finite values \(found NaN or inf"):
         d.step(2e-3, coupling=zeta)
-    np.testing.assert_array_equal(r.W, W)
-    assert (r.x, r.t) == (x, t)
-
-
-@needs_numba
-def test_admittance_step_compiled_equals_python():
-    ad = AdmittanceAdapter(mass=[0.5, 0.0, 0.0], integral_gain=0.01, max_offset=0.002)
-    rng = np.random.default_rng(1)
-    st = rng.normal(size=(4, 6)) * 1e-3
-    R = qmatrix(qexp(np.array([0.2, -0.1, 0.3])))
-    for ef in (np.array([3.0, -1.0, 2.0]), np.array([300.0, 0.0, 0.0])):  # inside, saturated
-        args = [st, ad._discrete(1e-3), R, ef, np.array([0.1, 0.0, -0.2]), -1.0, 1e-3, 0.002]
-        (na, a), (nb, b) = _run_both(ck.admittance_step, args, mutable={0})
-        assert na == nb
-        np.testing.assert_allclose(a[0], b[0], rtol=1e-13, atol=1e-18)
+    assert (d.phase, d.time) == (twin.phase, twin.time)
+    for _ in range(5):  # nothing observable changed: the next steps are the twin's
+        for g, w in zip(d.step(2e-3), twin.step(2e-3), strict=True):
+            np.testing.assert_array_equal(g, w)
 
 
 @needs_numba
@@ -173,10 +125,11 @@ def test_admittance_rotation_and_saturation():
     dp, _ = ad.step(1.0, [50.0, 0.0, 0.0], [0.0, 0.0, 0.0], q)  # 50 mm > 10 mm: saturated
     np.testing.assert_allclose(dp, [0.0, 0.01, 0.0], atol=1e-12)
     assert ad.n_saturated_ == 1
-    before = ad._st.copy()
+    before = (ad.offset_, ad.velocity_, ad.integral_)
     with pytest.raises(ValueError, match="e_force"):
         ad.step(1.0, [math.nan, 0.0, 0.0], [0.0, 0.0, 0.0], q)
-    np.testing.assert_array_equal(ad._st, before)  # a rejected step changes nothing
+    for b, a in zip(before, (ad.offset_, ad.velocity_, ad.integral_), strict=True):
+        np.testing.assert_array_equal(a, b)  # a rejected step changes nothing
 
 
 def test_scalar_profile_equals_the_matrix_path():
@@ -201,44 +154,6 @@ def test_dmp_step_reaches_the_goal_and_equals_its_rollout():
     assert abs(float(Y[-1, 3:] @ d.goal_[3:])) == pytest.approx(1.0, abs=1e-9)
 
 
-@pytest.mark.parametrize("variant", ["plain", "feedforward", "variance"])
-def test_fused_command_equals_the_three_calls(variant):
-    from asm.ilc import IterativeOffsetLearner
-    from sim.insertion.schemes import CartesianAdmittance
-
-    class Skill:
-        dmp = _demo_dmp()
-
-    def make():
-        if variant == "plain":
-            return CartesianAdmittance()
-        if variant == "feedforward":
-            ilc = IterativeOffsetLearner(n_basis=5)
-            s = np.linspace(0.0, 1.0, 50)
-            ilc.update(s, np.outer(np.sin(3.0 * s), [1e-3, 0.0, -1e-3, 0.01, 0.0, 0.0]))
-            return CartesianAdmittance(feedforward=ilc)
-        ad = AdmittanceAdapter(variance_scaling="inverse", deadband_k=1.0)
-        return CartesianAdmittance(adapter=ad, std=lambda s: np.full(6, 1.0 + s))
-
-    rng = np.random.default_rng(4)
-    fused, split = make(), make()
-    for sch in (fused, split):
-        sch.start(None, Skill, None, 1e-3)
-    split._fused = False
-    assert fused._fused
-    tcp = np.concatenate([[0.0, 0.0, 0.2], qexp(np.array([0.1, 0.0, 0.05]))])
-    for i in range(300):
-        obs = {"tcp_pose": tcp}
-        err = rng.normal(size=6) * 5.0
-        dt_dmp = 1e-3 / (1.0 + (i % 4))
-        a = fused.command(obs, fused.progress(), err, err, dt_dmp)
-        b = split.command(obs, split.progress(), err, err, dt_dmp)
-        for x, y in zip(a, b, strict=True):
-            np.testing.assert_array_equal(x, y)
-        tcp = np.asarray(a.target)
-    assert fused.finish() == split.finish()
-
-
 # ----------------------------------------------------------------- ASM_NO_NUMBA path
 
 _SCENARIO = textwrap.dedent(
@@ -252,6 +167,69 @@ _SCENARIO = textwrap.dedent(
     print(ck.AVAILABLE, type(ck.dmp_step).__name__, type(ck.joint_step).__name__)
     """
 )
+
+
+# ----------------------------------------------------------------- DMPs without forcing term
+
+
+def _unforced(dmp):
+    """The fitted DMP with every forcing weight 0 (public parameter vector, eq. 16 alone)."""
+    v = dmp.to_vector()
+    v[: dmp.weights_.size] = 0.0
+    return dmp.from_vector(v)
+
+
+def _critically_damped(t, y0, goal, tau, alpha_z):
+    """``y(t)``, ``yd(t)`` of ``tau^2 ydd = az bz (g - y) - az tau yd`` with ``bz = az / 4``
+    from rest at ``y0``: a double pole at ``-w``, ``w = az / (2 tau)``."""
+    w = alpha_z / (2.0 * tau)
+    e = np.exp(-w * t)[:, None]
+    y = goal + (y0 - goal) * (1.0 + w * t)[:, None] * e
+    yd = -(y0 - goal) * (w * w * t)[:, None] * e
+    return y, yd
+
+
+@pytest.mark.parametrize("dt", [1e-3, 2.3e-2])  # one sub-step, and several per interval
+@pytest.mark.parametrize("slowdown", [1.0, 2.0])
+def test_the_joint_dmp_without_forcing_is_the_closed_form(dt, slowdown):
+    """Also with a constant coupling ``zeta``: the goal moves to ``g + zeta / (az bz)``; a
+    slow-down ``k`` (phase_stopping="time") is the same system with ``tau`` times ``k``."""
+    d = _unforced(_joint_dmp())
+    az, bz = d.gains_
+    assert bz == az / 4.0
+    zeta = np.linspace(-2.0, 3.0, d.n_dims_)
+    d.reset()
+    n = 120
+    out = np.array(
+        [np.concatenate(d.step(dt, coupling=zeta, slowdown=slowdown)[:2]) for _ in range(n)]
+    )
+    t = dt * np.arange(1, n + 1)
+    tau = d.tau_ * slowdown
+    y, yd = _critically_damped(t, d.start_, d.goal_ + zeta / (az * bz), tau, az)
+    np.testing.assert_allclose(out[:, : d.n_dims_], y, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(out[:, d.n_dims_ :], yd, rtol=1e-9, atol=1e-10)
+    # the phase decays exactly: x(t) = exp(-alpha_x t / tau)
+    assert d.phase == pytest.approx(math.exp(-d.alpha_x * t[-1] / tau), rel=1e-12)
+    assert d.time == pytest.approx(t[-1], rel=1e-12)
+
+
+def test_the_cartesian_dmp_without_forcing_turns_along_the_closed_form():
+    """Position and orientation: the goal error ``2 log(g conj(q))`` decays as the same
+    critically damped system, along a fixed axis (Ude et al. 2014)."""
+    d = _unforced(_demo_dmp())
+    az, _ = d.gains_
+    start = np.concatenate([[0.1, -0.2, 0.3], qexp(np.array([0.0, 0.0, 0.0]))])
+    goal = np.concatenate([[0.0, 0.0, 0.2], qexp(np.array([0.2, -0.1, 0.3]))])
+    d.reset(start=start, goal=goal)
+    dt, n = 2e-3, 800
+    poses = np.array([d.step(dt)[0] for _ in range(n)])
+    t = dt * np.arange(1, n + 1)
+    p, _ = _critically_damped(t, start[:3], goal[:3], d.tau_, az)
+    np.testing.assert_allclose(poses[:, :3], p, rtol=1e-10, atol=1e-12)
+    r0 = rotation_error(goal[3:], start[3:])
+    r_want, _ = _critically_damped(t, r0, np.zeros(3), d.tau_, az)
+    np.testing.assert_allclose(rotation_error(goal[3:], poses[:, 3:]), r_want, atol=1e-10)
+    np.testing.assert_allclose(np.linalg.norm(poses[:, 3:], axis=1), 1.0, atol=1e-12)
 
 
 def _scenario() -> np.ndarray:
@@ -294,94 +272,7 @@ def test_python_path_equals_the_compiled_path(tmp_path):
     np.testing.assert_allclose(np.load(joint), _joint_scenario(), **ACROSS_CPUS)
 
 
-# ----------------------------------------------------------------- against the former code
-
-# the same sequences computed by the pure-Python implementation the kernels replaced (commit
-# 1564ac5): identical to the last bit then, on both paths
-_FORMER_DMP = [
-    0.07112377300741056,
-    0.03967929519919578,
-    0.18084767521546433,
-    0.990383965981279,
-    0.10638369287078396,
-    0.07892100613184999,
-    -0.03991972707201607,
-    0.0724503983672121,
-    0.051352325300285995,
-    -0.04793706162265272,
-    0.21801091551684823,
-    0.20802517209246957,
-    -0.09590338618613006,
-    -0.08442963091026055,
-    -0.006265934739064796,
-    -0.060193142788346705,
-    -0.2529696275590053,
-    -0.017754389393033938,
-    0.030150649637529326,
-]
-_FORMER_ADAPTER = [
-    -0.003161610553062068,
-    -0.0035663999451206662,
-    0.0015116250005242284,
-    -0.02382658283366945,
-    0.00312194636729157,
-    -0.008789907860140882,
-    0.0,
-    0.0,
-    0.0,
-    0.003089353277786755,
-    0.012716944463503788,
-    -0.04475198791260848,
-    271.0,
-]
-_FORMER_OFFSETS = [
-    0.0679621624543485,
-    0.036112895254075114,
-    0.18235930021598856,
-    0.9912716292450218,
-    0.09486110847709783,
-    0.07951736696968677,
-    -0.045375274132774576,
-]
-
-
-def test_results_equal_the_former_implementation():
-    d = _demo_dmp()
-    d.reset()
-    for i in range(400):
-        y, yd, ydd = d.step(1e-3 * (1 + i % 3))
-    np.testing.assert_allclose(np.concatenate([y, yd, ydd]), _FORMER_DMP, **ACROSS_CPUS)
-    ad = AdmittanceAdapter(mass=[0.5, 0.0, 0.0], integral_gain=0.01, max_offset=0.005)
-    R = qexp(np.array([0.1, -0.2, 0.15]))
-    for i in range(300):
-        ef = [30.0 * np.sin(0.01 * i), 5.0, -10.0]
-        dp, dr = ad.step(1e-3, ef, [0.5, -0.2, 0.1 * np.cos(0.02 * i)], R)
-    got = np.concatenate([dp, dr, ad.velocity_, [ad.n_saturated_]])
-    np.testing.assert_allclose(got, _FORMER_ADAPTER, **ACROSS_CPUS)
-    np.testing.assert_allclose(apply_offsets(y, dp, dr), _FORMER_OFFSETS, **ACROSS_CPUS)
-
-
-def _former_joint_step(d: DMP, dt, coupling=None, phase_error=None, slowdown=1.0):
-    """The NumPy sub-steps :func:`joint_step` replaced (commit f39483f), on ``d``'s own run."""
-    # the checks, the interval and the coupling row as DMP.step loads them (r.W[4])
-    r, P, k, inv, _ = d._prepare(dt, coupling, phase_error, slowdown)
-    W, x, n, v = r.W, r.x, r.n, r.v
-    for _ in range(r.m):
-        x *= k
-        v[0], v[1] = x * x, x
-        num = np.exp(v.dot(r.Q)).dot(r.Wext)
-        np.multiply(num[:n], x / num.item(n), out=W[3])
-        res = P.dot(W)
-        W[:2] = res[:2]
-        W[2] = W[3]
-    r.x, r.t = x, r.t + dt
-    y, yd = res[0], res[2] * inv
-    y = y if r.dy is None else y + r.dy
-    yd = yd if r.dyd is None else yd + r.dyd
-    return y, yd, res[3] * (inv * inv)
-
-
-def _joint_scenario(step=None) -> np.ndarray:
+def _joint_scenario() -> np.ndarray:
     """Joint-space DMP steps (coupling, phase-stopping intervals, slow-downs, offsets, dt)."""
     rng = np.random.default_rng(7)
     rows = []
@@ -399,29 +290,20 @@ def _joint_scenario(step=None) -> np.ndarray:
             if i == 250:
                 d.set_offset(rng.normal(size=7) * 0.01, rng.normal(size=7) * 0.1)
             dt = [1e-3, 2.5e-3, 7e-3][i % 3]
-            out = d.step(dt, **kw) if step is None else step(d, dt, **kw)
-            rows.append(np.concatenate([*out, [d._run.x, d._run.t]]))
+            out = d.step(dt, **kw)
+            rows.append(np.concatenate([*out, [d.phase, d.time]]))
     return np.array(rows)
 
 
-def test_joint_dmp_step_equals_the_numpy_step_it_replaced():
-    np.testing.assert_allclose(
-        _joint_scenario(), _joint_scenario(_former_joint_step), **ACROSS_CPUS
-    )
-
-
-def test_a_refused_coupling_leaves_the_interval_of_the_former_dt():
+def test_a_refused_coupling_with_a_new_dt_changes_nothing():
+    """A step refused after its new interval was loaded leaves the DMP as it was."""
     d = _joint_dmp()
     d.reset()
     d.step(2e-3, coupling=np.full(7, 0.1))
     twin = copy.deepcopy(d)
-    r = d._run
-    before = (r.dt, r.P.copy(), r.k, r.m, r.plan, r.W.copy(), r.x, r.t, r.coupled)
     with pytest.raises(ValueError, match=r"coupling: expected finite values \(found NaN or inf"):
-        d.step(7e-3, coupling=np.full(7, math.nan))  # a new dt (its plan loaded), then refused
-    after = (r.dt, r.P, r.k, r.m, r.plan, r.W, r.x, r.t, r.coupled)
-    for a, b in zip(before, after, strict=True):
-        assert np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b
+        d.step(7e-3, coupling=np.full(7, math.nan))  # a new dt, then refused
+    assert (d.phase, d.time) == (twin.phase, twin.time)
     for g, w in zip(d.step(2e-3), twin.step(2e-3), strict=True):
         np.testing.assert_array_equal(g, w)
     with pytest.raises(ValueError, match="coupling: expected shape"):
