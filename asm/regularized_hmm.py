@@ -260,7 +260,7 @@ def fit_hmm(
         log.removeFilter(capture)
 
     history = np.asarray(hmm.monitor_.history, dtype=np.float64)
-    params_ok = all(np.all(np.isfinite(a)) for a in (hmm.means_, hmm._covars_, hmm.transmat_))
+    params_ok = all(np.all(np.isfinite(a)) for a in (hmm.means_, hmm.covars_, hmm.transmat_))
     if not params_ok or not np.all(np.isfinite(history)):
         raise ValueError(
             "fit: Baum–Welch produced non-finite parameters; increase reg_covar or reduce n_states"

@@ -142,12 +142,12 @@ class DemonstrationLibrary(_state.Persistent):
                 f"demo: channels {demo.channel_names} differ from the library's "
                 f"{self.channel_names}"
             )
-        missing = [n for n in self._param_names if n not in demo._params]
+        missing = [n for n in self._param_names if n not in demo.params]
         if missing:
             raise ValueError(f"demo: lacks task parameter(s) {missing} of the library")
-        if not all(np.isfinite(float(demo._params[n])) for n in self._param_names):
+        if not all(np.isfinite(float(demo.params[n])) for n in self._param_names):
             raise ValueError("demo: expected finite task parameters")
-        for k, u in demo._param_units.items():
+        for k, u in demo.param_units.items():
             if k in self._units and self._units[k] != u:
                 raise ValueError(
                     f"demo: unit {u!r} of {k!r} differs from the library's {self._units[k]!r}"
@@ -310,7 +310,7 @@ class DemonstrationLibrary(_state.Persistent):
             if self._param_names:
                 n = self._param_names[0]
                 u = self._units.get(n, "")
-                labels.append(f"{n}={d._params[n]:.4g}{(' ' + u) if u else ''}")
+                labels.append(f"{n}={d.params[n]:.4g}{(' ' + u) if u else ''}")
             else:
                 labels.append(f"recording {i}")
         return plot_demos(list(self._demos), x=x, fig=fig, labels=labels, **kw)
@@ -350,9 +350,9 @@ def _check_demos(demos: Iterable[Demonstration]) -> list[Demonstration]:
 def _param_names(demos: Sequence[Demonstration], param_names: Sequence[str] | None) -> list[str]:
     """Return a library's task parameters: ``param_names`` checked, or those all share."""
     if param_names is None:
-        shared = set(demos[0]._params)
+        shared = set(demos[0].params)
         for d in demos[1:]:
-            shared &= set(d._params)
+            shared &= set(d.params)
         names = sorted(shared)
     else:
         if isinstance(param_names, str):
@@ -367,7 +367,7 @@ def _param_names(demos: Sequence[Demonstration], param_names: Sequence[str] | No
         if len(set(names)) != len(names):
             raise ValueError(f"param_names: names must be unique, got {names}")
         for i, d in enumerate(demos):
-            missing = [n for n in names if n not in d._params]
+            missing = [n for n in names if n not in d.params]
             if missing:
                 raise ValueError(f"param_names: demos[{i}] lacks task parameter(s) {missing}")
     return names
@@ -377,7 +377,7 @@ def _merged_units(demos: Sequence[Demonstration]) -> dict[str, str]:
     """Return the units of the task parameters of all recordings; a disagreement raises."""
     units: dict[str, str] = {}
     for i, d in enumerate(demos):
-        for k, u in d._param_units.items():
+        for k, u in d.param_units.items():
             if k in units and units[k] != u:
                 raise ValueError(
                     f"demos[{i}]: unit {u!r} of {k!r} differs from {units[k]!r} elsewhere"

@@ -121,10 +121,10 @@ def recording_state(demo: Demonstration) -> tuple[dict[str, NDArray], dict[str, 
     meta = {
         "data_schema_version": DATA_SCHEMA_VERSION,
         "kind": demo.kind,
-        "params": demo._params,
-        "param_units": demo._param_units,
+        "params": demo.params,
+        "param_units": demo.param_units,
         "channel_names": list(demo.channel_names),
-        "metadata": demo._metadata,
+        "metadata": demo.metadata,
     }
     return arrays, meta
 

@@ -141,17 +141,18 @@ def _stopped_map(r: _Run, fac: float):
     return _discretisation(r.h, r.tau * fac, r.az, r.bz), k, 1.0
 
 
-def prepare_step(dmp, dt, coupling, phase_error, slowdown):
-    """Check the inputs of ``dmp.step`` and load its interval into the run.
+def prepare_step(self, dt, coupling, phase_error, slowdown):
+    """Check the inputs of ``step`` and load its interval into the run.
 
-    Bound as the DMPs' ``_prepare`` method, so that a step makes one call for it.
+    A method of the DMPs, bound as their ``_prepare`` (defined here with the run it loads),
+    so that a step makes one call for it.
 
     Parameters
     ----------
-    dmp : DMP or CartesianDMP
-        A fitted DMP; its run is started (``dmp.reset()``) when there is none.
+    self : DMP or CartesianDMP
+        A fitted DMP; its run is started (``self.reset()``) when there is none.
     dt, coupling, phase_error, slowdown
-        The arguments of ``dmp.step`` (their checks and bounds are documented there).
+        The arguments of ``step`` (their checks and bounds are documented there).
 
     Returns
     -------
@@ -172,9 +173,9 @@ def prepare_step(dmp, dt, coupling, phase_error, slowdown):
         Naming the argument, before any change of state (a rejected step changes nothing).
     """
     # every check comes before the first change of state (a rejected step changes nothing)
-    r = dmp._run
+    r = self._run
     if r is None:
-        r = dmp._running()
+        r = self._running()
     if coupling is not None:
         if type(coupling) is not np.ndarray or coupling.dtype is not _F64:
             coupling = _check_coupling(coupling, r.shape)  # any other type: converted
