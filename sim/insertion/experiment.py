@@ -103,11 +103,18 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from asm.phase import ALPHA_S_DEFAULT
+from sim.insertion.config import (
+    EVAL_DEPTHS,
+    FIG_DEPTH,
+    LIBRARY_DEPTHS,
+    ROBOTS_PEGS,
+    ExperimentConfig,
+)
 from sim.insertion.methods import METHODS, NEAREST_TIES, make_method_model
 from sim.insertion.runs import (
     LATERAL_INTEGRAL_GAIN,
@@ -138,35 +145,7 @@ __all__ = [
     "summarize",
 ]
 
-LIBRARY_DEPTHS = tuple(round(0.16 + d, 4) for d in (0.0, -0.02, -0.04, -0.06, -0.08, -0.10, -0.12))
-EVAL_DEPTHS = tuple(round(0.16 + d, 4) for d in (-0.01, -0.03, -0.05, -0.07, -0.09, -0.11))
-ROBOTS_PEGS = (("lwr4", "round"), ("lwr4", "square"), ("ur5", "round"))
-FIG_DEPTH = 0.13
 CHANNELS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
-
-
-@dataclass
-class ExperimentConfig:
-    """Knobs of the experiment (defaults: the full protocol)."""
-
-    robots_pegs: tuple = ROBOTS_PEGS
-    library_depths: tuple = LIBRARY_DEPTHS
-    eval_depths: tuple = EVAL_DEPTHS
-    methods: tuple = ("lwr", "nearest")
-    schemes: tuple = ("cartesian_admittance",)
-    alpha_s: float = ALPHA_S_DEFAULT
-    ilc_depth: float = FIG_DEPTH
-    ilc_repetitions: int = 4
-    ilc_gain: float = 0.5
-    ilc_n_basis: int = 20
-    ilc_forgetting: float = 0.1
-    fig_depth: float = FIG_DEPTH
-    seed: int = 0
-    joint_k1: float = 0.05
-    dmp_alpha_z: float = 200.0
-    dmp_n_basis: int = 50
-    physics: Any = None
-    recording: str | None = None
 
 
 # --------------------------------------------------------------------------------------------

@@ -11,18 +11,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from asm.admittance import AdmittanceAdapter
 from asm.coupling import ForceCoupling
 from asm.ilc import IterativeOffsetLearner
+from sim.insertion.config import ExperimentConfig
 from sim.insertion.execution import ExecutionResult, execute
 from sim.insertion.schemes import CartesianAdmittance, ExecutionScheme, JointCoupling
-
-if TYPE_CHECKING:
-    from sim.insertion.experiment import ExperimentConfig
 
 __all__ = [
     "LATERAL_INTEGRAL_GAIN",
