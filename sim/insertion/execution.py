@@ -44,10 +44,10 @@ from sim.insertion.schemes import (
     SCHEMES,
     ExecutionScheme,
     _cached_copy,  # noqa: F401 - where the plan-cache tests find it
-    _dmp_start,
-    _obs,
+    dmp_start_pose,
     joint_trajectory,
     make_scheme,
+    observation_field,
 )
 
 __all__ = [
@@ -202,7 +202,7 @@ def _approach(env, obs, target: NDArray[np.float64], duration: float, dt: float)
     """Move the tool from its current pose to ``target`` (min-jerk, slerp), then settle."""
     from asm.quaternion import qconj, qexp, qlog, qmul
 
-    p0 = np.asarray(_obs(obs, "tcp_pose"), dtype=np.float64)
+    p0 = np.asarray(observation_field(obs, "tcp_pose"), dtype=np.float64)
     q0 = p0[3:7]
     qt = target[3:7] if float(target[3:7] @ q0) >= 0 else -target[3:7]
     dq = qmul(qt, qconj(q0))
@@ -297,8 +297,8 @@ def _control_loop(
     n_max = tr.t.size - 1
     stop_reason, protective = (pre, True) if pre is not None else (None, False)
     finished, t_done, i = False, np.inf, 0
-    t0 = float(_obs(obs, "t"))
-    pose_d = np.asarray(_obs(obs, "tcp_pose"), dtype=np.float64)
+    t0 = float(observation_field(obs, "t"))
+    pose_d = np.asarray(observation_field(obs, "tcp_pose"), dtype=np.float64)
     ad_off = np.zeros(6)
     asarray, f64 = np.asarray, np.float64
     progress, command, send = sch.progress, sch.command, sch.send
@@ -363,12 +363,12 @@ _READ = ("tcp_pose", "wrench", "t", "insertion_depth")
 
 def _record_last(tr: _Trace, i: int, obs, t0: float, s: float, f_exp, ad_off) -> None:
     """Record the observation at which the environment stopped (commands as the row before)."""
-    tr.t[i] = float(_obs(obs, "t")) - t0
+    tr.t[i] = float(observation_field(obs, "t")) - t0
     tr.s[i] = s
     tr.expected[i] = f_exp
-    tr.measured[i] = np.asarray(_obs(obs, "wrench"), dtype=np.float64)
-    tr.tcp[i] = np.asarray(_obs(obs, "tcp_pose"), dtype=np.float64)
-    tr.depth[i] = float(_obs(obs, "insertion_depth"))
+    tr.measured[i] = np.asarray(observation_field(obs, "wrench"), dtype=np.float64)
+    tr.tcp[i] = np.asarray(observation_field(obs, "tcp_pose"), dtype=np.float64)
+    tr.depth[i] = float(observation_field(obs, "insertion_depth"))
     tr.command[i] = tr.command[i - 1]
     tr.offsets[i] = tr.offsets[i - 1]
     tr.adapter[i] = ad_off
@@ -420,7 +420,7 @@ def _reset_and_approach(env, dmp, approach_time: float, dt: float):
     """Reset the environment and move to the DMP's start pose; ``(obs, stop reason or None)``."""
     obs = env.reset()
     try:
-        return _approach(env, obs, _dmp_start(dmp), approach_time, dt), None
+        return _approach(env, obs, dmp_start_pose(dmp), approach_time, dt), None
     except SafetyStop as exc:
         obs = env.obs if getattr(env, "obs", None) is not None else obs
         return obs, f"protective stop: {exc.reason} (during the approach)"

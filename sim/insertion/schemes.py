@@ -50,8 +50,10 @@ __all__ = [
     "Command",
     "ExecutionScheme",
     "JointCoupling",
+    "dmp_start_pose",
     "joint_trajectory",
     "make_scheme",
+    "observation_field",
 ]
 
 SCHEMES = ("cartesian_admittance", "joint_coupling")
@@ -171,7 +173,21 @@ def _offsets(v: Any) -> NDArray[np.float64]:
     return a
 
 
-def _obs(obs, name):
+def observation_field(obs: Any, name: str) -> Any:
+    """Return the field ``name`` of an observation, a dict or an object with attributes.
+
+    Parameters
+    ----------
+    obs : dict or observation
+        What the environment's ``reset``/``step`` returned.
+    name : str
+        The field, e.g. ``"tcp_pose"``, ``"wrench"``, ``"t"``.
+
+    Returns
+    -------
+    object
+        ``obs[name]`` for a dict, else ``getattr(obs, name)``.
+    """
     return obs[name] if isinstance(obs, dict) else getattr(obs, name)
 
 
@@ -193,7 +209,12 @@ def _private_dmp(dmp):
     return d
 
 
-def _dmp_start(dmp) -> NDArray[np.float64]:
+def dmp_start_pose(dmp: Any) -> NDArray[np.float64]:
+    """Return a copy of a Cartesian DMP's start pose ``[x, y, z, qw, qx, qy, qz]`` (7,).
+
+    Read from ``start_`` (:class:`asm.dmp.CartesianDMP`) or, for other movements, ``y0_``,
+    ``start`` or ``y0``; ValueError when none holds 7 numbers.
+    """
     for name in ("start_", "y0_", "start", "y0"):
         v = getattr(dmp, name, None)
         if v is not None and np.size(v) == 7:
@@ -208,7 +229,7 @@ def _nominal_rollout(dmp, dt: float) -> tuple[NDArray, NDArray]:
     """
     d = copy.deepcopy(dmp)
     d.reset()
-    start = _dmp_start(d)
+    start = dmp_start_pose(d)
     n = math.ceil(float(d.tau_) / dt)
     ts = [0.0]
     poses = [start]
@@ -400,13 +421,13 @@ class JointCoupling:
             ForceCoupling(K1=DEFAULT_JOINT_K1, K2=1.0) if self.coupling is None else self.coupling
         )
         self.dmp_ = _private_dmp(skill.dmp)
-        q0 = np.asarray(_obs(obs, "q"), dtype=np.float64)
+        q0 = np.asarray(observation_field(obs, "q"), dtype=np.float64)
         ts, poses = _nominal_rollout(skill.dmp, dt)
         qs = joint_trajectory(env, poses, q0)
         jdmp = DMP(**(self.joint_dmp_kwargs or {}))
         jdmp.fit(ts, qs)
         self.joint_dmp_ = _cached_copy(jdmp)
-        self.joint_dmp_.reset(start=np.asarray(_obs(obs, "q"), dtype=np.float64))
+        self.joint_dmp_.reset(start=np.asarray(observation_field(obs, "q"), dtype=np.float64))
 
     def progress(self) -> float:
         """Return the joint-space DMP's progress ``s`` in [0, 1]."""
@@ -421,11 +442,11 @@ class JointCoupling:
         dt_dmp: float,
     ) -> Command:
         """Coupling term from the world-frame wrenches, integrated by the joint DMP."""
-        tcp = np.asarray(_obs(obs, "tcp_pose"), dtype=np.float64)
+        tcp = np.asarray(observation_field(obs, "tcp_pose"), dtype=np.float64)
         R = quat_to_matrix(tcp[3:7])
         f_des_w = np.concatenate([R @ expected[:3], R @ expected[3:]])
-        J = np.asarray(_obs(obs, "jacobian"), dtype=np.float64)
-        w_world = np.asarray(_obs(obs, "wrench_world"), dtype=np.float64)
+        J = np.asarray(observation_field(obs, "jacobian"), dtype=np.float64)
+        w_world = np.asarray(observation_field(obs, "wrench_world"), dtype=np.float64)
         zeta = self.coupling_(J, w_world, f_des_w)
         pose_d, _, _ = self.dmp_.step(dt_dmp)
         q_d, _, _ = self.joint_dmp_.step(dt_dmp, coupling=zeta)
