@@ -22,6 +22,7 @@ import pytest
 
 from asm import _control_kernels as ck
 from asm.admittance import AdmittanceAdapter, apply_offsets
+from asm.control import AdmittanceLoop
 from asm.dmp import DMP, CartesianDMP
 from asm.lwr_rbf import rbf_profile
 from asm.quaternion import qexp, qmul, rotation_error
@@ -233,7 +234,8 @@ def test_the_cartesian_dmp_without_forcing_turns_along_the_closed_form():
 
 
 def _scenario() -> np.ndarray:
-    """DMP steps (with coupling, phase error, slow-down, offsets), admittance, offsets, profile."""
+    """DMP steps (coupling, phase error, slow-down, offsets), admittance, offsets, profile, and
+    the fused control period."""
     rng = np.random.default_rng(0)
     d = _demo_dmp(alpha_s=1.0)
     d.reset()
@@ -244,7 +246,8 @@ def _scenario() -> np.ndarray:
             kw["phase_error"] = rng.normal(size=2)
         if i == 150:
             d.set_offset(np.array([0.01, 0.0, 0.02, 0.1, 0.0, 0.05]), np.full(6, 0.1))
-        y, yd, ydd = d.step([1e-3, 2e-3, 1.3e-3][i % 3], slowdown=1.7 if i % 11 == 0 else 1.0)
+        dt = [1e-3, 2e-3, 1.3e-3][i % 3]
+        y, yd, ydd = d.step(dt, slowdown=1.7 if i % 11 == 0 else 1.0, **kw)
         rows.append(np.concatenate([y, yd, ydd]))
     ad = AdmittanceAdapter(mass=[0.5, 0.0, 0.0], integral_gain=0.01, max_offset=0.005)
     for i in range(200):
@@ -255,6 +258,15 @@ def _scenario() -> np.ndarray:
     c = np.exp(-math.log(100.0) * np.linspace(0.0, 1.0, 25))
     p = rbf_profile(rng.normal(size=(25, 6)), c, np.full(25, 200.0), math.log(100.0))
     rows += [np.concatenate([p(s), np.zeros(13)]) for s in np.linspace(0.0, 1.0, 50).tolist()]
+    # the fused control period (asm.control), closing the loop on its own command
+    d = _demo_dmp()
+    d.reset()
+    ad = AdmittanceAdapter(mass=[0.5, 0.0, 0.0], integral_gain=0.01, max_offset=0.002)
+    loop = AdmittanceLoop(ad, d, 1e-3)
+    tcp = rows[0][:7].copy()
+    for i in range(150):
+        tcp, _, off, ad_off = loop.step(tcp, rng.normal(size=6) * 20.0, 1e-3 / (1 + i % 3))
+        rows.append(np.concatenate([tcp, off, ad_off]))
     return np.array(rows)
 
 
