@@ -421,9 +421,11 @@ class RegisteredRegressor(ProfileRegressorBase):
     def _fit_warp(self) -> None:
         """Fit the regression of the event phases over the task parameters (:data:`WARPS`)."""
         P, E = self.supports_[self.detected_], self.event_phases_[self.detected_]
-        self.warp_bandwidth_ = (
-            resolve_bandwidth(self.warp_bandwidth, P) if P.shape[0] else np.ones(self.n_params_)
-        )
+        try:
+            bw = resolve_bandwidth(self.warp_bandwidth, self.supports_)
+        except ValueError as exc:  # its message names "bandwidth"
+            raise ValueError(f"warp_{exc}") from None
+        self.warp_bandwidth_ = bw
         if self.warp == "linear" and P.shape[0]:
             A = np.column_stack([np.ones(P.shape[0]), P - P.mean(axis=0)])
             self._warp_coef = (np.linalg.lstsq(A, E, rcond=None)[0], P.mean(axis=0))

@@ -29,6 +29,7 @@ MODELS: dict[str, tuple[str, str]] = {
     "stored": ("asm.baselines", "StoredProfileRegressor"),
     "hmm-gmr": ("asm.hmm_gmr", "HMMGMRRegressor"),
     "interp-gmr": ("asm.interpolated_gmr", "InterpolatedGMRRegressor"),
+    "lwr-registered": ("asm.registration", "RegisteredRegressor"),  # LWR on landing-registered s
 }
 
 #: other accepted spellings (after folding case and ``_`` to ``-``) -> canonical name.

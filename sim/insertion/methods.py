@@ -4,8 +4,10 @@ A *method* of the experiment (Kramberger et al. 2016, §IV) is the sensory model
 force/torque profile is the reference of the execution: ``"lwr"`` (the LWR-generalized
 profile, eqs. 4-13), the nearest demonstration (the paper's baseline, with three rules for a
 query halfway between two library depths), ``"gmr"`` (one HMM-GMR per library depth,
-interpolated; Girgin and Ugur) and ``"stored"`` (one stored profile). Each is built through
-the shared registry :mod:`asm.registry` with the hyper-parameters the experiment uses.
+interpolated; Girgin and Ugur), ``"stored"`` (one stored profile) and ``"lwr-registered"``
+(beyond the paper: the ``"lwr"`` model fitted on progress registered on the landing, which
+it predicts over the depth, :class:`asm.registration.RegisteredRegressor`). Each is built
+through the shared registry :mod:`asm.registry` with the hyper-parameters the experiment uses.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ _SPECS: dict[str, tuple[str, dict[str, Any]]] = {
     **{m: ("nearest", {"ties": rule}) for m, rule in NEAREST_TIES.items()},
     "gmr": ("interp-gmr", {"n_states": 10, "random_state": 0, "out_of_range": "clamp"}),
     "stored": ("stored", {}),
+    "lwr-registered": ("lwr-registered", {}),  # its base: the "lwr" method's estimator
 }
 
 #: every reference force model an experiment can run, by name
@@ -39,7 +42,8 @@ def make_method_model(name: str, sensory_model: Any = None) -> Any:
     name : str
         One of :data:`METHODS`.
     sensory_model : estimator, optional
-        Replaces the estimator of ``"lwr"`` (cloned, so the caller's object stays unfitted).
+        Replaces the estimator of ``"lwr"`` (cloned, so the caller's object stays unfitted),
+        also as the base of ``"lwr-registered"``.
 
     Returns
     -------
@@ -60,4 +64,6 @@ def make_method_model(name: str, sensory_model: Any = None) -> Any:
     from asm.registry import make_model
 
     registry_name, params = _SPECS[name]
+    if name == "lwr-registered":
+        params = {**params, "base": make_method_model("lwr", sensory_model)}
     return make_model(registry_name, **params)
