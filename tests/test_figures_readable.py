@@ -7,7 +7,8 @@ wrapped). :func:`problems` then checks what a machine can check:
 - every axis with data has an x and a y label, and a label names its unit in brackets or
   parentheses (``force RMSE (N)``), unless the quantity has none (:data:`UNITLESS`); an axis
   sharing its x axis with a labelled one below it may leave its own label and tick labels out;
-- no tick labels read against an offset or a multiplier (``1e-7+9.99999e-1``);
+- no tick labels read against an offset or a multiplier (``1e-7+9.99999e-1``), and a log
+  axis labels at least three ticks;
 - no text is clipped: every visible text's window extent lies inside the canvas;
 - no legend is empty, and no empty axes are left on the canvas.
 
@@ -81,9 +82,9 @@ def _shares_labelled_x(ax) -> bool:
     return hidden and any(a.get_xlabel().strip() for a in siblings)
 
 
-def _drawn_tick_labels(ax) -> list[Text]:
+def _drawn_tick_labels(ax, *axes) -> list[Text]:
     out = []
-    for axis in (ax.xaxis, ax.yaxis):
+    for axis in axes or (ax.xaxis, ax.yaxis):
         lo, hi = sorted(axis.get_view_interval())
         tol = 1e-9 * max(abs(lo), abs(hi), 1.0)
         for tick in axis.get_major_ticks() + axis.get_minor_ticks():
@@ -100,7 +101,14 @@ def _texts(fig) -> list[Text]:
         for tick in axis.get_major_ticks() + axis.get_minor_ticks()
         for t in (tick.label1, tick.label2)
     }
-    texts = [t for t in fig.findobj(Text) if id(t) not in ticks]
+    hidden = {  # the labels of an axes drawn without its axes are not drawn either
+        id(t)
+        for ax in fig.axes
+        if not ax.axison
+        for axis in (ax.xaxis, ax.yaxis)
+        for t in (axis.label, axis.get_offset_text())
+    }
+    texts = [t for t in fig.findobj(Text) if id(t) not in ticks | hidden]
     texts += [t for ax in fig.axes if ax.get_visible() for t in _drawn_tick_labels(ax)]
     return [t for t in texts if t.get_visible() and t.get_text().strip()]
 
@@ -118,6 +126,9 @@ def _axes_problems(ax) -> list[str]:
         offset = axis.get_offset_text()
         if axis.get_visible() and offset.get_visible() and offset.get_text().strip():
             found.append(f"{name} ticks read against an offset {offset.get_text()!r}")
+        labelled = [t for t in _drawn_tick_labels(ax, axis) if t.get_text().strip()]
+        if axis.get_scale() == "log" and axis.get_visible() and len(labelled) < 3:
+            found.append(f"{name} log axis with {len(labelled)} labelled ticks")
     if ax.yaxis.get_visible():
         found.append(_label_problem("y", ax.get_ylabel()))
     if not _shares_labelled_x(ax):
@@ -225,6 +236,10 @@ def _defects() -> dict[str, Figure]:
     ax.plot([0, 1], [0.9999997, 0.9999999])
     ax.set(xlabel="t (s)", ylabel="rotation angle (mrad)")
     out["offset"] = fig
+    fig, ax = plt.subplots()  # pushing_gain_sweep: a log axis labelled at 10⁰ and 10¹ only
+    ax.plot([1, 4, 10, 30], [1, 2, 3, 4])
+    ax.set(xscale="log", xlabel="K1 (rad/(N·m))", ylabel="error (cm)")
+    out["log"] = fig
     fig, axes = plt.subplots(2, 1)  # demo_execution: upper panels without an x label
     for ax in axes:
         ax.plot([0, 1], [0, 1])
@@ -243,6 +258,7 @@ def test_the_checks_catch_the_defects_of_issue_23():
         "empty legend": "an empty legend",
         "unshared, unlabelled x": "no x label",
         "offset": "offset",
+        "log": "log axis with 2 labelled ticks",
     }
     for name, fig in _defects().items():
         found = problems(fig)
@@ -297,7 +313,7 @@ def test_pushing_figures(saved, tmp_path):
     from sim.pushing.figures import _fig6
     from sim.pushing.generalization import run_generalization
 
-    run_pushing_experiment(quick=True, out=tmp_path, K1_sweep=[1.0, 10.0], quiet=True)
+    run_pushing_experiment(quick=True, out=tmp_path, K1_sweep=[1.0, 4.0, 10.0], quiet=True)
     _, curves = run_generalization("planar", n_demos=1)
     _fig6(tmp_path, ("Fx", "Fy", "Mz"), curves)
     _assert_readable(

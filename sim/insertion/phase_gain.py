@@ -126,6 +126,9 @@ def _figure(summary: list[dict[str, Any]], path: Path) -> Path:
     b.axhline(1.1, color="tab:green", ls="--", label="K3 criterion 1.1")
     b.set(xscale="log", xlabel="phase-stopping gain alpha_s (1/N)", ylabel="duration ratio")
     b.legend()
+    for ax in (a, b):  # a tick at every gain swept, the zero gain named
+        ax.set_xticks(x, [f"{v:g}" for v in g])
+        ax.minorticks_off()
     fig.suptitle("Kramberger et al. 2016, Figs. 8, 10: phase stopping over its gain (mean ± std)")
     return save_figure(fig, path, dpi=120)
 
