@@ -248,8 +248,9 @@ def _cmd_insertion(args: argparse.Namespace) -> int:
     summary = [{**r, "recording": modes.get((r["robot"], r["peg"]), "guided")} for r in summary]
     title = (
         "peg-in-hole experiment (Kramberger et al. 2016, §IV), per condition and method: "
-        "force RMSE in N, each against its own reference; one row per execution in "
-        "insertion_results.csv"
+        "force RMSE in N, each against its own reference; rmse_ratio_lwr_over_method = LWR's "
+        "RMSE / this method's (below 1: the generalized forces tracked better); one row per "
+        "execution in insertion_results.csv"
     )
     finish(args, [(title, summary)], {"rows": rows, "summary": summary}, run)
     return 0

@@ -33,8 +33,51 @@ def test_execution_scores_every_held_out_depth(library_file, capsys):
         assert 0.99 <= r["relative_duration"] < 2.0
     for r in rows:  # an end depth may fail for a model that refuses to extrapolate: named
         assert (r["error"] is None) == (r["rmse_N"] is not None)
+        assert (r["stop_reason"] is None) == (r["success"] in (1, None))  # why not a success
+    for s in doc["tables"]["summary"]:  # the successes apart from the failures
+        assert s["succeeded"] + s["failed"] == s["n"]
 
 
 def test_execution_needs_a_simulated_library(capsys):
     assert main(["cv", "--score", "execution"]) == 2
     assert "--score execution" in capsys.readouterr().err
+
+
+def _raw(depth, rmse, success, stop="", error=None):
+    return {
+        "model": "lwr",
+        "held_out_cm": depth,
+        "force_rmse_N": rmse,
+        "relative_duration": float("nan") if stop else 1.0,
+        "peak_force_N": 10.0,
+        "success": success,
+        "stop_reason": stop,
+        "error": error,
+    }
+
+
+def test_failed_executions_are_named_and_kept_out_of_the_mean():
+    from sim.cli_cv import cv_text, execution_row, execution_summary
+
+    rows = [
+        execution_row(_raw(4.0, 25.0, False, "timeout")),
+        execution_row(_raw(10.0, 0.3, True)),
+        execution_row(_raw(12.0, 0.5, True)),
+        execution_row(_raw(16.0, 0.4, False)),  # finished, short of the bottom
+        execution_row({**_raw(14.0, None, None), "error": "cannot extrapolate"}),
+    ]
+    assert [r["stop_reason"] for r in rows] == [
+        "timeout",
+        None,
+        None,
+        "short of the target depth",
+        None,
+    ]
+    assert rows[0]["relative_duration"] is None  # NaN is never printed or sent as a number
+    (s,) = execution_summary(rows)
+    assert s["rmse_N_mean"] == pytest.approx(0.4)  # (0.3 + 0.5) / 2: the successes only
+    assert (s["n"], s["succeeded"], s["failed"]) == (5, 2, 3)
+    assert s["rmse_N_mean_failed"] == pytest.approx((25.0 + 0.4) / 2)
+    mean = cv_text(rows, [s], execution=True)[-1]
+    assert mean["held_out_cm"] == "mean" and mean["rmse_N"] == pytest.approx(0.4)
+    assert mean["stop_reason"] == "mean of 2 successful of 5; 3 failed"

@@ -42,7 +42,8 @@ def test_the_schemas_are_valid_json_schemas():
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     assert set(SCHEMAS) == set(sub.choices)
     assert set(SCHEMAS) == {
-        "cv", "demo", "dmp-demo", "insertion", "pushing", "reproduce", "sensitivity"
+        "cv", "demo", "dmp-demo", "import", "import-bag", "insertion", "pushing", "reproduce",
+        "sensitivity",
     }  # fmt: skip
 
 
