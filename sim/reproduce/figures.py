@@ -28,12 +28,21 @@ def _bars(ax, row: ObservationRow, key: str | None, line: float, title: str) -> 
     s = [per[k][key]["std"] if key else per[k]["std"] for k in labs]
     m = [np.nan if v is None else v for v in m]
     s = [0.0 if v is None else v for v in s]
-    ax.bar(range(len(labs)), m, yerr=s, capsize=4, color="tab:blue", label="mean ± std")
+    ax.errorbar(  # points, not bars from 0: the ratios differ by a few per cent
+        range(len(labs)), m, yerr=s, fmt="o", capsize=4, color="tab:blue", label="mean ± std"
+    )
+    ax.set_xlim(-0.5, len(labs) - 0.5)
+    ax.margins(y=0.25)
+    ax.ticklabel_format(axis="y", useOffset=False)
+    ax.grid(alpha=0.3, axis="y")
     ax.axhline(line, color="tab:red", ls="--", label=f"criterion ({line:g})")
+    lo, hi = ax.get_ylim()
+    mid, half = (lo + hi) / 2, max((hi - lo) / 2, 0.03 * abs(line))
+    ax.set_ylim(mid - half, mid + half)  # a change of a few per mille stays small
     ax.set_xticks(range(len(labs)), labs, rotation=20, fontsize=8)
     ax.set_xlabel("setup")
     ax.set_ylabel("ratio")
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=7, loc="best")
     ax.set_title(
         f"{row.id} {'reproduced' if row.reproduced else 'NOT reproduced'}: {title}", fontsize=9
     )
