@@ -36,20 +36,23 @@ __all__ = [
     "recording_mode",
 ]
 
-#: values of ``--recording``: the paper's per robot, or one mode for every robot
-RECORDING_CHOICES = ("paper", "replayed", "guided")
+#: values of ``--recording``: ``paper`` (the paper's per robot), or one of
+#: :data:`sim.insertion.replay.RECORDINGS` for every robot (written out: the parser does not
+#: import the simulation; tests/test_teacher_landing.py checks they agree)
+RECORDING_CHOICES = ("paper", "replayed", "replayed_wrist", "guided")
 
 
 def add_recording(parser: argparse.ArgumentParser) -> None:
-    """Add ``--recording {paper,replayed,guided}`` (default paper) to an insertion parser."""
+    """Add ``--recording {paper,replayed,replayed_wrist,guided}`` (default paper)."""
     parser.add_argument(
         "--recording",
         choices=list(RECORDING_CHOICES),
         default="paper",
         help="how the demonstrations' wrench is recorded: 'paper' (default; Kramberger et al. "
         "2016, §III-A: the LWR-4 replays the guided motion and estimates the wrench from its "
-        "joint torques, the UR5 reads its wrist F/T sensor during the guiding), 'replayed' or "
-        "'guided' for every robot (sim/insertion/replay.py)",
+        "joint torques, the UR5 reads its wrist F/T sensor during the guiding), 'replayed', "
+        "'replayed_wrist' (the replay read by the wrist sensor) or 'guided' for every robot "
+        "(sim/insertion/replay.py)",
     )
 
 

@@ -146,3 +146,11 @@ def test_a_braking_teacher_lands_slower_and_dwells_as_told():
     # the dwell is the stated one plus the 50 ms the teacher needs to feel the stall
     assert dwell_short == pytest.approx(0.2 + ReactiveHand.STALL_WINDOW, abs=0.03)
     assert dwell_long - dwell_short == pytest.approx(0.6, abs=0.03)
+
+
+def test_the_command_line_offers_every_recording():
+    from sim.cli_parsers import RECORDING_CHOICES, recording_mode
+
+    assert RECORDING_CHOICES == ("paper", *RECORDINGS)
+    assert recording_mode("replayed_wrist") == "replayed_wrist"
+    assert recording_mode("paper") is None
