@@ -570,6 +570,7 @@ def _solve_waypoint(
 
     Returns ``(q, weighted error)``.
     """
+    _, xpos, xmat = ik.kernel_views()
     err = np.empty(6)
     cur = np.empty(4)
     neg = np.empty(4)
@@ -577,8 +578,8 @@ def _solve_waypoint(
     eye6 = np.eye(6)
     for _ in range(max_iter):
         ik.forward(q)
-        err[:3] = x[:3] - ik._v_xpos
-        mujoco.mju_mat2Quat(cur, ik._v_xmat)
+        err[:3] = x[:3] - xpos
+        mujoco.mju_mat2Quat(cur, xmat)
         mujoco.mju_negQuat(neg, cur)
         mujoco.mju_mulQuat(dq4, x[3:], neg)
         mujoco.mju_quat2Vel(err[3:], dq4, 1.0)
