@@ -36,6 +36,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import scipy.linalg
 from numpy.typing import NDArray
 
 from asm._profile_base import progress_array, progress_error
@@ -87,7 +88,9 @@ def noise_variance_weights(
     target = e * e * dof
     if L is not None and mu > 0:
         return encode_with_gaps(Phi, target, L, mu)[0]
-    return np.linalg.lstsq(Phi, target, rcond=1e-8)[0]
+    # QR with pivoting: a third of the cost of numpy's SVD-based lstsq (gelsd); a variance
+    # profile needs no minimum-norm refinement
+    return scipy.linalg.lstsq(Phi, target, cond=1e-8, lapack_driver="gelsy", check_finite=False)[0]
 
 
 def _hat_matrix(w: NDArray[np.float64], D: NDArray[np.float64], degree: int) -> NDArray[np.float64]:
