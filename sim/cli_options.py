@@ -215,7 +215,7 @@ _NEGATIVE_NUMBERS = re.compile(
 def show_default(value: Any) -> str:
     """Word an option's default for its help: a list comma-separated, as it is typed."""
     if isinstance(value, (list, tuple)):
-        return ",".join(show_default(v) for v in value)
+        return ",".join(show_default(v) for v in value) if value else "none"
     if isinstance(value, float):
         return f"{value:g}"
     return str(value)

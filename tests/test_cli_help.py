@@ -46,6 +46,13 @@ def test_a_default_is_shown_as_it_is_typed(capsys):
     assert "(default cartesian_admittance)" in out  # --scheme: a list, typed comma-separated
     assert "(default asm_output)" in out  # --out
     assert "(default 0)" in out  # --seed
+    assert "(default )" not in out
+
+
+def test_an_empty_list_default_reads_none(capsys):
+    assert cli.main(["cv", "--help"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "bandwidth=0.03 (m) or n_states=8 (default none)" in out  # --set, repeatable
 
 
 @pytest.mark.parametrize(
