@@ -423,3 +423,21 @@ def test_saved_figures_are_caught_by_name(saved, tmp_path):
     ax.plot(np.arange(3), np.arange(3))
     save_figure(fig, tmp_path / "bare.png")
     assert problems(saved["bare.png"]) == ["axes 0 (''): no y label", "axes 0 (''): no x label"]
+
+
+def test_schemes_and_overview_figures(saved, tmp_path):
+    """insertion_schemes.png (several schemes) and the overview over two depths and schemes."""
+    from sim.insertion import figures
+    from tests.test_pipeline import _result
+
+    runs = []
+    for scheme in ("cartesian_admittance", "joint_coupling"):
+        for depth in (0.13, 0.09):
+            for m, fz in (("lwr", -10.0), ("nearest", -14.0)):
+                r = _result(fz, -6.0)
+                r.scheme = scheme
+                r.info = {"robot": "lwr4", "peg": "round", "method": m, "depth": depth}
+                runs.append(r)
+    figures._schemes_figure(tmp_path, runs)
+    figures._overview(tmp_path, runs)
+    _assert_readable(saved, {"insertion_schemes.png", "insertion_overview.png"})
