@@ -42,6 +42,20 @@ channels; that one number mixes newtons and newton-metres. :func:`held_out_score
 request, with the combined number as ``rmse_mixed_units``; :func:`wrench_rmse_scorer` is the
 scikit-learn scorer of one of them.
 
+Scaling the task parameters
+---------------------------
+The progress ``s`` must stay in ``[0, 1]``, so a ``StandardScaler`` in front of a sensory model
+must leave the last column alone (one on every column is refused, with this hint)::
+
+    from sklearn.compose import ColumnTransformer
+    scale_params = ColumnTransformer([("scale", StandardScaler(), slice(0, -1))],
+                                     remainder="passthrough")  # s passed through, last
+    make_pipeline(scale_params, LWRRBFRegressor())
+
+With ``bandwidth="auto"`` the LWR-RBF prediction is the same as on the raw table (the
+automatic kernel radius scales with the parameters). ``docs/migration.md`` maps other
+libraries' calls onto asm's.
+
 RMSE of a group of channels
 ---------------------------
 ``sqrt(mean over the rows and the group's channels of (prediction - recording)^2)``: the
