@@ -206,7 +206,8 @@ class AdmittanceLoop:
         ad = self.adapter
         # arrays of another layout or dtype get a compiled version of their own
         err = error
-        if ad._shaped:
+        if ad._shaped:  # the variance-aware shaping (Python, before the kernel)
+            err = _array(error, "error", 6)
             err = np.concatenate(ad._shape(err[:3], err[3:], sigma))
         r, P, k, inv, _ = self.dmp._prepare(dt_dmp, None, None, 1.0)
         out = np.empty(_COMMAND_SIZE)

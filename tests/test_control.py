@@ -171,6 +171,17 @@ def test_bad_inputs_are_named_and_change_nothing():
     assert before[2:] == after[2:]
 
 
+def test_a_shaped_adapter_names_a_bad_error_too():
+    d = _dmp()
+    d.reset()
+    loop = AdmittanceLoop(_adapter("variance"), d, 1e-3)
+    tcp = np.concatenate([[0.0, 0.0, 0.2], [1.0, 0.0, 0.0, 0.0]])
+    with pytest.raises(ValueError, match="error"):
+        loop.step(tcp, np.ones(5), 1e-3, sigma=np.ones(6))
+    with pytest.raises(ValueError, match="sigma"):
+        loop.step(tcp, np.ones(6), 1e-3)  # the shaping needs the predicted deviation
+
+
 def test_construction_is_checked():
     d = _dmp()
 
