@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from asm import LWRRBFRegressor, NearestDemoRegressor, load, save
-from asm._rbf_encoding import phase_rbf_basis, phase_rbf_design
 from asm.kernels import tricube
+from asm.lwr_rbf import phase_rbf_basis, phase_rbf_design
 from asm.synthetic import make_insertion_like_library
 from asm.table import stack_table
 
