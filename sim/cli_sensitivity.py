@@ -62,12 +62,13 @@ def run_command(args: argparse.Namespace, run: Any) -> list[dict]:
         t0 = time.perf_counter()
         _say(args, f"{name} study started ({args.seeds} seeds per point, --jobs {args.jobs})")
         if name == "insertion":
-            from sim.insertion.sensitivity import run_insertion_sensitivity
+            from sim.insertion.sensitivity import QUICK_PROTOCOL, run_insertion_sensitivity
 
             params = {"variability": (0.5, 2.0)} if args.quick else None
+            protocol = QUICK_PROTOCOL if args.quick else {}
             recording = recording_mode(getattr(args, "recording", "paper"))
             _, summary = run_insertion_sensitivity(
-                params, args.seeds, args.jobs, out, recording=recording, quiet=quiet
+                params, args.seeds, args.jobs, out, recording=recording, quiet=quiet, **protocol
             )
             summary = [{**r, "recording": recording or "paper"} for r in summary]
         else:

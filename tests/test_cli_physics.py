@@ -72,7 +72,8 @@ def test_sensitivity_recording_reaches_the_study(tmp_path, monkeypatch):
     monkeypatch.setattr(sens, "run_insertion_sensitivity", fake)
     argv = ["sensitivity", "--experiment", "insertion", "--recording", "replayed", "--quick"]
     assert main([*argv, "--out", str(tmp_path), "--quiet"]) == 0
-    assert calls == [{"recording": "replayed", "quiet": True}]  # --quiet: no progress
+    # --quiet: no progress; --quick: the reduced protocol
+    assert calls == [{"recording": "replayed", "quiet": True, **sens.QUICK_PROTOCOL}]
 
 
 def test_physics_presets_and_the_experiment_default():

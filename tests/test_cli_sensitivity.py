@@ -16,10 +16,11 @@ def _fakes(monkeypatch):
     calls = []
     quiets.clear()
 
-    def fake_ins(params, seeds, n_jobs, out, recording=None, quiet=True):
-        calls.append(("insertion", params, seeds, n_jobs))
+    def fake_ins(params, seeds, n_jobs, out, recording=None, quiet=True, **protocol):
+        calls.append(("insertion", params, seeds, n_jobs, protocol))
         quiets.append(quiet)
-        assert recording in (None, "replayed", "guided")  # --recording reaches it (None: paper)
+        # --recording reaches it (None: paper)
+        assert recording in (None, "replayed", "replayed_wrist", "guided")
         return [], [{"parameter": "variability", "value": 0.5, "K1_mean": 0.63, "K1_ok": 0}]
 
     def fake_push(params, seeds, n_jobs, out):
@@ -35,7 +36,8 @@ def test_both_studies_run_with_the_options(tmp_path, capsys, monkeypatch):
     calls = _fakes(monkeypatch)
     argv = ["sensitivity", "--seeds", "3", "--jobs", "2", "--out", str(tmp_path), "--json"]
     assert main(argv) == 0
-    assert calls == [("insertion", None, 3, 2), ("pushing", None, 3, 2)]
+    # the insertion study on the full protocol (its defaults: no depths passed)
+    assert calls == [("insertion", None, 3, 2, {}), ("pushing", None, 3, 2)]
     doc = json.loads(capsys.readouterr().out)
     jsonschema.validate(doc, SCHEMAS["sensitivity"])
     assert [r["experiment"] for r in doc["tables"]["rows"]] == ["insertion", "pushing"]
@@ -46,6 +48,16 @@ def test_quick_and_one_experiment(tmp_path, monkeypatch, capsys):
     assert main(["sensitivity", "--experiment", "pushing", "--quick", "--out", str(tmp_path)]) == 0
     assert calls == [("pushing", {"rated_deflection": (0.05, 0.2)}, 5, 1)]
     assert "mu_table" in capsys.readouterr().out
+
+
+def test_quick_insertion_runs_the_reduced_protocol(tmp_path, monkeypatch):
+    calls = _fakes(monkeypatch)
+    argv = ["sensitivity", "--experiment", "insertion", "--quick", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    ((_, params, seeds, _, protocol),) = calls
+    assert params == {"variability": (0.5, 2.0)} and seeds == 5
+    assert protocol == ins.QUICK_PROTOCOL
+    assert protocol == {"library_depths": (0.16, 0.12, 0.08), "eval_depths": (0.13,)}
 
 
 def test_unknown_experiment_is_named(capsys, monkeypatch):

@@ -74,6 +74,7 @@ __all__ = [
     "BASE",
     "CRITERIA",
     "DEFAULT_SWEEP",
+    "QUICK_PROTOCOL",
     "RECORDING_PARAM",
     "RUN_FIELDS",
     "SUMMARY_FIELDS",
@@ -99,6 +100,9 @@ DEFAULT_SWEEP: dict[str, tuple[Any, ...]] = {
     "variability": (0.5, 1.0, 2.0),
     "grip_stiffness": (None, 200.0, 50.0),
 }
+#: the reduced protocol of ``asm sensitivity --quick`` (a smoke test: library 16/12/8 cm, the
+#: 13 cm query only; the study's default is the experiment's full protocol)
+QUICK_PROTOCOL = {"library_depths": (0.16, 0.12, 0.08), "eval_depths": (0.13,)}
 #: the swept parameter that is not a physics option: how the demonstrations' wrench is
 #: recorded (``None``: the paper's per robot, :data:`sim.insertion.replay.PAPER_RECORDING`)
 RECORDING_PARAM = "recording"
