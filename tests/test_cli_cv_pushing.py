@@ -57,3 +57,13 @@ def test_offline_and_executed_pushing_cv(capsys):
 def test_pushing_cv_refuses_what_does_not_fit(capsys, extra, message):
     assert main(["cv", "--task", "pushing", *extra]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_executed_pushing_cv_on_two_jobs_is_the_same(capsys):
+    argv = [*ARGS, "--model", "lwr", "--score", "execution"]
+    one = _doc(capsys, argv)
+    two = _doc(capsys, [*argv, "--jobs", "2"])  # one task per (model, held-out angle)
+    assert [r["held_out_wrist"] for r in two] == [r["held_out_wrist"] for r in one]
+    for a, b in zip(one, two, strict=True):  # the same pushes, in worker processes
+        assert b["rmse_N"] == pytest.approx(a["rmse_N"], rel=1e-9)
+        assert b["final_pos_error_cm"] == pytest.approx(a["final_pos_error_cm"], rel=1e-9)
