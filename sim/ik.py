@@ -223,10 +223,7 @@ class DLSInverseKinematics:
         mujoco.mj_comPos(self.model, self.data)
 
     def kernel_views(self) -> tuple[NDArray | None, NDArray, NDArray]:
-        """Return views into :attr:`data` for compiled kernels (never reallocated by MuJoCo).
-
-        The arm's ``qpos`` (n,) (None unless contiguous), the site's position (3,) and matrix (9,).
-        """
+        """Return the views of :attr:`data` kernels use: qpos (None if strided), xpos, xmat."""
         return (self._v_qpos if self._contiguous else None), self._v_xpos, self._v_xmat
 
     def pose(self) -> NDArray[np.float64]:
