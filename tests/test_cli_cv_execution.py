@@ -81,3 +81,20 @@ def test_failed_executions_are_named_and_kept_out_of_the_mean():
     mean = cv_text(rows, [s], execution=True)[-1]
     assert mean["held_out_cm"] == "mean" and mean["rmse_N"] == pytest.approx(0.4)
     assert mean["stop_reason"] == "mean of 2 successful of 5; 3 failed"
+
+
+def test_two_jobs_execute_the_same(library_file, capsys):
+    argv = ["cv", str(library_file), "--score", "execution", "--model", "lwr", "--json"]
+    rows = []
+    for jobs in ("1", "2"):  # one task per (model, held-out depth) on worker processes
+        assert main([*argv, "--jobs", jobs]) == 0
+        rows.append(json.loads(capsys.readouterr().out)["tables"]["rows"])
+    one, two = rows
+    assert [r["held_out_cm"] for r in two] == [r["held_out_cm"] for r in one]
+    for a, b in zip(one, two, strict=True):
+        assert (a["success"], a["stop_reason"]) == (b["success"], b["stop_reason"])
+        # a worker process and this one differ in the last bits (not traced; joblib limits a
+        # worker's BLAS threads, one candidate), which a failed (jammed, timed-out) contact
+        # amplifies (seen: 1e-4 relative); a successful execution stays within 1 mN
+        if a["success"] == 1:
+            assert b["rmse_N"] == pytest.approx(a["rmse_N"], abs=1e-3)
