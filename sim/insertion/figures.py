@@ -318,6 +318,7 @@ def _overview_column(ax_r, ax_d, sel) -> None:
         ticks, names = [*ticks, x_all], [*names, f"mean ± std\n(n = {n} depths)"]
     for ax in (ax_r, ax_d):
         ax.set_xticks(ticks, names)
+        ax.set_xlim(-0.5, ticks[-1] + 0.5)
         ax.margins(y=0.15)
         ax.grid(alpha=0.3, axis="y")
         ax.ticklabel_format(axis="y", useOffset=False)
@@ -327,8 +328,6 @@ def _overview_column(ax_r, ax_d, sel) -> None:
     ax_d.set_ylabel("time / ideal")
     ax_r.set_xlabel("depth (cm)")
     ax_d.set_xlabel("depth (cm), one execution each")
-    ax_r.legend(fontsize=7)
-    ax_d.legend(fontsize=7)
 
 
 def _overview(out: Path, exec_results) -> Path:
@@ -339,7 +338,8 @@ def _overview(out: Path, exec_results) -> Path:
         sel = [r for r in exec_results if (r.info["robot"], r.info["peg"], r.scheme) == cond]
         _overview_column(axes[0, j], axes[1, j], sel)
         axes[0, j].set_title(f"{cond[0]} {cond[1]}\n{cond[2]}", fontsize=9)
-    return save_figure(fig, out / "insertion_overview.png")
+    fig.legend(*axes[1, 0].get_legend_handles_labels(), loc="lower center", ncol=3, fontsize=7)
+    return save_figure(fig, out / "insertion_overview.png", rect=(0, 0.05, 1, 1))
 
 
 def _ilc_column(ax, ax_f, runs) -> None:
