@@ -123,7 +123,8 @@ def _cmd_cv(args: argparse.Namespace) -> int:
     from sim.cli_cv import cv_summary, cv_text, execution_summary, run_cv
 
     rows, title = run_cv(args)
-    execution = args.score == "execution"
+    # the insertion's executions succeed or not (a timeout, short of the bottom): apart
+    execution = args.score == "execution" and getattr(args, "task", "insertion") == "insertion"
     summary = execution_summary(rows) if execution else cv_summary(rows)
     finish(args, [(title, cv_text(rows, summary, execution))], {"rows": rows, "summary": summary})
     return 0
