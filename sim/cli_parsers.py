@@ -303,7 +303,7 @@ def add_pushing(sub: Any, func: Callable) -> None:
         "--physics",
         choices=["default", "as_built"],
         default="default",
-        help="'default' (default): the stiff arm pushing with its fingers; with --env baxter, "
+        help="'default' (default): the stiff default arm and box; with --env baxter, "
         "'as_built' gives series-elastic joints, the closed gripper pushing with its side and "
         "a battery box (sim/pushing/series_elastic.py, box.py)",
     )
