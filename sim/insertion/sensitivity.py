@@ -312,6 +312,39 @@ def plot_sensitivity(table: list[dict], out: str | Path) -> list[Path]:
     return paths
 
 
+def _checked_sweep(
+    params: Mapping[str, Sequence[Any]] | None,
+    seeds: int,
+    base: PhysicsOptions,
+    recording: str | None,
+    robots_pegs: Sequence[tuple[str, str]],
+) -> dict[str, tuple[Any, ...]]:
+    """Return the sweep (``params`` or :data:`DEFAULT_SWEEP`), every value checked.
+
+    Raises
+    ------
+    ValueError
+        Naming ``params``, ``seeds``, the physics field or ``recording`` (before any run).
+    """
+    from sim.insertion.replay import resolve_recording
+
+    sweep = dict(DEFAULT_SWEEP if params is None else params)
+    if not sweep:
+        raise ValueError("params: expected at least one parameter to sweep")
+    if int(seeds) < 1:
+        raise ValueError(f"seeds: expected >= 1, got {seeds!r}")
+    for p, vals in sweep.items():
+        if not list(vals):
+            raise ValueError(f"params: no values for {p!r}")
+        for v in vals:
+            _options(base, p, v, 0)  # validates name and value
+            if p == RECORDING_PARAM:
+                resolve_recording(v, "lwr4")
+    for robot, _peg in robots_pegs:
+        resolve_recording(recording, robot)
+    return {p: tuple(v) for p, v in sweep.items()}
+
+
 def run_insertion_sensitivity(
     params: Mapping[str, Sequence[Any]] | None = None,
     seeds: int = 5,
@@ -362,22 +395,7 @@ def run_insertion_sensitivity(
     """
     from sim.insertion.runs import run_parallel
 
-    sweep = dict(DEFAULT_SWEEP if params is None else params)
-    if not sweep:
-        raise ValueError("params: expected at least one parameter to sweep")
-    if int(seeds) < 1:
-        raise ValueError(f"seeds: expected >= 1, got {seeds!r}")
-    from sim.insertion.replay import resolve_recording
-
-    for p, vals in sweep.items():
-        if not list(vals):
-            raise ValueError(f"params: no values for {p!r}")
-        for v in vals:
-            _options(base, p, v, 0)  # validates name and value before any run
-            if p == RECORDING_PARAM:
-                resolve_recording(v, "lwr4")
-    for robot, _peg in robots_pegs:
-        resolve_recording(recording, robot)  # names ``recording`` before any run
+    sweep = _checked_sweep(params, seeds, base, recording, robots_pegs)
     experiment = {
         "robots_pegs": tuple(tuple(rp) for rp in robots_pegs),
         "library_depths": tuple(library_depths),
