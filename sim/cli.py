@@ -364,6 +364,12 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _option_strings(parser: argparse.ArgumentParser, command: str) -> list[str]:
+    """Return the long options of sub-command ``command``."""
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return [f for a in sub.choices[command]._actions for f in a.option_strings if f[:2] == "--"]
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the ``asm`` command line.
 
@@ -385,7 +391,8 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exc:  # a bad option (already reported) or --help
         return int(exc.code or 0) if not isinstance(exc.code, str) else 2
     if extra:
-        print(f"asm {args.command}: error: {unrecognized(extra)}", file=sys.stderr)
+        known = _option_strings(parser, args.command)
+        print(f"asm {args.command}: error: {unrecognized(extra, known)}", file=sys.stderr)
         return 2
     args.argv = list(sys.argv[1:] if argv is None else argv)
     args.stdout = sys.stdout  # with --json only the document goes here; all else to stderr

@@ -263,9 +263,18 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def unrecognized(extra: Sequence[str]) -> str:
-    """Word the error for arguments no option takes (a hint when they look like a list)."""
+def unrecognized(extra: Sequence[str], known: Sequence[str] = ()) -> str:
+    """Word the error for arguments no option takes.
+
+    A hint follows when they look like a list typed with spaces, or when an unknown flag
+    is the start of a ``known`` option (abbreviations are refused: ``--seed`` for
+    ``--seeds`` says ``did you mean --seeds?``).
+    """
     message = f"unrecognized arguments: {' '.join(extra)}"
+    flags = [a.partition("=")[0] for a in extra if a.startswith("--")]
+    longer = [k for f in flags for k in known if k.startswith(f) and k != f]
+    if longer:
+        message += f" (did you mean {' or '.join(dict.fromkeys(longer))}?)"
     number = re.compile(r"[-+]?[\d.][\d.eE+-]*")
     # a stray number is a list's value typed with spaces; not the value of an unknown option
     stray = [

@@ -81,3 +81,9 @@ def test_an_abbreviated_option_is_refused(argv, flag, capsys, monkeypatch):
 def test_every_parser_refuses_abbreviations():
     assert cli.build_parser().allow_abbrev is False
     assert all(p.allow_abbrev is False for p in SUB.values())
+
+
+def test_an_abbreviation_names_the_option_it_may_mean(capsys):
+    assert cli.main(["reproduce", "--seed", "3"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == ("asm reproduce: error: unrecognized arguments: --seed 3 (did you mean --seeds?)")
