@@ -284,9 +284,20 @@ def _execution_panels(out: Path, robot, peg, h, results) -> list[Path]:
     if "lwr" not in by_method:
         return []
     paths = [_wrench_panels(out, robot, peg, h, by_method)]
-    # Fig. 8/10: phase
-    fig, ax = plt.subplots(figsize=(7, 3.4))
-    phase_panel(ax, by_method, by_method["lwr"].tau)
+    # Fig. 8/10: phase, and below it how far each run fell behind the ideal
+    fig, (ax, ax_lag) = plt.subplots(
+        2, 1, figsize=(7, 5.0), sharex=True, gridspec_kw={"height_ratios": (2, 1)}
+    )
+    tau = by_method["lwr"].tau
+    phase_panel(ax, by_method, tau)
+    ax.set_xlabel("")
+    for m, r in by_method.items():
+        lag = np.minimum(np.asarray(r.t) / tau, 1.0) - np.asarray(r.progress)
+        ax_lag.plot(r.t, lag, color=COLORS.get(m, "tab:gray"), lw=1.2)
+    ax_lag.axhline(0.0, color="k", ls="--", lw=0.8)
+    ax_lag.set_xlabel("t (s)")
+    ax_lag.set_ylabel("progress behind\nthe ideal, s_ideal − s", fontsize=8)
+    ax_lag.grid(alpha=0.3)
     ax.set_title(f"{robot} {peg}, depth {100 * h:.0f} cm: phase evolution", fontsize=9)
     paths.append(save_figure(fig, out / f"fig8_phase_{_tag(robot, peg)}.png"))
     return paths
