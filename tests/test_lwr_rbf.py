@@ -496,6 +496,8 @@ def test_kfold_cut_recordings_stay_bounded_and_the_warning_names_the_recording()
     """KFold cuts recordings mid-way: predictions bounded, the warning says what to do."""
     from sklearn.model_selection import KFold, cross_val_predict
 
+    from asm.model_selection import RecordingSplitWarning
+
     X, y, _ = make_insertion_like_library()  # 7 depths x 200 rows, |y| <= 26.0 N
     with pytest.warns(RBFEncodingWarning) as record:
         pred = cross_val_predict(LWRRBFRegressor(), X, y, cv=KFold(5))
@@ -505,9 +507,13 @@ def test_kfold_cut_recordings_stay_bounded_and_the_warning_names_the_recording()
     first = next(t for t in text if t.startswith("recording 0 "))
     assert "task parameters [0.14]" in first and "s in [0.402, 1]" in first
     assert "groups=" in first and "LeaveOneGroupOut" in first and "GroupKFold" in first
+    # and the base names the splitter: the 0.14 m recording of fold 1 is recording 0 there
+    split = [str(w.message) for w in record if isinstance(w.message, RecordingSplitWarning)]
+    assert any("recordings 0)" in t for t in split)
     # the former minimum-norm rule (gap_ridge=0) explodes on the same folds
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RBFEncodingWarning)
+        warnings.simplefilter("ignore", RecordingSplitWarning)
         raw = cross_val_predict(LWRRBFRegressor(gap_ridge=0), X, y, cv=KFold(5))
     assert np.abs(raw).max() > 100 * np.abs(y).max()
 

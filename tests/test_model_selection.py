@@ -25,6 +25,7 @@ from asm.model_selection import (
     ExecutionScorer,
     HeldOutConditions,
     LeaveOneConditionOut,
+    RecordingSplitWarning,
     condition_groups,
     held_out_conditions,
     held_out_rmse,
@@ -84,10 +85,12 @@ def test_split_cuts_recordings_flags_kfold_and_clears_group_splitters():
 def test_kfold_cross_val_score_is_bounded_and_group_cv_is_silent():
     X, y, _ = make_insertion_like_library(n_samples=100)
     with pytest.warns(RBFEncodingWarning, match="determines only"):
-        kfold = cross_val_score(LWRRBFRegressor(n_basis=20), X, y, cv=KFold(5))
+        with pytest.warns(RecordingSplitWarning, match="look cut"):  # the splitter, named
+            kfold = cross_val_score(LWRRBFRegressor(n_basis=20), X, y, cv=KFold(5))
     assert np.all(kfold > -10)  # was about -1e4 with the minimum-norm rule
     with warnings.catch_warnings():
         warnings.simplefilter("error", RBFEncodingWarning)
+        warnings.simplefilter("error", RecordingSplitWarning)
         grouped = cross_val_score(LWRRBFRegressor(n_basis=20), X, y, cv=LeaveOneConditionOut())
     assert grouped.shape == (7,) and np.median(grouped) > 0.9
 
