@@ -139,6 +139,15 @@ class InterpolatedGMRRegressor(ProfileRegressorBase):
     feature_names_in_ : ndarray of str
         Column names of ``X`` (when it had them).
 
+    Notes
+    -----
+    ``profile(params)`` returns, at a known condition, that sub-model's regression
+    (:class:`asm.gmr.ScalarInputGMR`), otherwise an :class:`InterpolatedProfile`; both offer
+    ``p(s)``, ``p.std``, ``p.cov`` and ``p.mean_std`` (``profile(params, return_std=True)``
+    is ``p.mean_std``). ``predict(X, return_std=True)`` gives the interpolated standard
+    deviation. The sub-models are fitted by :meth:`HMMGMRRegressor.fit` on the rows of their
+    condition, with the recordings as sequences (``lengths=``).
+
     References
     ----------
     .. [1] H. Girgin and E. Ugur, "Towards generalizable associative skill
