@@ -75,8 +75,11 @@ EVENTS = ("force_rise",)
 #: How the event phases are generalized over the task parameters (``warp=``): ``"lwr"`` the
 #: tricube locally linear regression of :func:`asm.kernels.lwr_weights` (the LWR of
 #: Kramberger et al. 2016, eq. 6, over the recordings' event phases; the nearest recording
-#: beyond every kernel), ``"linear"`` one least-squares plane over all recordings.
-WARPS = ("lwr", "linear")
+#: beyond every kernel): where a new demonstration's event falls; ``"linear"`` one
+#: least-squares plane over all recordings; ``"latest"`` the latest event phase among the
+#: recordings the same kernel weighs: where the event of the *generalized motion* falls (see
+#: :class:`RegisteredRegressor`, Notes).
+WARPS = ("lwr", "linear", "latest")
 #: Event phases are kept this far inside ``(0, 1)`` when predicted for a query.
 _EDGE = 1e-6
 
@@ -189,7 +192,6 @@ def library_event_phases(
         ``z``).
     channel, axis : int, default=2
     fraction, tolerance : float
-        Of the two detectors.
 
     Returns
     -------
@@ -289,7 +291,7 @@ class RegisteredRegressor(ProfileRegressorBase):
     fraction : float, default=0.5
         Level of the force rise that marks the event, between base (0) and end value (1)
         (:func:`detect_force_rise`).
-    warp : {"lwr", "linear"}, default="lwr"
+    warp : {"lwr", "linear", "latest"}, default="lwr"
         How the event phases are generalized over the task parameters (:data:`WARPS`).
     warp_bandwidth : "auto", float or array-like, default="auto"
         Kernel radius of ``warp="lwr"`` per task parameter (as LWR-RBF's ``bandwidth``).
@@ -314,6 +316,18 @@ class RegisteredRegressor(ProfileRegressorBase):
 
     Notes
     -----
+    Where does the landing fall at a new depth? A new *demonstration* lands near the LWR
+    interpolation of the recordings' landing phases (``warp="lwr"``). The skill's
+    *generalized motion* lands later: :class:`asm.generalization.MovementGeneralizer` blends
+    the recordings' motions with positive kernel weights ``l_i``, and a blend of positions
+    ``sum_i l_i z_i(s)`` reaches the blended bottom ``sum_i l_i g_i`` only when every
+    ``z_i(s)`` has reached its ``g_i``, i.e. at the latest landing phase among the recordings
+    the kernel weighs (``warp="latest"``; with the DMPs' weights blended rather than their
+    paths this holds approximately). In closed loop the admittance turns an expected force
+    that arrives before the contact into a push towards the bottom, so the reference must
+    land where the executed motion does: the insertion experiment's ``"lwr-registered"``
+    uses ``"latest"`` (:mod:`sim.insertion.methods`).
+
     ``predict_events(params)`` gives the predicted event phases at a query,
     ``registered_progress(params, s)`` the warp ``u = w_h(s)``. ``return_std=True`` is the
     base model's spread, warped like its mean.
@@ -405,8 +419,9 @@ class RegisteredRegressor(ProfileRegressorBase):
         Xr = Xa.copy()
         for (a, b), e in zip(bounds, E, strict=True):
             Xr[a:b, -1] = landmark_warp(Xa[a:b, -1], e, m)
-        base = _default_base() if self.base is None else self.base
-        self.base_ = clone(base).fit(Xr, ya)
+        from asm.lwr_rbf import LWRRBFRegressor  # (asm.lwr_rbf imports nothing from here)
+
+        self.base_ = clone(LWRRBFRegressor() if self.base is None else self.base).fit(Xr, ya)
         self.supports_ = np.array([Xa[a, :-1] for a, _ in bounds]).reshape(len(bounds), -1)
         self.event_phases_, self.detected_, self.target_phases_ = E, ok, m
         self._fit_warp()
@@ -458,7 +473,8 @@ class RegisteredRegressor(ProfileRegressorBase):
             e = np.r_[1.0, h - mean] @ coef
         else:
             lw = lwr_weights(h, P, self.warp_bandwidth_, degree=1, out_of_range="nearest")
-            e = lw @ E
+            on = np.abs(lw) > 1e-6 * np.abs(lw).max()  # not a round-off weight at the edge
+            e = E[on].max(axis=0) if self.warp == "latest" else lw @ E
         e = np.clip(e, _EDGE, 1.0 - _EDGE)
         return e if np.all(np.diff(e) > 0) else m.copy()
 
@@ -556,12 +572,6 @@ def _warped(inner: Callable[[Any], Any], events: NDArray[np.float64], est: Any) 
         return inner(np.interp(progress_array(s), xk, yk))
 
     return p
-
-
-def _default_base() -> Any:
-    from asm.lwr_rbf import LWRRBFRegressor
-
-    return LWRRBFRegressor()
 
 
 def _series(a: ArrayLike, name: str) -> NDArray[np.float64]:

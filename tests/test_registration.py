@@ -161,6 +161,19 @@ def test_the_linear_warp_and_the_lwr_warp_agree_on_linear_landings(library):
     np.testing.assert_allclose(found["lwr"], found["linear"], rtol=0, atol=0.5 / (N - 1))
 
 
+def test_the_latest_warp_lands_where_a_blend_of_the_neighbours_motions_lands(library):
+    """A positive blend of paths reaches the blended bottom when its last path has landed."""
+    X, y = library
+    reg = RegisteredRegressor(base=LWRRBFRegressor(n_basis=30), channel=1, warp="latest")
+    reg.fit(X, y)
+    later = reg.event_phases_[DEPTHS.index(0.14), 0]  # 13 cm blends 12 and 14 cm
+    assert reg.predict_events([0.13])[0] == later
+    z = [0.25 - h * np.minimum(S / landing(h), 1.0) for h in (0.12, 0.14)]  # tool z (m)
+    blend = 0.5 * (z[0] + z[1])
+    assert detect_position_landing(S, blend, tolerance=1e-9) == pytest.approx(landing(0.14))
+    assert later == pytest.approx(landing(0.14), abs=1.0 / (N - 1))
+
+
 def test_save_and_load_predict_the_same(library, tmp_path):
     X, y = library
     reg = RegisteredRegressor(base=LWRRBFRegressor(n_basis=30), channel=1).fit(X, y)

@@ -5,9 +5,10 @@ force/torque profile is the reference of the execution: ``"lwr"`` (the LWR-gener
 profile, eqs. 4-13), the nearest demonstration (the paper's baseline, with three rules for a
 query halfway between two library depths), ``"gmr"`` (one HMM-GMR per library depth,
 interpolated; Girgin and Ugur), ``"stored"`` (one stored profile) and ``"lwr-registered"``
-(beyond the paper: the ``"lwr"`` model fitted on progress registered on the landing, which
-it predicts over the depth, :class:`asm.registration.RegisteredRegressor`). Each is built
-through the shared registry :mod:`asm.registry` with the hyper-parameters the experiment uses.
+(beyond the paper: the ``"lwr"`` model fitted on progress registered on the landing, placed
+where the generalized motion lands, :class:`asm.registration.RegisteredRegressor` with
+``warp="latest"``). Each is built through the shared registry :mod:`asm.registry` with the
+hyper-parameters the experiment uses.
 """
 
 from __future__ import annotations
@@ -27,7 +28,8 @@ _SPECS: dict[str, tuple[str, dict[str, Any]]] = {
     **{m: ("nearest", {"ties": rule}) for m, rule in NEAREST_TIES.items()},
     "gmr": ("interp-gmr", {"n_states": 10, "random_state": 0, "out_of_range": "clamp"}),
     "stored": ("stored", {}),
-    "lwr-registered": ("lwr-registered", {}),  # its base: the "lwr" method's estimator
+    # its base: the "lwr" method's estimator; the landing where the generalized motion lands
+    "lwr-registered": ("lwr-registered", {"warp": "latest"}),
 }
 
 #: every reference force model an experiment can run, by name
