@@ -23,13 +23,11 @@ PACKAGES = ("asm", "sim")
 #: Edges of the cycles another change removes; each entry names the change. The test fails
 #: when an edge listed here is no longer in the graph or on a cycle, so the list cannot go
 #: stale.
-_TEACHER = "to be removed by the change that splits the teacher from the demonstrator"
 _PRE = (
     "to be removed by the owner of asm.preprocessing: Demonstration.trim/split/to_frame and "
     "DemonstrationLibrary.from_log/wrench_frame call asm.preprocessing, which imports asm.data"
 )
 ALLOWED: dict[tuple[str, str], str] = {
-    ("sim.insertion.teacher", "sim.insertion.demonstrator"): _TEACHER,
     ("asm.data._recording", "asm.preprocessing"): _PRE,
     ("asm.data._recording", "asm.preprocessing._frames"): _PRE,
     ("asm.data._recording", "asm.preprocessing._trials"): _PRE,

@@ -1,10 +1,11 @@
 """A teacher that reacts to what it feels: it slows down where the push force rises.
 
-The scripted teacher of :mod:`sim.insertion.demonstrator` slows down over a fixed zone above
+The scripted teacher of :mod:`sim.insertion.scripted_teacher` slows down over a fixed zone above
 the bottom it knows is there. A person guiding a peg does not: they push at a pace of their
 own and ease off when the peg resists, and stop when it stops. This teacher keeps the
-scripted one's compliant hand (lateral and rotational admittance, :class:`_Hand`) and
-replaces its axial behaviour by a force-reactive speed law,
+scripted one's compliant hand (lateral and rotational admittance,
+:class:`sim.insertion.scripted_teacher.CompliantHand`) and replaces its axial behaviour by a
+force-reactive speed law,
 
     v = v_trial (1 + w sin(2 pi f t + phi)) * clip(1 - F_ax / F_comfort, r_min, 1),
 
@@ -67,7 +68,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.insertion.demonstrator import TeacherStyle, _Hand
+from sim.insertion.scripted_teacher import CompliantHand, TeacherStyle
 
 __all__ = [
     "COMFORT_FORCE",
@@ -252,8 +253,8 @@ def sample_reactive_style(
     )
 
 
-class ReactiveHand(_Hand):
-    """The compliant hand of :class:`_Hand` with the force-reactive axial law.
+class ReactiveHand(CompliantHand):
+    """The scripted teacher's compliant hand with the force-reactive axial law.
 
     Parameters
     ----------
