@@ -9,7 +9,7 @@ that ``import sim`` loads neither MuJoCo nor pymunk until an environment is aske
 
 from __future__ import annotations
 
-from asm._lazy import lazy_exports
+from asm.lazy import lazy_exports
 
 # public name -> module that defines it
 _EXPORTS: dict[str, str] = {

@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from asm._checks import check_scalar
+from asm.checks import check_scalar
 from asm.quaternion import qconj4, qmul4, rotvec4
 
 __all__ = [

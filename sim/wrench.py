@@ -43,7 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import butter
 
-from asm._checks import check_scalar
+from asm.checks import check_scalar
 
 __all__ = ["FILTERS", "WrenchSensor"]
 

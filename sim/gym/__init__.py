@@ -33,7 +33,7 @@ try:
 except ImportError as exc:  # pragma: no cover - exercised without the extra
     raise ImportError('sim.gym needs gymnasium (>= 1.0): pip install ".[gym]"') from exc
 
-from asm._lazy import lazy_exports
+from asm.lazy import lazy_exports
 
 #: id -> (entry point, max_episode_steps, keyword arguments)
 ENV_SPECS: dict[str, tuple[str, int, dict]] = {

@@ -19,7 +19,7 @@ import gymnasium
 import numpy as np
 from numpy.typing import NDArray
 
-from asm._checks import check_flag
+from asm.checks import check_flag
 from sim.faults import SafetyStop, SimulationFault
 from sim.gym.reward import ForceProgressReward
 

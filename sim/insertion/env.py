@@ -62,7 +62,7 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from asm._checks import check_scalar
+from asm.checks import check_scalar
 from sim.faults import SimulationFault
 from sim.ik import DLSInverseKinematics
 from sim.insertion.command_latency import MAX_COMMAND_LATENCY, check_latency

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from asm._checks import check_seed
+from asm.checks import check_seed
 from sim.faults import SafetyLimits
 from sim.insertion.holes import MATERIALS
 from sim.insertion.kernels import MAX_POSITION

@@ -33,8 +33,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from asm._checks import check_scalar
 from asm.admittance import AdmittanceAdapter
+from asm.checks import check_scalar
 from asm.coupling import ForceCoupling
 from asm.ilc import IterativeOffsetLearner
 from asm.phase import ALPHA_S_DEFAULT

@@ -40,7 +40,7 @@ wood); ``"aluminium"``, ``"wood"``, ``"plastic"`` name the plates' material expl
 
 from __future__ import annotations
 
-from asm._checks import check_scalar
+from asm.checks import check_scalar
 
 __all__ = ["FRICTION_PAIRS", "FRICTION_SOURCES", "PAPER_MATERIALS", "pair_friction"]
 

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike
 
-from asm._checks import check_choice, check_flag, check_scalar
+from asm.checks import check_choice, check_flag, check_scalar
 from sim.faults import SimulationFault
 from sim.faults import check_timestep as _check_timestep
 from sim.insertion.compliant_grip import add_compliant_grip

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from asm._checks import check_choice, check_flag, check_scalar, check_seed
+from asm.checks import check_choice, check_flag, check_scalar, check_seed
 from sim.faults import check_timestep
 
 __all__ = [

@@ -76,7 +76,7 @@ class BatteryLayout:
 
     def __post_init__(self) -> None:
         """Check the shift, the cell mass and that the layer fits (each error names its field)."""
-        from asm._checks import check_int, check_scalar
+        from asm.checks import check_int, check_scalar
 
         shift = self.shift
         if isinstance(shift, str | bytes) or np.ndim(shift) != 1 or len(shift) != 2:

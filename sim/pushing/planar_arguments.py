@@ -58,7 +58,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from asm._checks import check_int
+from asm.checks import check_int
 from sim.faults import SafetyLimits
 from sim.pushing.bounds import (
     MAX_CONTROL_DT,

@@ -46,7 +46,7 @@ class PlanarArm:
         ``lengths`` in (0, 5] m, ``hand_offset`` in [-2 pi, 2 pi] rad, ``joint_lower <
         joint_upper`` within [-2 pi, 2 pi] rad, ``max_speed`` in (0, 100] rad/s.
         """
-        from asm._checks import check_scalar
+        from asm.checks import check_scalar
 
         tau = 2.0 * math.pi
         check_scalar(self.hand_offset, "hand_offset", low=-tau, high=tau, low_open=False)
