@@ -16,6 +16,12 @@ fixed linear combination ``sum_i l_i y_i`` of the stored outputs ``y_i`` (the *e
 kernel*). :func:`lwr_weights` returns these ``l_i``; the callers apply them to whatever they
 store (RBF weight matrices, DMP parameter vectors), which makes one query cost a few
 microseconds.
+
+Examples
+--------
+>>> from asm.kernels import MAX_SCALE, OUT_OF_RANGE_MODES
+>>> print(MAX_SCALE, OUT_OF_RANGE_MODES)
+1000000.0 ('raise', 'nearest')
 """
 
 from __future__ import annotations
@@ -70,6 +76,12 @@ def tricube(d: ArrayLike) -> NDArray[np.float64]:
     .. [1] A. Kramberger, A. Gams, B. Nemec, C. Schou, D. Chrysostomou, O. Madsen and A. Ude,
            "Transfer of contact skills to new environmental conditions", IEEE-RAS Humanoids 2016,
            pp. 668-675, §III-B, eq. 13 (the tricube kernel).
+
+    Examples
+    --------
+    >>> from asm.kernels import tricube
+    >>> print(np.round(tricube([0.0, 0.5, 1.0, 2.0]), 3))
+    [1.   0.67 0.   0.  ]
     """
     a = np.minimum(np.abs(np.asarray(d, dtype=np.float64)), 1.0)  # (no overflow in a^3)
     u = 1.0 - a * a * a
@@ -98,6 +110,12 @@ def scaled_distance(query: ArrayLike, supports: ArrayLike, scale: ArrayLike) -> 
     ------
     ValueError
         If shapes disagree or ``scale`` is not positive.
+
+    Examples
+    --------
+    >>> from asm.kernels import scaled_distance
+    >>> np.round(scaled_distance([0.1], [[0.04], [0.12]], [0.02]), 6)
+    array([3., 1.])
     """
     q = np.asarray(query, dtype=np.float64).reshape(-1)
     S = np.asarray(supports, dtype=np.float64)
@@ -133,6 +151,12 @@ def auto_bandwidth(supports: NDArray[np.float64], factor: float = 1.5) -> NDArra
     ndarray of shape (n_params,)
         Bandwidth in the units of each parameter; ``inf`` for a parameter with a single
         distinct value (the kernel then ignores it).
+
+    Examples
+    --------
+    >>> from asm.kernels import auto_bandwidth
+    >>> auto_bandwidth(np.array([[0.04], [0.08], [0.16]]))
+    array([0.12])
     """
     out = np.empty(supports.shape[1])
     for j in range(supports.shape[1]):
@@ -163,6 +187,16 @@ def check_scales(value: Any, n_params: int, name: str) -> NDArray[np.float64]:
     ValueError
         Unless every scale is a real number in ``(0, MAX_SCALE]`` (NaN, inf, 0, negative,
         complex, strings and wrong lengths are refused); the message names ``name``.
+
+    Examples
+    --------
+    >>> from asm.kernels import check_scales
+    >>> check_scales(0.05, 2, "bandwidth")
+    array([0.05, 0.05])
+    >>> check_scales(-1.0, 1, "bandwidth")
+    Traceback (most recent call last):
+        ...
+    ValueError: bandwidth: expected a positive number or 1 ...
     """
     expected = (
         f"{name}: expected a positive number or {n_params} positive numbers (one per task "
@@ -199,6 +233,13 @@ def resolve_bandwidth(bandwidth: Any, supports: NDArray[np.float64]) -> NDArray[
     ------
     ValueError
         For any other string, or scales refused by :func:`check_scales`.
+
+    Examples
+    --------
+    >>> from asm.kernels import resolve_bandwidth
+    >>> supports = np.array([[0.04], [0.08], [0.16]])
+    >>> print(resolve_bandwidth("auto", supports), resolve_bandwidth(0.05, supports))
+    [0.12] [0.05]
     """
     if isinstance(bandwidth, str):
         if bandwidth != "auto":
@@ -259,6 +300,14 @@ def lwr_weights(
     .. [1] A. Kramberger, A. Gams, B. Nemec, C. Schou, D. Chrysostomou, O. Madsen and A. Ude,
            "Transfer of contact skills to new environmental conditions", IEEE-RAS Humanoids 2016,
            pp. 668-675, §III-B, eqs. 6 and 12 (locally weighted regression).
+
+    Examples
+    --------
+    >>> from asm.kernels import lwr_weights
+    >>> supports = np.array([[0.04], [0.08], [0.12], [0.16]])
+    >>> w = lwr_weights(np.array([0.1]), supports, np.array([0.1]))
+    >>> print(np.round(w, 3), round(w.sum(), 6))
+    [0.165 0.335 0.335 0.165] 1.0
     """
     n_params = supports.shape[1]
     if n_params == 0:
@@ -325,6 +374,13 @@ def lwr_weights_1d(
     -------
     list of float
         The weights ``l_i``.
+
+    Examples
+    --------
+    >>> from asm.kernels import lwr_weights_1d
+    >>> w = lwr_weights_1d(0.1, [0.04, 0.08, 0.12, 0.16], 1 / 0.1)
+    >>> print([round(v, 3) for v in w])
+    [0.165, 0.335, 0.335, 0.165]
     """
     D = [(h - query) * inv_bandwidth for h in supports]
     K = []

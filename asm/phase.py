@@ -18,6 +18,12 @@ the whole movement waits on its path rather than only the forcing term freezing.
 References
 ----------
 Kramberger et al. 2016, Appendix, eq. 18 (canonical system with phase stopping).
+
+Examples
+--------
+>>> from asm.phase import ALPHA_S_DEFAULT, ALPHA_S_MAX, ALPHA_X_MAX, TAU_MAX, TAU_MIN
+>>> print(ALPHA_S_DEFAULT, ALPHA_X_MAX, ALPHA_S_MAX, TAU_MIN, TAU_MAX)
+0.03 100.0 1000000000000.0 1e-06 1000000.0
 """
 
 from __future__ import annotations
@@ -54,7 +60,18 @@ TAU_MIN, TAU_MAX = 1e-6, 1e6
 
 
 def check_tau(tau: float, name: str = "tau") -> float:
-    """Return the duration ``tau`` (s) as a float, checked to lie in [1e-6, 1e6] s."""
+    """Return the duration ``tau`` (s) as a float, checked to lie in [1e-6, 1e6] s.
+
+    Examples
+    --------
+    >>> from asm.phase import check_tau
+    >>> check_tau(2)
+    2.0
+    >>> check_tau(0.0)
+    Traceback (most recent call last):
+        ...
+    ValueError: tau: expected a finite number in [1e-06, 1e+06] ...
+    """
     return check_scalar(tau, name, low=TAU_MIN, high=TAU_MAX, low_open=False, unit="s")
 
 
@@ -100,6 +117,15 @@ class CanonicalSystem:
     References
     ----------
     Kramberger et al. 2016, Appendix, eq. 18.
+
+    Examples
+    --------
+    >>> from asm.phase import CanonicalSystem
+    >>> cs = CanonicalSystem(alpha_s=1.0)
+    >>> print(np.round(cs.phase([0.0, 1.0, 2.0], tau=2.0), 3))
+    [1.   0.1  0.01]
+    >>> print(round(float(cs.progress(0.1)), 3), cs.rate_factor(error=[3.0]))
+    0.5 10.0
     """
 
     def __init__(self, alpha_x: float = math.log(100.0), alpha_s: float = 0.0) -> None:

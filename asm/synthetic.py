@@ -44,7 +44,14 @@ __all__ = [
 
 
 def minimum_jerk(s: ArrayLike) -> NDArray[np.float64]:
-    """Minimum-jerk profile ``10 s^3 - 15 s^4 + 6 s^5`` (0 at s=0, 1 at s=1)."""
+    """Minimum-jerk profile ``10 s^3 - 15 s^4 + 6 s^5`` (0 at s=0, 1 at s=1).
+
+    Examples
+    --------
+    >>> from asm.synthetic import minimum_jerk
+    >>> print(np.round(minimum_jerk([0.0, 0.25, 0.5, 1.0]), 4))
+    [0.     0.1035 0.5    1.    ]
+    """
     s = np.asarray(s, dtype=np.float64)
     return s**3 * (10.0 + s * (-15.0 + 6.0 * s))
 
@@ -63,6 +70,13 @@ def insertion_like_wrench(depth: float, s: ArrayLike) -> NDArray[np.float64]:
     -------
     ndarray of shape (T, 6)
         Forces in N, torques in N m (see the module docstring for the formulas).
+
+    Examples
+    --------
+    >>> from asm.synthetic import insertion_like_wrench
+    >>> w = insertion_like_wrench(0.1, [0.0, 0.5, 1.0])
+    >>> print(w.shape, np.round(w[:, 2], 2))
+    (3, 6) [ -2.11  -9.5  -17.  ]
     """
     s = np.asarray(s, dtype=np.float64).reshape(-1)
     z = depth * minimum_jerk(s)
@@ -140,6 +154,13 @@ def make_insertion_like_library(
         The wrench (noisy when ``noise > 0``).
     groups : ndarray of shape (n_total,)
         The depth of each row (for ``LeaveOneGroupOut``).
+
+    Examples
+    --------
+    >>> from asm.synthetic import make_insertion_like_library
+    >>> X, y, depth = make_insertion_like_library(n_samples=50, random_state=0)
+    >>> print(X.shape, y.shape, np.unique(depth).size)
+    (350, 2) (350, 6) 7
     """
     depths, n_samples, noise, rng = _checked(depths, n_samples, noise, random_state)
     length_jitter = check_int(length_jitter, "length_jitter", low=0, high=n_samples - 2)
@@ -172,6 +193,13 @@ def insertion_pose(depth: float, s: ArrayLike) -> NDArray[np.float64]:
     -------
     ndarray of shape (T, 7)
         ``[x, y, z, qw, qx, qy, qz]`` (m; unit quaternion).
+
+    Examples
+    --------
+    >>> from asm.synthetic import insertion_pose
+    >>> pose = insertion_pose(0.1, [0.0, 1.0])
+    >>> print(pose.shape, np.round(pose[:, 2], 3))
+    (2, 7) [0.3 0.2]
     """
     s = np.asarray(s, dtype=np.float64).reshape(-1)
     m = minimum_jerk(s)
@@ -208,6 +236,13 @@ def make_insertion_trajectories(
     -------
     list of (t, pose)
         ``t`` of shape (T,) in s from 0; ``pose`` of shape (T, 7) from :func:`insertion_pose`.
+
+    Examples
+    --------
+    >>> from asm.synthetic import make_insertion_trajectories
+    >>> (t, pose), = make_insertion_trajectories([0.1], n_samples=50)
+    >>> print(t.shape, pose.shape)
+    (50,) (50, 7)
     """
     depths = PAPER_LIBRARY_DEPTHS if depths is None else np.asarray(depths, float).reshape(-1)
     out = []
@@ -237,6 +272,13 @@ def make_insertion_like_demonstrations(
         One recording per depth with ``params={"depth": h}`` (m), the pose of
         :func:`insertion_pose` over the duration ``2 + 10 h`` s and the wrench of
         :func:`insertion_like_wrench` (plus optional white noise, N and N m).
+
+    Examples
+    --------
+    >>> from asm.synthetic import make_insertion_like_demonstrations
+    >>> library = make_insertion_like_demonstrations([0.04, 0.08], n_samples=50)
+    >>> print(len(library), library.param_names)
+    2 ('depth',)
     """
     from asm.data import Demonstration, DemonstrationLibrary
 

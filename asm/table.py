@@ -62,6 +62,13 @@ def check_table(
     ValueError
         If an argument is empty, has the wrong shape, holds NaN or inf, or ``s`` leaves
         ``[0, 1]``. The message names the argument.
+
+    Examples
+    --------
+    >>> from asm.table import check_table
+    >>> X, y = check_table([[0.1, 0.0], [0.1, 1.0]], [[1.0] * 6, [2.0] * 6])
+    >>> print(X.dtype, X.shape, y.shape)
+    float64 (2, 2) (2, 6)
     """
     X = _as_float_2d(X, "X")
     if X.shape[1] < min_features:
@@ -101,6 +108,16 @@ def check_progress(s: ArrayLike, *, name: str = "s") -> NDArray[np.float64]:
     -------
     ndarray
         ``s`` as float64.
+
+    Examples
+    --------
+    >>> from asm.table import check_progress
+    >>> check_progress([0.0, 0.5, 1.0])
+    array([0. , 0.5, 1. ])
+    >>> check_progress([1.5])
+    Traceback (most recent call last):
+        ...
+    ValueError: s: progress must lie in [0, 1], got values in ...
     """
     s = np.asarray(s, dtype=np.float64)
     if not np.all(np.isfinite(s)):
@@ -113,7 +130,15 @@ def check_progress(s: ArrayLike, *, name: str = "s") -> NDArray[np.float64]:
 
 
 def split_table(X: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Split a validated table into task parameters ``(n, n_params)`` and progress ``(n,)``."""
+    """Split a validated table into task parameters ``(n, n_params)`` and progress ``(n,)``.
+
+    Examples
+    --------
+    >>> from asm.table import split_table
+    >>> params, s = split_table(np.array([[0.1, 0.0], [0.1, 1.0]]))
+    >>> print(params.shape, s)
+    (2, 1) [0. 1.]
+    """
     return X[:, :-1], X[:, -1]
 
 
@@ -139,6 +164,13 @@ def recording_bounds(X: NDArray[np.float64], *, min_length: int = 2) -> list[tup
     ------
     ValueError
         If a recording is shorter than ``min_length`` rows.
+
+    Examples
+    --------
+    >>> from asm.table import recording_bounds
+    >>> X = np.array([[0.1, 0.0], [0.1, 1.0], [0.2, 0.0], [0.2, 1.0]])
+    >>> recording_bounds(X)
+    [(0, 2), (2, 4)]
     """
     n = X.shape[0]
     if n == 0:
@@ -181,6 +213,17 @@ def stack_table(
     -------
     X : ndarray of shape (sum T_i, n_params + 1)
     y : ndarray of shape (sum T_i, n_channels)
+
+    Examples
+    --------
+    >>> from asm.table import stack_table
+    >>> z = np.zeros((2, 6))
+    >>> X, y = stack_table([[0.1], [0.2]], [[0.0, 1.0]] * 2, [z, z + 1])
+    >>> print(X)
+    [[0.1 0. ]
+     [0.1 1. ]
+     [0.2 0. ]
+     [0.2 1. ]]
     """
     if not (len(params) == len(s) == len(y)):
         raise ValueError("params, s, y: expected lists of equal length")
@@ -212,6 +255,16 @@ def real_array(a: ArrayLike, name: str) -> NDArray:
     -------
     ndarray
         ``numpy.asarray(a)`` (not converted, not copied).
+
+    Examples
+    --------
+    >>> from asm.table import real_array
+    >>> real_array([1, 2], "a")
+    array([1, 2])
+    >>> real_array(["x"], "a")
+    Traceback (most recent call last):
+        ...
+    ValueError: a: expected a numeric array, got dtype <U1
     """
     arr = np.asarray(a)
     if arr.dtype == object or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
