@@ -460,7 +460,7 @@ def execute(
     phase_stopping : bool, default=True
         Slow the phase by ``1 + alpha_s ||e||^2`` where the forces disagree.
     alpha_s : float, default=asm.phase.ALPHA_S_DEFAULT (0.03 1/N^2)
-        Phase-stopping gain (1/N²): an error of 10 N halves the phase rate.
+        Phase-stopping gain (1/N²): at the default an error of 5.8 N halves the phase rate.
     torque_weight : float, default=10.0
         Weight of the torque error in the phase-stopping error (N per N·m).
     adapter, feedforward : optional

@@ -15,11 +15,11 @@ guiding, the only recording before 2026-12-25; the default is now the paper's pe
 Measured 2026-12-17 on the plain bore (``sweep_phase_gain(seeds=5, n_jobs=1, out=...,
 physics="bore")``, LWR-4 round peg,
 library 16-4 cm, held out at 13, 9, 5 cm; 255 s): ratio nearest / generalized 1.000, 1.001,
-1.003, 1.011, 1.030 ± 0.018, 1.087 ± 0.051 at ``alpha_s`` = 0, 0.01, 0.03, 0.1, 0.3, 1 (1/N);
-durations relative to ideal at 1/N: 1.14 ± 0.07 (generalized), 1.24 ± 0.12 (nearest).
+1.003, 1.011, 1.030 ± 0.018, 1.087 ± 0.051 at ``alpha_s`` = 0, 0.01, 0.03, 0.1, 0.3, 1 (1/N²);
+durations relative to ideal at 1/N²: 1.14 ± 0.07 (generalized), 1.24 ± 0.12 (nearest).
 On the lab physics (the default; ``sweep_phase_gain(seeds=5, n_jobs=2, out=...)``, 110 s on
 2 cores): ratio 1.000, 0.981 ± 0.005, 0.968 ± 0.006, 0.946 ± 0.013, 0.891 ± 0.047, 0.754 ±
-0.058 at the same gains; durations at 1/N: 1.73 ± 0.16 (generalized), 1.30 ± 0.06 (nearest)
+0.058 at the same gains; durations at 1/N²: 1.73 ± 0.16 (generalized), 1.30 ± 0.06 (nearest)
 -- the generalized forces are the ones that hold the phase back, more so the larger the gain.
 """
 
@@ -38,7 +38,7 @@ from sim.insertion.figures import save_figure
 
 __all__ = ["DEFAULT_GAINS", "summarize_phase_gain", "sweep_phase_gain"]
 
-#: phase-stopping gains swept by default (1/N, the experiment's default is 0.03)
+#: phase-stopping gains swept by default (1/N², the experiment's default is 0.03)
 DEFAULT_GAINS = (0.0, 0.01, 0.03, 0.1, 0.3, 1.0)
 
 
@@ -118,13 +118,13 @@ def _figure(summary: list[dict[str, Any]], path: Path) -> Path:
         std = [r[f"{m}_duration_std"] for r in summary]
         a.errorbar(x, mean, yerr=std, marker="o", color=colour, capsize=3, label=m)
     a.axhline(1.0, color="k", ls="--", lw=0.8, label="ideal (no phase stopping)")
-    a.set(xscale="log", xlabel="phase-stopping gain alpha_s (1/N; 0 at the left)",
+    a.set(xscale="log", xlabel="phase-stopping gain alpha_s (1/N², 0 at the left)",
           ylabel="duration / ideal")  # fmt: skip
     a.legend()
     b.errorbar(x, [r["ratio_mean"] for r in summary], yerr=[r["ratio_std"] for r in summary],
                marker="o", color="k", capsize=3, label="nearest / generalized")  # fmt: skip
     b.axhline(1.1, color="tab:green", ls="--", label="K3 criterion 1.1")
-    b.set(xscale="log", xlabel="phase-stopping gain alpha_s (1/N)", ylabel="duration ratio")
+    b.set(xscale="log", xlabel="phase-stopping gain alpha_s (1/N²)", ylabel="duration ratio")
     b.legend()
     for ax in (a, b):  # a tick at every gain swept, the zero gain named
         ax.set_xticks(x, [f"{v:g}" for v in g])
@@ -151,7 +151,7 @@ def sweep_phase_gain(
     Parameters
     ----------
     gains : sequence of float
-        Phase-stopping gains ``alpha_s`` (1/N), each >= 0.
+        Phase-stopping gains ``alpha_s`` (1/N²), each >= 0.
     robot, peg : str
         The setup (e.g. ``"lwr4"``, ``"round"``).
     library_depths, eval_depths : sequence of float
@@ -177,7 +177,7 @@ def sweep_phase_gain(
     """
     gains = [float(g) for g in gains]
     if not gains or any(not np.isfinite(g) or g < 0 or g > 1e3 for g in gains):
-        raise ValueError(f"gains: expected finite gains in [0, 1000] (1/N), got {gains!r}")
+        raise ValueError(f"gains: expected finite gains in [0, 1000] (1/N^2), got {gains!r}")
     from joblib import Parallel, delayed
 
     from sim.insertion.replay import resolve_recording
