@@ -79,7 +79,7 @@ EVENTS = ("force_rise",)
 #: least-squares plane over all recordings; ``"latest"`` the latest event phase among the
 #: recordings the same kernel weighs: where the event of the *generalized motion* falls (see
 #: :class:`RegisteredRegressor`, Notes).
-WARPS = ("lwr", "linear", "latest")
+WARPS = ("latest", "lwr", "linear")
 #: Event phases are kept this far inside ``(0, 1)`` when predicted for a query.
 _EDGE = 1e-6
 
@@ -291,8 +291,10 @@ class RegisteredRegressor(ProfileRegressorBase):
     fraction : float, default=0.5
         Level of the force rise that marks the event, between base (0) and end value (1)
         (:func:`detect_force_rise`).
-    warp : {"lwr", "linear", "latest"}, default="lwr"
-        How the event phases are generalized over the task parameters (:data:`WARPS`).
+    warp : {"latest", "lwr", "linear"}, default="latest"
+        How the event phases are generalized over the task parameters (:data:`WARPS`):
+        ``"latest"`` where the skill's generalized motion lands (for execution, see Notes),
+        ``"lwr"`` where a new demonstration's event falls.
     warp_bandwidth : "auto", float or array-like, default="auto"
         Kernel radius of ``warp="lwr"`` per task parameter (as LWR-RBF's ``bandwidth``).
 
@@ -325,8 +327,7 @@ class RegisteredRegressor(ProfileRegressorBase):
     the kernel weighs (``warp="latest"``; with the DMPs' weights blended rather than their
     paths this holds approximately). In closed loop the admittance turns an expected force
     that arrives before the contact into a push towards the bottom, so the reference must
-    land where the executed motion does: the insertion experiment's ``"lwr-registered"``
-    uses ``"latest"`` (:mod:`sim.insertion.methods`).
+    land where the executed motion does, hence the default ``"latest"``.
 
     ``predict_events(params)`` gives the predicted event phases at a query,
     ``registered_progress(params, s)`` the warp ``u = w_h(s)``. ``return_std=True`` is the
@@ -345,7 +346,7 @@ class RegisteredRegressor(ProfileRegressorBase):
         channel: int = 2,
         sign: int = 1,
         fraction: float = 0.5,
-        warp: str = "lwr",
+        warp: str = "latest",
         warp_bandwidth: Any = "auto",
     ) -> None:
         self.base = base

@@ -93,7 +93,7 @@ def test_piecewise_linear_warps_are_recovered_exactly():
         first, second = (s[:half], yy[:half, 0]), (s[half:], yy[half:, 0])
         return [detect_force_rise(*first), detect_force_rise(*second)]
 
-    reg = RegisteredRegressor(base=NearestDemoRegressor(), event=both).fit(X, y)
+    reg = RegisteredRegressor(base=NearestDemoRegressor(), event=both, warp="lwr").fit(X, y)
     np.testing.assert_allclose(reg.event_phases_, events, rtol=0, atol=1e-12)
     np.testing.assert_allclose(reg.target_phases_, m, rtol=0, atol=1e-12)
     np.testing.assert_allclose(reg.predict_events([2.0]), m, rtol=0, atol=1e-12)
@@ -103,7 +103,7 @@ def test_piecewise_linear_warps_are_recovered_exactly():
 # ----------------------------------------------------------------------------- the landing
 def test_a_held_out_landing_is_predicted_within_one_sample_where_lwr_blends(library):
     X, y = library
-    reg = RegisteredRegressor(base=LWRRBFRegressor(n_basis=80), channel=1).fit(X, y)
+    reg = RegisteredRegressor(base=LWRRBFRegressor(n_basis=80), channel=1, warp="lwr").fit(X, y)
     lwr = LWRRBFRegressor(n_basis=80).fit(X, y)
     h, one = 0.13, 1.0 / (N - 1)  # held out: between the landings 0.900 (12 cm), 0.925 (14 cm)
     assert reg.predict_events([h])[0] == pytest.approx(landing(h), abs=one)
@@ -164,8 +164,8 @@ def test_the_linear_warp_and_the_lwr_warp_agree_on_linear_landings(library):
 def test_the_latest_warp_lands_where_a_blend_of_the_neighbours_motions_lands(library):
     """A positive blend of paths reaches the blended bottom when its last path has landed."""
     X, y = library
-    reg = RegisteredRegressor(base=LWRRBFRegressor(n_basis=30), channel=1, warp="latest")
-    reg.fit(X, y)
+    reg = RegisteredRegressor(base=LWRRBFRegressor(n_basis=30), channel=1).fit(X, y)
+    assert reg.warp == "latest"  # the default
     later = reg.event_phases_[DEPTHS.index(0.14), 0]  # 13 cm blends 12 and 14 cm
     assert reg.predict_events([0.13])[0] == later
     z = [0.25 - h * np.minimum(S / landing(h), 1.0) for h in (0.12, 0.14)]  # tool z (m)

@@ -6,9 +6,9 @@ profile, eqs. 4-13), the nearest demonstration (the paper's baseline, with three
 query halfway between two library depths), ``"gmr"`` (one HMM-GMR per library depth,
 interpolated; Girgin and Ugur), ``"stored"`` (one stored profile) and ``"lwr-registered"``
 (beyond the paper: the ``"lwr"`` model fitted on progress registered on the landing, placed
-where the generalized motion lands, :class:`asm.registration.RegisteredRegressor` with
-``warp="latest"``). Each is built through the shared registry :mod:`asm.registry` with the
-hyper-parameters the experiment uses.
+where the generalized motion lands, :class:`asm.registration.RegisteredRegressor`). Each is
+built through the shared registry :mod:`asm.registry` with the hyper-parameters the
+experiment uses.
 """
 
 from __future__ import annotations
@@ -28,8 +28,7 @@ _SPECS: dict[str, tuple[str, dict[str, Any]]] = {
     **{m: ("nearest", {"ties": rule}) for m, rule in NEAREST_TIES.items()},
     "gmr": ("interp-gmr", {"n_states": 10, "random_state": 0, "out_of_range": "clamp"}),
     "stored": ("stored", {}),
-    # its base: the "lwr" method's estimator; the landing where the generalized motion lands
-    "lwr-registered": ("lwr-registered", {"warp": "latest"}),
+    "lwr-registered": ("lwr-registered", {}),  # its base: the "lwr" method's estimator
 }
 
 #: every reference force model an experiment can run, by name
