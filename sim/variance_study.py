@@ -249,7 +249,7 @@ def run_variance_comparison(
         rows += run_pushing_variance(seeds, env=pushing_env, n_jobs=n_jobs)
     summary = summarize_variance(rows)
     if out is not None:
-        from sim.insertion.summary import write_study
+        from sim.study import write_study
 
         tables = {"variance_runs": rows, "variance_summary": summary}
         write_study(out, tables, "variance_comparison.png", partial(plot_variance, summary))

@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 
-from sim.insertion._scoring_report import rank
 from sim.pushing.model_selection import (
     offline_force_rmse,
     pushing_model_selection,
@@ -13,6 +12,7 @@ from sim.pushing.model_selection import (
     selection_model,
 )
 from sim.pushing.scoring import PushingScorer
+from sim.scoring_report import rank
 
 WRISTS = (0.7, 0.95, 1.2)
 

@@ -6,16 +6,17 @@
   :data:`DISPLAY_CUTOFF_HZ`); every number printed on a figure (an RMSE) is computed on the
   raw signal, the filter only serves the eye;
 - :func:`reference_line`: a reference drawn on top of what was measured, with a white halo;
-- :func:`save_figure`: tight layout, saved whole, closed.
+- :func:`save_figure`: tight layout, saved whole, closed (:mod:`sim.study`, re-exported).
 """
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from sim.study import save_figure  # shared by every experiment, re-exported
 
 __all__ = [
     "CH",
@@ -171,32 +172,3 @@ def channel_rmse(measured: NDArray[np.float64], reference: NDArray[np.float64]) 
     """RMSE per channel (columns) of the raw measured signal against its reference."""
     d = np.asarray(reference, dtype=np.float64) - np.asarray(measured, dtype=np.float64)
     return np.sqrt(np.mean(d**2, axis=0))
-
-
-def save_figure(fig: Any, path: Path, dpi: int = 110, **layout: Any) -> Path:
-    """Lay a pyplot figure out tightly, save it whole at ``path`` and close it.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        A figure made by :mod:`matplotlib.pyplot` (closed afterwards).
-    path : Path
-        Where the image goes.
-    dpi : int, default=110
-        Resolution (dots per inch).
-    **layout
-        Passed to ``fig.tight_layout`` (e.g. ``rect``).
-
-    Returns
-    -------
-    Path
-        ``path``.
-    """
-    import matplotlib.pyplot as plt
-
-    from asm.atomic import save_figure as save_whole
-
-    fig.tight_layout(**layout)
-    save_whole(fig, path, dpi=dpi)
-    plt.close(fig)
-    return path

@@ -9,10 +9,7 @@ the library's teacher (:func:`heldout_demo`) and a rendered execution (:func:`vi
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from pathlib import Path
-
-import numpy as np
 
 from asm.admittance import AdmittanceAdapter
 from asm.coupling import ForceCoupling
@@ -20,6 +17,7 @@ from asm.ilc import IterativeOffsetLearner
 from sim.insertion.config import ExperimentConfig
 from sim.insertion.execution import ExecutionResult, execute
 from sim.insertion.schemes import CartesianAdmittance, ExecutionScheme, JointCoupling
+from sim.study import run_parallel, seed_list  # the shared study machinery, re-exported
 
 __all__ = [
     "LATERAL_INTEGRAL_GAIN",
@@ -117,63 +115,6 @@ def run_one(
     )
     res.info.update({"robot": robot, "peg": peg, "depth": depth, "method": method})
     return res
-
-
-def seed_list(seeds: int | Sequence[int]) -> list[int]:
-    """Return the seeds a study runs over: ``0, ..., seeds - 1`` for a number, else the seeds.
-
-    Raises
-    ------
-    ValueError
-        Naming ``seeds`` if there is none.
-    """
-    out = list(range(int(seeds))) if np.ndim(seeds) == 0 else [int(s) for s in seeds]
-    if not out:
-        raise ValueError("seeds: expected at least one seed")
-    return out
-
-
-def _progress(results, total: int, desc: str):
-    """Yield ``results``, reporting progress on stderr as each one finishes.
-
-    On a terminal a tqdm bar; otherwise (a log file, a pipe, CI) one line per finished run
-    with the elapsed time, ``desc: 3/40 done, 71 s``, so a log shows progress from the start
-    instead of a single line of carriage returns.
-    """
-    import sys
-    import time
-
-    if sys.stderr.isatty():
-        from tqdm import tqdm
-
-        yield from tqdm(results, total=total, desc=desc)
-        return
-    t0 = time.perf_counter()
-    print(f"{desc}: 0/{total} started", file=sys.stderr, flush=True)
-    for k, result in enumerate(results, 1):
-        print(
-            f"{desc}: {k}/{total} done, {time.perf_counter() - t0:.0f} s",
-            file=sys.stderr,
-            flush=True,
-        )
-        yield result
-
-
-def run_parallel(fn, tasks, n_jobs, quiet, desc):
-    """Run ``fn(*task)`` over tasks with joblib; results in order.
-
-    Unless ``quiet``, progress goes to stderr as each task finishes (:func:`_progress`: a
-    tqdm bar on a terminal, else a line per finished task with the elapsed time).
-    """
-    from joblib import Parallel, delayed
-
-    if n_jobs == 1 or len(tasks) <= 1:
-        it = (fn(*t) for t in tasks)
-    else:
-        it = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(fn)(*t) for t in tasks)
-    if not quiet:
-        it = _progress(it, len(tasks), desc)
-    return list(it)
 
 
 def ilc_run(robot, peg, depth, movement, model, cfg: ExperimentConfig) -> list[ExecutionResult]:

@@ -57,12 +57,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from asm.model_selection import ExecutionScorer, held_out_conditions
 from asm.phase import ALPHA_S_DEFAULT
-from sim.insertion._scoring_report import figure, rank
 from sim.insertion.experiment import EVAL_DEPTHS, LIBRARY_DEPTHS, ExperimentConfig
 from sim.insertion.schemes import SCHEMES
 from sim.insertion.scoring_cache import HELD_OUT_CACHE_SIZE, LIBRARY_CACHE_SIZE
 from sim.insertion.scoring_cache import LRUCache as _LRUCache
 from sim.insertion.scoring_executor import InsertionExecutor, execution_figures
+from sim.scoring_report import figure, rank
 
 __all__ = [
     "HELD_OUT_CACHE_SIZE",

@@ -7,14 +7,13 @@ condition; :func:`method_summary` says the same in long form, one row per method
 ``asm insertion`` prints, with numbers only, for ``--json``),
 :func:`prediction_rmse` measures a reference against a held-out demonstration,
 :func:`write_table` writes rows as CSV and Markdown and :func:`write_study` writes a study's
-tables and figure into one folder.
+tables and figure into one folder (these two and :func:`markdown_table` live in
+:mod:`sim.study`, shared by every experiment, and are re-exported here).
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Mapping
-from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -22,6 +21,7 @@ import numpy as np
 from sim.insertion.execution import ExecutionResult
 from sim.insertion.landing import split_measures
 from sim.insertion.methods import NEAREST_TIES
+from sim.study import markdown_table, write_study, write_table  # shared, re-exported
 
 __all__ = [
     "markdown_table",
@@ -203,72 +203,3 @@ def method_summary(rows: list[dict]) -> list[dict]:
             row["protective_stops"] = int(sum(bool(r["protective_stop"]) for r in rs))
             out.append(row)
     return out
-
-
-def _fmt(v: Any) -> str:
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, float):
-        if math.isnan(v):
-            return "nan"
-        return f"{v:.3f}" if abs(v) < 100 else f"{v:.1f}"
-    return str(v)
-
-
-def markdown_table(rows: list[dict]) -> str:
-    """Return rows as a Markdown table (columns in order of first appearance)."""
-    if not rows:
-        return ""
-    cols = list(dict.fromkeys(k for r in rows for k in r))
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for r in rows:
-        lines.append("| " + " | ".join(_fmt(r.get(c, "")) for c in cols) + " |")
-    return "\n".join(lines) + "\n"
-
-
-def write_table(rows: list[dict], stem: Path) -> None:
-    """Write rows to ``stem.csv`` and ``stem.md``, each whole (columns in order of first use)."""
-    import csv
-
-    from asm.atomic import atomic_write, write_text
-
-    cols = list(dict.fromkeys(k for r in rows for k in r))
-    with atomic_write(stem.with_suffix(".csv"), newline="") as f:
-        w = csv.DictWriter(f, fieldnames=cols)
-        w.writeheader()
-        for r in rows:
-            w.writerow(r)
-    write_text(stem.with_suffix(".md"), markdown_table(rows))
-
-
-def write_study(
-    out: str | Path,
-    tables: Mapping[str, list[dict]],
-    figure: str,
-    plot: Callable[[Path], Any],
-) -> Path:
-    """Write a study's tables and its figure into the folder ``out`` (created if missing).
-
-    Parameters
-    ----------
-    out : path
-        The folder.
-    tables : mapping of str to list of dict
-        File stem -> rows: each written as ``out/<stem>.csv`` and ``out/<stem>.md``
-        (:func:`write_table`).
-    figure : str
-        File name of the figure in ``out`` (e.g. ``"growth.png"``).
-    plot : callable
-        ``plot(path)`` draws the figure and saves it at ``path``.
-
-    Returns
-    -------
-    Path
-        The folder.
-    """
-    o = Path(out)
-    o.mkdir(parents=True, exist_ok=True)
-    for stem, rows in tables.items():
-        write_table(rows, o / stem)
-    plot(o / figure)
-    return o

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.insertion._scoring_report import model_panel
+from sim.scoring_report import model_panel
 
 __all__ = ["selection_figure"]
 

@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from sim.insertion.figures import save_figure
 from sim.pushing.tables import CONDITION_COLORS, write_table
+from sim.study import save_figure
 
 __all__ = ["gain_label", "plot_gain_sweep", "write_figures", "write_videos"]
 

@@ -71,9 +71,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from sim.insertion._scoring_report import rank
 from sim.pushing._selection_report import selection_figure
 from sim.pushing.scoring import PUSHING_METRICS, PushingScorer
+from sim.scoring_report import rank
 
 __all__ = [
     "DEFAULT_MODELS",
@@ -422,7 +422,7 @@ def pushing_model_selection(
         Student-t), ``summary`` (per model: means over seeds and mean ranks), ``figure``
         (path or None), ``wall_s``.
     """
-    from sim.insertion.runs import run_parallel
+    from sim.study import run_parallel
     from sim.variance_study import mean_interval
 
     names, w, seed_list = _checked(models, seeds, metric, env, wrists)
@@ -457,7 +457,7 @@ def pushing_model_selection(
         "wall_s": time.perf_counter() - t0,
     }
     if out is not None:
-        from sim.insertion.summary import write_study
+        from sim.study import write_study
 
         tables = {
             "pushing_model_selection_folds": folds,

@@ -226,7 +226,7 @@ def run_pushing_variance(
         if v not in VARIANTS:
             raise ValueError(f"variants: expected values from {VARIANTS}, got {v!r}")
     from asm.coupling import ForceCoupling
-    from sim.insertion.runs import run_parallel
+    from sim.study import run_parallel
 
     K2v = float(K2) if np.ndim(K2) == 0 else tuple(float(v) for v in K2)
     ForceCoupling(K1=1.0 if K1 is None else K1, K2=K2v, mapping=mapping)  # names a bad one

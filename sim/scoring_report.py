@@ -1,7 +1,9 @@
-"""The figure of :func:`sim.insertion.scoring.closed_loop_model_selection`, and ranks.
+"""Reports of closed-loop model selection shared by the experiments: ranks, panels, a figure.
 
-:func:`model_panel` (offline against closed-loop score, one marker per model and seed) is
-shared with :func:`sim.pushing.model_selection.pushing_model_selection`.
+:func:`rank` and :func:`model_panel` (offline against closed-loop score, one marker per model
+and seed) serve both :func:`sim.insertion.scoring.closed_loop_model_selection` and
+:func:`sim.pushing.model_selection.pushing_model_selection`; :func:`figure` is the former's
+figure (models and the LWR bandwidth search). Formerly ``sim.insertion._scoring_report``.
 """
 
 from __future__ import annotations
