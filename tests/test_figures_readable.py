@@ -50,9 +50,14 @@ UNITLESS = (
     "robot, peg, method",
     "method",
     "model",
+    "recording",  # categorical axes of the sensitivity study
+    "material",
+    "fraction",
+    "scale",
+    "position in",
 )
 #: what counts as a unit inside the brackets
-UNIT_TOKENS = {"N", "m", "cm", "mm", "s", "rad", "mrad", "deg", "°", "%", "Hz", "kg"}
+UNIT_TOKENS = {"N", "m", "cm", "mm", "µm", "s", "ms", "rad", "mrad", "deg", "°", "%", "Hz", "kg"}
 _GROUP = re.compile(r"[(\[]([^()\[\]]*(?:\([^()]*\))?[^()\[\]]*)[)\]]")
 _TEMP = re.compile(r"^\.(?P<name>.+)\.[^.]+\.tmp$")  # asm.atomic's temporary file
 
@@ -377,6 +382,31 @@ def test_study_figures(saved, tmp_path):
     ]
     phase_gain._figure(rows, tmp_path / "phase_gain.png")
     _assert_readable(saved, {"variance_comparison.png", "phase_gain.png"})
+
+
+def test_sensitivity_figures(saved, tmp_path):
+    """The insertion sensitivity study's four figures, from a made-up table over the default
+    sweep (every parameter, its values, 5 seeds)."""
+    from sim.insertion.sensitivity import CRITERIA, DEFAULT_SWEEP, plot_sensitivity
+
+    table = [
+        {
+            "param": p,
+            "value": v,
+            "n_seeds": 5,
+            **{f"{k}_mean": 0.1 * (i + 1) for k in CRITERIA},
+            **{f"{k}_std": 0.3 for k in CRITERIA},  # larger than some means: bars stop at 0
+        }
+        for p, vals in DEFAULT_SWEEP.items()
+        for i, v in enumerate(vals)
+    ]
+    plot_sensitivity(table, tmp_path)
+    names = {f"insertion_sensitivity_{k}.png" for k in CRITERIA}
+    _assert_readable(saved, names)
+    for name in names:
+        for line in saved[name].axes[0].get_lines():  # the lower error bar ends at 0 or above
+            y = np.asarray(line.get_ydata(), dtype=float)
+            assert np.all(y[np.isfinite(y)] >= 0.0)
 
 
 def _observation(oid: str, details: dict, value: float | None = 1.0):

@@ -74,6 +74,8 @@ __all__ = [
     "BASE",
     "CRITERIA",
     "DEFAULT_SWEEP",
+    "K_AXES",
+    "PARAM_AXES",
     "QUICK_PROTOCOL",
     "RECORDING_PARAM",
     "RUN_FIELDS",
@@ -272,8 +274,34 @@ def _write(rows: list[dict], stem: Path, fields: Sequence[str]) -> None:
     write_text(stem.with_suffix(".md"), "\n".join(lines) + "\n")
 
 
+#: axis label (with its unit) and tick format of each swept parameter
+PARAM_AXES: dict[str, tuple[str, Any]] = {
+    "recording": ("recording of the wrench", lambda v: "paper" if v is None else str(v)),
+    "landing_speed": ("fraction of the pace left at the bottom (teacher)", lambda v: f"{v:g}"),
+    "press_time": ("teacher's dwell on the bottom (s)", lambda v: f"{v:g}"),
+    "plate_material": ("material of the plates", str),
+    "bottom_timeconst": ("bottom's contact time constant (ms)", lambda v: f"{1e3 * v:g}"),
+    "command_latency_s": ("command latency (ms)", lambda v: f"{1e3 * v:g}"),
+    "position_tolerance": ("plates' bore offset tolerance (µm)", lambda v: f"{1e6 * v:g}"),
+    "friction_where": ("position in the friction pair's range (0 ... 1)", lambda v: f"{v:g}"),
+    "variability": ("scale of the teacher's stated spreads", lambda v: f"{v:g}"),
+    "grip_stiffness": ("grip stiffness (N·m/rad)", lambda v: "rigid" if v is None else f"{v:g}"),
+}
+#: y label of each observation (all are dimensionless)
+K_AXES = {
+    "K1": "ratio K1: tracking / reference gap",
+    "K2": "ratio K2: prediction RMSE LWR / nearest",
+    "K3": "ratio K3: duration nearest / LWR",
+    "K4": "share K4: UR5 nearest runs stopped",
+}
+
+
 def plot_sensitivity(table: list[dict], out: str | Path) -> list[Path]:
     """Write one figure per observation (``insertion_sensitivity_K*.png``); return the paths.
+
+    One panel per swept parameter (five per row), the mean over seeds with its sample std
+    (error bars stopped at 0: every observation is non-negative), the criterion dashed, the
+    number of seeds in the legend.
 
     Parameters
     ----------
@@ -293,22 +321,38 @@ def plot_sensitivity(table: list[dict], out: str | Path) -> list[Path]:
 
     out = Path(out)
     params = list(dict.fromkeys(r["param"] for r in table))
+    cols = min(len(params), 5)
+    rows = -(-len(params) // cols)
+    n = max(int(r["n_seeds"]) for r in table)
     paths = []
     for k, (thr, _op, label) in CRITERIA.items():
-        fig, axs = plt.subplots(1, len(params), figsize=(3.2 * len(params), 3.0), squeeze=False)
-        for ax, p in zip(axs[0], params, strict=True):
+        fig, axs = plt.subplots(
+            rows, cols, figsize=(3.1 * cols, 2.9 * rows), squeeze=False, sharey=True
+        )
+        for ax, p in zip(axs.flat, params, strict=False):
             sel = [r for r in table if r["param"] == p]
             x = np.arange(len(sel))
             m = np.array([float(r[f"{k}_mean"]) for r in sel])
             s = np.nan_to_num(np.array([float(r[f"{k}_std"]) for r in sel]))
-            ax.errorbar(x, m, yerr=s, marker="o", capsize=3, label="mean ± std over seeds")
+            lower = np.minimum(s, np.where(np.isfinite(m), np.maximum(m, 0.0), 0.0))
+            ax.errorbar(
+                x, m, yerr=[lower, s], marker="o", capsize=3, label=f"mean ± std, {n} seeds"
+            )
             ax.axhline(thr, color="r", ls="--", label=label)
-            ax.set_xticks(x, [_key(r["value"]) for r in sel], rotation=30, fontsize=7)
-            ax.set_xlabel(p)
-            ax.set_title(f"{k} vs {p}", fontsize=9)
-        axs[0, 0].set_ylabel(k)
-        axs[0, 0].legend(fontsize=6)
+            name, fmt = PARAM_AXES.get(p, (p, str))
+            ax.set_xticks(x, [fmt(r["value"]) for r in sel], rotation=25, fontsize=7)
+            ax.set_xlim(-0.5, len(sel) - 0.5)
+            ax.set_xlabel(name, fontsize=7)
+            ax.grid(alpha=0.3)
+        for ax in axs.flat[len(params) :]:
+            ax.set_visible(False)
+        for ax in axs.flat[: len(params)]:
+            ax.set_ylabel(K_AXES[k], fontsize=7)
+        axs[0, 0].legend(fontsize=6, loc="best")
+        fig.suptitle(f"{k} over the swept parameters (one at a time around the lab's physics)")
+        fig.tight_layout()
         paths.append(save_figure(fig, out / f"insertion_sensitivity_{k}.png"))
+        plt.close(fig)
     return paths
 
 
