@@ -9,7 +9,7 @@ intersection of those half-spaces); :func:`measure_bore` checks it numerically w
 Hole frame: origin at the centre of the entry plane (the top face of the fixture), axes
 aligned with the world, the bore along -z; the bottom is at ``z = -depth``.
 
-Contact settings follow ``shared/SIMULATION.md``: ``solref = 0.002 1``,
+Contact settings (checked by ``tests/test_holes.py``): ``solref = 0.002 1``,
 ``solimp = 0.95 0.99 0.0005 0.5 2``, elliptic cone, ``impratio = 10``, 1 ms step.
 """
 
@@ -270,7 +270,7 @@ def add_hole(
 
 
 def configure_contacts(spec: mujoco.MjSpec) -> None:
-    """Solver options that resolve sub-millimetre clearances (``shared/SIMULATION.md``)."""
+    """Solver options that resolve sub-millimetre clearances (``tests/test_holes.py``)."""
     opt = spec.option
     opt.timestep = 0.001
     opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST

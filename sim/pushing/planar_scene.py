@@ -9,8 +9,8 @@ force/torque sensor reads the spring) or a kinematic body moved along the forwar
 (the wrench then comes from the contact impulses). :meth:`PlanarScene.advance` integrates
 one control tick in physics sub-steps.
 
-Unlike the single pivot + gear joint of ``support="center"`` (the recipe of
-``shared/SIMULATION.md``), the friction points couple sliding and turning like a real
+Unlike the single pivot + gear joint of ``support="center"`` (the planar-friction recipe
+kept for comparison), the friction points couple sliding and turning like a real
 footprint (a box pushed off-centre turns), which the curved push needs. The iterative solver
 clamps each point's impulse direction approximately: pure sliding comes out with an
 effective friction about 4 % below ``mu`` (measured, 14.07 N instead of 14.72 N for the

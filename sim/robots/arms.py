@@ -1,8 +1,8 @@
 """Descriptions of the simulated robots (KUKA LWR 4, UR5): joints, limits, placements.
 
-The numbers come from ``shared/ROBOTS.md`` (sources cited per robot in
-``models/README_lwr4.md`` and ``models/README_ur5.md``); the home configuration is the robot
-file's ``home`` keyframe (Menagerie's habit). Every robot file in ``models/`` has named joints
+The numbers and their sources are in ``models/README_lwr4.md`` and ``models/README_ur5.md``;
+the home configuration is the robot file's ``home`` keyframe (Menagerie's habit). Both
+insertion arms' files (``lwr4.xml``, ``ur5.xml``; not the Baxter arm's) have named joints
 and position actuators (same names), a flange site, a ``tool`` body below the wrist
 force/torque sensor (site ``ft_sensor``, sensors ``ft_force`` / ``ft_torque``) holding the peg
 (geom ``peg``), and the site ``tcp`` at the peg tip.

@@ -1,11 +1,12 @@
 """Rethink Baxter right arm: published parameters, forward kinematics, its IK solver.
 
-The numbers are those of Rethink's ``baxter_arm.urdf`` (BSD) as listed in
-``/work/shared/ROBOTS.md``; the MJCF model ``models/baxter_arm.xml`` is built from them and
-``tests/test_baxter_model.py`` checks it against the URDF chain and the equivalent DH table
-(Ju et al., 2015). Forward kinematics and Jacobians are computed by MuJoCo on a private
-``MjData``, so they never disturb a running simulation; :func:`dls_ik` gives the arm's
-damped-least-squares IK (the general solver of :mod:`sim.ik`).
+The numbers are those of Rethink's ``baxter_arm.urdf`` (BSD; the file is not in this
+repository, ``models/README_baxter.md`` gives its source); the MJCF model
+``models/baxter_arm.xml`` is built from them and ``tests/test_baxter_model.py`` checks it
+against the URDF chain and the equivalent DH table (Ju et al., 2015). Forward kinematics and
+Jacobians are computed by MuJoCo on a private ``MjData``, so they never disturb a running
+simulation; :func:`dls_ik` gives the arm's damped-least-squares IK (the general solver of
+:mod:`sim.ik`).
 """
 
 from __future__ import annotations
