@@ -40,7 +40,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from asm._checks import check_scalar
+from asm.checks import check_scalar
 from sim.ik import DLSInverseKinematics
 from sim.insertion.command_latency import check_latency
 from sim.insertion.compliant_grip import (
