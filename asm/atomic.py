@@ -60,6 +60,16 @@ def atomic_write(
     ------
     ValueError
         If ``mode`` is neither ``"w"`` nor ``"wb"``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from asm.atomic import atomic_write
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "notes.txt"
+    >>> with atomic_write(path) as f:
+    ...     _ = f.write("written whole")
+    >>> path.read_text()
+    'written whole'
     """
     if mode not in ("w", "wb"):
         raise ValueError(f"mode: expected 'w' or 'wb', got {mode!r}")
@@ -94,14 +104,30 @@ def _keep_mode(target: Path, tmp: str) -> None:
 
 
 def write_text(path: str | os.PathLike[str], text: str, *, encoding: str = "utf-8") -> Path:
-    """Write ``text`` to ``path`` whole (see :func:`atomic_write`); return the path."""
+    """Write ``text`` to ``path`` whole (see :func:`atomic_write`); return the path.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from asm.atomic import write_text
+    >>> write_text(pathlib.Path(tempfile.mkdtemp()) / "t.txt", "hello").read_text()
+    'hello'
+    """
     with atomic_write(path, "w", encoding=encoding) as fh:
         fh.write(text)
     return Path(path)
 
 
 def write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Write ``data`` to ``path`` whole (see :func:`atomic_write`); return the path."""
+    """Write ``data`` to ``path`` whole (see :func:`atomic_write`); return the path.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from asm.atomic import write_bytes
+    >>> write_bytes(pathlib.Path(tempfile.mkdtemp()) / "b.bin", b"ab").stat().st_size
+    2
+    """
     with atomic_write(path, "wb") as fh:
         fh.write(data)
     return Path(path)
@@ -118,6 +144,17 @@ def save_figure(fig: Any, path: str | os.PathLike[str], **savefig: Any) -> Path:
         The image file; its suffix gives the format (``.png``, ``.pdf``, ``.svg``, ...).
     **savefig
         Passed to ``fig.savefig`` (e.g. ``dpi``).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> from asm.atomic import save_figure
+    >>> fig, ax = plt.subplots()
+    >>> save_figure(fig, pathlib.Path(tempfile.mkdtemp()) / "f.png").name
+    'f.png'
     """
     fmt = Path(path).suffix.lstrip(".") or None
     with atomic_write(path, "wb") as fh:

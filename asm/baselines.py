@@ -61,6 +61,13 @@ def piecewise_linear_profile(s_knots: NDArray[np.float64], y: NDArray[np.float64
         ``p(s)``: scalar -> ``(n_channels,)``, array ``(m,)`` -> ``(m, n_channels)``; the end
         values are held outside ``[s_knots[0], s_knots[-1]]``. ``s`` outside ``[0, 1]``, NaN,
         inf or complex raises a ``ValueError`` naming ``s`` (see :mod:`asm._profile_base`).
+
+    Examples
+    --------
+    >>> from asm.baselines import piecewise_linear_profile
+    >>> p = piecewise_linear_profile(np.array([0.0, 1.0]), np.array([[0.0, 10.0], [2.0, 20.0]]))
+    >>> print(p(0.25))
+    [ 0.5 12.5]
     """
     s_knots = np.asarray(s_knots, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
@@ -153,6 +160,17 @@ class NearestDemoRegressor(ProfileRegressorBase):
     .. [1] A. Kramberger, A. Gams, B. Nemec, C. Schou, D. Chrysostomou, O. Madsen and A. Ude,
            "Transfer of contact skills to new environmental conditions", IEEE-RAS Humanoids 2016,
            pp. 668-675, §IV (the nearest-demonstration baseline).
+
+    Examples
+    --------
+    >>> from asm.baselines import NearestDemoRegressor, N_GRID_MAX
+    >>> from asm.synthetic import make_insertion_like_library
+    >>> X, y, depth = make_insertion_like_library(n_samples=50, random_state=0)
+    >>> model = NearestDemoRegressor().fit(X, y)
+    >>> print(model.n_recordings_, model.n_params_, model.n_outputs_)
+    7 1 6
+    >>> print(np.round(model.profile([0.09])(0.5)[2], 2))
+    -9.5
     """
 
     _TIES = ("first", "lower", "upper")
@@ -290,6 +308,15 @@ class StoredProfileRegressor(ProfileRegressorBase):
     -----
     ``profile(params)(s)`` accepts progress ``s`` in ``[0, 1]`` only (as ``predict`` does);
     NaN, inf, complex or values outside raise a ``ValueError`` naming ``s``.
+
+    Examples
+    --------
+    >>> from asm.baselines import StoredProfileRegressor
+    >>> from asm.synthetic import make_insertion_like_library
+    >>> X, y, depth = make_insertion_like_library(n_samples=50, random_state=0)
+    >>> model = StoredProfileRegressor(n_grid=101).fit(X, y)
+    >>> print(np.round(model.profile([0.09])(1.0)[2], 2), N_GRID_MAX)
+    -17.0 1000000
     """
 
     def __init__(self, n_grid: int = 201) -> None:

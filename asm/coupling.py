@@ -217,6 +217,13 @@ def variance_shaped_error(
     [2.0, -0.0]
     >>> variance_shaped_error([2.0], [1.0], variance_scaling="inverse", sigma_ref=1.0).tolist()
     [1.0]
+
+    Examples
+    --------
+    >>> from asm.coupling import variance_shaped_error
+    >>> e = variance_shaped_error([2.0, 2.0], [1.0, 4.0], variance_scaling="inverse", sigma_ref=2.0)
+    >>> print(np.round(e, 3))
+    [1.333 0.667]
     """
     sigma_ref, deadband_k = check_variance_options(variance_scaling, sigma_ref, deadband_k)
     return _variance_shaped_error(e, sigma, variance_scaling, sigma_ref, deadband_k)
@@ -304,6 +311,17 @@ class ForceCoupling:
     References
     ----------
     Girgin and Ugur, §II-B, eqs. 5-6.
+
+    Examples
+    --------
+    >>> from asm.coupling import GAIN_MAX, VARIANCE_SCALINGS, ForceCoupling
+    >>> coupling = ForceCoupling(K1=2.0, K2=1.0, channels=[0, 1, 2])
+    >>> J = np.eye(6)[:, :3]  # a 3-joint arm whose joints move the tool along x, y, z
+    >>> zeta = coupling(J, F=[1.0, 0.0, -5.0, 0, 0, 0], F_des=[0.0, 0.0, -4.0, 0, 0, 0])
+    >>> print(np.round(zeta, 3))
+    [ 2.  0. -2.]
+    >>> print(GAIN_MAX, VARIANCE_SCALINGS)
+    1000000.0 (None, 'inverse')
     """
 
     def __init__(

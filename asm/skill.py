@@ -70,6 +70,15 @@ class Skill:
         not a fitted DMP / generalizer.
     sklearn.exceptions.NotFittedError
         If the sensory model is not fitted.
+
+    Examples
+    --------
+    >>> from asm import Skill
+    >>> from asm.synthetic import make_insertion_like_demonstrations
+    >>> library = make_insertion_like_demonstrations(n_samples=100)
+    >>> skill = Skill.from_library(library, params=[0.09])
+    >>> print(type(skill.movement).__name__, np.round(skill.expected_wrench(0.5)[2], 1))
+    MovementGeneralizer -8.8
     """
 
     def __init__(self, movement: Any, sensory_model: Any, params: ArrayLike = ()) -> None:
@@ -288,6 +297,13 @@ class GridStd:
     ``sigma(s)`` for a scalar ``s`` in ``[0, 1]`` returns shape ``(n_channels,)`` (linear
     interpolation, the control-loop fast path); for an array of shape ``(m,)`` it returns
     ``(m, n_channels)``. Progress outside ``[0, 1]`` raises a ``ValueError`` naming ``s``.
+
+    Examples
+    --------
+    >>> from asm.skill import GridStd
+    >>> sigma = GridStd(np.array([[1.0, 2.0], [3.0, 4.0]]))
+    >>> print(sigma(0.5), sigma(np.array([0.0, 1.0])).shape)
+    [2. 3.] (2, 2)
     """
 
     def __init__(self, values: NDArray[np.float64]) -> None:
@@ -350,6 +366,17 @@ def wrench_std(model: Any, params: ArrayLike = (), library: Any = None, n_grid: 
     around the generalized profile: noise between demonstrations and the part of the
     depth-dependence that the local model does not explain. Tabulated on ``n_grid``
     progress values and interpolated (:class:`GridStd`).
+
+    Examples
+    --------
+    >>> from asm import LWRRBFRegressor
+    >>> from asm.skill import wrench_std
+    >>> from asm.synthetic import make_insertion_like_demonstrations
+    >>> library = make_insertion_like_demonstrations(n_samples=100, noise=0.5, random_state=0)
+    >>> model = LWRRBFRegressor(n_basis=15).fit(*library.to_table()[:2])
+    >>> sigma = wrench_std(model, [0.09], library=library)
+    >>> print(sigma(0.5).shape, bool((sigma(0.5) > 0).all()))
+    (6,) True
     """
     h = _task_params(params)
     prof = model.profile(h if model.n_params_ else None)

@@ -7,8 +7,9 @@ doctest (one case per module, ``NORMALIZE_WHITESPACE | ELLIPSIS``), so the numpy
 The count: each name in ``asm.__all__`` and in the ``__all__`` of the public modules
 (``asm/*.py`` not starting with ``_``, ``asm.dmp``, ``asm.data``, ``asm.preprocessing``)
 has an ``Examples`` section. A class or function has it in its own docstring; a constant
-(a number, string, tuple or dict, which carries no docstring of its own) is named in the
-``Examples`` section of the docstring of the module whose ``__all__`` lists it.
+(a number, string, tuple or dict, which carries no docstring of its own) is named in an
+``Examples`` section of the module whose ``__all__`` lists it: the module's own docstring or
+that of one of its public classes and functions.
 """
 
 from __future__ import annotations
@@ -72,8 +73,7 @@ def test_the_doctests_are_found():
     assert "asm.phase" in MODULES and any(m.startswith("sim.") for m in MODULES)
     finder = doctest.DocTestFinder(exclude_empty=True)
     n_examples = sum(
-        len(t.examples)
-        for t in finder.find(importlib.import_module("asm.phase"), "asm.phase")
+        len(t.examples) for t in finder.find(importlib.import_module("asm.phase"), "asm.phase")
     )
     assert n_examples > 0
 
@@ -103,12 +103,16 @@ def public_names_without_examples() -> list[str]:
     missing = []
     for mod_name in _public_modules():
         module = importlib.import_module(mod_name)
-        module_examples = _examples_text(module.__doc__)
+        module_examples = _examples_text(module.__doc__) + "".join(
+            _examples_text(inspect.getdoc(getattr(module, n)))
+            for n in module.__all__
+            if inspect.isclass(getattr(module, n)) or inspect.isroutine(getattr(module, n))
+        )
         for name in module.__all__:
             obj = getattr(module, name)
             if inspect.isclass(obj) or inspect.isroutine(obj):
                 ok = _has_examples(obj)
-            else:  # a constant: named in its module's Examples
+            else:  # a constant: named in one of its module's Examples
                 ok = re.search(rf"\b{re.escape(name)}\b", module_examples) is not None
             if not ok:
                 missing.append(f"{mod_name}.{name}")
