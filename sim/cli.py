@@ -34,7 +34,13 @@ from sim.cli_parsers import (
     recording_mode,
 )
 from sim.cli_reproduce import add_reproduce
-from sim.cli_run import Run, mujoco_log_restored, release_all, silenced_stdout
+from sim.cli_run import (
+    Run,
+    mujoco_log_restored,
+    release_all,
+    silenced_stdout,
+    workers_log_like_this_process,
+)
 from sim.cli_sensitivity import add_sensitivity
 from sim.cli_stop import exit_code, stop_on_signals, stop_workers
 
@@ -409,10 +415,11 @@ def main(argv: list[str] | None = None) -> int:
                 address = getattr(args, "dask_scheduler", None)
                 if address:
                     return _on_dask(address, func, args)
-                if getattr(args, "json", False):
-                    with contextlib.redirect_stdout(sys.stderr):
-                        return int(func(args) or 0)
-                return int(func(args) or 0)
+                with workers_log_like_this_process():
+                    if getattr(args, "json", False):
+                        with contextlib.redirect_stdout(sys.stderr):
+                            return int(func(args) or 0)
+                    return int(func(args) or 0)
             finally:
                 release_all()
     except RunFailed as failure:

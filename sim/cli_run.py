@@ -52,6 +52,7 @@ __all__ = [
     "release",
     "release_all",
     "silenced_stdout",
+    "workers_log_like_this_process",
 ]
 
 #: file name of a run's manifest
@@ -74,8 +75,9 @@ def log_mujoco_into(folder: Path | None) -> None:
     MuJoCo appends its warnings (``Nan, Inf or huge value in QACC ...``) to
     ``MUJOCO_LOG.TXT`` in the current working directory by default; a command writes it
     into its own output folder instead, or, without one (``None``: ``asm cv``), only to
-    the console. Worker processes (``--jobs``) keep MuJoCo's default. The settings before
-    the first call are put back by :func:`mujoco_log_restored`.
+    the console. Worker processes (``--jobs``) started after this call do the same
+    (:func:`workers_log_like_this_process`). The settings before the first call are put
+    back by :func:`mujoco_log_restored`.
     """
     try:
         import mujoco
@@ -90,6 +92,42 @@ def log_mujoco_into(folder: Path | None) -> None:
     else:
         cfg.logfile, cfg.logto_file = str(Path(folder).resolve() / MUJOCO_LOG), True
     cfg.set()
+    os.environ[_LOG_ENV] = "" if folder is None else cfg.logfile  # for the workers to come
+
+
+#: environment variable through which worker processes learn where MuJoCo's log goes
+_LOG_ENV = "ASM_MUJOCO_LOG"
+
+
+def _worker_log(token: int = 0) -> None:
+    """Worker initializer: MuJoCo's log where the command's process sends it.
+
+    ``token`` is unused: it differs per command, so that joblib does not reuse workers
+    that a former command started (and that log into its folder).
+    """
+    where = os.environ.get(_LOG_ENV)
+    if where is None:
+        return
+    log_mujoco_into(Path(where).parent if where else None)
+
+
+@contextlib.contextmanager
+def workers_log_like_this_process() -> Iterator[None]:
+    """Start joblib's worker processes (loky) with :func:`_worker_log` as initializer.
+
+    Only while joblib's active backend is loky, its default (a Dask cluster or a backend the
+    caller chose is left alone); the workers read the folder from the environment they
+    inherit, so the run's folder may be chosen after this block is entered.
+    """
+    from joblib import parallel_config
+    from joblib.parallel import get_active_backend
+
+    backend = get_active_backend()[0]
+    if type(backend).__name__ != "LokyBackend":
+        yield
+        return
+    with parallel_config(backend="loky", initializer=_worker_log, initargs=(time.monotonic_ns(),)):
+        yield
 
 
 @contextlib.contextmanager
@@ -98,6 +136,7 @@ def mujoco_log_restored() -> Iterator[None]:
     try:
         yield
     finally:
+        os.environ.pop(_LOG_ENV, None)
         if _MUJOCO_LOG_BEFORE and "mujoco" in sys.modules:
             import mujoco
 

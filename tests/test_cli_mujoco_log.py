@@ -43,6 +43,30 @@ def test_the_log_goes_into_the_run_folder(tmp_path, monkeypatch, warning_run):
     assert mujoco.MjLogConfig.get().logfile == before  # put back after the command
 
 
+def _warn_in_a_worker(k: int) -> int:
+    _warn()
+    return k
+
+
+def test_worker_processes_log_into_the_run_folder_too(tmp_path, monkeypatch):
+    from joblib import Parallel, delayed
+
+    from sim.insertion import experiment as insertion
+
+    def fake(**kwargs):
+        done = Parallel(n_jobs=2)(delayed(_warn_in_a_worker)(k) for k in range(4))
+        assert done == [0, 1, 2, 3]
+        return []
+
+    monkeypatch.setattr(insertion, "run_insertion_experiment", fake)
+    here, out = tmp_path / "cwd", tmp_path / "out"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    assert cli.main(["insertion", "--out", str(out), "--jobs", "2", "--quiet"]) == 0
+    assert not (here / "MUJOCO_LOG.TXT").exists()
+    assert (out / "MUJOCO_LOG.TXT").read_text().count("Nan, Inf or huge value in QPOS") == 4
+
+
 def test_the_log_is_ignored_by_git():
     from pathlib import Path
 
