@@ -85,6 +85,16 @@ class MovementGeneralizer(BaseEstimator):
     .. [1] A. Kramberger, A. Gams, B. Nemec, C. Schou, D. Chrysostomou, O. Madsen and A. Ude,
            "Transfer of contact skills to new environmental conditions", IEEE-RAS Humanoids 2016,
            pp. 668-675, §III-B, eq. 6.
+
+    Examples
+    --------
+    >>> from asm import MovementGeneralizer
+    >>> from asm.synthetic import make_insertion_like_demonstrations
+    >>> library = make_insertion_like_demonstrations([0.04, 0.08, 0.12], n_samples=100)
+    >>> gen = MovementGeneralizer().fit(library)
+    >>> dmp = gen.generalize([0.1])
+    >>> print(type(dmp).__name__, np.round(gen.kernel_weights([0.1]), 3))
+    CartesianDMP [0.  0.5 0.5]
     """
 
     def __init__(

@@ -64,6 +64,17 @@ def check_mixture(
         exceed :data:`asm._checks.MAGNITUDE_MAX` (covariances its square) in magnitude,
         priors are negative or all zero, or a covariance is not symmetric positive definite
         (the message names the argument and the component).
+
+    Examples
+    --------
+    >>> from asm.gmr import check_mixture
+    >>> priors, means, covs = check_mixture([1.0], [[0.0, 1.0]], [np.eye(2)])
+    >>> print(priors.dtype, means.shape, covs.shape)
+    float64 (1, 2) (1, 2, 2)
+    >>> check_mixture([1.0], [[0.0, 1.0]], [-np.eye(2)])
+    Traceback (most recent call last):
+        ...
+    ValueError: covariances: component 0 is not positive ...
     """
     priors = _real(priors, "priors")
     means = _real(means, "means")
@@ -150,6 +161,16 @@ class GaussianMixtureRegression:
     ----------
     .. [1] H. Girgin and E. Ugur, "Towards generalizable associative skill
            memories", §II-D, eqs. 7-9.
+
+    Examples
+    --------
+    >>> from asm.gmr import GaussianMixtureRegression
+    >>> priors = [0.5, 0.5]
+    >>> means = [[0.0, 0.0], [1.0, 10.0]]  # (x, y) per component
+    >>> covs = [np.eye(2) * 0.01, np.eye(2) * 0.01]
+    >>> gmr = GaussianMixtureRegression(priors, means, covs, in_idx=[0])
+    >>> print(np.round(gmr.predict([[0.0], [0.5], [1.0]]).ravel(), 3))
+    [ 0.  5. 10.]
     """
 
     def __init__(
@@ -288,6 +309,13 @@ class ScalarInputGMR:
     References
     ----------
     Those of :class:`GaussianMixtureRegression` (Girgin and Ugur, §II-D, eqs. 7-9).
+
+    Examples
+    --------
+    >>> from asm.gmr import ScalarInputGMR
+    >>> p = ScalarInputGMR([0.5, 0.5], [[0.0, 0.0], [1.0, 10.0]], [np.eye(2) * 0.01] * 2)
+    >>> print(np.round(p(0.5), 3), np.round(p.std(0.0), 3))
+    [5.] [0.1]
     """
 
     def __init__(

@@ -151,6 +151,16 @@ class HMMGMRRegressor(ProfileRegressorBase):
     ----------
     .. [1] H. Girgin and E. Ugur, "Towards generalizable associative skill
            memories", §II-C and §II-D, eqs. 7-9.
+
+    Examples
+    --------
+    >>> from asm import HMMGMRRegressor
+    >>> from asm.synthetic import make_insertion_like_library
+    >>> X, y, _ = make_insertion_like_library([0.1], n_samples=60, noise=0.1, random_state=0)
+    >>> model = HMMGMRRegressor(n_states=4, random_state=0).fit(X[:, 1:], y)
+    >>> p = model.profile()
+    >>> print(p(0.5).shape, np.round(p(1.0)[2], 1))
+    (6,) -17.2
     """
 
     def __init__(
@@ -418,6 +428,16 @@ def check_hmm_hyperparameters(est: Any) -> None:
     ------
     ValueError
         Naming the first hyper-parameter out of its range.
+
+    Examples
+    --------
+    >>> from asm import HMMGMRRegressor
+    >>> from asm.hmm_gmr import check_hmm_hyperparameters
+    >>> check_hmm_hyperparameters(HMMGMRRegressor(n_states=4))
+    >>> check_hmm_hyperparameters(HMMGMRRegressor(n_states=0))
+    Traceback (most recent call last):
+        ...
+    ValueError: n_states: expected an integer in [1, 10000], got 0
     """
     n = est.n_states
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 1 <= n <= _MAX_STATES:

@@ -120,6 +120,16 @@ class IterativeOffsetLearner:
     ----------
     Kramberger et al. 2016, §III-C (the learned feed-forward term, after Abu-Dakka et al.
     2015).
+
+    Examples
+    --------
+    >>> from asm import IterativeOffsetLearner
+    >>> ilc = IterativeOffsetLearner(n_basis=10, gain=0.5, n_dims=1)
+    >>> s = np.linspace(0.0, 1.0, 50)
+    >>> for _ in range(3):  # the feedback adds what the feed-forward still lacks of 1 mm
+    ...     _ = ilc.update(s, 1e-3 - ilc(s))
+    >>> print(np.round(ilc(0.5) * 1e3, 3), ilc.n_updates_)
+    [0.875] 3
     """
 
     def __init__(

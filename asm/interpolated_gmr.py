@@ -69,6 +69,16 @@ class InterpolatedProfile:
     ``p(s)``: float -> (n_channels,), array (m,) -> (m, n_channels). ``p.std(s)``,
     ``p.cov(s)`` and ``p.mean_std(s)`` give the interpolated uncertainty (covariances
     combined with the same weights).
+
+    Examples
+    --------
+    >>> from asm.gmr import ScalarInputGMR
+    >>> from asm.interpolated_gmr import InterpolatedProfile
+    >>> low = ScalarInputGMR([1.0], [[0.5, 0.0]], [np.eye(2)])
+    >>> high = ScalarInputGMR([1.0], [[0.5, 10.0]], [np.eye(2)])
+    >>> p = InterpolatedProfile([low, high], [0.75, 0.25])
+    >>> print(np.round(p(0.5), 3))
+    [2.5]
     """
 
     def __init__(self, profiles: list[ScalarInputGMR], weights: ArrayLike) -> None:
@@ -152,6 +162,16 @@ class InterpolatedGMRRegressor(ProfileRegressorBase):
     ----------
     .. [1] H. Girgin and E. Ugur, "Towards generalizable associative skill
            memories", §II-E and §III-G.
+
+    Examples
+    --------
+    >>> from asm import InterpolatedGMRRegressor
+    >>> from asm.synthetic import make_insertion_like_library
+    >>> X, y, _ = make_insertion_like_library([0.06, 0.12], n_samples=60, random_state=0)
+    >>> model = InterpolatedGMRRegressor(n_states=4, random_state=0).fit(X, y)
+    >>> idx, w = model.interpolation_weights([0.08])
+    >>> print(idx, np.round(w, 3), model.profile([0.08])(0.5).shape)
+    [0 1] [0.667 0.333] (6,)
     """
 
     def __init__(
