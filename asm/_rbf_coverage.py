@@ -57,7 +57,20 @@ COVERAGE_THRESHOLD = 1e-3
 
 
 class RBFEncodingWarning(UserWarning):
-    """A recording does not determine all RBF weights (too few or badly spread samples)."""
+    """A recording does not determine all RBF weights (too few or badly spread samples).
+
+    Examples
+    --------
+    >>> import warnings
+    >>> from asm import LWRRBFRegressor
+    >>> from asm.lwr_rbf import RBFEncodingWarning
+    >>> X = np.column_stack([np.zeros(5), np.linspace(0.0, 0.2, 5)])  # progress only up to 0.2
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     _ = LWRRBFRegressor(n_basis=20).fit(X, np.ones((5, 1)))
+    >>> any(issubclass(w.category, RBFEncodingWarning) for w in caught)
+    True
+    """
 
 
 def coverage(Phi: NDArray[np.float64], unit_gram: NDArray[np.float64]) -> int:

@@ -55,6 +55,13 @@ def phase_rbf_basis(
     .. [1] A. Kramberger, A. Gams, B. Nemec, C. Schou, D. Chrysostomou, O. Madsen and A. Ude,
            "Transfer of contact skills to new environmental conditions", IEEE-RAS Humanoids 2016,
            pp. 668-675, eq. 20 (basis centres and widths).
+
+    Examples
+    --------
+    >>> from asm.lwr_rbf import phase_rbf_basis
+    >>> centres, widths = phase_rbf_basis(5, alpha_x=np.log(100.0))
+    >>> print(np.round(centres, 3), widths.shape)
+    [1.    0.316 0.1   0.032 0.01 ] (5,)
     """
     if n_basis == 1:
         return np.ones(1), np.ones(1)
@@ -88,6 +95,14 @@ def phase_rbf_design(
     .. [1] A. Kramberger, A. Gams, B. Nemec, C. Schou, D. Chrysostomou, O. Madsen and A. Ude,
            "Transfer of contact skills to new environmental conditions", IEEE-RAS Humanoids 2016,
            pp. 668-675, §III-B, eq. 9.
+
+    Examples
+    --------
+    >>> from asm.lwr_rbf import phase_rbf_basis, phase_rbf_design
+    >>> centres, widths = phase_rbf_basis(5, alpha_x=np.log(100.0))
+    >>> G = phase_rbf_design([0.0, 0.5, 1.0], centres, widths, np.log(100.0))
+    >>> print(G.shape)
+    (3, 5)
     """
     x = np.exp(-alpha_x * np.asarray(s, dtype=np.float64).reshape(-1))
     d = x[:, None] - centres
@@ -137,6 +152,16 @@ def encode_profile(
     .. [1] A. Kramberger, A. Gams, B. Nemec, C. Schou, D. Chrysostomou, O. Madsen and A. Ude,
            "Transfer of contact skills to new environmental conditions", IEEE-RAS Humanoids 2016,
            pp. 668-675, §III-B, eqs. 8-11.
+
+    Examples
+    --------
+    >>> from asm.lwr_rbf import encode_profile, phase_rbf_basis
+    >>> alpha_x = np.log(100.0)
+    >>> centres, widths = phase_rbf_basis(10, alpha_x)
+    >>> s = np.linspace(0.0, 1.0, 100)
+    >>> w, rank, residual = encode_profile(s, np.sin(np.pi * s)[:, None], centres, widths, alpha_x)
+    >>> print(w.shape, rank)
+    (10, 1) 10
     """
     Phi = phase_rbf_design(s, centres, widths, alpha_x) if design is None else design
     F = np.asarray(f, dtype=np.float64)
@@ -173,6 +198,17 @@ def rbf_profile(
     .. [1] A. Kramberger, A. Gams, B. Nemec, C. Schou, D. Chrysostomou, O. Madsen and A. Ude,
            "Transfer of contact skills to new environmental conditions", IEEE-RAS Humanoids 2016,
            pp. 668-675, §III-B, eq. 4.
+
+    Examples
+    --------
+    >>> from asm.lwr_rbf import encode_profile, phase_rbf_basis, rbf_profile
+    >>> alpha_x = np.log(100.0)
+    >>> centres, widths = phase_rbf_basis(10, alpha_x)
+    >>> s = np.linspace(0.0, 1.0, 100)
+    >>> w, _, _ = encode_profile(s, np.sin(np.pi * s)[:, None], centres, widths, alpha_x)
+    >>> p = rbf_profile(w, centres, widths, alpha_x)
+    >>> print(np.round(p(0.5), 2))
+    [1.01]
     """
     n_ch = weights.shape[1]
     # one matrix product gives numerator and denominator of eq. 4

@@ -179,6 +179,19 @@ class LWRRBFRegressor(ProfileRegressorBase):
     .. [1] A. Kramberger, A. Gams, B. Nemec, C. Schou, D. Chrysostomou, O. Madsen and A. Ude,
            "Transfer of contact skills to new environmental conditions", IEEE-RAS Humanoids 2016,
            pp. 668-675, §III-B, eqs. 4-13.
+
+    Examples
+    --------
+    >>> from asm import LWRRBFRegressor
+    >>> from asm.lwr_rbf import GAP_RIDGE_MAX, N_BASIS_MAX
+    >>> from asm.synthetic import insertion_like_wrench, make_insertion_like_library
+    >>> X, y, depth = make_insertion_like_library(n_samples=80, random_state=0)
+    >>> model = LWRRBFRegressor(n_basis=20).fit(X, y)
+    >>> p = model.profile([0.09])  # a depth between two recordings
+    >>> print(np.round(p(0.5)[2], 2), np.round(insertion_like_wrench(0.09, [0.5])[0, 2], 2))
+    -8.75 -8.75
+    >>> print(N_BASIS_MAX, GAP_RIDGE_MAX)
+    10000 1000000.0
     """
 
     def __init__(

@@ -48,6 +48,15 @@ class RegularizedGaussianHMM(GaussianHMM):
     vanishing occupancy keeps its previous parameters instead of becoming ``0 / 0``; the start
     and transition probabilities use hmmlearn's update. The expected state occupancies of the
     last E-step are kept in ``occupancy_``.
+
+    Examples
+    --------
+    >>> from asm.regularized_hmm import RegularizedGaussianHMM
+    >>> rng = np.random.default_rng(0)
+    >>> Z = np.concatenate([rng.normal(0.0, 1.0, (50, 1)), rng.normal(5.0, 1.0, (50, 1))])
+    >>> hmm = RegularizedGaussianHMM(n_components=2, reg_covar=1e-3, random_state=0).fit(Z)
+    >>> print(np.round(np.sort(hmm.means_.ravel())))
+    [0. 5.]
     """
 
     def __init__(
@@ -235,6 +244,16 @@ def fit_hmm(
     ------
     ValueError
         If Baum–Welch fails or produces non-finite parameters.
+
+    Examples
+    --------
+    >>> from asm.regularized_hmm import fit_hmm
+    >>> s = np.linspace(0.0, 1.0, 40)
+    >>> Z = np.column_stack([s, np.where(s < 0.5, 0.0, 1.0)])  # one recording, a step at s = 0.5
+    >>> hmm = fit_hmm(Z, np.array([40]), n_states=2, covariance_type="full", reg_covar=1e-3,
+    ...               n_iter=20, tol=1e-2, random_state=0)
+    >>> print(np.round(hmm.means_[:, 1], 2))
+    [0. 1.]
     """
     hmm = RegularizedGaussianHMM(
         n_components=n_states,
@@ -271,7 +290,18 @@ def fit_hmm(
 def init_time_ordered(
     hmm: RegularizedGaussianHMM, Zs: NDArray[np.float64], lengths: NDArray[np.int_], reg: float
 ) -> None:
-    """Set start, transition, means and covariances of ``hmm`` in time order (see module)."""
+    """Set start, transition, means and covariances of ``hmm`` in time order (see module).
+
+    Examples
+    --------
+    >>> from asm.regularized_hmm import RegularizedGaussianHMM, init_time_ordered
+    >>> s = np.linspace(0.0, 1.0, 40)
+    >>> Z = np.column_stack([s, 2.0 * s])
+    >>> hmm = RegularizedGaussianHMM(n_components=4)
+    >>> init_time_ordered(hmm, Z, np.array([40]), 1e-3)
+    >>> print(np.round(hmm.means_[:, 0], 2), np.round(hmm.startprob_, 2))
+    [0.12 0.37 0.63 0.88] [1. 0. 0. 0.]
+    """
     k = hmm.n_components
     n, d = Zs.shape
     order = np.argsort(Zs[:, 0], kind="stable")
@@ -309,7 +339,15 @@ def init_time_ordered(
 
 
 def to_type(covs: NDArray[np.float64], covariance_type: str) -> NDArray[np.float64]:
-    """Full (k, d, d) covariances -> hmmlearn's storage for ``covariance_type``."""
+    """Full (k, d, d) covariances -> hmmlearn's storage for ``covariance_type``.
+
+    Examples
+    --------
+    >>> from asm.regularized_hmm import to_type
+    >>> covs = np.array([np.diag([1.0, 2.0])])
+    >>> print(to_type(covs, "diag"), to_type(covs, "full").shape)
+    [[1. 2.]] (1, 2, 2)
+    """
     if covariance_type == "full":
         return covs
     if covariance_type == "tied":
@@ -325,7 +363,16 @@ def build_hmm(
     covariance_type: str,
     fitted: RegularizedGaussianHMM | None = None,
 ) -> RegularizedGaussianHMM:
-    """Build a fitted HMM from its parameters (full ``covs`` of shape (k, d, d))."""
+    """Build a fitted HMM from its parameters (full ``covs`` of shape (k, d, d)).
+
+    Examples
+    --------
+    >>> from asm.regularized_hmm import build_hmm
+    >>> hmm = build_hmm(np.array([1.0, 0.0]), np.array([[0.9, 0.1], [0.0, 1.0]]),
+    ...                 np.array([[0.0], [1.0]]), np.array([np.eye(1), np.eye(1)]), "full")
+    >>> print(hmm.n_components, hmm.covars_.shape)
+    2 (2, 1, 1)
+    """
     k, d = means.shape
     if fitted is not None:
         hmm = fitted
