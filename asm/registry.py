@@ -9,18 +9,45 @@ accepted and resolved to it (:data:`ALIASES`, plus case and ``_``/``-`` folding)
 >>> make_model("interp-gmr", n_states=6)
 InterpolatedGMRRegressor(n_states=6)
 
-A model is built with the class's own defaults; hyper-parameters are checked against the
-class's ``get_params`` before anything is built, so a misspelt one is an error that lists the
-valid ones. The classes are imported only when a model is built (``import asm.registry``
-stays cheap).
+:func:`make_model` builds a model with the class's own defaults; hyper-parameters are
+checked against the class's ``get_params`` before anything is built, so a misspelt one is an
+error that lists the valid ones. The classes are imported only when a model is built
+(``import asm.registry`` stays cheap).
+
+:data:`PRESETS` is the one table of the settings the experiments of ``sim`` build their
+models with (:func:`make_preset`): one preset per model, named as the model (queries outside
+the library answered, the mixtures seeded with Girgin and Ugur's 10 states), and named
+variants ``"<model>:<variant>"`` where an experiment deliberately differs. A model added to
+:data:`MODELS` without a preset is built with its class defaults, so one line here puts it in
+the command line, the experiments and the notebooks.
+
+>>> from asm.registry import make_preset
+>>> make_preset("lwr")
+LWRRBFRegressor(out_of_range='nearest')
+>>> make_preset("gmr", n_states=4)  # an alias, and an override of the preset
+InterpolatedGMRRegressor(n_states=4, out_of_range='clamp', random_state=0)
 """
 
 from __future__ import annotations
 
 import importlib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any
 
-__all__ = ["ALIASES", "MODELS", "canonical_name", "make_model", "model_class", "model_names"]
+__all__ = [
+    "ALIASES",
+    "MODELS",
+    "PRESETS",
+    "Preset",
+    "canonical_name",
+    "make_model",
+    "make_preset",
+    "model_class",
+    "model_names",
+    "preset_names",
+]
 
 #: canonical name -> (module, class) of each sensory model.
 MODELS: dict[str, tuple[str, str]] = {
@@ -41,6 +68,129 @@ ALIASES: dict[str, str] = {
     "gmr": "interp-gmr",
     "interpolated-gmr": "interp-gmr",
 }
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A named configuration of a sensory model: its registry name and hyper-parameters.
+
+    Parameters
+    ----------
+    model : str
+        Canonical name of the model (a key of :data:`MODELS`).
+    params : mapping of str to Any, default={}
+        Hyper-parameters passed to the model's class; a value that is itself a
+        :class:`Preset` is built (e.g. the ``base`` of ``"lwr-registered"``).
+
+    Examples
+    --------
+    >>> Preset("nearest", {"ties": "lower"}).build()
+    NearestDemoRegressor(ties='lower')
+    """
+
+    model: str
+    params: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        """Keep a read-only copy of ``params`` (the table is shared by every caller)."""
+        object.__setattr__(self, "params", MappingProxyType(dict(self.params)))
+
+    def build(self, **overrides: Any) -> Any:
+        """Build a new, unfitted estimator; ``overrides`` replace hyper-parameters of the preset.
+
+        Returns
+        -------
+        estimator
+            As :func:`make_model` builds it (the keys are checked the same way).
+        """
+        params = {k: v.build() if isinstance(v, Preset) else v for k, v in self.params.items()}
+        return make_model(self.model, **{**params, **overrides})
+
+
+#: the LWR of every experiment: a query outside the library's conditions (an end depth or
+#: wrist angle held out) is answered by the nearest condition instead of raising
+_LWR = Preset("lwr", {"out_of_range": "nearest"})
+
+#: preset name -> :class:`Preset`: the settings the experiments of ``sim`` build models with.
+#: A preset named as a model is that model's setting wherever the experiments use it: the
+#: insertion's reference force models (``sim.insertion.methods``, method ``"gmr"`` is
+#: ``"interp-gmr"``, ``"nearest_lower"`` / ``"nearest_upper"`` are ``"nearest:lower"`` /
+#: ``"nearest:upper"``), its closed-loop model selection (``sim.insertion.scoring``), the
+#: pushing model selection (``sim.pushing.model_selection``) and ``asm demo``
+#: (``sim.demos.pipeline``, with the demo's ``seed`` and ``n_states`` as overrides). The
+#: ``":interior"`` variants are the pushing generalization's A, B -> C models
+#: (``sim.pushing.generalization``): the class defaults (a query outside the two training
+#: angles raises, the mixture unseeded), as that study has always fitted them.
+PRESETS: dict[str, Preset] = {
+    "lwr": _LWR,
+    "nearest": Preset("nearest", {"ties": "first"}),  # the first of two equally near: deeper
+    "nearest:lower": Preset("nearest", {"ties": "lower"}),
+    "nearest:upper": Preset("nearest", {"ties": "upper"}),
+    "stored": Preset("stored"),
+    "hmm-gmr": Preset("hmm-gmr", {"n_states": 10, "random_state": 0}),
+    "interp-gmr": Preset(
+        "interp-gmr", {"n_states": 10, "random_state": 0, "out_of_range": "clamp"}
+    ),
+    "lwr-registered": Preset("lwr-registered", {"base": _LWR}),
+    "lwr:interior": Preset("lwr"),
+    "interp-gmr:interior": Preset("interp-gmr", {"n_states": 10, "covariance_type": "full"}),
+}
+
+
+def preset_names() -> list[str]:
+    """List the preset names (:data:`PRESETS`).
+
+    Returns
+    -------
+    list of str
+
+    Examples
+    --------
+    >>> "lwr:interior" in preset_names()
+    True
+    """
+    return list(PRESETS)
+
+
+def make_preset(name: str, **overrides: Any) -> Any:
+    """Build a new, unfitted sensory model with the experiments' settings.
+
+    Parameters
+    ----------
+    name : str
+        A preset name (:data:`PRESETS`): a model name (aliases, case and ``_`` / ``-``
+        folded, as in :func:`canonical_name`), optionally followed by ``":<variant>"``. A
+        model without a preset of that name is built with its class defaults.
+    **overrides
+        Hyper-parameters that replace the preset's (checked as by :func:`make_model`).
+
+    Returns
+    -------
+    estimator
+        An unfitted scikit-learn regressor with ``profile(params)``.
+
+    Raises
+    ------
+    ValueError
+        If the model part of ``name`` names no model, its variant is not a preset, or a key
+        of ``overrides`` is not a hyper-parameter of the model.
+
+    Examples
+    --------
+    >>> make_preset("nearest:upper")
+    NearestDemoRegressor(ties='upper')
+    >>> make_preset("interp-gmr:interior")
+    InterpolatedGMRRegressor()
+    """
+    if not isinstance(name, str):
+        raise ValueError(f"name: expected a preset name (str), got {type(name).__name__}")
+    model, sep, variant = name.partition(":")
+    key = canonical_name(model) + sep + variant.strip()
+    if key in PRESETS:
+        return PRESETS[key].build(**overrides)
+    if sep:
+        raise ValueError(f"name: unknown preset {name!r}; choose from {', '.join(PRESETS)}")
+    return make_model(key, **overrides)
 
 
 def model_names(*, aliases: bool = False) -> list[str]:
@@ -91,7 +241,23 @@ def canonical_name(name: str) -> str:
 
 
 def model_class(name: str) -> type:
-    """Return the estimator class of a model name (any accepted spelling)."""
+    """Return the estimator class of a model name (any accepted spelling).
+
+    Parameters
+    ----------
+    name : str
+        A canonical name or an alias (see :func:`canonical_name`).
+
+    Returns
+    -------
+    type
+        The estimator class (imported on first use).
+
+    Examples
+    --------
+    >>> model_class("gmr").__name__
+    'InterpolatedGMRRegressor'
+    """
     module, cls = MODELS[canonical_name(name)]
     return getattr(importlib.import_module(module), cls)
 

@@ -192,18 +192,14 @@ def _cross_validate(library, depths, n_states: int, seed: int, quiet: bool = Tru
     """Leave-one-depth-out RMSE (N) of each sensory model; the mean over interior depths."""
     from sklearn.model_selection import LeaveOneGroupOut
 
-    from asm.baselines import NearestDemoRegressor
-    from asm.interpolated_gmr import InterpolatedGMRRegressor
-    from asm.lwr_rbf import LWRRBFRegressor
     from asm.model_selection import held_out_rmse
+    from asm.registry import make_preset
 
     X, y, groups = library.to_table()
-    models = {
-        "lwr": LWRRBFRegressor(out_of_range="nearest"),
-        "nearest": NearestDemoRegressor(),
-        "interp-gmr": InterpolatedGMRRegressor(
-            n_states=n_states, random_state=seed, out_of_range="clamp"
-        ),
+    models = {  # the experiments' presets (asm.registry.PRESETS), the demo's states and seed
+        "lwr": make_preset("lwr"),
+        "nearest": make_preset("nearest"),
+        "interp-gmr": make_preset("interp-gmr", n_states=n_states, random_state=seed),
     }
     inner = slice(1, -1)  # held-out depths with library neighbours on both sides
     cv_rows = []
@@ -227,10 +223,9 @@ def _execute_generalized(
 
     Returns the fitted sensory models, the execution results and the environments, by method.
     """
-    from asm.baselines import NearestDemoRegressor
     from asm.generalization import MovementGeneralizer
-    from asm.lwr_rbf import LWRRBFRegressor
     from asm.phase import ALPHA_S_DEFAULT
+    from asm.registry import make_preset
     from asm.skill import Skill
     from sim.insertion.env import InsertionEnv
     from sim.insertion.execution import execute
@@ -240,8 +235,8 @@ def _execute_generalized(
     X, y, _ = library.to_table()
     movement = MovementGeneralizer(out_of_range="nearest").fit(library)
     fitted = {
-        "lwr": LWRRBFRegressor(out_of_range="nearest").fit(X, y),
-        "nearest": NearestDemoRegressor().fit(X, y),
+        "lwr": make_preset("lwr").fit(X, y),
+        "nearest": make_preset("nearest").fit(X, y),
     }
     results, envs = {}, {}
     for name, model in _bar(fitted.items(), quiet, len(fitted), "executions"):

@@ -7,32 +7,39 @@ query halfway between two library depths), ``"gmr"`` (one HMM-GMR per library de
 interpolated; Girgin and Ugur), ``"stored"`` (one stored profile) and ``"lwr-registered"``
 (beyond the paper: the ``"lwr"`` model fitted on progress registered on the landing, placed
 where the generalized motion lands, :class:`asm.registration.RegisteredRegressor`). Each is
-built through the shared registry :mod:`asm.registry` with the hyper-parameters the
-experiment uses.
+built from its preset in the one table of the experiments' settings,
+:data:`asm.registry.PRESETS` (:data:`PRESET_OF`).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["METHODS", "NEAREST_TIES", "make_method_model"]
+from asm.registry import PRESETS
+
+__all__ = ["METHODS", "NEAREST_TIES", "PRESET_OF", "make_method_model"]
+
+#: method name -> its preset in :data:`asm.registry.PRESETS`
+PRESET_OF = {
+    "lwr": "lwr",
+    "nearest": "nearest",
+    "nearest_lower": "nearest:lower",
+    "nearest_upper": "nearest:upper",
+    "gmr": "interp-gmr",
+    "stored": "stored",
+    "lwr-registered": "lwr-registered",  # its base: the "lwr" method's estimator
+}
 
 #: nearest-demonstration baselines and their rule for a query halfway between two library
 #: depths (every held-out depth of the protocol is): "nearest" takes the first recording in
 #: the library's order, i.e. the deeper one for the 16 -> 4 cm order
-NEAREST_TIES = {"nearest": "first", "nearest_lower": "lower", "nearest_upper": "upper"}
-
-#: method name -> (registry name, hyper-parameters)
-_SPECS: dict[str, tuple[str, dict[str, Any]]] = {
-    "lwr": ("lwr", {"out_of_range": "nearest"}),
-    **{m: ("nearest", {"ties": rule}) for m, rule in NEAREST_TIES.items()},
-    "gmr": ("interp-gmr", {"n_states": 10, "random_state": 0, "out_of_range": "clamp"}),
-    "stored": ("stored", {}),
-    "lwr-registered": ("lwr-registered", {}),  # its base: the "lwr" method's estimator
+#: (from the presets: ``{"nearest": "first", "nearest_lower": "lower", "nearest_upper": "upper"}``)
+NEAREST_TIES = {
+    m: PRESETS[PRESET_OF[m]].params["ties"] for m in ("nearest", "nearest_lower", "nearest_upper")
 }
 
 #: every reference force model an experiment can run, by name
-METHODS = tuple(_SPECS)
+METHODS = tuple(PRESET_OF)
 
 
 def make_method_model(name: str, sensory_model: Any = None) -> Any:
@@ -49,22 +56,27 @@ def make_method_model(name: str, sensory_model: Any = None) -> Any:
     Returns
     -------
     estimator
-        A scikit-learn regressor with ``profile(params)``.
+        A scikit-learn regressor with ``profile(params)``: the method's preset
+        (:data:`PRESET_OF`, :func:`asm.registry.make_preset`).
 
     Raises
     ------
     ValueError
         If ``name`` is not one of :data:`METHODS`.
+
+    Examples
+    --------
+    >>> make_method_model("nearest_upper")
+    NearestDemoRegressor(ties='upper')
     """
-    if name not in _SPECS:
+    if name not in PRESET_OF:
         raise ValueError(f"methods: unknown method {name!r}; expected one of {', '.join(METHODS)}")
     if name == "lwr" and sensory_model is not None:
         from sklearn.base import clone
 
         return clone(sensory_model)
-    from asm.registry import make_model
+    from asm.registry import make_preset
 
-    registry_name, params = _SPECS[name]
-    if name == "lwr-registered":
-        params = {**params, "base": make_method_model("lwr", sensory_model)}
-    return make_model(registry_name, **params)
+    if name == "lwr-registered" and sensory_model is not None:
+        return make_preset(PRESET_OF[name], base=make_method_model("lwr", sensory_model))
+    return make_preset(PRESET_OF[name])

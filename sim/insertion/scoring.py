@@ -76,24 +76,22 @@ __all__ = [
     "method_model",
 ]
 
-#: registry names of the models compared here -> the experiment's method (its settings)
-_METHOD_OF = {"lwr": "lwr", "nearest": "nearest", "interp-gmr": "gmr", "gmr": "gmr"}
 _LIBRARIES = _LRUCache(LIBRARY_CACHE_SIZE)  # (robot, peg, depths, seed) -> recorded library
 _HELD_OUT = _LRUCache(HELD_OUT_CACHE_SIZE)  # (robot, peg, depth, seed, k) -> demonstration
 
 
 def method_model(name: str) -> Any:
-    """Build a sensory model by registry name with the insertion experiment's settings.
+    """Build a sensory model by registry name with the experiments' settings.
 
-    ``"lwr"``, ``"nearest"`` and ``"interp-gmr"`` get the hyper-parameters of the methods
-    ``"lwr"``, ``"nearest"`` and ``"gmr"`` of :mod:`sim.insertion.methods` (queries outside
-    the library handled, as cross-validation over the library's end depths needs); other
-    registry names are built with their defaults.
+    The model's preset (:func:`asm.registry.make_preset`, :data:`asm.registry.PRESETS`), the
+    same the methods of :mod:`sim.insertion.methods` are built with: queries outside the
+    library handled, as cross-validation over the library's end depths needs; the mixtures
+    seeded.
 
     Parameters
     ----------
     name : str
-        A registry name (:mod:`asm.registry`).
+        A registry name (:mod:`asm.registry`) or a preset name.
 
     Returns
     -------
@@ -105,11 +103,9 @@ def method_model(name: str) -> Any:
     >>> method_model("lwr")
     LWRRBFRegressor(out_of_range='nearest')
     """
-    from asm.registry import canonical_name, make_model
-    from sim.insertion.methods import make_method_model
+    from asm.registry import make_preset
 
-    key = canonical_name(name)
-    return make_method_model(_METHOD_OF[key]) if key in _METHOD_OF else make_model(key)
+    return make_preset(name)
 
 
 class InsertionScorer(ExecutionScorer):

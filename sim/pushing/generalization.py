@@ -52,8 +52,7 @@ def run_generalization(
     wrist_a = da if wrist_a is None else wrist_a
     wrist_b = db if wrist_b is None else wrist_b
     wrist_c = dc if wrist_c is None else wrist_c
-    from asm.interpolated_gmr import InterpolatedGMRRegressor
-    from asm.lwr_rbf import LWRRBFRegressor
+    from asm.registry import make_preset
     from asm.table import stack_table
 
     kw = env_kwargs or {}
@@ -74,8 +73,9 @@ def run_generalization(
     X, y = stack_table(
         [d.param_vector(["wrist"]) for d in ab], [d.progress for d in ab], [d.wrench for d in ab]
     )
-    interp = InterpolatedGMRRegressor(n_states=10, covariance_type="full").fit(X, y)
-    lwr = LWRRBFRegressor().fit(X, y)
+    # the ':interior' presets (asm.registry.PRESETS): C lies between A and B
+    interp = make_preset("interp-gmr:interior").fit(X, y)
+    lwr = make_preset("lwr:interior").fit(X, y)
     measured = skills["C"].demos
     preds = {
         "interpolated GMR (A,B -> C)": lambda s: interp.profile([wrist_c])(s),

@@ -96,14 +96,6 @@ DEFAULT_MODELS = ("interp-gmr", "hmm-gmr", "lwr", "nearest")
 #: five steps
 SELECTION_WRISTS = {"planar": (0.7, 0.825, 0.95, 1.075, 1.2), "baxter": (0.2, 0.45, 0.7)}
 
-#: hyper-parameters per registry name: Girgin and Ugur's 10 states, queries at an end angle
-#: (outside the training angles) answered by the nearest / clamped angle
-_SETTINGS: dict[str, dict[str, Any]] = {
-    "interp-gmr": {"n_states": 10, "out_of_range": "clamp", "random_state": 0},
-    "hmm-gmr": {"n_states": 10, "random_state": 0},
-    "lwr": {"out_of_range": "nearest"},
-}
-
 _CLOSED_FIELDS = (
     ("final_pos_error", "final_pos_error_cm", 100.0),
     ("final_yaw_error", "final_yaw_error_deg", 180.0 / math.pi),
@@ -113,23 +105,26 @@ _CLOSED_FIELDS = (
 
 
 def selection_model(name: str) -> Any:
-    """Build a force model by registry name with the settings of this comparison.
+    """Build a force model by registry name with the experiments' settings.
+
+    The model's preset (:func:`asm.registry.make_preset`), as in the insertion experiment:
+    Girgin and Ugur's 10 states for the mixtures (seeded), a query at an end angle (outside
+    the training angles) answered by the nearest (``"lwr"``) or clamped (``"interp-gmr"``)
+    angle.
 
     Parameters
     ----------
     name : str
-        A registry name (:mod:`asm.registry`); ``"interp-gmr"`` gets 10 states and
-        ``out_of_range="clamp"``, ``"hmm-gmr"`` 10 states, ``"lwr"`` ``out_of_range="nearest"``.
+        A registry name (:mod:`asm.registry`) or a preset name.
 
     Returns
     -------
     estimator
         Unfitted.
     """
-    from asm.registry import canonical_name, make_model
+    from asm.registry import make_preset
 
-    key = canonical_name(name)
-    return make_model(key, **_SETTINGS.get(key, {}))
+    return make_preset(name)
 
 
 def offline_force_rmse(
