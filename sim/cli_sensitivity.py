@@ -60,7 +60,8 @@ def run_command(args: argparse.Namespace, run: Any) -> list[dict]:
     for name in args.experiment:
         out = run.out / name
         t0 = time.perf_counter()
-        _say(args, f"{name} study started ({args.seeds} seeds per point, --jobs {args.jobs})")
+        seeds = f"{args.seeds} seed{'s' if args.seeds != 1 else ''}"
+        _say(args, f"{name} study started ({seeds} per point, --jobs {args.jobs})")
         if name == "insertion":
             from sim.insertion.sensitivity import QUICK_PROTOCOL, run_insertion_sensitivity
 
