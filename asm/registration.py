@@ -89,7 +89,9 @@ class RegistrationWarning(UserWarning):
 
 
 # ----------------------------------------------------------------------------- detectors
-def detect_force_rise(s: ArrayLike, force: ArrayLike, *, fraction: float = 0.5) -> float:
+def detect_force_rise(
+    s: ArrayLike, force: ArrayLike, *, fraction: float = 0.5, min_rise: float = 1.0
+) -> float:
     """Phase of the force's last rise to the level it ends at (the landing), or NaN.
 
     The landing is the force's rise from the bore to the press on the bottom that ends the
@@ -111,12 +113,15 @@ def detect_force_rise(s: ArrayLike, force: ArrayLike, *, fraction: float = 0.5) 
         (e.g. the tool ``Fz`` of the insertion; pass ``-F`` for the opposite sign).
     fraction : float, default=0.5
         Level of the crossing between base (0) and end value (1), in ``(0, 1)``.
+    min_rise : float, default=1.0
+        Smallest rise ``end - base`` that counts as a landing (the units of ``force``, N):
+        a force that only wanders with its noise has none.
 
     Returns
     -------
     float
-        The event's phase in ``(0, 1)``; NaN when the force does not end above its base, or
-        the crossing lies at ``s = 0`` or ``s = 1``.
+        The event's phase in ``(0, 1)``; NaN when the force ends less than ``min_rise`` above
+        its base, or the crossing lies at ``s = 0`` or ``s = 1``.
 
     Examples
     --------
@@ -132,7 +137,9 @@ def detect_force_rise(s: ArrayLike, force: ArrayLike, *, fraction: float = 0.5) 
     frac = _fraction(fraction)
     end = float(np.median(f[-max(1, f.shape[0] // 50) :]))
     base = float(f.min())
-    if not end > base:
+    if not (isinstance(min_rise, numbers.Real) and 0 <= min_rise < np.inf):
+        raise ValueError(f"min_rise: expected a force >= 0 in the units of y, got {min_rise!r}")
+    if not (end > base and end - base >= min_rise):
         return float("nan")
     level = base + frac * (end - base)
     below = np.flatnonzero(f < level)
@@ -166,19 +173,12 @@ def detect_position_landing(s: ArrayLike, position: ArrayLike, *, tolerance: flo
         raise ValueError(f"position: expected {s.shape[0]} samples to match s, got {z.shape[0]}")
     if not (isinstance(tolerance, numbers.Real) and 0 < float(tolerance) < np.inf):
         raise ValueError(f"tolerance: expected a positive distance in m, got {tolerance!r}")
-    i = int(np.flatnonzero(np.abs(z - z[-1]) <= float(tolerance))[0])
-    e = float(s[i])
+    e = float(s[np.flatnonzero(np.abs(z - z[-1]) <= float(tolerance))[0]])
     return e if 0.0 < e < 1.0 else float("nan")
 
 
 def library_event_phases(
-    library: Any,
-    *,
-    by: str = "force",
-    channel: int = 2,
-    axis: int = 2,
-    fraction: float = 0.5,
-    tolerance: float = 1e-3,
+    library: Any, *, by: str = "force", channel: int = 2, axis: int = 2, **detector: Any
 ) -> NDArray[np.float64]:
     """Landing phase of every recording of a :class:`asm.data.DemonstrationLibrary`.
 
@@ -191,7 +191,8 @@ def library_event_phases(
         ``Fz``) or :func:`detect_position_landing` on position axis ``axis`` (default 2,
         ``z``).
     channel, axis : int, default=2
-    fraction, tolerance : float
+    **detector
+        Passed to the detector (``fraction``, ``min_rise``; ``tolerance``).
 
     Returns
     -------
@@ -200,14 +201,9 @@ def library_event_phases(
     """
     if by not in ("force", "position"):
         raise ValueError(f"by: expected 'force' or 'position', got {by!r}")
-    out = []
-    for d in library:
-        if by == "force":
-            out.append(detect_force_rise(d.progress, d.wrench[:, channel], fraction=fraction))
-        else:
-            z = d.positions[:, axis]
-            out.append(detect_position_landing(d.progress, z, tolerance=tolerance))
-    return np.asarray(out, dtype=np.float64)
+    find = detect_force_rise if by == "force" else detect_position_landing
+    col = [d.wrench[:, channel] if by == "force" else d.positions[:, axis] for d in library]
+    return np.array([find(d.progress, x, **detector) for d, x in zip(library, col, strict=True)])
 
 
 # ----------------------------------------------------------------------------- the warp
@@ -288,9 +284,9 @@ class RegisteredRegressor(ProfileRegressorBase):
         Column of ``y`` that the landing raises (2: the tool ``Fz`` of the wrench).
     sign : {1, -1}, default=1
         Orientation of that column (``-1`` when the landing lowers it).
-    fraction : float, default=0.5
-        Level of the force rise that marks the event, between base (0) and end value (1)
-        (:func:`detect_force_rise`).
+    fraction, min_rise : float, default=0.5, 1.0
+        Level of the force rise that marks the event, between base (0) and end value (1),
+        and the smallest rise (units of ``y``, N) that counts (:func:`detect_force_rise`).
     warp : {"latest", "lwr", "linear"}, default="latest"
         How the event phases are generalized over the task parameters (:data:`WARPS`):
         ``"latest"`` where the skill's generalized motion lands (for execution, see Notes),
@@ -346,6 +342,7 @@ class RegisteredRegressor(ProfileRegressorBase):
         channel: int = 2,
         sign: int = 1,
         fraction: float = 0.5,
+        min_rise: float = 1.0,
         warp: str = "latest",
         warp_bandwidth: Any = "auto",
     ) -> None:
@@ -354,6 +351,7 @@ class RegisteredRegressor(ProfileRegressorBase):
         self.channel = channel
         self.sign = sign
         self.fraction = fraction
+        self.min_rise = min_rise
         self.warp = warp
         self.warp_bandwidth = warp_bandwidth
 
@@ -374,6 +372,7 @@ class RegisteredRegressor(ProfileRegressorBase):
         if isinstance(self.sign, bool) or self.sign not in (1, -1):
             raise ValueError(f"sign: expected 1 or -1, got {self.sign!r}")
         _fraction(self.fraction)
+        detect_force_rise([0.0, 1.0], [0.0, 0.0], min_rise=self.min_rise)  # checks min_rise
         if not (isinstance(self.warp, str) and self.warp in WARPS):
             raise ValueError(f"warp: expected one of {WARPS}, got {self.warp!r}")
 
@@ -432,7 +431,7 @@ class RegisteredRegressor(ProfileRegressorBase):
         if callable(self.event):
             return np.asarray(self.event(s, y), dtype=np.float64).reshape(-1)
         f = float(self.sign) * y[:, int(self.channel)]
-        return np.array([detect_force_rise(s, f, fraction=self.fraction)])
+        return np.array([detect_force_rise(s, f, fraction=self.fraction, min_rise=self.min_rise)])
 
     def _fit_warp(self) -> None:
         """Fit the regression of the event phases over the task parameters (:data:`WARPS`)."""

@@ -63,9 +63,31 @@ def test_the_detector_finds_a_piecewise_linear_rise_exactly_and_ignores_earlier_
     assert np.isnan(detect_force_rise(s, 1.0 - s))  # it ends at its lowest: no landing
 
 
+def test_noise_alone_is_no_landing():
+    rng = np.random.default_rng(0)
+    f = -2.0 - 3.0 * S + 0.2 * rng.standard_normal(N)  # friction growing, with sensor noise
+    assert np.isnan(detect_force_rise(S, f))  # a rise of a few noise sigmas, below 1 N
+    assert 0 < detect_force_rise(S, f, min_rise=0.0) < 1  # what min_rise guards against
+    with pytest.raises(ValueError, match=r"^min_rise: expected a force >= 0"):
+        detect_force_rise(S, f, min_rise=-1.0)
+
+
 def test_the_position_landmark_is_the_first_sample_near_the_final_position():
     z = 0.25 - 0.1 * np.minimum(S / 0.9, 1.0)  # arrives at s = 0.9, then stays
     assert detect_position_landing(S, z, tolerance=1e-3) == pytest.approx(0.895)
+
+
+def test_the_landing_phases_of_a_library_of_recordings():
+    from asm.registration import library_event_phases
+    from asm.synthetic import make_insertion_like_demonstrations, minimum_jerk
+
+    lib = make_insertion_like_demonstrations([0.05, 0.1], n_samples=400)
+    for d, e in zip(lib, library_event_phases(lib, by="position"), strict=True):
+        s = d.progress  # tool z = 0.3 - depth m(s): within 1 mm of the end where this holds
+        assert e == s[np.flatnonzero(d.params["depth"] * (1 - minimum_jerk(s)) <= 1e-3)[0]]
+    assert np.isnan(library_event_phases(lib)).all()  # its Fz falls to the end: no landing
+    with pytest.raises(ValueError, match=r"^by: expected 'force' or 'position'"):
+        library_event_phases(lib, by="time")
 
 
 # ----------------------------------------------------------------------------- the warps
@@ -212,6 +234,7 @@ BAD = [
     ({"sign": 0}, "^sign: expected 1 or -1"),
     ({"fraction": 1.5}, r"^fraction: expected a number in \(0, 1\)"),
     ({"warp": "cubic"}, "^warp: expected one of"),
+    ({"min_rise": "1 N"}, "^min_rise: expected a force"),
     ({"warp_bandwidth": -1.0}, "^warp_bandwidth: "),
 ]
 
