@@ -88,6 +88,20 @@ class RecordingSplitWarning(UserWarning):
     optimistic figure (on :func:`asm.synthetic.make_insertion_like_library` with noise
     0.2 N, a shuffled 5-fold RMSE well below the leave-one-depth-out one). Split by
     condition instead (:mod:`asm.model_selection`).
+
+    Examples
+    --------
+    >>> import warnings
+    >>> from sklearn.model_selection import KFold, cross_val_score
+    >>> from asm import NearestDemoRegressor
+    >>> from asm.model_selection import RecordingSplitWarning
+    >>> from asm.synthetic import make_insertion_like_library
+    >>> X, y, depth = make_insertion_like_library(n_samples=20)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     _ = cross_val_score(NearestDemoRegressor(), X, y, cv=KFold(3))
+    >>> any(issubclass(w.category, RecordingSplitWarning) for w in caught)
+    True
     """
 
 
@@ -210,6 +224,13 @@ def condition_groups(X: ArrayLike, columns: int | list[int] = 0) -> NDArray[Any]
     ndarray of shape (n_samples,)
         For one column, that column's values; for several, an integer label per distinct
         combination.
+
+    Examples
+    --------
+    >>> from asm.model_selection import condition_groups
+    >>> X = np.array([[0.1, 0.0], [0.1, 1.0], [0.2, 0.0], [0.2, 1.0]])
+    >>> condition_groups(X)
+    array([0.1, 0.1, 0.2, 0.2])
     """
     Xa, _ = check_table(X, min_features=2)
     cols = _columns(columns, Xa.shape[1] - 1)
@@ -359,6 +380,19 @@ class HeldOutConditions(BaseCrossValidator):
     -----
     ``split(X, y, groups)`` compares ``groups`` when given, else ``X[:, column]``. Rows at
     neither kind of value are left out. A value that matches no row raises ``ValueError``.
+
+    Examples
+    --------
+    >>> from asm.model_selection import HeldOutConditions
+    >>> from asm.model_selection import PAPER_EVALUATION_DEPTHS, PAPER_LIBRARY_DEPTHS
+    >>> from asm.synthetic import make_insertion_like_library
+    >>> depths = np.round(np.arange(0.04, 0.165, 0.01), 2)  # all 13 depths of the paper
+    >>> X, y, _ = make_insertion_like_library(depths, n_samples=20)
+    >>> (train, test), = HeldOutConditions().split(X)
+    >>> print(np.unique(X[train, 0]).size, np.unique(X[test, 0]).size)
+    7 6
+    >>> print(PAPER_LIBRARY_DEPTHS, PAPER_EVALUATION_DEPTHS)
+    [0.16 0.14 0.12 0.1  0.08 0.06 0.04] [0.15 0.13 0.11 0.09 0.07 0.05]
     """
 
     def __init__(

@@ -50,6 +50,17 @@ def held_out_rmse(
         Held-out condition value -> RMSE over its rows and all channels: with a wrench this
         mixes N and N·m (``rmse_mixed_units`` of :func:`held_out_scores`, which also gives
         the force and torque RMSE separately).
+
+    Examples
+    --------
+    >>> from sklearn.model_selection import LeaveOneGroupOut
+    >>> from asm import LWRRBFRegressor
+    >>> from asm.model_selection import held_out_rmse
+    >>> from asm.synthetic import make_insertion_like_library
+    >>> X, y, depth = make_insertion_like_library([0.04, 0.08, 0.12], n_samples=40, random_state=0)
+    >>> rmse = held_out_rmse(LWRRBFRegressor(n_basis=10), X, y, groups=depth, cv=LeaveOneGroupOut())
+    >>> print(sorted(rmse), round(rmse[0.08], 2))
+    [0.04, 0.08, 0.12] 0.24
     """
     Xa, ya = check_table(X, y)
     g = condition_groups(Xa) if groups is None else _real_values(groups, "groups", len(Xa))
@@ -187,6 +198,17 @@ def held_out_scores(
     -------
     dict of float to dict
         Held-out condition value -> the figures of :func:`wrench_rmse` over its rows.
+
+    Examples
+    --------
+    >>> from sklearn.model_selection import LeaveOneGroupOut
+    >>> from asm import NearestDemoRegressor
+    >>> from asm.model_selection import held_out_scores
+    >>> from asm.synthetic import make_insertion_like_library
+    >>> X, y, depth = make_insertion_like_library([0.04, 0.08, 0.12], n_samples=40, random_state=0)
+    >>> scores = held_out_scores(NearestDemoRegressor(), X, y, groups=depth, cv=LeaveOneGroupOut())
+    >>> print({k: round(v, 2) for k, v in scores[0.08].items()})
+    {'rmse_force_N': 2.19, 'rmse_torque_Nm': 0.02, 'rmse_mixed_units': 1.55}
     """
     Xa, ya = check_table(X, y)
     names = _names_for(ya.shape[1], channel_names)

@@ -165,6 +165,21 @@ def plot_held_out(
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> from sklearn.model_selection import LeaveOneGroupOut
+    >>> from asm import LWRRBFRegressor, NearestDemoRegressor
+    >>> from asm.model_selection import EXECUTION_METRICS, plot_held_out
+    >>> from asm.synthetic import make_insertion_like_library
+    >>> X, y, depth = make_insertion_like_library([0.04, 0.08, 0.12], n_samples=40, random_state=0)
+    >>> models = {"lwr": LWRRBFRegressor(n_basis=10), "nearest": NearestDemoRegressor()}
+    >>> fig = plot_held_out(models, X, y, cv=LeaveOneGroupOut(), groups=depth)
+    >>> print(type(fig).__name__, sorted(EXECUTION_METRICS)[:2])
+    Figure ['force_rmse', 'peak_force']
+    >>> matplotlib.pyplot.close(fig)
     """
     import matplotlib.pyplot as plt
 
