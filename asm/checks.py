@@ -17,6 +17,12 @@ Examples
 Traceback (most recent call last):
     ...
 ValueError: tau: expected a finite number in (0, inf) s, got -1.0
+
+The data bounds of the sensory models and of loaded files:
+
+>>> from asm.checks import MAGNITUDE_MAX, WEIGHT_MAX
+>>> MAGNITUDE_MAX, WEIGHT_MAX
+(1e+150, 1e+200)
 """
 
 from __future__ import annotations

@@ -5,10 +5,6 @@ accepted and resolved to it (:data:`ALIASES`, plus case and ``_``/``-`` folding)
 ``"gmr"``, ``"interp_gmr"`` and ``"interp-gmr"`` all build an
 :class:`asm.interpolated_gmr.InterpolatedGMRRegressor`.
 
->>> from asm.registry import make_model
->>> make_model("interp-gmr", n_states=6)
-InterpolatedGMRRegressor(n_states=6)
-
 :func:`make_model` builds a model with the class's own defaults; hyper-parameters are
 checked against the class's ``get_params`` before anything is built, so a misspelt one is an
 error that lists the valid ones. The classes are imported only when a model is built
@@ -18,10 +14,22 @@ error that lists the valid ones. The classes are imported only when a model is b
 models with (:func:`make_preset`): one preset per model, named as the model (queries outside
 the library answered, the mixtures seeded with Girgin and Ugur's 10 states), and named
 variants ``"<model>:<variant>"`` where an experiment deliberately differs. A model added to
-:data:`MODELS` without a preset is built with its class defaults, so one line here puts it in
-the command line, the experiments and the notebooks.
+:data:`MODELS` (one line) is in ``asm cv --model``, in both experiments' closed-loop model
+selections and in the notebooks; without a preset of its own :func:`make_preset` builds it
+with its class defaults. The insertion experiment's reference force models are the methods
+listed in :mod:`sim.insertion.methods`, each one of these presets.
 
->>> from asm.registry import make_preset
+Examples
+--------
+>>> from asm.registry import ALIASES, MODELS, PRESETS, make_model, make_preset
+>>> MODELS["lwr"]
+('asm.lwr_rbf', 'LWRRBFRegressor')
+>>> ALIASES["gmr"]
+'interp-gmr'
+>>> make_model("interp-gmr", n_states=6)
+InterpolatedGMRRegressor(n_states=6)
+>>> PRESETS["lwr"]
+Preset(model='lwr', params=mappingproxy({'out_of_range': 'nearest'}))
 >>> make_preset("lwr")
 LWRRBFRegressor(out_of_range='nearest')
 >>> make_preset("gmr", n_states=4)  # an alias, and an override of the preset
@@ -204,6 +212,13 @@ def model_names(*, aliases: bool = False) -> list[str]:
     Returns
     -------
     list of str
+
+    Examples
+    --------
+    >>> model_names()[:3]
+    ['lwr', 'nearest', 'stored']
+    >>> "gmr" in model_names(aliases=True)
+    True
     """
     names = list(MODELS)
     return names + list(ALIASES) if aliases else names
@@ -227,6 +242,13 @@ def canonical_name(name: str) -> str:
     ------
     ValueError
         If ``name`` is not a string or names no model; the message lists the valid names.
+
+    Examples
+    --------
+    >>> canonical_name("Interp_GMR")
+    'interp-gmr'
+    >>> canonical_name("hmm")
+    'hmm-gmr'
     """
     if not isinstance(name, str):
         raise ValueError(f"name: expected a model name (str), got {type(name).__name__}")
@@ -283,6 +305,13 @@ def make_model(name: str, **params: Any) -> Any:
     ValueError
         If ``name`` names no model, or a key of ``params`` is not a hyper-parameter of the
         model (the message names the model and lists its hyper-parameters).
+
+    Examples
+    --------
+    >>> make_model("lwr", bandwidth=0.03)
+    LWRRBFRegressor(bandwidth=0.03)
+    >>> make_model("nearest-demo")
+    NearestDemoRegressor()
     """
     canonical = canonical_name(name)
     cls = model_class(canonical)
