@@ -33,13 +33,18 @@ def _module_name(path: Path) -> str:
 
 
 def _modules_with_examples() -> list[str]:
-    """Modules of asm and sim whose source holds a prompt (no import needed to find them)."""
-    return sorted(
+    """Modules of asm and sim whose source holds a prompt (no import needed to find them).
+
+    With them their packages: a class a package re-exports under its own name
+    (``Demonstration.__module__ == "asm.data"``) is found by doctest in the package only.
+    """
+    names = {
         _module_name(p)
         for d in ("asm", "sim")
         for p in (ROOT / d).rglob("*.py")
         if ">>> " in p.read_text(encoding="utf-8")
-    )
+    }
+    return sorted(names | {n.rsplit(".", 1)[0] for n in names if "." in n})
 
 
 MODULES = _modules_with_examples()

@@ -49,6 +49,21 @@ class DemonstrationLibrary(_state.Persistent):
     ValueError
         If ``demos`` is empty, holds something other than recordings, or mixes kinds or
         channels; if a named parameter is missing; if units disagree between recordings.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import DATA_SCHEMA_VERSION, MAX_METADATA_DEPTH, QUATERNION_NORM_TOL
+    >>> from asm.data import Demonstration, DemonstrationLibrary
+    >>> t = np.linspace(0.0, 1.0, 4)
+    >>> demos = [Demonstration(t, np.zeros((4, 1)), d * np.ones((4, 6)), params={"depth": d})
+    ...          for d in (0.04, 0.08)]
+    >>> library = DemonstrationLibrary(demos)
+    >>> X, y, groups = library.to_table()
+    >>> print(len(library), library.param_names, X.shape, np.unique(groups))
+    2 ('depth',) (8, 2) [0.04 0.08]
+    >>> print(DATA_SCHEMA_VERSION, MAX_METADATA_DEPTH, QUATERNION_NORM_TOL)
+    1 56 0.0001
     """
 
     def __init__(

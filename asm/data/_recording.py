@@ -83,6 +83,18 @@ class Demonstration(_state.Persistent):
     -----
     Quaternion sign flips along the sequence are removed on construction (``q`` and ``-q`` are
     the same orientation); see the module notes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import DEFAULT_CHANNELS, Demonstration
+    >>> t = np.linspace(0.0, 2.0, 5)
+    >>> demo = Demonstration(t, np.zeros((5, 1)), np.ones((5, 6)), params={"depth": 0.1})
+    >>> print(demo.duration, demo.channel_names == DEFAULT_CHANNELS, demo.params)
+    2.0 True {'depth': 0.1}
+    >>> X, y = demo.to_table()
+    >>> print(X[:, 1], y.shape)
+    [0.   0.25 0.5  0.75 1.  ] (5, 6)
     """
 
     def __init__(

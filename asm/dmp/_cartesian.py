@@ -59,6 +59,19 @@ class CartesianDMP(_BaseDMP):
     ----------
     Kramberger et al. 2016, Appendix, eqs. 16-20 (position and quaternion DMP, after Ude et
     al. 2014).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.dmp import ACCELERATION_MAX, COUPLING_MAX, VALUE_MAX, VELOCITY_MAX, CartesianDMP
+    >>> from asm.synthetic import make_insertion_trajectories
+    >>> (t, pose), = make_insertion_trajectories([0.1], n_samples=100)
+    >>> dmp = CartesianDMP(n_basis=20).fit(t, pose)
+    >>> out = dmp.rollout(t)
+    >>> print(out.shape, np.round(out[-1, :3], 3), np.round(pose[-1, :3], 3))
+    (100, 7) [0.5  0.01 0.2 ] [0.5  0.01 0.2 ]
+    >>> print(VALUE_MAX, VELOCITY_MAX, ACCELERATION_MAX, COUPLING_MAX)
+    1000000000.0 1000000000000000.0 1e+21 1e+17
     """
 
     _n_forcing = 6

@@ -90,6 +90,21 @@ class DMP(_BaseDMP):
     References
     ----------
     Kramberger et al. 2016, Appendix, eqs. 16-20; Girgin and Ugur, §II-B, eq. 6 (coupling term).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.dmp import DMP
+    >>> t = np.linspace(0.0, 1.0, 101)
+    >>> y = np.column_stack([np.sin(0.5 * np.pi * t), t**2])  # two joints, 0 -> 1
+    >>> dmp = DMP(n_basis=20).fit(t, y)
+    >>> path = dmp.rollout(t, goal=[2.0, 1.0])  # the same shape towards a new goal
+    >>> print(path.shape, np.round(path[-1], 2))
+    (101, 2) [2. 1.]
+    >>> dmp.reset()
+    >>> y1, yd1, ydd1 = dmp.step(0.01)  # one control period
+    >>> print(np.round(y1, 4))
+    [0.0018 0.0001]
     """
 
     _n_forcing = 0  # any number of columns
