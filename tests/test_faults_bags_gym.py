@@ -626,7 +626,7 @@ def test_reward_weights_at_the_bound_still_work():
         ("planar", {"max_joint_step": "0.02"}, TypeError, r"max_joint_step: expected"),
         ("planar", {"max_joint_step": 0.3}, ValueError, r"max_joint_step: .* \(0, 0.2\] rad"),
         ("planar", {"success_tolerance": np.inf}, ValueError, r"success_tolerance: .* m, got"),
-        ("planar", {"render_mode": "rgb_array"}, ValueError, r"render_mode: expected one of"),
+        ("planar", {"render_mode": "human"}, ValueError, r"render_mode: expected one of"),
         ("baxter", {"max_joint_step": [0.02]}, TypeError, r"max_joint_step: expected"),
         ("baxter", {"width": None}, TypeError, r"width: expected an image size"),
     ],
