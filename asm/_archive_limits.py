@@ -87,6 +87,16 @@ def parse_json(text: str, *, max_depth: int = MAX_JSON_DEPTH) -> Any:
     ValueError
         If the text nests deeper than ``max_depth``, holds ``NaN``, ``Infinity`` or a number
         that overflows a float (e.g. ``1e999``), or is not JSON.
+
+    Examples
+    --------
+    >>> from asm.persistence import MAX_JSON_DEPTH, parse_json
+    >>> parse_json('{"a": [1, 2.5]}'), MAX_JSON_DEPTH
+    ({'a': [1, 2.5]}, 64)
+    >>> parse_json('{"a": NaN}')
+    Traceback (most recent call last):
+        ...
+    ValueError: holds NaN; expected finite numbers
     """
     depth = json_depth(text)
     if depth > max_depth:

@@ -21,6 +21,12 @@ class FileFormatError(ValueError):
 
     Raised by :func:`asm.persistence.load`, the ``load`` methods of :mod:`asm.data` and the
     CSV readers. The message names the file and, where one is at fault, the field.
+
+    Examples
+    --------
+    >>> import asm
+    >>> issubclass(asm.FileFormatError, ValueError)
+    True
     """
 
 
@@ -31,6 +37,13 @@ def file_name(path: Any, name: str = "path") -> str:
     ------
     TypeError
         Naming ``name`` and the type given.
+
+    Examples
+    --------
+    >>> import pathlib
+    >>> from asm.persistence import file_name
+    >>> file_name(pathlib.Path("a") / "b.npz")
+    'a/b.npz'
     """
     if not isinstance(path, str | os.PathLike):
         raise TypeError(
@@ -65,6 +78,16 @@ def check_path(path: Any, name: str = "path", *, writing: bool = False) -> Path:
         If ``path`` is an existing folder.
     FileNotFoundError
         When writing, if the folder of ``path`` does not exist.
+
+    Examples
+    --------
+    >>> from asm.persistence import check_path
+    >>> check_path("results/model.npz").name
+    'model.npz'
+    >>> check_path(3.5)
+    Traceback (most recent call last):
+        ...
+    TypeError: path: expected a file name (str or path-like), ...
     """
     p = Path(file_name(path, name))
     if p.is_dir():

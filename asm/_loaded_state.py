@@ -47,6 +47,16 @@ def require_int(
 
     ``default`` (when not ``None``) is used if ``key`` is absent. Booleans, floats and
     integers outside the range are refused with a message naming the field.
+
+    Examples
+    --------
+    >>> from asm.persistence import MAX_COUNT, require_int
+    >>> require_int({"n": 3}, "n", low=1), MAX_COUNT
+    (3, 2147483647)
+    >>> require_int({"n": 2.5}, "n")
+    Traceback (most recent call last):
+        ...
+    ValueError: path: field 'n' must be an integer in [0, ...
     """
     v = meta.get(key, default) if isinstance(meta, dict) else None
     if isinstance(v, bool) or not isinstance(v, int) or not low <= v <= high:
@@ -73,6 +83,14 @@ def json_params(est: Any, *, skip: tuple[str, ...] = ()) -> dict[str, Any]:
     ------
     ValueError
         If a hyper-parameter is not plain data (naming it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm import LWRRBFRegressor
+    >>> from asm.persistence import json_params
+    >>> json_params(LWRRBFRegressor(n_basis=np.int64(20)))["n_basis"]
+    20
     """
     out: dict[str, Any] = {}
     for k, v in est.get_params(deep=False).items():
@@ -108,6 +126,14 @@ def estimator_from_meta(cls: type, meta: Any) -> Any:
     ------
     ValueError
         Naming the class: the state lacks its hyper-parameters, or they are not the class's.
+
+    Examples
+    --------
+    >>> from asm import NearestDemoRegressor
+    >>> from asm.persistence import estimator_from_meta, json_params
+    >>> meta = {"params": json_params(NearestDemoRegressor(ties="upper"))}
+    >>> estimator_from_meta(NearestDemoRegressor, meta)
+    NearestDemoRegressor(ties='upper')
     """
     if not isinstance(meta, dict) or not isinstance(meta.get("params"), dict):
         raise ValueError(f"path: {cls.__name__} state lacks its hyper-parameters")
@@ -133,12 +159,28 @@ def object_from_state(cls: type, arrays: dict[str, np.ndarray], meta: dict) -> A
 
 
 def nest_state(prefix: str, arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Prefix the array names of a nested object's state with ``prefix + '/'``."""
+    """Prefix the array names of a nested object's state with ``prefix + '/'``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.persistence import nest_state
+    >>> sorted(nest_state("template", {"w": np.zeros(3)}))
+    ['template/w']
+    """
     return {f"{prefix}/{k}": v for k, v in arrays.items()}
 
 
 def unnest_state(prefix: str, arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Select and strip the arrays stored under ``prefix + '/'``."""
+    """Select and strip the arrays stored under ``prefix + '/'``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.persistence import unnest_state
+    >>> sorted(unnest_state("template", {"template/w": np.zeros(3), "other": np.ones(1)}))
+    ['w']
+    """
     head = prefix + "/"
     return {k[len(head) :]: v for k, v in arrays.items() if k.startswith(head)}
 
@@ -146,7 +188,19 @@ def unnest_state(prefix: str, arrays: dict[str, np.ndarray]) -> dict[str, np.nda
 def require_array(
     arrays: dict[str, np.ndarray], name: str, *, ndim: int | None = None
 ) -> np.ndarray:
-    """Fetch a finite numeric array from loaded state, or raise ``ValueError``."""
+    """Fetch a finite numeric array from loaded state, or raise ``ValueError``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.persistence import require_array
+    >>> require_array({"w": np.array([1.0, 2.0])}, "w", ndim=1)
+    array([1., 2.])
+    >>> require_array({"w": np.array([np.nan])}, "w")
+    Traceback (most recent call last):
+        ...
+    ValueError: path: array 'w' holds NaN or inf
+    """
     if name not in arrays:
         raise ValueError(f"path: archive lacks the array {name!r}")
     a = np.asarray(arrays[name])
@@ -189,6 +243,17 @@ def require_bounded(
     Returns
     -------
     ndarray of float64
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.persistence import require_bounded
+    >>> require_bounded({"w": np.ones(2)}, "w", (2,), bound=10.0)
+    array([1., 1.])
+    >>> require_bounded({"w": np.full(2, 1e3)}, "w", (2,), bound=10.0)
+    Traceback (most recent call last):
+        ...
+    ValueError: path: array 'w': expected values of magnitude <= ...
     """
     a = require_array(arrays, name, ndim=len(shape) if shape is not None else ndim)
     a = a.astype(np.float64)
@@ -222,6 +287,17 @@ def require_nondecreasing(
     ------
     ValueError
         Naming the field and the first decreasing index.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.persistence import require_nondecreasing
+    >>> require_nondecreasing(np.array([0.0, 0.5, 1.0]), "s")
+    array([0. , 0.5, 1. ])
+    >>> require_nondecreasing(np.array([0.0, 1.0, 0.5]), "s")
+    Traceback (most recent call last):
+        ...
+    ValueError: path: field 's' decreases at index 2 (expected ...
     """
     drop = np.diff(a) < 0
     if segments is not None:

@@ -162,6 +162,22 @@ def save(obj: Any, path: str | os.PathLike, *, max_bytes: int = MAX_ARCHIVE_BYTE
         If the file cannot be written (``IsADirectoryError`` for a folder,
         ``FileNotFoundError`` for a missing folder, a full disk); a file already at ``path``
         is left intact.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import asm
+    >>> from asm.persistence import MAX_ARCHIVE_BYTES, SCHEMA_VERSION
+    >>> from asm.synthetic import make_insertion_like_library
+    >>> X, y, _ = make_insertion_like_library(n_samples=30, random_state=0)
+    >>> model = asm.NearestDemoRegressor().fit(X, y)
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "model.npz"
+    >>> asm.save(model, path)
+    >>> again = asm.load(path)
+    >>> print(type(again).__name__, bool((again.predict(X) == model.predict(X)).all()))
+    NearestDemoRegressor True
+    >>> print(SCHEMA_VERSION, MAX_ARCHIVE_BYTES)
+    1 536870912
     """
     max_bytes = check_max_bytes(max_bytes)
     if not hasattr(obj, "_get_state"):
@@ -246,6 +262,17 @@ def load(path: str | os.PathLike, *, max_bytes: int = MAX_ARCHIVE_BYTES) -> Any:
         archive (no metadata, unknown schema version, class outside :mod:`asm`), declares
         more than ``max_bytes``, nests its metadata deeper than :data:`MAX_JSON_DEPTH`, or
         holds invalid state. The message names the file and the offending field.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import asm
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "not_asm.npz"
+    >>> _ = path.write_bytes(b"just some bytes")
+    >>> asm.load(path)
+    Traceback (most recent call last):
+        ...
+    asm._file_checks.FileFormatError: '...not_asm.npz' is damaged or not ...
     """
     arrays, doc = read_archive(path, max_bytes=max_bytes)
     try:
@@ -397,6 +424,16 @@ def resolve_class(module: Any, qualname: Any) -> type:
     Only classes of :mod:`asm` with a ``_from_state`` are resolved (a nested object's state,
     e.g. the template DMP of a :class:`~asm.generalization.MovementGeneralizer`, names its
     class the same way).
+
+    Examples
+    --------
+    >>> from asm.persistence import resolve_class
+    >>> resolve_class("asm.lwr_rbf", "LWRRBFRegressor").__name__
+    'LWRRBFRegressor'
+    >>> resolve_class("os", "system")
+    Traceback (most recent call last):
+        ...
+    ValueError: path: refusing to load class from module 'os' ...
     """
     if not isinstance(module, str) or not isinstance(qualname, str):
         raise ValueError("path: metadata lacks the object's module and class")
