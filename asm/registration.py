@@ -412,7 +412,7 @@ class RegisteredRegressor(ProfileRegressorBase):
                 f"event: not found in recording(s) {missing} of {len(bounds)}; they enter the "
                 f"model unregistered" + ("" if ok.any() else " (the registration is the identity)"),
                 RegistrationWarning,
-                stacklevel=2,
+                stacklevel=3,  # the caller of fit (through restore_on_error)
             )
         m = E[ok].mean(axis=0) if ok.any() else np.zeros(0)
         E = np.where(ok[:, None], E, m) if ok.any() else np.zeros((len(bounds), 0))
