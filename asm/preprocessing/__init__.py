@@ -19,6 +19,14 @@ list ``metadata["preprocessing"]`` of the result, so a recording carries its his
 - :func:`split_trials`, :func:`trim`, :func:`library_from_log`: trials out of long logs, by
   time windows, a marker or contact (:func:`contact_intervals`, :func:`detect_contacts`: a
   hysteresis on the low-pass filtered force magnitude with minimum durations).
+
+Examples
+--------
+>>> from asm import preprocessing as pp
+>>> print(pp.DEFAULT_CUTOFF_HZ, pp.DEFAULT_MIN_CONTACT_S, pp.DEFAULT_MIN_GAP_S, pp.UNIFORM_RTOL)
+5.0 0.2 0.1 0.001
+>>> print(pp.WRENCH_FRAMES)
+('sensor', 'tool', 'base')
 """
 
 from __future__ import annotations

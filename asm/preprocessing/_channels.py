@@ -61,6 +61,18 @@ def select_channels(demo: Demo, names: Sequence[str | int] | str | int) -> Demo:
     Returns
     -------
     Demonstration or DemonstrationLibrary
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import Demonstration
+    >>> t = np.linspace(0.0, 2.0, 201)  # 100 Hz
+    >>> fz = np.where((t > 0.5) & (t < 1.5), 10.0, 0.0)  # one 1 s contact of 10 N
+    >>> W = np.column_stack([np.zeros((201, 2)), fz, np.zeros((201, 3))])
+    >>> demo = Demonstration(t, np.zeros((201, 1)), W)
+    >>> from asm.preprocessing import select_channels
+    >>> select_channels(demo, ["Fz", "Fx"]).channel_names
+    ('Fz', 'Fx')
     """
 
     def one(d: Demonstration) -> Demonstration:
@@ -92,6 +104,18 @@ def drop_channels(demo: Demo, names: Sequence[str | int] | str | int) -> Demo:
     References
     ----------
     Girgin and Ugur, §III-C: F_z and the torques T_x, T_y are neglected for the pushing task.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import Demonstration
+    >>> t = np.linspace(0.0, 2.0, 201)  # 100 Hz
+    >>> fz = np.where((t > 0.5) & (t < 1.5), 10.0, 0.0)  # one 1 s contact of 10 N
+    >>> W = np.column_stack([np.zeros((201, 2)), fz, np.zeros((201, 3))])
+    >>> demo = Demonstration(t, np.zeros((201, 1)), W)
+    >>> from asm.preprocessing import drop_channels
+    >>> drop_channels(demo, ["Fz", "Mx", "My"]).channel_names
+    ('Fx', 'Fy', 'Mz')
     """
 
     def one(d: Demonstration) -> Demonstration:

@@ -164,6 +164,15 @@ def contact_intervals(
     [[100, 202]]
     >>> contact_intervals(t, F, on=5.0, off=5.0).tolist()  # both thresholds at half the step
     [[100, 200]]
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.preprocessing import contact_intervals
+    >>> t = np.linspace(0.0, 2.0, 201)
+    >>> force = np.where((t > 0.5) & (t < 1.5), 10.0, 0.0)
+    >>> contact_intervals(t, force, on=5.0, cutoff_hz=None)
+    array([[ 51, 150]])
     """
     tt = np.asarray(t, dtype=np.float64)
     if tt.ndim != 1 or tt.shape[0] < 2:
@@ -228,6 +237,18 @@ def detect_contacts(
     -------
     ndarray of shape (n_contacts, 2)
         ``[onset_t, release_t]`` in the recording's time, seconds.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import Demonstration
+    >>> t = np.linspace(0.0, 2.0, 201)  # 100 Hz
+    >>> fz = np.where((t > 0.5) & (t < 1.5), 10.0, 0.0)  # one 1 s contact of 10 N
+    >>> W = np.column_stack([np.zeros((201, 2)), fz, np.zeros((201, 3))])
+    >>> demo = Demonstration(t, np.zeros((201, 1)), W)
+    >>> from asm.preprocessing import detect_contacts
+    >>> print(np.round(detect_contacts(demo, on=5.0), 2))
+    [[0.51 1.52]]
     """
     if not isinstance(demo, Demonstration):
         raise ValueError(f"demo: expected a Demonstration, got {type(demo).__name__}")

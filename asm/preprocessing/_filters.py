@@ -63,6 +63,19 @@ def lowpass(demo: Demo, cutoff_hz: float, order: int = 2) -> Demo:
     Returns
     -------
     Demonstration or DemonstrationLibrary
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import Demonstration
+    >>> t = np.linspace(0.0, 2.0, 201)  # 100 Hz
+    >>> fz = np.where((t > 0.5) & (t < 1.5), 10.0, 0.0)  # one 1 s contact of 10 N
+    >>> W = np.column_stack([np.zeros((201, 2)), fz, np.zeros((201, 3))])
+    >>> demo = Demonstration(t, np.zeros((201, 1)), W)
+    >>> from asm.preprocessing import lowpass
+    >>> smooth = lowpass(demo, cutoff_hz=2.0)
+    >>> print(np.round(smooth.wrench[100, 2], 1), smooth.metadata["preprocessing"][-1]["op"])
+    10.0 lowpass
     """
     cutoff = check_scalar(cutoff_hz, "cutoff_hz", unit="Hz")
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 1 <= order <= 20:
@@ -169,6 +182,21 @@ def moving_average(
     ----------
     Girgin and Ugur, §III-B: the self-motion compensation (measurements averaged with a
     moving window of 30 ms and subtracted from the same trajectory run without contact).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import Demonstration
+    >>> t = np.linspace(0.0, 2.0, 201)  # 100 Hz
+    >>> fz = np.where((t > 0.5) & (t < 1.5), 10.0, 0.0)  # one 1 s contact of 10 N
+    >>> W = np.column_stack([np.zeros((201, 2)), fz, np.zeros((201, 3))])
+    >>> demo = Demonstration(t, np.zeros((201, 1)), W)
+    >>> from asm.preprocessing import moving_average
+    >>> avg = moving_average(demo, window_s=0.03)
+    >>> print(np.round(avg.wrench[49:53, 2], 2))
+    [ 0.    3.33  6.67 10.  ]
+    >>> print(np.round(moving_average([0.0, 3.0, 0.0, 3.0], 0.03, dt=0.01), 2))
+    [1.5 1.  2.  1.5]
     """
     w = check_scalar(window_s, "window_s", high=MAX_WINDOW_S, unit="s")
     if isinstance(x, (Demonstration, DemonstrationLibrary)):

@@ -55,6 +55,19 @@ def subtract_reference(
     ----------
     Girgin and Ugur, §III-B: the self-motion compensation (measurements averaged with a
     moving window of 30 ms and subtracted from the same trajectory run without contact).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import Demonstration
+    >>> t = np.linspace(0.0, 2.0, 201)  # 100 Hz
+    >>> fz = np.where((t > 0.5) & (t < 1.5), 10.0, 0.0)  # one 1 s contact of 10 N
+    >>> W = np.column_stack([np.zeros((201, 2)), fz, np.zeros((201, 3))])
+    >>> demo = Demonstration(t, np.zeros((201, 1)), W)
+    >>> from asm.preprocessing import subtract_reference
+    >>> free = Demonstration(t, np.zeros((201, 1)), W * 0.0 + 1.0)  # the same motion, no contact
+    >>> print(np.round(subtract_reference(demo, free).wrench[100], 2))
+    [-1. -1.  9. -1. -1. -1.]
     """
     w = check_scalar(window_s, "window_s", high=MAX_WINDOW_S, unit="s")
     if align not in ("progress", "time"):

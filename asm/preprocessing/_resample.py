@@ -93,6 +93,18 @@ def resample(
     -------
     Demonstration or DemonstrationLibrary
         The resampled recording(s); derived velocities/accelerations are derived anew.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import Demonstration
+    >>> t = np.linspace(0.0, 2.0, 201)  # 100 Hz
+    >>> fz = np.where((t > 0.5) & (t < 1.5), 10.0, 0.0)  # one 1 s contact of 10 N
+    >>> W = np.column_stack([np.zeros((201, 2)), fz, np.zeros((201, 3))])
+    >>> demo = Demonstration(t, np.zeros((201, 1)), W)
+    >>> from asm.preprocessing import resample
+    >>> print(len(resample(demo, rate=10.0).t), len(resample(demo, n_samples=5).t))
+    21 5
     """
     given = [x is not None for x in (rate, t, n_samples)]
     if sum(given) != 1:

@@ -61,6 +61,18 @@ def segment_contact(
     ----------
     Kramberger et al. 2016, §III-A: the peg-in-hole recordings are "segmented according to
     the contact between the peg and the base object, discarding the approach movement".
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import Demonstration
+    >>> t = np.linspace(0.0, 2.0, 201)  # 100 Hz
+    >>> fz = np.where((t > 0.5) & (t < 1.5), 10.0, 0.0)  # one 1 s contact of 10 N
+    >>> W = np.column_stack([np.zeros((201, 2)), fz, np.zeros((201, 3))])
+    >>> demo = Demonstration(t, np.zeros((201, 1)), W)
+    >>> from asm.preprocessing import segment_contact
+    >>> print(np.round(segment_contact(demo, threshold=5.0).t[[0, -1]], 2))
+    [0.   1.49]
     """
     thr = check_scalar(threshold, "threshold", unit="N")
     keep = check_scalar(keep_before_s, "keep_before_s", low_open=False, unit="s")

@@ -105,6 +105,19 @@ def trim(
     ------
     ValueError
         If ``start >= stop`` or fewer than 2 samples lie in the window.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import Demonstration
+    >>> t = np.linspace(0.0, 2.0, 201)  # 100 Hz
+    >>> fz = np.where((t > 0.5) & (t < 1.5), 10.0, 0.0)  # one 1 s contact of 10 N
+    >>> W = np.column_stack([np.zeros((201, 2)), fz, np.zeros((201, 3))])
+    >>> demo = Demonstration(t, np.zeros((201, 1)), W)
+    >>> from asm.preprocessing import trim
+    >>> part = trim(demo, 0.5, 1.5)
+    >>> print(np.round(part.t[[0, -1]], 2), len(part.t))
+    [0. 1.] 101
     """
     if not isinstance(demo, Demonstration):
         raise ValueError(f"demo: expected a Demonstration, got {type(demo).__name__}")
@@ -321,6 +334,19 @@ def split_trials(
         Naming the argument: none or several of ``windows``, ``marker``, ``contact``; a
         window with fewer than 2 samples; no contact found (the message gives the largest
         filtered magnitude); ``params`` of another length than the trials.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import Demonstration
+    >>> t = np.linspace(0.0, 4.0, 401)  # 100 Hz, a log of two pushes of 10 N
+    >>> fz = np.where(((t > 0.5) & (t < 1.5)) | ((t > 2.5) & (t < 3.5)), 10.0, 0.0)
+    >>> W = np.column_stack([np.zeros((401, 2)), fz, np.zeros((401, 3))])
+    >>> log = Demonstration(t, np.zeros((401, 1)), W)
+    >>> from asm.preprocessing import split_trials
+    >>> trials = split_trials(log, contact=5.0, params=[{"depth": 0.1}, {"depth": 0.2}])
+    >>> print(len(trials), [round(tr.duration, 2) for tr in trials], trials[1].params)
+    2 [1.01, 1.01] {'depth': 0.2}
     """
     if not isinstance(demo, Demonstration):
         raise ValueError(f"demo: expected a Demonstration, got {type(demo).__name__}")
@@ -380,6 +406,20 @@ def library_from_log(
     -------
     DemonstrationLibrary
         The trials of every log, in order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from asm.data import Demonstration
+    >>> t = np.linspace(0.0, 4.0, 401)  # 100 Hz, a log of two pushes of 10 N
+    >>> fz = np.where(((t > 0.5) & (t < 1.5)) | ((t > 2.5) & (t < 3.5)), 10.0, 0.0)
+    >>> W = np.column_stack([np.zeros((401, 2)), fz, np.zeros((401, 3))])
+    >>> log = Demonstration(t, np.zeros((401, 1)), W)
+    >>> from asm.preprocessing import library_from_log
+    >>> windows, params = [(0.4, 1.6), (2.4, 3.6)], [{"depth": 0.1}, {"depth": 0.2}]
+    >>> library = library_from_log(log, windows=windows, params=params)
+    >>> print(len(library), library.param_names)
+    2 ('depth',)
     """
     if isinstance(logs, Demonstration):
         logs = [logs]
