@@ -9,6 +9,7 @@ neighbouring landings into two half steps.
 import numpy as np
 import pytest
 from sklearn.base import clone
+from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from asm import load, save
 from asm.baselines import NearestDemoRegressor
@@ -270,3 +271,48 @@ def test_the_insertion_method_uses_the_lwr_method_as_its_base():
     assert model.base.get_params() == make_method_model("lwr").get_params()
     custom = make_method_model("lwr-registered", LWRRBFRegressor(n_basis=7))
     assert custom.base.n_basis == 7
+
+
+# ----------------------------------------------------------------------------- scikit-learn
+#: the checks whose random X is no estimator table (see tests/test_estimator_checks_lwr.py)
+_NOT_A_TABLE = [
+    "check_dict_unchanged",
+    "check_dont_overwrite_parameters",
+    "check_dtype_object",
+    "check_estimators_dtypes",
+    "check_estimators_fit_returns_self",
+    "check_estimators_nan_inf",
+    "check_estimators_overwrite_params",
+    "check_estimators_pickle",
+    "check_f_contiguous_array_estimator",
+    "check_fit2d_predict1d",
+    "check_fit_check_is_fitted",
+    "check_fit_idempotent",
+    "check_fit_score_takes_y",
+    "check_methods_sample_order_invariance",
+    "check_methods_subset_invariance",
+    "check_n_features_in",
+    "check_n_features_in_after_fitting",
+    "check_pipeline_consistency",
+    "check_positive_only_tag_during_fit",
+    "check_readonly_memmap_input",
+    "check_regressor_data_not_an_array",
+    "check_regressor_multioutput",
+    "check_regressors_int",
+    "check_regressors_no_decision_function",
+    "check_regressors_train",
+    "check_supervised_y_2d",
+]
+
+
+def _expected_failed(estimator):
+    reason = "sklearn's random X is not an estimator table (last column s leaves [0, 1])"
+    return dict.fromkeys(_NOT_A_TABLE, reason) | {"check_fit2d_1feature": reason}
+
+
+@parametrize_with_checks(
+    [RegisteredRegressor(base=LWRRBFRegressor(n_basis=5), channel=0)],
+    expected_failed_checks=_expected_failed,
+)
+def test_sklearn_compatible(estimator, check):
+    check(estimator)
