@@ -56,6 +56,7 @@ _EXPORTS = {
     "BaxterPushEnv": "sim.gym.pushing",
     "PlanarPushEnv": "sim.gym.pushing",
     "ForceProgressReward": "sim.gym.reward",
+    "RewardSettings": "sim.gym.reward",
 }
 
 __all__ = ["ENV_SPECS", "register_envs", *sorted(_EXPORTS)]

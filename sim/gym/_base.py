@@ -9,10 +9,9 @@ Not public. A subclass builds its ``observation_space`` and ``action_space``, ow
 
 from __future__ import annotations
 
-import inspect
 import math
 import numbers
-from collections.abc import Mapping
+from collections.abc import Mapping, MutableMapping
 from typing import Any, ClassVar
 
 import gymnasium
@@ -21,7 +20,7 @@ from numpy.typing import NDArray
 
 from asm.checks import check_flag
 from sim.faults import SafetyStop, SimulationFault
-from sim.gym.reward import ForceProgressReward
+from sim.gym.reward import REWARD_KEYWORDS, ForceProgressReward, RewardSettings
 
 __all__ = [
     "MAX_ACTION_PERIOD",
@@ -31,14 +30,16 @@ __all__ = [
     "check_flag",
     "check_in_range",
     "check_period",
+    "pop_reward_keywords",
     "real_number",
     "render_fps",
     "reward_from",
 ]
 
 #: The keyword arguments of :class:`ForceProgressReward` that every environment's constructor
-#: takes too (all of its parameters but ``n_channels``)
-REWARD_ARGUMENTS = tuple(inspect.signature(ForceProgressReward).parameters)[1:]
+#: takes too (all of its parameters but ``n_channels``: the fields of
+#: :class:`~sim.gym.reward.RewardSettings`)
+REWARD_ARGUMENTS = REWARD_KEYWORDS
 
 #: Longest ``action_period`` (s): one ``step()`` simulates at most this much time (the
 #: registered episodes last 6 to 8 s)
@@ -126,21 +127,47 @@ def check_in_range(
     return v
 
 
-def reward_from(n_channels: int, arguments: Mapping[str, Any]) -> ForceProgressReward:
-    """Build the reward from a constructor's arguments (its ``locals()``).
+def pop_reward_keywords(kwargs: MutableMapping[str, Any]) -> dict[str, Any]:
+    """Remove the reward's keywords (:data:`REWARD_ARGUMENTS`) from ``kwargs`` and return them.
+
+    An environment's ``**kwargs`` hold the reward's keywords and its inner environment's;
+    after this call ``kwargs`` holds the inner environment's only.
+    """
+    return {k: kwargs.pop(k) for k in REWARD_ARGUMENTS if k in kwargs}
+
+
+def reward_from(
+    n_channels: int, reward: RewardSettings | None, keywords: dict[str, Any]
+) -> ForceProgressReward:
+    """Build an environment's reward from its ``reward`` argument and the reward's keywords.
 
     Parameters
     ----------
     n_channels : int
         Wrench channels of the environment (6 or 3).
-    arguments : mapping
-        At least the names of :data:`REWARD_ARGUMENTS`; the others are ignored.
+    reward : RewardSettings or None
+        The settings (None: the defaults of :class:`~sim.gym.reward.RewardSettings`).
+    keywords : dict
+        Reward keywords given to the constructor (:func:`pop_reward_keywords`); each replaces
+        that field of ``reward``.
 
     Returns
     -------
     ForceProgressReward
+
+    Raises
+    ------
+    TypeError
+        ``reward`` is neither a :class:`~sim.gym.reward.RewardSettings` nor None.
     """
-    return ForceProgressReward(n_channels, **{k: arguments[k] for k in REWARD_ARGUMENTS})
+    if reward is None:
+        reward = RewardSettings()
+    elif not isinstance(reward, RewardSettings):
+        raise TypeError(
+            f"reward: expected a sim.gym.reward.RewardSettings or None, got "
+            f"{type(reward).__name__} {reward!r}"
+        )
+    return reward.replace(**keywords).build(n_channels)
 
 
 class AsmGymEnv(gymnasium.Env):

@@ -42,12 +42,12 @@ screen); when none works, ``render()`` raises a ``RuntimeError`` saying what to 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from asm.quaternion import qexp_rotvec, qmul4, slerp
 from sim.gym._base import (
@@ -55,10 +55,12 @@ from sim.gym._base import (
     check_flag,
     check_in_range,
     check_period,
+    pop_reward_keywords,
     real_number,
     render_fps,
     reward_from,
 )
+from sim.gym.reward import RewardSettings
 from sim.insertion.env import InsertionEnv
 from sim.insertion.scene import MAX_DEPTH
 
@@ -115,15 +117,19 @@ class PegInHoleEnv(AsmGymEnv):
     init_offset_std, init_tilt_std : float, default=0.0
         Random lateral offset (m) and tilt (rad) of the reset pose, drawn from
         :attr:`np_random` (through the inner environment's seed).
-    expected_wrench, profile_duration, profile_start, force_weight, progress_weight, \
-success_bonus, stop_penalty, torque_weight, force_scale
-        The reward (:class:`sim.gym.reward.ForceProgressReward`); the expected wrench is in
-        the tool frame, like the observation's (e.g. ``skill.profile``).
+    reward : RewardSettings, optional
+        The reward (:class:`sim.gym.reward.ForceProgressReward`) with its settings
+        (:class:`sim.gym.reward.RewardSettings`, default ``RewardSettings()``); the expected
+        wrench is in the tool frame, like the observation's (e.g. ``skill.profile``).
     render_mode : {"rgb_array"} or None, default=None
     width, height : int, default=320, 240
         Image size (pixels).
     **env_kwargs
-        Passed to :class:`sim.insertion.env.InsertionEnv` (``clearance``, ``friction``,
+        The reward's keywords (``expected_wrench``, ``profile_duration``, ``profile_start``,
+        ``force_weight``, ``progress_weight``, ``success_bonus``, ``stop_penalty``,
+        ``torque_weight``, ``force_scale``: :data:`sim.gym.reward.REWARD_KEYWORDS`), each
+        replacing that field of ``reward``; the others are passed to
+        :class:`sim.insertion.env.InsertionEnv` (``clearance``, ``friction``,
         ``control_rate``, ``max_force``, ``max_torque``, ``workspace_margin``, ...).
 
     Raises
@@ -149,20 +155,13 @@ success_bonus, stop_penalty, torque_weight, force_scale
         start_height: float = 0.005,
         init_offset_std: float = 0.0,
         init_tilt_std: float = 0.0,
-        expected_wrench: Callable[[float], ArrayLike] | ArrayLike | None = None,
-        profile_duration: float | None = None,
-        profile_start: float = 0.0,
-        force_weight: float | None = None,
-        progress_weight: float = 1.0,
-        success_bonus: float = 1.0,
-        stop_penalty: float = 1.0,
-        torque_weight: float = 10.0,
-        force_scale: float = 10.0,
+        reward: RewardSettings | None = None,
         render_mode: str | None = None,
         width: int = 320,
         height: int = 240,
         **env_kwargs: Any,
     ) -> None:
+        reward_keywords = pop_reward_keywords(env_kwargs)
         self.depth_range = _check_depth_range(depth_range)
         hi = self.depth_range[1]
         self.max_step = check_in_range("max_step", max_step, 0.05, unit=" m")
@@ -183,7 +182,8 @@ success_bonus, stop_penalty, torque_weight, force_scale
         )
         self.sim = InsertionEnv(depth=hi, **self._kw)  # validates the arguments
         self._n_sub = check_period(action_period, self.sim.control_dt)
-        self._setup(reward_from(6, locals()), action_period, render_mode, width, height)
+        rew = reward_from(6, reward, reward_keywords)
+        self._setup(rew, action_period, render_mode, width, height)
         self.metadata = {**self.metadata, "render_fps": render_fps(self.action_period)}
         n_act = 6 if self.orientation else 3
         a_hi = np.full(n_act, self.max_step, dtype=np.float32)

@@ -52,10 +52,18 @@ from typing import Any
 
 import numpy as np
 from gymnasium import spaces
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from sim.faults import SafetyStop, SimulationFault
-from sim.gym._base import AsmGymEnv, check_in_range, check_period, render_fps, reward_from
+from sim.gym._base import (
+    AsmGymEnv,
+    check_in_range,
+    check_period,
+    pop_reward_keywords,
+    render_fps,
+    reward_from,
+)
+from sim.gym.reward import ForceProgressReward, RewardSettings
 
 __all__ = ["BaxterPushEnv", "PlanarPushEnv"]
 
@@ -69,7 +77,7 @@ class _PushEnv(AsmGymEnv):
         action_period: float,
         max_joint_step: float,
         success_tolerance: float,
-        arguments: dict[str, Any],
+        reward: Callable[[int], ForceProgressReward],
         render_mode: str | None,
         width: int,
         height: int,
@@ -78,7 +86,8 @@ class _PushEnv(AsmGymEnv):
     ) -> None:
         """Validate the arguments, build the spaces and reset ``inner``.
 
-        ``arguments`` are the subclass constructor's (its ``locals()``), read for the reward.
+        ``reward`` is the reward, built by :func:`sim.gym._base.reward_from` for ``inner``'s
+        wrench channels: a callable ``reward(n_channels)``.
         """
         self.sim = inner
         v = check_in_range("max_joint_step", max_joint_step, 0.2, unit=" rad")
@@ -88,7 +97,7 @@ class _PushEnv(AsmGymEnv):
         )
         self._n_sub = check_period(action_period, inner.control_dt)
         k = len(inner.wrench_names)
-        self._setup(reward_from(k, arguments), action_period, render_mode, width, height)
+        self._setup(reward(k), action_period, render_mode, width, height)
         self.metadata = {**self.metadata, "render_fps": render_fps(self.action_period)}
         n = inner.n_joints
         self.action_space = spaces.Box(-v, v, shape=(n,), dtype=np.float32)
@@ -177,14 +186,18 @@ class BaxterPushEnv(_PushEnv):
         Bound of each joint-target offset per step (rad), in ``(0, 0.2]``.
     success_tolerance : float, default=0.02
         Success when the box centre is this close to the target's (m), in ``(0, 0.5]``.
-    expected_wrench, profile_duration, profile_start, force_weight, progress_weight, \
-success_bonus, stop_penalty, torque_weight, force_scale
-        The reward (:class:`sim.gym.reward.ForceProgressReward`); the expected wrench is
-        ``[Fx, Fy, Fz, Mx, My, Mz]`` in the world frame, like the observation's.
+    reward : RewardSettings, optional
+        The reward (:class:`sim.gym.reward.ForceProgressReward`) with its settings
+        (:class:`sim.gym.reward.RewardSettings`, default ``RewardSettings()``); the expected
+        wrench is ``[Fx, Fy, Fz, Mx, My, Mz]`` in the world frame, like the observation's.
     render_mode : {"rgb_array"} or None, default=None
     width, height : int, default=320, 240
     **env_kwargs
-        Passed to :class:`sim.pushing.baxter_env.BaxterPushingEnv` (``wrench_source``,
+        The reward's keywords (``expected_wrench``, ``profile_duration``, ``profile_start``,
+        ``force_weight``, ``progress_weight``, ``success_bonus``, ``stop_penalty``,
+        ``torque_weight``, ``force_scale``: :data:`sim.gym.reward.REWARD_KEYWORDS`), each
+        replacing that field of ``reward``; the others are passed to
+        :class:`sim.pushing.baxter_env.BaxterPushingEnv` (``wrench_source``,
         ``placement_noise``, ``wrench_noise``, ``safety``, ...).
 
     Raises
@@ -202,15 +215,7 @@ success_bonus, stop_penalty, torque_weight, force_scale
         max_joint_step: float = 0.02,
         success_tolerance: float = 0.02,
         *,
-        expected_wrench: Callable[[float], ArrayLike] | ArrayLike | None = None,
-        profile_duration: float | None = None,
-        profile_start: float = 0.0,
-        force_weight: float | None = None,
-        progress_weight: float = 1.0,
-        success_bonus: float = 1.0,
-        stop_penalty: float = 1.0,
-        torque_weight: float = 10.0,
-        force_scale: float = 10.0,
+        reward: RewardSettings | None = None,
         render_mode: str | None = None,
         width: int = 320,
         height: int = 240,
@@ -218,6 +223,7 @@ success_bonus, stop_penalty, torque_weight, force_scale
     ) -> None:
         from sim.pushing.baxter_env import BaxterPushingEnv
 
+        keywords = pop_reward_keywords(env_kwargs)
         inner = BaxterPushingEnv(misplacement=misplacement, **env_kwargs)
         s = inner.safety
         speed = np.asarray(s.max_joint_speed, dtype=np.float64)
@@ -226,7 +232,7 @@ success_bonus, stop_penalty, torque_weight, force_scale
             action_period,
             max_joint_step,
             success_tolerance,
-            locals(),
+            lambda k: reward_from(k, reward, keywords),
             render_mode,
             width,
             height,
@@ -246,9 +252,9 @@ class PlanarPushEnv(_PushEnv):
     ----------
     misplacement, action_period, max_joint_step, success_tolerance
         As :class:`BaxterPushEnv`.
-    expected_wrench, profile_duration, profile_start, force_weight, progress_weight, \
-success_bonus, stop_penalty, torque_weight, force_scale
-        The reward; the expected wrench is ``[Fx, Fy, Mz]`` (N, N·m), world frame.
+    reward : RewardSettings, optional
+        The reward's settings, as for :class:`BaxterPushEnv`; the expected wrench is
+        ``[Fx, Fy, Mz]`` (N, N·m), world frame.
     render_mode : {"rgb_array"} or None, default=None
         ``"rgb_array"``: the table seen from above, as the pushing videos draw it (the
         target dashed, the box's and the gripper's paths since the reset; matplotlib, no
@@ -256,7 +262,8 @@ success_bonus, stop_penalty, torque_weight, force_scale
     width, height : int, default=320, 240
         Image size (pixels).
     **env_kwargs
-        Passed to :class:`sim.pushing.planar_env.PlanarPushingEnv`.
+        The reward's keywords, as for :class:`BaxterPushEnv`; the others are passed to
+        :class:`sim.pushing.planar_env.PlanarPushingEnv`.
     """
 
     def __init__(
@@ -266,15 +273,7 @@ success_bonus, stop_penalty, torque_weight, force_scale
         max_joint_step: float = 0.02,
         success_tolerance: float = 0.02,
         *,
-        expected_wrench: Callable[[float], ArrayLike] | ArrayLike | None = None,
-        profile_duration: float | None = None,
-        profile_start: float = 0.0,
-        force_weight: float | None = None,
-        progress_weight: float = 1.0,
-        success_bonus: float = 1.0,
-        stop_penalty: float = 1.0,
-        torque_weight: float = 10.0,
-        force_scale: float = 10.0,
+        reward: RewardSettings | None = None,
         render_mode: str | None = None,
         width: int = 320,
         height: int = 240,
@@ -285,6 +284,7 @@ success_bonus, stop_penalty, torque_weight, force_scale
         self._view: Any = None
         self._trail: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
 
+        keywords = pop_reward_keywords(env_kwargs)
         inner = PlanarPushingEnv(misplacement=misplacement, **env_kwargs)
         speed = np.asarray(inner.arm.max_speed, dtype=np.float64)
         self._build(
@@ -292,7 +292,7 @@ success_bonus, stop_penalty, torque_weight, force_scale
             action_period,
             max_joint_step,
             success_tolerance,
-            locals(),
+            lambda k: reward_from(k, reward, keywords),
             render_mode,
             width,
             height,

@@ -17,10 +17,25 @@ One step's reward is
   reset), so the progress terms of an episode add up to its final progress.
 - ``b`` (``success_bonus``) on the step that succeeds, ``c`` (``stop_penalty``) on a
   protective stop or a simulation fault.
+
+:class:`RewardSettings` holds these arguments with their defaults, once: the reward's own
+defaults are its fields', and every environment of :mod:`sim.gym` takes ``reward=
+RewardSettings(...)`` plus the same names as keywords (:data:`REWARD_KEYWORDS`).
+
+Examples
+--------
+>>> from sim.gym.reward import RewardSettings
+>>> settings = RewardSettings(progress_weight=2.0)
+>>> reward = settings.build(3)
+>>> reward.progress_weight, reward.force_weight, reward.torque_weight
+(2.0, 0.0, 10.0)
+>>> reward(0.1, np.zeros(3), progress_gain=0.25, success=False, stopped=False)[0]
+0.5
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 from collections.abc import Callable
@@ -29,12 +44,87 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["MAX_WEIGHT", "ForceProgressReward"]
+__all__ = ["MAX_WEIGHT", "REWARD_KEYWORDS", "ForceProgressReward", "RewardSettings"]
 
 #: Largest reward weight (``force_weight``, ``progress_weight``, ``success_bonus``,
 #: ``stop_penalty``, ``torque_weight``) and ``force_scale`` (N): the reward of any finite
 #: wrench then stays finite
 MAX_WEIGHT = 1e6
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class RewardSettings:
+    """The arguments of :class:`ForceProgressReward` but ``n_channels``, with their defaults.
+
+    The one place of the reward's defaults: :class:`ForceProgressReward` takes its defaults
+    from here, and the environments of :mod:`sim.gym` take ``reward=RewardSettings(...)``
+    and the same names as keywords. The values are checked when the reward is built
+    (:meth:`build`), with the messages of :class:`ForceProgressReward`.
+
+    Parameters
+    ----------
+    expected_wrench : callable or array-like of shape (m, n_channels), optional
+        The expected wrench (N, N·m), see :class:`ForceProgressReward`.
+    profile_duration : float, optional
+        Time (s) over which ``s`` runs from 0 to 1; required with ``expected_wrench``.
+    profile_start : float, default=0.0
+        Time after the reset (s) at which ``s`` starts at 0.
+    force_weight : float, optional
+        ``w_F``; default 1.0 with an expected wrench, else 0.0.
+    progress_weight, success_bonus, stop_penalty : float, default=1.0
+        ``w_P``, ``b``, ``c``.
+    torque_weight : float, default=10.0
+        Weight of the moment error in ``e`` (N per N·m).
+    force_scale : float, default=10.0
+        ``F_0`` (N).
+
+    Examples
+    --------
+    >>> RewardSettings().stop_penalty
+    1.0
+    >>> RewardSettings(stop_penalty=5.0).replace(success_bonus=2.0).build(6).stop_penalty
+    5.0
+    """
+
+    expected_wrench: Callable[[float], ArrayLike] | ArrayLike | None = None
+    profile_duration: float | None = None
+    profile_start: float = 0.0
+    force_weight: float | None = None
+    progress_weight: float = 1.0
+    success_bonus: float = 1.0
+    stop_penalty: float = 1.0
+    torque_weight: float = 10.0
+    force_scale: float = 10.0
+
+    def replace(self, **changes: Any) -> RewardSettings:
+        """Return a copy with some fields replaced.
+
+        Raises
+        ------
+        TypeError
+            Naming a keyword that is not a field (and the fields).
+        """
+        unknown = [k for k in changes if k not in REWARD_KEYWORDS]
+        if unknown:
+            raise TypeError(
+                f"{unknown[0]}: not a reward argument; expected one of {', '.join(REWARD_KEYWORDS)}"
+            )
+        return dataclasses.replace(self, **changes)
+
+    def keywords(self) -> dict[str, Any]:
+        """Return the fields as keyword arguments of :class:`ForceProgressReward` (not copied)."""
+        return {k: getattr(self, k) for k in REWARD_KEYWORDS}
+
+    def build(self, n_channels: int) -> ForceProgressReward:
+        """Build the reward for ``n_channels`` wrench channels (6 or 3), checking every field."""
+        return ForceProgressReward(n_channels, **self.keywords())
+
+
+#: The names of the reward's arguments but ``n_channels``: the fields of
+#: :class:`RewardSettings`, which the environments of :mod:`sim.gym` take as keywords too
+REWARD_KEYWORDS = tuple(f.name for f in dataclasses.fields(RewardSettings))
+
+_DEFAULT = RewardSettings()
 
 
 def _number(name: str, value: Any, what: str) -> float:
@@ -120,7 +210,8 @@ class ForceProgressReward:
 
     Notes
     -----
-    The weights and ``force_scale`` lie in ``[0, MAX_WEIGHT]`` (1e6; ``force_scale`` above
+    The defaults are those of :class:`RewardSettings`. The weights and ``force_scale`` lie
+    in ``[0, MAX_WEIGHT]`` (1e6; ``force_scale`` above
     0). A callable ``expected_wrench`` is called at ``s = 0`` and ``s = 1`` here and its
     output checked at every evaluation: ``(n_channels,)`` finite numbers, else a
     ``ValueError`` naming ``expected_wrench`` and ``s``.
@@ -139,16 +230,16 @@ class ForceProgressReward:
     def __init__(
         self,
         n_channels: int,
-        expected_wrench: Callable[[float], ArrayLike] | ArrayLike | None = None,
-        profile_duration: float | None = None,
+        expected_wrench: Callable[[float], ArrayLike] | ArrayLike | None = _DEFAULT.expected_wrench,
+        profile_duration: float | None = _DEFAULT.profile_duration,
         *,
-        profile_start: float = 0.0,
-        force_weight: float | None = None,
-        progress_weight: float = 1.0,
-        success_bonus: float = 1.0,
-        stop_penalty: float = 1.0,
-        torque_weight: float = 10.0,
-        force_scale: float = 10.0,
+        profile_start: float = _DEFAULT.profile_start,
+        force_weight: float | None = _DEFAULT.force_weight,
+        progress_weight: float = _DEFAULT.progress_weight,
+        success_bonus: float = _DEFAULT.success_bonus,
+        stop_penalty: float = _DEFAULT.stop_penalty,
+        torque_weight: float = _DEFAULT.torque_weight,
+        force_scale: float = _DEFAULT.force_scale,
     ) -> None:
         if isinstance(n_channels, bool | np.bool_) or n_channels not in (3, 6):
             raise ValueError(f"n_channels: expected 3 or 6 wrench channels, got {n_channels!r}")
