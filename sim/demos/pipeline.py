@@ -180,7 +180,7 @@ def _record(depths: tuple, heldout_depths: tuple, seed: int, n_jobs: int, quiet:
     Returns the library and the list of held-out demonstrations.
     """
     from asm.data import DemonstrationLibrary
-    from sim.insertion.runs import run_parallel
+    from sim.study import run_parallel
 
     tasks = [("library", float(d), k, seed) for k, d in enumerate(depths)]
     tasks += [("heldout", float(d), k, seed) for k, d in enumerate(heldout_depths)]

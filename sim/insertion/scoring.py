@@ -259,7 +259,7 @@ class InsertionScorer(ExecutionScorer):
         conds = held_out_conditions(X)
         ex = self.executor()
         movement = ex.movement(conds[:, 0].tolist())
-        from sim.insertion.runs import run_parallel
+        from sim.study import run_parallel
 
         tasks = [(estimator, float(p[0]), movement) for p in conds]
         results = run_parallel(ex.run, tasks, self.n_jobs, True, "scoring")
@@ -506,7 +506,7 @@ def closed_loop_model_selection(
         "wall_s": time.perf_counter() - t0,
     }
     if out is not None:
-        from sim.insertion.summary import write_study
+        from sim.study import write_study
 
         tables = {"closed_loop_models": model_rows, "closed_loop_bandwidth": bw_rows}
         plot = partial(figure, model_rows, bw_rows, metric)
