@@ -217,13 +217,6 @@ def variance_shaped_error(
     [2.0, -0.0]
     >>> variance_shaped_error([2.0], [1.0], variance_scaling="inverse", sigma_ref=1.0).tolist()
     [1.0]
-
-    Examples
-    --------
-    >>> from asm.coupling import variance_shaped_error
-    >>> e = variance_shaped_error([2.0, 2.0], [1.0, 4.0], variance_scaling="inverse", sigma_ref=2.0)
-    >>> print(np.round(e, 3))
-    [1.333 0.667]
     """
     sigma_ref, deadband_k = check_variance_options(variance_scaling, sigma_ref, deadband_k)
     return _variance_shaped_error(e, sigma, variance_scaling, sigma_ref, deadband_k)

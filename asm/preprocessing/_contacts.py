@@ -164,15 +164,6 @@ def contact_intervals(
     [[100, 202]]
     >>> contact_intervals(t, F, on=5.0, off=5.0).tolist()  # both thresholds at half the step
     [[100, 200]]
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from asm.preprocessing import contact_intervals
-    >>> t = np.linspace(0.0, 2.0, 201)
-    >>> force = np.where((t > 0.5) & (t < 1.5), 10.0, 0.0)
-    >>> contact_intervals(t, force, on=5.0, cutoff_hz=None)
-    array([[ 51, 150]])
     """
     tt = np.asarray(t, dtype=np.float64)
     if tt.ndim != 1 or tt.shape[0] < 2:

@@ -131,14 +131,6 @@ def transform_wrench(
     --------
     >>> transform_wrench([0, 0, -10, 0, 0, 0], np.eye(3), [0.1, 0, 0]).tolist()
     [0.0, 0.0, -10.0, 0.0, 1.0, 0.0]
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from asm.preprocessing import transform_wrench
-    >>> W = np.array([[0.0, 0.0, -10.0, 0.0, 0.0, 0.0]])  # 10 N down at the sensor
-    >>> np.round(transform_wrench(W, np.eye(3), [0.1, 0.0, 0.0]), 3)  # seen 10 cm away along x
-    array([[  0.,   0., -10.,   0.,   1.,   0.]])
     """
     w = np.asarray(wrench, dtype=np.float64)
     R = np.asarray(rotation, dtype=np.float64)
@@ -320,19 +312,6 @@ def to_frame(
     >>> d = Demonstration([0.0, 1.0], None, np.tile([1.0, 0, -10, 0, 0, 0], (2, 1)))
     >>> to_frame(d, "tool", sensor_in_tool=(np.eye(3), [0, 0, -0.05])).wrench[0].tolist()
     [1.0, 0.0, -10.0, 0.0, -0.05, 0.0]
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from asm.data import Demonstration
-    >>> from asm.preprocessing import to_frame, wrench_frame
-    >>> t = np.linspace(0.0, 1.0, 3)
-    >>> pose = np.tile([0.0, 0.0, 0.5, 0.0, 1.0, 0.0, 0.0], (3, 1))  # tool turned by pi about x
-    >>> W = np.tile([0.0, 0.0, 5.0, 0.0, 0.0, 0.0], (3, 1))  # 5 N along the tool's z
-    >>> demo = Demonstration(t, pose, W, kind="cartesian", metadata={"wrench_frame": "tool"})
-    >>> base = to_frame(demo, "base")
-    >>> print(wrench_frame(base), np.round(base.wrench[0, :3], 3) + 0.0)
-    base [ 0.  0. -5.]
     """
     if frame not in WRENCH_FRAMES:
         raise ValueError(f"frame: expected one of {list(WRENCH_FRAMES)}, got {frame!r}")

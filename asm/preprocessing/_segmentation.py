@@ -25,10 +25,8 @@ def segment_contact(
     The onset is the first sample where the Euclidean norm of the selected channels (by
     default the forces Fx, Fy, Fz) is strictly greater than ``threshold``. The result starts
     there (or ``keep_before_s`` earlier) and its time is re-zeroed, so ``t[0] = 0`` and the
-    progress ``s`` of the result runs over the contact phase only (Kramberger et al. 2016,
-    §III-A, segment the peg-in-hole recordings at contact and discard the approach).
-    Recorded velocities and accelerations are cut alike; derived ones are derived anew from
-    the cut motion.
+    progress ``s`` of the result runs over the contact phase only. Recorded velocities and
+    accelerations are cut alike; derived ones are derived anew from the cut motion.
 
     Parameters
     ----------
@@ -43,8 +41,7 @@ def segment_contact(
     baseline_s : float, default=0.0
         When positive, the mean of the selected channels over the first ``baseline_s``
         seconds (a sensor offset, measured before contact) is subtracted before the norm is
-        compared with the threshold. It is only used for detection; the returned wrench is
-        not changed.
+        compared with the threshold: for detection only, the returned wrench is unchanged.
 
     Returns
     -------
@@ -64,15 +61,10 @@ def segment_contact(
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from asm.data import Demonstration
-    >>> t = np.linspace(0.0, 2.0, 201)  # 100 Hz
-    >>> fz = np.where((t > 0.5) & (t < 1.5), 10.0, 0.0)  # one 1 s contact of 10 N
-    >>> W = np.column_stack([np.zeros((201, 2)), fz, np.zeros((201, 3))])
-    >>> demo = Demonstration(t, np.zeros((201, 1)), W)
-    >>> from asm.preprocessing import segment_contact
-    >>> print(np.round(segment_contact(demo, threshold=5.0).t[[0, -1]], 2))
-    [0.   1.49]
+    >>> from asm import preprocessing, synthetic
+    >>> demo = synthetic.make_insertion_like_demonstrations([0.1], n_samples=100)[0]  # 2 -> 17 N
+    >>> print(round(demo.duration, 2), round(preprocessing.segment_contact(demo, 5.0).duration, 2))
+    3.0 2.85
     """
     thr = check_scalar(threshold, "threshold", unit="N")
     keep = check_scalar(keep_before_s, "keep_before_s", low_open=False, unit="s")

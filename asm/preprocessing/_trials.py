@@ -289,9 +289,7 @@ def split_trials(
     params: Sequence[Mapping[str, float]] | Callable[[int], Mapping[str, float]] | None = None,
     rezero: bool = True,
 ) -> list[Demonstration]:
-    """Cut one recording into trials: by time windows, a marker, or contact.
-
-    Give exactly one of ``windows``, ``marker`` and ``contact``.
+    """Cut one recording into trials: by time windows, a marker, or contact (exactly one).
 
     Parameters
     ----------
@@ -300,21 +298,18 @@ def split_trials(
     windows : sequence of (float, float), optional
         ``(start, stop)`` of each trial in the recording's time, seconds (inclusive).
     marker : str, int or array-like, optional
-        A channel (name or index) holding a trial label per sample: each run of one non-zero
+        A channel (name or index) with a trial label per sample (each run of one non-zero
         value is a trial, 0 is "between trials"; the channel is removed from the trials'
-        wrench. Or the start times of the trials (s, increasing, e.g. the stamps of a
-        marker topic): trial ``i`` runs from ``marker[i]`` to ``marker[i + 1]`` (the last to
-        the end of the recording).
+        wrench), or the trials' start times (s, increasing, e.g. a marker topic's stamps):
+        trial ``i`` runs from ``marker[i]`` to ``marker[i + 1]``, the last to the end.
     contact : float, optional
-        Onset threshold (N) of :func:`contact_intervals`: one trial per contact, from its
-        onset to its release.
+        Onset threshold (N) of :func:`contact_intervals`: one trial per contact, onset to release.
     release : float, optional
         Release threshold (N, default ``contact / 2``).
     channels, cutoff_hz, min_contact_s, min_gap_s, baseline_s
         Of the contact detector (:func:`detect_contacts`); only with ``contact``.
     keep_before_s, keep_after_s : float, default=0.0
-        With ``contact``: seconds kept before the onset and after the release (clipped to
-        the recording).
+        With ``contact``: seconds kept before the onset and after the release (clipped).
     params : sequence of dict or callable, optional
         Task parameters of each trial (one dict per trial, or ``f(i) -> dict``), merged over
         the recording's own. The number of trials must match a sequence.
@@ -337,16 +332,11 @@ def split_trials(
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from asm.data import Demonstration
-    >>> t = np.linspace(0.0, 4.0, 401)  # 100 Hz, a log of two pushes of 10 N
-    >>> fz = np.where(((t > 0.5) & (t < 1.5)) | ((t > 2.5) & (t < 3.5)), 10.0, 0.0)
-    >>> W = np.column_stack([np.zeros((401, 2)), fz, np.zeros((401, 3))])
-    >>> log = Demonstration(t, np.zeros((401, 1)), W)
-    >>> from asm.preprocessing import split_trials
-    >>> trials = split_trials(log, contact=5.0, params=[{"depth": 0.1}, {"depth": 0.2}])
-    >>> print(len(trials), [round(tr.duration, 2) for tr in trials], trials[1].params)
-    2 [1.01, 1.01] {'depth': 0.2}
+    >>> from asm import preprocessing, synthetic
+    >>> demo = synthetic.make_insertion_like_demonstrations([0.1], n_samples=100)[0]  # 3 s
+    >>> trials = preprocessing.split_trials(demo, windows=[(0.0, 1.0), (1.5, 3.0)])
+    >>> [round(trial.duration, 2) for trial in trials]
+    [1.0, 1.48]
     """
     if not isinstance(demo, Demonstration):
         raise ValueError(f"demo: expected a Demonstration, got {type(demo).__name__}")
