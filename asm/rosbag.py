@@ -77,6 +77,20 @@ messages), :mod:`asm._rosbag_arguments` (the argument checks), :mod:`asm.data._r
 bag into arrays, several into recordings: below :mod:`asm.data`, so that
 :meth:`asm.data.Demonstration.from_rosbag` needs no import of this module). This module holds
 the public readers and re-exports the constants.
+
+Examples
+--------
+>>> from asm import rosbag
+>>> print(rosbag.WRENCH_TYPE, rosbag.WRENCH_TYPES[1:])
+geometry_msgs/msg/WrenchStamped ('geometry_msgs/msg/Wrench',)
+>>> print(rosbag.POSE_TYPE, len(rosbag.POSE_TYPES), rosbag.JOINT_TYPE)
+geometry_msgs/msg/PoseStamped 4 sensor_msgs/msg/JointState
+>>> print(rosbag.TF_TOPICS, rosbag.TF_TYPES)
+('/tf', '/tf_static') ('tf2_msgs/msg/TFMessage', 'tf/msg/tfMessage')
+>>> print(rosbag.TIME_SOURCES, rosbag.DEFAULT_MAX_GAP)
+('auto', 'header', 'receive') 0.1
+>>> print(rosbag.MAX_RATE, rosbag.MAX_RESAMPLED_SAMPLES)
+100000.0 1000000
 """
 
 from __future__ import annotations
