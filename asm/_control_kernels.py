@@ -66,6 +66,7 @@ import os
 
 import numpy as np
 
+from asm.numba_cache import cache_dir, numba_cache_dir  # public there, re-exported
 from asm.quaternion import qexp_rotvec, qmatrix9, qmul4, qrotate4, rotation_error4
 
 __all__ = [
@@ -418,43 +419,6 @@ def _drop_stale_cache(cache_dir=None, source=None) -> None:
 def _cache_dir_of(dispatcher) -> str | None:
     """Return the folder numba caches a ``cache=True`` dispatcher in (None if unknown)."""
     return getattr(getattr(dispatcher, "_cache", None), "_cache_path", None)
-
-
-def cache_dir() -> str:
-    """Return the folder asm's numba kernels are cached in (outside the package folders).
-
-    Returns
-    -------
-    str
-        ``NUMBA_CACHE_DIR`` when it is set (numba's own setting), else
-        ``$XDG_CACHE_HOME/asm/numba`` (``~/.cache/asm/numba`` without ``XDG_CACHE_HOME``).
-    """
-    given = os.environ.get("NUMBA_CACHE_DIR", "")
-    if given:
-        return given
-    base = os.environ.get("XDG_CACHE_HOME", "") or os.path.join(os.path.expanduser("~"), ".cache")
-    return os.path.join(base, "asm", "numba")
-
-
-@contextlib.contextmanager
-def numba_cache_dir():
-    """Create ``cache=True`` dispatchers inside this block to cache them in :func:`cache_dir`.
-
-    numba picks a dispatcher's cache folder when the dispatcher is created; inside the
-    block its ``config.CACHE_DIR`` is :func:`cache_dir` (numba's user-provided locator,
-    with a subfolder per source folder), and it is restored after, so numba functions of
-    other packages keep numba's defaults. A folder that cannot be created or written
-    leaves numba's own choice.
-    """
-    from numba.core import config
-
-    before = config.CACHE_DIR
-    if not before:
-        config.CACHE_DIR = cache_dir()
-    try:
-        yield
-    finally:
-        config.CACHE_DIR = before
 
 
 def _load() -> None:

@@ -511,7 +511,7 @@ def _substep_screen(warn, warn_ref, qvel, qpos, ft, filt, tcp, kc):  # pragma: n
 
 
 if AVAILABLE:
-    from asm._control_kernels import numba_cache_dir
+    from asm.numba_cache import numba_cache_dir
 
     with numba_cache_dir():  # cached outside the package folders: pip uninstall leaves none
         _jit = njit(cache=True, nogil=True)
