@@ -100,3 +100,24 @@ def test_the_parser_sees_imports_inside_functions_and_relative_ones():
     names = _imports(source, "sim.pushing.experiment", is_pkg=False)
     assert {"sim.insertion.env", "sim.pushing.tables", "sim.insertion.runs", "sim.study"} <= names
     assert "sim.insertion.runs.run_one" in names
+
+
+def _private(name: str) -> bool:
+    """A module or name of ``asm`` with a private part (``asm._checks``, ``asm.x._y``)."""
+    parts = name.split(".")
+    return parts[0] == "asm" and any(
+        p.startswith("_") and not (p.startswith("__") and p.endswith("__")) for p in parts[1:]
+    )
+
+
+def test_sim_imports_no_private_name_of_asm():
+    """``sim`` uses ``asm`` through its public modules only (``asm.checks``, ``asm.lazy``, ...)."""
+    assert _private("asm._checks") and _private("asm.dmp._run") and _private("asm.phase._x")
+    assert not _private("asm.checks.check_scalar") and not _private("asm.__version__")
+    bad = sorted(
+        f"{_module_name(p)} imports {name}"
+        for p in _files("sim")
+        for name in imported_modules(p)
+        if _private(name)
+    )
+    assert not bad, "\n".join(bad)
