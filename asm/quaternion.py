@@ -115,17 +115,17 @@ def qmul(p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
     Parameters
     ----------
     p, q : array of shape (..., 4)
-        Quaternions ``(w, x, y, z)``; leading axes broadcast.
+        Quaternions ``(w, x, y, z)``, finite and real; leading axes broadcast (else a
+        ValueError naming the argument).
 
     Returns
     -------
     ndarray of shape (..., 4)
 
-    Raises
-    ------
-    ValueError
-        If ``p`` or ``q`` is not a finite real array of shape (..., 4), or the leading axes
-        do not broadcast (the message names the argument).
+    Examples
+    --------
+    >>> qmul([0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0])  # i * j = k
+    array([0., 0., 0., 1.])
     """
     p = _float_array(p, "p", 4)
     q = _float_array(q, "q", 4)
@@ -152,6 +152,11 @@ def qconj(q: ArrayLike) -> NDArray[np.float64]:
     """Conjugate ``(w, -x, -y, -z)`` (the inverse of a unit quaternion), shape (..., 4).
 
     ``q`` must be a finite real array of shape (..., 4) (ValueError naming it).
+
+    Examples
+    --------
+    >>> qconj([0.5, 0.5, 0.5, 0.5])
+    array([ 0.5, -0.5, -0.5, -0.5])
     """
     q = _float_array(q, "q", 4).copy()
     q[..., 1:] *= -1.0
@@ -164,7 +169,7 @@ def qlog(q: ArrayLike, *, shortest: bool = False) -> NDArray[np.float64]:
     Parameters
     ----------
     q : array of shape (..., 4)
-        Unit quaternions ``(w, x, y, z)``.
+        Unit quaternions ``(w, x, y, z)``, finite and real (else a ValueError).
     shortest : bool, default=False
         If true, ``q`` is first replaced by ``-q`` where ``w < 0`` so that the result has
         norm ``<= pi/2`` (the rotation of at most pi radians between the two orientations).
@@ -174,10 +179,10 @@ def qlog(q: ArrayLike, *, shortest: bool = False) -> NDArray[np.float64]:
     ndarray of shape (..., 3)
         ``theta * u`` with ``q = (cos theta, sin theta * u)``; half the rotation vector.
 
-    Raises
-    ------
-    ValueError
-        If ``q`` is not a finite real array of shape (..., 4).
+    Examples
+    --------
+    >>> np.round(2 * qlog([np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0]), 4)  # pi/2 about x
+    array([1.5708, 0.    , 0.    ])
     """
     q = _float_array(q, "q", 4)
     w = q[..., 0]
@@ -200,7 +205,7 @@ def qexp(r: ArrayLike) -> NDArray[np.float64]:
     Parameters
     ----------
     r : array of shape (..., 3)
-        Half rotation vectors (radians).
+        Half rotation vectors (radians), finite and real (else a ValueError).
 
     Returns
     -------
@@ -210,10 +215,10 @@ def qexp(r: ArrayLike) -> NDArray[np.float64]:
         ``r`` gives the rotation of its angle modulo 2 pi -- a meaningful one only while the
         angle's float spacing is small (below 1e-7 rad up to |r| = 1e9).
 
-    Raises
-    ------
-    ValueError
-        If ``r`` is not a finite real array of shape (..., 3).
+    Examples
+    --------
+    >>> np.round(qexp([np.pi / 4, 0.0, 0.0]), 4)  # qexp(r / 2): pi/2 about x
+    array([0.7071, 0.7071, 0.    , 0.    ])
     """
     r = _float_array(r, "r", 3)
     th = _norm_last(r)
@@ -227,17 +232,17 @@ def rotation_error(g: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
     Parameters
     ----------
     g, q : array of shape (..., 4)
-        Unit quaternions (goal and current orientation).
+        Unit quaternions (goal and current orientation), finite and real (else a ValueError).
 
     Returns
     -------
     ndarray of shape (..., 3)
         Rotation vector (radians, world frame) that turns ``q`` into ``g``.
 
-    Raises
-    ------
-    ValueError
-        If ``g`` or ``q`` is not a finite real array of shape (..., 4).
+    Examples
+    --------
+    >>> np.round(rotation_error(qexp([0.0, 0.0, 0.05]), [1.0, 0.0, 0.0, 0.0]), 4)  # 0.1 rad about z
+    array([0. , 0. , 0.1])
     """
     g = _float_array(g, "g", 4)
     q = _float_array(q, "q", 4)
@@ -266,6 +271,11 @@ def check_unit(q: ArrayLike, name: str, atol: float = UNIT_ATOL) -> NDArray[np.f
     ValueError
         If ``q`` is not numeric, does not end in an axis of size 4, holds NaN or inf, or a
         norm differs from one by more than ``atol``.
+
+    Examples
+    --------
+    >>> check_unit([[1.0, 0.0, 0.0, 1e-7]], "q").shape, UNIT_ATOL
+    ((1, 4), 1e-06)
     """
     q = _float_array(q, name, 4, "quaternions hold NaN or inf")
     n = _norm_last(q)
@@ -289,15 +299,16 @@ def make_continuous(q: ArrayLike) -> NDArray[np.float64]:
     Parameters
     ----------
     q : array of shape (T, 4)
+        Finite real quaternions (else a ValueError).
 
     Returns
     -------
     ndarray of shape (T, 4)
 
-    Raises
-    ------
-    ValueError
-        If ``q`` is not a finite real array of shape (T, 4).
+    Examples
+    --------
+    >>> make_continuous([[0.5, 0.5, 0.5, 0.5], [-0.5, -0.5, -0.5, -0.5]])[1]
+    array([0.5, 0.5, 0.5, 0.5])
     """
     q = _float_array(q, "q", 4)
     if q.ndim != 2:
@@ -335,6 +346,12 @@ def angular_velocity(t: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
     ValueError
         If ``t`` is not a finite strictly increasing (T,) array with ``T >= 3``, or ``q`` not
         a finite (T, 4) array.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> np.round(angular_velocity(t, qexp(np.outer(0.5 * t, [0.0, 0.0, 1.0])))[5], 6)  # 1 rad/s
+    array([0., 0., 1.])
     """
     t = _float_array(t, "t", None)
     if t.ndim != 1 or t.size < 3 or np.any(np.diff(t) <= 0.0):
@@ -370,20 +387,19 @@ def slerp(q0: ArrayLike, q1: ArrayLike, u: ArrayLike) -> NDArray[np.float64]:
     Parameters
     ----------
     q0, q1 : array of shape (n, 4)
-        Quaternions ``(w, x, y, z)`` (normalised here).
+        Quaternions ``(w, x, y, z)``, finite and real with non-zero rows (normalised here).
     u : array of shape (n,)
-        Fractions in ``[0, 1]``.
+        Finite fractions in ``[0, 1]``.
 
     Returns
     -------
     ndarray of shape (n, 4)
-        Unit quaternions.
+        Unit quaternions. A bad argument is a ValueError naming it.
 
-    Raises
-    ------
-    ValueError
-        If ``q0`` or ``q1`` is not a finite real array of shape (n, 4) with non-zero rows,
-        or ``u`` not finite (the message names the argument).
+    Examples
+    --------
+    >>> np.round(slerp([[1.0, 0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0, 1.0]], [0.5]), 4)
+    array([[0.7071, 0.    , 0.    , 0.7071]])
     """
     q0 = _float_array(q0, "q0", 4)
     q1 = _float_array(q1, "q1", 4)
@@ -417,7 +433,13 @@ def slerp(q0: ArrayLike, q1: ArrayLike, u: ArrayLike) -> NDArray[np.float64]:
 def qmul4(
     aw: float, ax: float, ay: float, az: float, bw: float, bx: float, by: float, bz: float
 ) -> tuple[float, float, float, float]:
-    """Hamilton product ``a * b`` of two quaternions given as 4 + 4 floats."""
+    """Hamilton product ``a * b`` of two quaternions given as 4 + 4 floats.
+
+    Examples
+    --------
+    >>> qmul4(0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)  # i * j = k
+    (0.0, 0.0, 0.0, 1.0)
+    """
     return (
         aw * bw - ax * bx - ay * by - az * bz,
         aw * bx + ax * bw + ay * bz - az * by,
@@ -427,7 +449,13 @@ def qmul4(
 
 
 def qconj4(w: float, x: float, y: float, z: float) -> tuple[float, float, float, float]:
-    """Conjugate ``(w, -x, -y, -z)`` (the inverse of a unit quaternion)."""
+    """Conjugate ``(w, -x, -y, -z)`` (the inverse of a unit quaternion).
+
+    Examples
+    --------
+    >>> qconj4(0.5, 0.5, 0.5, 0.5)
+    (0.5, -0.5, -0.5, -0.5)
+    """
     return (w, -x, -y, -z)
 
 
@@ -436,6 +464,11 @@ def rotvec4(w: float, x: float, y: float, z: float) -> tuple[float, float, float
 
     ``q`` is replaced by ``-q`` when ``w < 0``, so the angle is at most pi; below a vector
     norm of 1e-12 the limit ``2 v / w`` is used.
+
+    Examples
+    --------
+    >>> [round(v, 4) for v in rotvec4(*qexp_rotvec(0.0, 0.0, 0.1))]
+    [0.0, 0.0, 0.1]
     """
     if w < 0.0:
         w, x, y, z = -w, -x, -y, -z
@@ -450,6 +483,11 @@ def rotation_error4(
     """Goal error ``2 log(g * conj(q))`` (rad, world frame) along the shortest path.
 
     The scalar form of :func:`rotation_error`: the product and :func:`rotvec4` fused.
+
+    Examples
+    --------
+    >>> [round(v, 4) for v in rotation_error4(*qexp_rotvec(0.0, 0.0, 0.1), 1.0, 0.0, 0.0, 0.0)]
+    [0.0, 0.0, 0.1]
     """
     w = gw * qw + gx * qx + gy * qy + gz * qz
     x = -gw * qx + gx * qw - gy * qz + gz * qy
@@ -469,6 +507,11 @@ def qexp_rotvec(rx: float, ry: float, rz: float) -> tuple[float, float, float, f
     ``(1, r / 2)`` (of unit norm to rounding). A unit quaternion for every finite ``r``:
     beyond ``|r|^2 = 1e300`` the norm is taken of the rescaled vector (no overflow), and the
     half angle's sine and cosine are periodic (the angle taken modulo 4 pi, exactly).
+
+    Examples
+    --------
+    >>> [round(v, 4) for v in qexp_rotvec(0.0, 0.0, np.pi)]  # half a turn about z
+    [0.0, 0.0, 0.0, 1.0]
     """
     angle2 = rx * rx + ry * ry + rz * rz
     if not angle2 <= _SCALE_ABOVE:  # overflowing squares (or NaN): rescale first
@@ -491,6 +534,11 @@ def qrotate4(
     ``q`` is returned unchanged. This is the orientation update of the Cartesian DMP step.
     For every finite ``r`` the result is a unit quaternion (as :func:`qexp_rotvec`: the norm
     of the rescaled vector beyond ``|r|^2 = 1e300``, periodic sine and cosine).
+
+    Examples
+    --------
+    >>> [round(v, 4) for v in qrotate4(0.0, 0.0, np.pi, 1.0, 0.0, 0.0, 0.0)]
+    [0.0, 0.0, 0.0, 1.0]
     """
     th2 = rx * rx + ry * ry + rz * rz
     if th2 <= 1e-24:
@@ -532,6 +580,11 @@ def qmatrix(q: ArrayLike) -> NDArray[np.float64]:
     """Rotation matrix (3, 3) of the unit quaternion ``q = (w, x, y, z)`` (:func:`qmatrix9`).
 
     ``q`` must be 4 finite real numbers (an array, list or tuple; ValueError naming it).
+
+    Examples
+    --------
+    >>> qmatrix([0.0, 0.0, 0.0, 1.0]) @ [1.0, 0.0, 0.0]  # half a turn about z
+    array([-1.,  0.,  0.])
     """
     try:  # the per-tick path: 4 numbers of any sequence type
         w, x, y, z = (float(v) for v in q)
