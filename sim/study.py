@@ -33,10 +33,24 @@ __all__ = [
 def seed_list(seeds: int | Sequence[int]) -> list[int]:
     """Return the seeds a study runs over: ``0, ..., seeds - 1`` for a number, else the seeds.
 
+    Parameters
+    ----------
+    seeds : int or sequence of int
+        How many seeds (``0, 1, ...``), or the seeds themselves.
+
+    Returns
+    -------
+    list of int
+
     Raises
     ------
     ValueError
         Naming ``seeds`` if there is none.
+
+    Examples
+    --------
+    >>> seed_list(3), seed_list((7, 11))
+    ([0, 1, 2], [7, 11])
     """
     out = list(range(int(seeds))) if np.ndim(seeds) == 0 else [int(s) for s in seeds]
     if not out:
@@ -75,6 +89,29 @@ def run_parallel(fn, tasks, n_jobs, quiet, desc):
 
     Unless ``quiet``, progress goes to stderr as each task finishes (:func:`_progress`: a
     tqdm bar on a terminal, else a line per finished task with the elapsed time).
+
+    Parameters
+    ----------
+    fn : callable
+        A picklable function (module level) for more than one worker.
+    tasks : sequence of tuple
+        The arguments of each call.
+    n_jobs : int
+        joblib workers; 1 (or a single task) runs in this process.
+    quiet : bool
+        No progress output.
+    desc : str
+        Name of the runs in the progress output.
+
+    Returns
+    -------
+    list
+        ``[fn(*t) for t in tasks]``, in the order of ``tasks``.
+
+    Examples
+    --------
+    >>> run_parallel(pow, [(2, 3), (3, 2)], 1, True, "powers")
+    [8, 9]
     """
     from joblib import Parallel, delayed
 
@@ -98,7 +135,19 @@ def _fmt(v: Any) -> str:
 
 
 def markdown_table(rows: list[dict]) -> str:
-    """Return rows as a Markdown table (columns in order of first appearance)."""
+    """Return rows as a Markdown table (columns in order of first appearance).
+
+    Floats are written with 3 decimals (1 from 100 on), booleans as ``yes`` / ``no``, a
+    missing cell empty.
+
+    Examples
+    --------
+    >>> print(markdown_table([{"method": "lwr", "rmse_N": 1.23456, "success": True}]))
+    | method | rmse_N | success |
+    |---|---|---|
+    | lwr | 1.235 | yes |
+    <BLANKLINE>
+    """
     if not rows:
         return ""
     cols = list(dict.fromkeys(k for r in rows for k in r))
@@ -109,7 +158,16 @@ def markdown_table(rows: list[dict]) -> str:
 
 
 def write_table(rows: list[dict], stem: Path) -> None:
-    """Write rows to ``stem.csv`` and ``stem.md``, each whole (columns in order of first use)."""
+    """Write rows to ``stem.csv`` and ``stem.md``, each whole (columns in order of first use).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     write_table([{"depth_cm": 13, "rmse_N": 0.5}], Path(tmp) / "results")
+    ...     print((Path(tmp) / "results.csv").read_text().split())
+    ['depth_cm,rmse_N', '13,0.5']
+    """
     import csv
 
     from asm.atomic import atomic_write, write_text
@@ -147,6 +205,14 @@ def write_study(
     -------
     Path
         The folder.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     o = write_study(tmp, {"rows": [{"a": 1}]}, "fig.txt", lambda p: p.write_text("-"))
+    ...     print(sorted(f.name for f in o.iterdir()))
+    ['fig.txt', 'rows.csv', 'rows.md']
     """
     o = Path(out)
     o.mkdir(parents=True, exist_ok=True)
@@ -174,6 +240,16 @@ def save_figure(fig: Any, path: Path, dpi: int = 110, **layout: Any) -> Path:
     -------
     Path
         ``path``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from matplotlib.figure import Figure
+    >>> fig = Figure()
+    >>> _ = fig.add_subplot().plot([0, 1], [0, 1])
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     print(save_figure(fig, Path(tmp) / "line.png").name)
+    line.png
     """
     import matplotlib.pyplot as plt
 
