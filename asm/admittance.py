@@ -24,33 +24,28 @@ with the sign ``sigma`` fixed by the sensor convention (see :class:`AdmittanceAd
 ``m_i = 0`` it is a damper-spring (first order, time constant ``d_i / k_i``), with ``k_i = 0``
 a pure damper (the offset integrates the error, as a velocity-resolved admittance does).
 
-An optional integral term adds ``delta_I`` with ``d delta_I / dt = sigma k_I e`` to the
-offset, so the commanded offset is ``delta + delta_I``. Against a stiff constraint (the bore's
-wall) a spring-type law leaves a steady force error ``k delta_ss``: the offset must push the
-nominal path ``delta_ss`` into the wall (the path's distance from the wall plus the
-robot's servo compliance), and the spring needs an error to hold it there. The integral term
-removes that steady error (first-order decay at the rate ``k_I k_c k / (k + k_c)`` against a
-contact stiffness ``k_c``). It is the part of the adaptation law of eqs. 14-15 that makes
-the measured force converge to the generalized one where the task constrains the motion
-(Abu-Dakka et al. 2015 integrate the force error in the same spirit); it is off by default.
+An optional integral term (off by default) adds ``delta_I``, ``d delta_I / dt = sigma k_I e``:
+the commanded offset is ``delta + delta_I``. Against a stiff constraint (the bore's wall) a
+spring-type law leaves a steady force error ``k delta_ss`` (the offset must push the nominal
+path ``delta_ss`` into the wall: its distance from the wall plus the servo compliance); the
+integral removes it (first-order decay at the rate ``k_I k_c k / (k + k_c)`` against a
+contact stiffness ``k_c``), so the measured force converges to the generalized one where the
+task constrains the motion (Abu-Dakka et al. 2015 integrate the force error likewise).
 
-The law is discretised exactly under a zero-order hold of the error over each control period, so
-a step response is exact at the sample instants whatever the control rate (1 kHz LWR-4 or
-50 Hz UR5).
+The law is discretised exactly (zero-order hold of the error over each control period): a step
+response is exact at the sample instants at any control rate (1 kHz LWR-4, 50 Hz UR5).
 
-Variance-aware gains (not in the paper; off by default): with ``variance_scaling="inverse"``
-and/or ``deadband_k`` the tool-frame errors ``(e_force, e_torque)`` are shaped by
-:func:`asm.coupling.variance_shaped_error` before the rotation of eqs. 14-15, with the
-sensory model's predicted standard deviation (or covariance) of the six wrench channels
-passed per step (``step(..., sigma=...)``). The scaling divides the admittance's input, i.e.
-its compliance, by ``1 + sigma_c / sigma_ref_c`` per channel; the dead-band leaves the offsets
-to relax to zero while every error lies within ``k`` standard deviations (Mahalanobis with a
-covariance).
+Variance-aware gains (not in the paper; off by default): ``variance_scaling="inverse"`` and/or
+``deadband_k`` shape the tool-frame errors ``(e_force, e_torque)`` by
+:func:`asm.coupling.variance_shaped_error` before the rotation of eqs. 14-15, with the sensory
+model's predicted standard deviation (or covariance) of the six channels given per step
+(``step(..., sigma=...)``): the scaling divides the admittance's input (its compliance) by
+``1 + sigma_c / sigma_ref_c`` per channel; the dead-band lets the offsets relax to zero while
+every error lies within ``k`` standard deviations (Mahalanobis with a covariance).
 
 The orientation offset is the rotation vector ``delta_rot`` (rad, world frame); the command is
-``q_cmd = exp(delta_rot / 2) * q_dmp``, a unit quaternion by construction.
-
-Quaternions are (w, x, y, z) unit quaternions.
+``q_cmd = exp(delta_rot / 2) * q_dmp``, a unit quaternion by construction. Quaternions are
+(w, x, y, z) unit quaternions.
 """
 
 from __future__ import annotations
@@ -81,6 +76,11 @@ def quat_multiply(a: ArrayLike, b: ArrayLike) -> NDArray[np.float64]:
     """Hamilton product ``a * b`` of quaternions (w, x, y, z), shape (4,).
 
     ``a`` and ``b`` must be finite real arrays of shape (4,) (ValueError naming them).
+
+    Examples
+    --------
+    >>> quat_multiply([0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0])  # i * j = k
+    array([0., 0., 0., 1.])
     """
     aw, ax, ay, az = _vector(a, "a", 4, finite=True).tolist()
     bw, bx, by, bz = _vector(b, "b", 4, finite=True).tolist()
@@ -94,6 +94,11 @@ def quat_exp(rotvec: ArrayLike) -> NDArray[np.float64]:
     quaternion-logarithm convention of Cartesian DMPs (:func:`asm.quaternion.qexp_rotvec`).
     ``rotvec`` must be a finite real array of shape (3,) (ValueError naming it); any such
     vector gives a unit quaternion (the angle is taken modulo 4 pi, exactly).
+
+    Examples
+    --------
+    >>> np.round(quat_exp([0.0, 0.0, np.pi]), 4)  # half a turn about z
+    array([0., 0., 0., 1.])
     """
     rx, ry, rz = _vector(rotvec, "rotvec", 3, finite=True).tolist()
     return np.array(qexp_rotvec(rx, ry, rz))
@@ -129,23 +134,22 @@ def tool_error(
 
     Parameters
     ----------
-    wrench_gen : array of shape (6,)
-        Generalized (expected) force and torque in the tool frame (N, N·m).
-    wrench_mes : array of shape (6,)
-        Measured force and torque in the tool frame (N, N·m).
+    wrench_gen, wrench_mes : array of shape (6,)
+        Generalized (expected) and measured force and torque in the tool frame (N, N·m).
     q : array of shape (4,)
         Current tool orientation, unit quaternion (w, x, y, z), tool frame -> world frame.
 
     Returns
     -------
     e_p, e_q : ndarray of shape (3,)
-        ``q * (0, F_gen - F_mes) * conj(q)`` and the same for the torque (world frame).
+        ``q * (0, F_gen - F_mes) * conj(q)`` and the same for the torque (world frame). A
+        wrench that is not a finite real (6,) array, or a ``q`` that is not a finite unit
+        quaternion (|norm - 1| <= 1e-6), is a ValueError naming the argument.
 
-    Raises
-    ------
-    ValueError
-        If a wrench is not a finite real array of shape (6,), or ``q`` not a finite unit
-        quaternion (|norm - 1| <= 1e-6) of shape (4,); the message names the argument.
+    Examples
+    --------
+    >>> np.round(tool_error([0, 0, -10.0, 0, 0, 0], [0, 0, -8.0, 0, 0, 0], [0, 1.0, 0, 0])[0], 3)
+    array([0., 0., 2.])
     """
     g = _vector(wrench_gen, "wrench_gen", 6, finite=True)
     m = _vector(wrench_mes, "wrench_mes", 6, finite=True)
@@ -175,18 +179,19 @@ def apply_offsets(pose: ArrayLike, dp: ArrayLike, drot: ArrayLike) -> NDArray[np
     Returns
     -------
     ndarray of shape (7,)
-        ``[p + dp, quat_exp(drot) * q]`` with the quaternion renormalised.
-
-    Raises
-    ------
-    ValueError
-        If an argument is not a finite real array of its shape, a position (``pose[:3] +
-        dp``) overflows, or the quaternion ``pose[3:]`` is zero (the message names it).
+        ``[p + dp, quat_exp(drot) * q]`` with the quaternion renormalised. ValueError (naming
+        it) if an argument is not a finite real array of its shape, the position ``pose[:3]
+        + dp`` overflows, or the quaternion ``pose[3:]`` is zero.
 
     Notes
     -----
     Computed by :func:`asm._control_kernels.apply_offsets` (compiled with numba when
     installed). Any finite ``drot`` gives a unit quaternion (its angle taken modulo 4 pi).
+
+    Examples
+    --------
+    >>> apply_offsets([0.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.01], [0.0, 0.0, 0.0])
+    array([0.  , 0.  , 0.51, 1.  , 0.  , 0.  , 0.  ])
     """
     p = _vector(pose, "pose", 7)
     d = _vector(dp, "dp", 3)
@@ -284,17 +289,16 @@ class AdmittanceAdapter:
     rot_integral_gain : float or array of shape (3,), default=0.0
         Rotational integral gain (rad/(N·m·s)).
     wrench_on : {"tool", "environment"}, default="tool"
-        What the measured wrench describes. Kramberger et al. 2016 write
-        ``e = F_gen - F_mes`` for a robot whose force estimate is the wrench the *tool
-        applies to the environment*; then the offset follows ``e`` (``sigma = +1``). The
-        simulated sensors of :mod:`sim` report the wrench the *environment exerts on the
-        tool* (the negative), so the offset must follow ``-e`` (``sigma = -1``, the default)
-        to yield to an unexpected contact force.
+        What the measured wrench acts on. ``"tool"`` (``sigma = -1``): the wrench the
+        environment exerts on the tool, as the sensors of :mod:`sim` report it; the offset
+        follows ``-e`` to yield to an unexpected contact force. ``"environment"``
+        (``sigma = +1``): the wrench the tool applies to the environment, the estimate for
+        which Kramberger et al. 2016 write ``e = F_gen - F_mes``; the offset follows ``e``.
     max_offset : float, default=0.02
-        Bound on the translational offset norm (m) and, times ``10`` (i.e. in rad per 0.1 m),
-        on the rotation angle (rad). The offset is a physical command, so beyond the bound it
-        is saturated; every saturated period is counted in :attr:`n_saturated_`, which the
-        execution reports (nothing is clipped silently). In (0, 1] m.
+        Bound in (0, 1] m on the translational offset norm and, times ``10`` (rad per 0.1 m),
+        on the rotation angle (rad). The offset is a physical command, saturated beyond the
+        bound; each saturated period is counted in :attr:`n_saturated_`, which the execution
+        reports (nothing is clipped silently).
     variance_scaling : {None, "inverse"}, default=None
         ``"inverse"``: the error of channel ``c`` (Fx .. Mz, tool frame) is divided by
         ``1 + sigma_c / sigma_ref_c`` before the law, ``sigma`` given to :meth:`step`
@@ -306,14 +310,13 @@ class AdmittanceAdapter:
         Dead-band in standard deviations (per channel, or Mahalanobis with a covariance);
         ``None``: none.
 
-    Every gain must be finite, non-negative and at most ``GAIN_MAX`` (1e9, SI units).
-
     Raises
     ------
     ValueError
         If a parameter is not a real number (array) or outside its range (the message names
-        it). :meth:`step` raises for a ``dt`` outside (0, 10] s, errors that are not finite
-        real vectors of shape (3,), an ``R`` that is not a finite rotation matrix or unit
+        it; every gain finite, non-negative and at most ``GAIN_MAX`` = 1e9 in SI units).
+        :meth:`step` raises for a ``dt`` outside (0, 10] s, errors that are not finite real
+        vectors of shape (3,), an ``R`` that is not a finite rotation matrix or unit
         quaternion, or a bad ``sigma``, naming the argument, and leaves the state unchanged.
 
     Attributes
@@ -331,16 +334,22 @@ class AdmittanceAdapter:
     Notes
     -----
     Exact zero-order-hold discretisation: for each axis the state ``(delta, ddelta)`` (or
-    ``delta`` alone when the mass is 0) advances by ``x+ = Ad x + Bd e`` with
-    ``[Ad Bd; 0 I] = expm([A B; 0 0] dt)``; the matrices are cached per ``dt``, at most
-    ``DT_CACHE_SIZE`` (64) of them, the least recently used dropped first. The period
-    is computed by :func:`asm._control_kernels.admittance_step` (compiled with numba when
-    installed) on the state array ``_st`` (4, 6); the variance-aware shaping of the errors
-    (``variance_scaling``, ``deadband_k``) stays in Python before it.
+    ``delta`` alone when the mass is 0) advances by ``x+ = Ad x + Bd e`` with ``[Ad Bd; 0 I]
+    = expm([A B; 0 0] dt)``; the matrices are cached per ``dt``, at most ``DT_CACHE_SIZE``
+    (64), the least recently used dropped first. The period is computed by
+    :func:`asm._control_kernels.admittance_step` (numba when installed) on the state array
+    (4, 6); the variance-aware shaping of the errors stays in Python before it.
 
     References
     ----------
     Kramberger et al. 2016, §III-C, eqs. 14-15 (the rotated error driving the offsets).
+
+    Examples
+    --------
+    >>> adapter = AdmittanceAdapter()  # k = 2000 N/m, d = 200 N s/m: time constant 0.1 s
+    >>> for _ in range(1000): dp, drot = adapter.step(0.001, [0.0, 0.0, 10.0], [0.0, 0.0, 0.0])
+    >>> np.round(dp * 1e3, 3)  # mm after 1 s of a 10 N error: -e / k (wrench_on="tool")
+    array([ 0.,  0., -5.])
     """
 
     def __init__(
