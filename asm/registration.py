@@ -24,11 +24,12 @@ event phases ``e(h)``, then answers ``p(s) = p_base(w_h(s))`` with ``w_h`` the w
 The landing detector (:func:`detect_force_rise`) uses the **axial force rise**, not the
 position: the estimator table holds progress and the wrench only (no pose), and the force
 rise is the feature the sensory model must reproduce. In the LWR-4's replayed recordings
-(wrench estimated from joint torques, low-pass filtered) the force rises 30-45 ms after the
-tool first comes within 0.1 mm of its final position, so a position landmark would align
-the recordings' poses but leave the force steps apart. :func:`detect_position_landing` (the
-first sample within a tolerance of the final position along an axis, default the tool
-``z``) is offered for recordings that hold a pose (:func:`library_event_phases`).
+(wrench estimated from joint torques, low-pass filtered) the force rises about 40 ms after
+the tool first comes within 1 mm of its final position (17 ms after 0.1 mm), so a position
+landmark would align the recordings' poses but leave the force steps apart.
+:func:`detect_position_landing` (the first sample within a tolerance of the final position
+along an axis, default the tool ``z``) is offered for recordings that hold a pose
+(:func:`library_event_phases`).
 
 Dynamic time warping is not offered: no well-kept DTW library is a dependency of asm.
 """
@@ -292,7 +293,8 @@ class RegisteredRegressor(ProfileRegressorBase):
         ``"latest"`` where the skill's generalized motion lands (for execution, see Notes),
         ``"lwr"`` where a new demonstration's event falls.
     warp_bandwidth : "auto", float or array-like, default="auto"
-        Kernel radius of ``warp="lwr"`` per task parameter (as LWR-RBF's ``bandwidth``).
+        Kernel radius of ``warp="lwr"`` and ``"latest"`` per task parameter (as LWR-RBF's
+        ``bandwidth``).
 
     Attributes
     ----------
@@ -308,7 +310,7 @@ class RegisteredRegressor(ProfileRegressorBase):
         Mean event phases of the detected recordings: the registered phases ``u`` of the
         events.
     warp_bandwidth_ : ndarray of shape (n_params,)
-        Kernel radius of the warp regression (``warp="lwr"``).
+        Kernel radius of the warp regression.
     n_features_in_, n_params_, n_outputs_, n_recordings_ : int
     feature_names_in_ : ndarray of str
 
