@@ -32,7 +32,15 @@ def _clock(time: float) -> str:
 
 
 class SimulationFault(RuntimeError):
-    """The physics became invalid (MuJoCo warning, NaN/inf state, blow-up)."""
+    """The physics became invalid (MuJoCo warning, NaN/inf state, blow-up).
+
+    Examples
+    --------
+    >>> from sim.faults import SimulationFault
+    >>> fault = SimulationFault("NaN in qpos", time=0.5)
+    >>> print(isinstance(fault, RuntimeError), fault.reason)
+    True NaN in qpos
+    """
 
     def __init__(self, reason: str, time: float | None = None) -> None:
         self.reason = reason
@@ -42,7 +50,15 @@ class SimulationFault(RuntimeError):
 
 
 class SafetyStop(RuntimeError):
-    """A safety limit was violated; the robot performed a protective stop."""
+    """A safety limit was violated; the robot performed a protective stop.
+
+    Examples
+    --------
+    >>> from sim.faults import SafetyStop
+    >>> stop = SafetyStop("force 200 N above 150 N", time=1.25)
+    >>> print(stop.reason, stop.time)
+    force 200 N above 150 N 1.25
+    """
 
     def __init__(self, reason: str, time: float | None = None) -> None:
         self.reason = reason
@@ -185,6 +201,14 @@ class SafetyLimits:
         Joint speed limits (rad/s).
     workspace_lower, workspace_upper : array of shape (3,), optional
         Axis-aligned box the tool centre point must stay in (m, world frame).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.faults import SafetyLimits
+    >>> limits = SafetyLimits(max_force=150.0)
+    >>> print(limits.violation(wrench=np.array([0.0, 0.0, -200.0, 0.0, 0.0, 0.0])))
+    force 200.0 N exceeds the limit 150.0 N
     """
 
     max_force: float = np.inf

@@ -27,6 +27,15 @@ class LRUCache:
     ----------
     maxsize : int
         Most entries kept; the least recently used one is dropped beyond it.
+
+    Examples
+    --------
+    >>> from sim.lru_cache import LRUCache
+    >>> cache = LRUCache(maxsize=2)
+    >>> for key in "abc":  # the third entry drops the least recently used one
+    ...     _ = cache.put(key, [1, 2])
+    >>> list(cache.keys())
+    ['b', 'c']
     """
 
     def __init__(self, maxsize: int) -> None:

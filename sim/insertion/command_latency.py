@@ -39,6 +39,12 @@ def check_latency(command_latency_s: Any) -> tuple[float, int]:
     ------
     ValueError
         Naming ``command_latency_s``.
+
+    Examples
+    --------
+    >>> from sim.insertion.command_latency import check_latency
+    >>> check_latency(0.004), check_latency(0.0)
+    ((0.004, 4), (0.0, 0))
     """
     lat = bounded("command_latency_s", command_latency_s, 0.0, MAX_COMMAND_LATENCY)
     steps = round(lat / PHYSICS_DT)

@@ -21,7 +21,15 @@ FIG_DEPTH = 0.13
 
 @dataclass
 class ExperimentConfig:
-    """Knobs of the experiment (defaults: the full protocol)."""
+    """Knobs of the experiment (defaults: the full protocol).
+
+    Examples
+    --------
+    >>> from sim.insertion.config import ExperimentConfig
+    >>> config = ExperimentConfig()
+    >>> print(config.library_depths, config.eval_depths[:2], config.methods)
+    (0.16, 0.14, 0.12, 0.1, 0.08, 0.06, 0.04) (0.15, 0.13) ('lwr', 'nearest')
+    """
 
     robots_pegs: tuple = ROBOTS_PEGS
     library_depths: tuple = LIBRARY_DEPTHS

@@ -73,6 +73,13 @@ class HoleSpec:
         Wall thickness, m.
     bottom : float, default=0.01
         Bottom plate thickness, m.
+
+    Examples
+    --------
+    >>> from sim.insertion.holes import HoleSpec
+    >>> hole = HoleSpec("round", peg_size=0.03, depth=0.13, clearance=0.3e-3, friction=0.3)
+    >>> print(hole.shape, hole.depth, round(hole.clearance * 1e3, 1), hole.chamfer)
+    round 0.13 0.3 0.002
     """
 
     shape: str

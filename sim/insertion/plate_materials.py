@@ -85,6 +85,14 @@ def pair_friction(peg_material: str, plate_material: str, where: float = 0.5) ->
     -------
     float
         Coulomb coefficient, dimensionless.
+
+    Examples
+    --------
+    >>> from sim.insertion.plate_materials import pair_friction
+    >>> round(pair_friction("plastic", "plastic"), 2)  # the middle of the range 0.20-0.52
+    0.36
+    >>> round(pair_friction("wood", "wood", where=0.0), 2)  # its low end
+    0.28
     """
     key = (peg_material, plate_material)
     if not (isinstance(peg_material, str) and isinstance(plate_material, str)):

@@ -181,6 +181,14 @@ class PhysicsOptions:
         a softer base. MuJoCo's contact stiffness per unit effective mass goes as
         ``1 / (timeconst^2 dampratio^2)``, so 0.005 s is about 6x and 0.02 s 100x softer.
         Swept (:data:`BOTTOM_TIMECONST_SWEEP`).
+
+    Examples
+    --------
+    >>> from sim.insertion.plates import LAB, PhysicsOptions
+    >>> print(PhysicsOptions().fixture, LAB.fixture, LAB.teacher)
+    bore plates reactive
+    >>> print(LAB.with_(grip_stiffness=200.0).grip_stiffness, PhysicsOptions.coerce("lab") == LAB)
+    200.0 True
     """
 
     fixture: str = "bore"
@@ -331,6 +339,12 @@ def make_env(
     Returns
     -------
     sim.insertion.env.InsertionEnv
+
+    Examples
+    --------
+    >>> from sim.insertion.plates import LAB, make_env
+    >>> env = make_env("lwr4", "round", depth=0.13, physics=LAB)  # doctest: +SKIP
+    >>> obs = env.reset()  # doctest: +SKIP
     """
     opts = PhysicsOptions.coerce(physics)
     if opts.is_default:

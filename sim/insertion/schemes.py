@@ -489,6 +489,12 @@ def make_scheme(
     ValueError
         If ``scheme`` is an unknown name or an object lacking a member of the protocol, or if
         an object is combined with any of the keyword arguments (they belong to the object).
+
+    Examples
+    --------
+    >>> from sim.insertion.schemes import make_scheme
+    >>> make_scheme("cartesian_admittance").name, make_scheme("joint_coupling").name
+    ('cartesian_admittance', 'joint_coupling')
     """
     if isinstance(scheme, str):
         if scheme == "cartesian_admittance":

@@ -67,6 +67,13 @@ class BatteryLayout:
         Mass of one cell (kg), in [0.023, 0.25] (see the module notes).
     n_x, n_y : int, default=4, 5
         Cells along the box's x and y (``n_x n_y = 20``).
+
+    Examples
+    --------
+    >>> from sim.pushing.box import BatteryLayout, battery_box_inertia, cell_centres
+    >>> layout = BatteryLayout()
+    >>> print(cell_centres(layout).shape, round(20 * layout.cell_mass, 3))
+    (20, 3) 0.46
     """
 
     shift: tuple[float, float] = (0.0, 0.0)
@@ -107,7 +114,15 @@ class BatteryLayout:
 
 
 def cell_centres(layout: BatteryLayout) -> NDArray[np.float64]:
-    """Centres (20, 3) of the cells in the box frame (m; origin at the box centre, z up)."""
+    """Centres (20, 3) of the cells in the box frame (m; origin at the box centre, z up).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.pushing.box import BatteryLayout, cell_centres
+    >>> np.round(cell_centres(BatteryLayout()).mean(axis=0)[:2], 6) + 0.0  # centred
+    array([0., 0.])
+    """
     d = AA_DIAMETER
     gx = (np.arange(layout.n_x) - 0.5 * (layout.n_x - 1)) * d
     gy = (np.arange(layout.n_y) - 0.5 * (layout.n_y - 1)) * d
@@ -138,6 +153,14 @@ def battery_box_inertia(
         Centre of mass in the box frame (m).
     inertia : ndarray of shape (3, 3)
         Inertia tensor about the centre of mass, box axes (kg m^2).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.pushing.box import BatteryLayout, battery_box_inertia
+    >>> mass, com, inertia = battery_box_inertia(BatteryLayout(shift=(1.0, 0.0)))  # cells at +x
+    >>> print(round(mass, 3), np.round(com * 1e3, 1) + 0.0, inertia.shape)  # kg, mm
+    5.0 [ 0.7  0.  -1.8] (3, 3)
     """
     c = cell_centres(layout)
     mr, mc = layout.rest_mass, layout.cell_mass

@@ -19,7 +19,15 @@ __all__ = ["PushPath", "min_jerk"]
 
 
 def min_jerk(s: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Minimum-jerk time law ``10 s^3 - 15 s^4 + 6 s^5`` of a progress ``s`` in [0, 1]."""
+    """Minimum-jerk time law ``10 s^3 - 15 s^4 + 6 s^5`` of a progress ``s`` in [0, 1].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.pushing.path import min_jerk
+    >>> np.round(min_jerk(np.array([0.0, 0.5, 1.0])), 3)
+    array([0. , 0.5, 1. ])
+    """
     return s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
 
 

@@ -32,6 +32,14 @@ class PlanarArm:
         Joint limits (rad).
     max_speed : tuple of 3 floats
         Joint speed limits (rad/s); Baxter's shoulder/elbow and wrist values.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.pushing.planar_arm import PlanarArm
+    >>> arm = PlanarArm()
+    >>> print(np.round(arm.fk(np.zeros(3)), 4))  # stretched along x: x, y, hand angle
+    [0.92   0.     1.0669]
     """
 
     lengths: tuple[float, float, float] = (0.40, 0.40, 0.12)

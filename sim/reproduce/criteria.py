@@ -119,6 +119,12 @@ def k1_reproduced(ratio_per_setup: Mapping[str, float | None]) -> bool:
     ----------
     ratio_per_setup : mapping of str to float
         The ratio (dimensionless) per robot/peg setup; a missing (None/NaN) one fails.
+
+    Examples
+    --------
+    >>> from sim.reproduce.criteria import k1_reproduced
+    >>> k1_reproduced({"lwr4 round": 0.4, "ur5 round": 0.45}), k1_reproduced({"lwr4 round": 0.6})
+    (True, False)
     """
     return _all_setups(ratio_per_setup, lambda r: r <= K1_MAX_RATIO)
 
@@ -174,6 +180,12 @@ def g1_reproduced(slip_fractions: Sequence[float | None]) -> bool:
     slip_fractions : sequence of float or None
         Per misplaced run without coupling, the slip time as a fraction ``t / tau`` of the
         push (None: no slip). Slips after ``G1_EARLY_FRACTION`` count as not early.
+
+    Examples
+    --------
+    >>> from sim.reproduce.criteria import g1_reproduced
+    >>> g1_reproduced([0.2, 0.3, 0.8]), g1_reproduced([0.9, 0.8, 0.2])
+    (True, False)
     """
     n = len(slip_fractions)
     if n == 0:

@@ -58,6 +58,13 @@ class RobotDescription:
         (its ROS driver in the paper).
     peg_length : float
         Flange to peg tip (m).
+
+    Examples
+    --------
+    >>> from sim.robots.arms import RobotDescription, get_robot
+    >>> robot = get_robot("ur5")
+    >>> print(isinstance(robot, RobotDescription), robot.joint_names[:2], robot.control_rate)
+    True ('ur5_shoulder_pan', 'ur5_shoulder_lift') 50.0
     """
 
     name: str
@@ -127,7 +134,15 @@ ROBOTS: dict[str, RobotDescription] = {
 
 
 def get_robot(robot: str | RobotDescription) -> RobotDescription:
-    """Look a robot up by name (``"lwr4"`` or ``"ur5"``)."""
+    """Look a robot up by name (``"lwr4"`` or ``"ur5"``).
+
+    Examples
+    --------
+    >>> from sim.robots.arms import get_robot
+    >>> robot = get_robot("lwr4")
+    >>> print(robot.name, robot.n_joints, robot.model_file)
+    lwr4 7 lwr4.xml
+    """
     if isinstance(robot, RobotDescription):
         return robot
     if not isinstance(robot, str) or robot not in ROBOTS:
@@ -155,6 +170,12 @@ def home_configuration(robot: str | RobotDescription) -> NDArray[np.float64]:
     ------
     ValueError
         If the robot file has no keyframe named ``home``.
+
+    Examples
+    --------
+    >>> from sim.robots.arms import home_configuration
+    >>> home_configuration("ur5")
+    array([ 0.    , -1.6   , -1.6   , -1.5   ,  1.5708, -1.5708])
     """
     desc = get_robot(robot)
     m = _kin_model(desc.name)
@@ -186,6 +207,14 @@ def forward_kinematics(
         World position (m); the robot base is at the world origin.
     rotation : ndarray of shape (3, 3)
         World orientation of the site frame.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.robots.arms import forward_kinematics, home_configuration
+    >>> p, R = forward_kinematics("lwr4", home_configuration("lwr4"), site="tcp")
+    >>> print(p.shape, R.shape, round(float(np.linalg.det(R)), 6))
+    (3,) (3, 3) 1.0
     """
     desc = get_robot(robot)
     if not isinstance(site, str):  # mj_name2id crashes the interpreter on None
@@ -229,6 +258,12 @@ def preinsertion_configuration(
     Returns
     -------
     ndarray of shape (n_joints,)
+
+    Examples
+    --------
+    >>> from sim.robots.arms import preinsertion_configuration
+    >>> preinsertion_configuration("lwr4").shape
+    (7,)
     """
     from sim.ik import DLSInverseKinematics
 

@@ -80,6 +80,13 @@ def yaw_down_quat(yaw: ArrayLike) -> NDArray[np.float64]:
     -------
     ndarray of shape (4,) or (T, 4)
         Unit quaternions (w, x, y, z): ``R = Rz(yaw) · Rx(pi)`` (tool z = world -z).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.robots.baxter import yaw_down_quat
+    >>> np.round(yaw_down_quat(0.0), 6)  # x along the world's x, z pointing down
+    array([0., 1., 0., 0.])
     """
     yaw = np.asarray(yaw, dtype=np.float64)
     h = 0.5 * yaw
@@ -89,7 +96,15 @@ def yaw_down_quat(yaw: ArrayLike) -> NDArray[np.float64]:
 
 
 def quat_to_yaw(quat: ArrayLike) -> NDArray[np.float64]:
-    """Heading of the x axis of the frames given by unit quaternions (w, x, y, z) (rad)."""
+    """Heading of the x axis of the frames given by unit quaternions (w, x, y, z) (rad).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.robots.baxter import quat_to_yaw, yaw_down_quat
+    >>> np.round(quat_to_yaw(yaw_down_quat([0.0, 0.5, -1.0])), 6)
+    array([ 0. ,  0.5, -1. ])
+    """
     q = np.asarray(quat, dtype=np.float64)
     w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
     return np.arctan2(2.0 * (x * y + w * z), 1.0 - 2.0 * (y * y + z * z))
