@@ -88,6 +88,15 @@ class ObservationRow:
         Whether the criterion holds.
     details : dict
         Further numbers (per setup, per condition), JSON-serialisable.
+
+    Examples
+    --------
+    >>> from sim.reproduce.criteria import ObservationRow
+    >>> from sim.reproduce.table import rows_to_json
+    >>> row = ObservationRow("K1", "Kramberger 2016", "Fig. 7", "forces track the generalized ones",
+    ...                      "RMS ratio", 0.62, 0.07, "<= 0.5", False)
+    >>> print(row.id, row.reproduced, rows_to_json([row])[0]["value"])
+    K1 False 0.62
     """
 
     id: str
@@ -130,12 +139,26 @@ def k1_reproduced(ratio_per_setup: Mapping[str, float | None]) -> bool:
 
 
 def k2_reproduced(ratio_per_setup: Mapping[str, float | None]) -> bool:
-    """K2: prediction RMSE generalized / nearest <= 0.8 in every setup (ratio per setup)."""
+    """K2: prediction RMSE generalized / nearest <= 0.8 in every setup (ratio per setup).
+
+    Examples
+    --------
+    >>> from sim.reproduce.criteria import k2_reproduced
+    >>> k2_reproduced({"lwr4 round": 0.7, "ur5 round": 0.75}), k2_reproduced({"lwr4 round": 0.9})
+    (True, False)
+    """
     return _all_setups(ratio_per_setup, lambda r: r <= K2_MAX_RATIO)
 
 
 def k3_reproduced(ratio_per_setup: Mapping[str, float | None]) -> bool:
-    """K3: duration nearest / generalized >= 1.1 in every (LWR-4) setup given."""
+    """K3: duration nearest / generalized >= 1.1 in every (LWR-4) setup given.
+
+    Examples
+    --------
+    >>> from sim.reproduce.criteria import k3_reproduced
+    >>> k3_reproduced({"lwr4 round": 1.3, "lwr4 square": 1.2}), k3_reproduced({"lwr4 round": 1.0})
+    (True, False)
+    """
     return _all_setups(ratio_per_setup, lambda r: r >= K3_MIN_RATIO)
 
 
@@ -148,6 +171,12 @@ def k4_reproduced(nearest_stop_share: float | None, generalized_stops: int) -> b
         Stopped / all UR5 executions with the nearest forces, in [0, 1].
     generalized_stops : int
         Number of UR5 executions with the generalized forces that stopped.
+
+    Examples
+    --------
+    >>> from sim.reproduce.criteria import k4_reproduced
+    >>> k4_reproduced(0.6, generalized_stops=0), k4_reproduced(0.6, generalized_stops=1)
+    (True, False)
     """
     return (
         _finite(nearest_stop_share)
@@ -164,6 +193,12 @@ def k5_reproduced(last_over_first: Mapping[str, Sequence[float | None]]) -> bool
     last_over_first : mapping of str to (float, float)
         Per setup, (force RMSE last / first, duration last / first) of the iterative
         learning repetitions; both must be < 1 in every setup.
+
+    Examples
+    --------
+    >>> from sim.reproduce.criteria import k5_reproduced
+    >>> k5_reproduced({"lwr4 round": (0.5, 0.9)}), k5_reproduced({"lwr4 round": (0.5, 1.1)})
+    (True, False)
     """
     if not last_over_first:
         return False
@@ -206,6 +241,12 @@ def g2_reproduced(
         (or a simulation fault) ended the run.
     error_with, error_without : float
         Mean final box position error (m) with and without coupling.
+
+    Examples
+    --------
+    >>> from sim.reproduce.criteria import g2_reproduced
+    >>> g2_reproduced([False, False], [False, False], error_with=0.01, error_without=0.05)
+    True
     """
     return (
         not any(slips)
@@ -221,6 +262,12 @@ def g3_reproduced(error_with: float, error_without: float) -> bool:
 
     Both mean final box errors are at most :data:`G3_MAX_ERROR_M` (1 cm), *and* the one
     with coupling is at most the one without plus :data:`G3_TOLERANCE_M` (1 cm). Errors in m.
+
+    Examples
+    --------
+    >>> from sim.reproduce.criteria import g3_reproduced
+    >>> g3_reproduced(error_with=0.006, error_without=0.004), g3_reproduced(0.03, 0.004)
+    (True, False)
     """
     return (
         _finite(error_with)
@@ -245,6 +292,12 @@ def g4_reproduced(
         Per default-box run, whether the detector found an onset. At most
         ``1 - G4_MIN_QUIET_SHARE`` of them may have one. ``None`` (not measured, e.g. a
         sweep of misplaced runs only) fails the criterion: half of it cannot be checked.
+
+    Examples
+    --------
+    >>> from sim.reproduce.criteria import g4_reproduced
+    >>> g4_reproduced([0.2, 0.3], default_onsets=[False, False]), g4_reproduced([0.2, None], None)
+    (True, False)
     """
     if not onset_fractions or not all(_finite(f) for f in onset_fractions):
         return False
@@ -257,6 +310,13 @@ def g4_reproduced(
 
 
 def g5_reproduced(rmse_interpolated: float, rmse_a: float, rmse_b: float) -> bool:
-    """G5: the interpolated model's RMSE at C below both single models' (N)."""
+    """G5: the interpolated model's RMSE at C below both single models' (N).
+
+    Examples
+    --------
+    >>> from sim.reproduce.criteria import g5_reproduced
+    >>> g5_reproduced(rmse_interpolated=1.2, rmse_a=2.0, rmse_b=1.5), g5_reproduced(1.8, 2.0, 1.5)
+    (True, False)
+    """
     vals = (rmse_interpolated, rmse_a, rmse_b)
     return all(_finite(v) for v in vals) and rmse_interpolated < min(rmse_a, rmse_b)

@@ -144,6 +144,15 @@ def onset_time(
         Earliest onset (s), e.g. the first contact.
     n_std, min_duration : float
         Band width in standard deviations and the minimum duration (s).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.reproduce.pushing_measures import onset_time
+    >>> t = np.linspace(0.0, 2.0, 201)
+    >>> force = np.where(t > 1.0, 5.0, 0.0)  # leaves the prediction (0 +- 1 N) at t = 1 s
+    >>> round(onset_time(t, force, np.zeros(201), np.ones(201)), 2)
+    1.01
     """
     t = np.asarray(t, float)
     F, P, S = (np.atleast_2d(np.asarray(a, float).T).T for a in (force, predicted, predicted_std))

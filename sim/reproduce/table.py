@@ -40,6 +40,16 @@ def rows_to_json(rows: list[ObservationRow]) -> list[dict[str, Any]]:
     list of dict
         Keys ``id, paper, figure, observation, measure, value, spread, criterion,
         reproduced, details``; numbers stay numbers, a non-finite number becomes None.
+
+    Examples
+    --------
+    >>> import json
+    >>> from sim.reproduce.criteria import ObservationRow
+    >>> from sim.reproduce.table import rows_to_json
+    >>> row = ObservationRow("G3", "Girgin and Ugur", "Table I", "both reach the target",
+    ...                      "error (m)", 0.006, 0.001, "<= 0.01", True)
+    >>> json.dumps(rows_to_json([row])[0]["reproduced"])
+    'true'
     """
     return [_clean(asdict(r)) for r in rows]
 
@@ -55,6 +65,15 @@ def format_table(rows: list[ObservationRow]) -> str:
 
     Columns: id, paper and figure, observation, value ± spread, criterion, reproduced
     (``yes`` / ``NO``), then the measure (how the value and spread are computed).
+
+    Examples
+    --------
+    >>> from sim.reproduce.criteria import ObservationRow
+    >>> from sim.reproduce.table import format_table
+    >>> row = ObservationRow("G5", "Girgin and Ugur", "Sec. III-G", "interpolation helps",
+    ...                      "RMSE (N)", 1.2, None, "below both", True)
+    >>> format_table([row]).splitlines()[0].split(" | ")[:3]
+    ['| id', 'paper, figure', 'observation']
     """
     cols = ("id", "paper, figure", "observation", "value ± spread", "criterion", "reproduced")
     lines = ["| " + " | ".join((*cols, "measure")) + " |", "|---" * 7 + "|"]
