@@ -136,3 +136,25 @@ def test_recording_is_swept_like_a_physics_option(tmp_path):
     for r in (base, wrist):
         assert r["error"] == "", r["error"]
         assert math.isfinite(r["K1_insertion"]) and math.isfinite(r["rmse_lwr_N"])
+
+
+def test_a_robot_parameter_runs_that_robot_only():
+    """The command latency is the UR5's: its points run the UR5 setup only (K1-K3 not
+    measured there), and ``None`` values are named in the tables ("paper", "rigid")."""
+    from sim.insertion.sensitivity import ROBOT_PARAMS, _cell
+
+    assert ROBOT_PARAMS == {"command_latency_s": "ur5"}
+    runs, _ = run_insertion_sensitivity(
+        {"command_latency_s": (0.02,)},
+        seeds=1,
+        n_jobs=1,
+        robots_pegs=(("lwr4", "round"), ("ur5", "round")),
+        library_depths=(0.06, 0.04),
+        eval_depths=(0.05,),
+    )
+    (r,) = runs
+    assert r["error"] == "", r["error"]
+    assert math.isnan(r["K1"]) and math.isnan(r["K3"]) and math.isnan(r["rmse_lwr_N"])
+    assert math.isfinite(r["K4"]) and r["n_nearest_ur5"] == 1
+    assert _cell({"param": "recording", "value": None}, "value") == "paper"
+    assert _cell({"param": "grip_stiffness", "value": None}, "value") == "rigid"

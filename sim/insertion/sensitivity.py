@@ -78,6 +78,7 @@ __all__ = [
     "PARAM_AXES",
     "QUICK_PROTOCOL",
     "RECORDING_PARAM",
+    "ROBOT_PARAMS",
     "RUN_FIELDS",
     "SUMMARY_FIELDS",
     "plot_sensitivity",
@@ -102,6 +103,11 @@ DEFAULT_SWEEP: dict[str, tuple[Any, ...]] = {
     "variability": (0.5, 1.0, 2.0),
     "grip_stiffness": (None, 200.0, 50.0),
 }
+#: parameters of one robot's control path: their points run that robot's setups only, and
+#: the observations of the other robot's setups are not measured there (NaN). The command
+#: latency is the UR5's 50 Hz driver's (Kramberger et al. 2016 ran the UR5 through
+#: ROS-Industrial; a latency on the LWR-4's 1 kHz loop is not what is asked)
+ROBOT_PARAMS = {"command_latency_s": "ur5"}
 #: the reduced protocol of ``asm sensitivity --quick`` (a smoke test: library 16/12/8 cm, the
 #: 13 cm query only; the study's default is the experiment's full protocol)
 QUICK_PROTOCOL = {"library_depths": (0.16, 0.12, 0.08), "eval_depths": (0.13,)}
@@ -178,6 +184,9 @@ def _one_point(
     row["recording"] = recording or "paper"
     t0 = time.perf_counter()
     try:
+        setups = [tuple(rp) for rp in experiment["robots_pegs"]]
+        if param in ROBOT_PARAMS and value != getattr(base, param):
+            setups = [rp for rp in setups if rp[0] == ROBOT_PARAMS[param]]
         rows = run_insertion_experiment(
             physics=_options(base, param, value, seed),
             seed=int(seed),
@@ -185,9 +194,8 @@ def _one_point(
             quiet=True,
             figures=False,
             ilc_repetitions=0,
-            **{**experiment, "recording": recording},
+            **{**experiment, "recording": recording, "robots_pegs": tuple(setups)},
         )
-        setups = [tuple(rp) for rp in experiment["robots_pegs"]]
         lwr = next((rp for rp in setups if rp[0] == "lwr4"), None)
         nan = math.nan
         row["K1"] = im.tracking_over_gap(rows, *lwr) if lwr else nan
@@ -196,7 +204,7 @@ def _one_point(
         row["K2"] = im.prediction_ratio(rows, *lwr) if lwr else nan
         row["K3"] = im.duration_ratio(rows, *lwr) if lwr else nan
         for method in ("lwr", "nearest"):
-            sel = [r for r in rows if (r["robot"], r["peg"], r["method"]) == (*lwr, method)]
+            sel = [r for r in rows if lwr and (r["robot"], r["peg"], r["method"]) == (*lwr, method)]
             vals = [float(r["force_rmse_N"]) for r in sel if "force_rmse_N" in r]
             vals = [v for v in vals if math.isfinite(v)]
             row[f"rmse_{method}_N"] = float(np.mean(vals)) if vals else nan
@@ -255,6 +263,16 @@ def _key(v: Any) -> str:
     return "rigid" if v is None else repr(v)
 
 
+def _none_name(param: str) -> str:
+    """Return what ``None`` means as a value of ``param`` (the paper's recording, rigid grip)."""
+    return "paper" if param == RECORDING_PARAM else "rigid"
+
+
+def _cell(r: dict, k: str) -> Any:
+    v = r.get(k, "")
+    return _none_name(str(r.get("param", ""))) if v is None else v
+
+
 def _write(rows: list[dict], stem: Path, fields: Sequence[str]) -> None:
     from asm.atomic import atomic_write, write_text
 
@@ -262,15 +280,13 @@ def _write(rows: list[dict], stem: Path, fields: Sequence[str]) -> None:
         w = csv.DictWriter(f, fieldnames=list(fields), extrasaction="ignore")
         w.writeheader()
         for r in rows:
-            w.writerow({k: ("rigid" if r.get(k, "") is None else r.get(k, "")) for k in fields})
+            w.writerow({k: _cell(r, k) for k in fields})
 
     def fmt(v: Any) -> str:
-        if isinstance(v, float):
-            return f"{v:.4g}"
-        return "rigid" if v is None else str(v)
+        return f"{v:.4g}" if isinstance(v, float) else str(v)
 
     lines = ["| " + " | ".join(fields) + " |", "|" + "---|" * len(fields)]
-    lines += ["| " + " | ".join(fmt(r.get(k, "")) for k in fields) + " |" for r in rows]
+    lines += ["| " + " | ".join(fmt(_cell(r, k)) for k in fields) + " |" for r in rows]
     write_text(stem.with_suffix(".md"), "\n".join(lines) + "\n")
 
 
