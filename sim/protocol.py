@@ -66,6 +66,14 @@ class Observation(Protocol):
     stop_reason : str or None
         Why the robot stopped (protective stop or fault) at or before this observation,
         else None.
+
+    Examples
+    --------
+    >>> from sim.protocol import Observation
+    >>> from sim.pushing.planar_env import PlanarPushingEnv
+    >>> obs = PlanarPushingEnv().reset()
+    >>> print(isinstance(obs, Observation), obs.t, obs.wrench.shape, obs.stop_reason)
+    True 0.0 (3,) None
     """
 
     t: float
@@ -84,6 +92,13 @@ class Environment(Protocol):
     stop_reason : str or None
         Why the robot stopped (protective stop or latched fault) since the last ``reset()``,
         else None.
+
+    Examples
+    --------
+    >>> from sim.protocol import Environment
+    >>> from sim.pushing.planar_env import PlanarPushingEnv
+    >>> isinstance(PlanarPushingEnv(), Environment)
+    True
     """
 
     control_dt: float

@@ -115,6 +115,17 @@ class WrenchSensor:
     Kramberger et al. 2016, §IV: the measured wrench, expressed in the tool frame, drives
     the force-adaptive execution (eqs. 14-15); Girgin and Ugur, §III-B: the filtered wrist
     force/torque is the sensory signal of the skill memory.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.wrench import WrenchSensor
+    >>> sensor = WrenchSensor(dt=0.001, cutoff=15.0)
+    >>> sensor.reset(np.zeros(6))
+    >>> for _ in range(200):  # 0.2 s of a 10 N step along z
+    ...     sensor.update(np.array([0.0, 0.0, 10.0, 0.0, 0.0, 0.0]))
+    >>> np.round(sensor.filtered, 2)
+    array([ 0.,  0., 10.,  0.,  0.,  0.])
     """
 
     def __init__(

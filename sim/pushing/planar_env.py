@@ -178,6 +178,16 @@ class PlanarPushingEnv(PlanarClock, PlanarEpisodeLog):
         Arm kinematics and limits.
     q_home : array-like of shape (3,), optional
         Start joints; default: the first sample of :func:`default_push_path`.
+
+    Examples
+    --------
+    >>> from sim.pushing.planar_env import PlanarPushingEnv
+    >>> env = PlanarPushingEnv(misplacement=0.02, seed=0)  # the box 2 cm off its taught place
+    >>> obs = env.reset()
+    >>> for _ in range(100):  # 0.1 s holding the start posture
+    ...     obs = env.step(obs.q)
+    >>> print(round(obs.t, 3), env.control_dt, env.stop_reason)
+    0.1 0.001 None
     """
 
     n_joints = 3
