@@ -19,7 +19,7 @@ default.
 
 Variance-aware gains (not in either paper; off by default). Sensory models of the GMR family
 predict a covariance with the mean, and an LWR model's spread can be estimated from its
-library (:func:`asm.skill.library_std`). Two options let the correction trust the model
+library (:func:`asm.skill.wrench_std`). Two options let the correction trust the model
 where it is sure (both act on the wrench error ``e`` of the selected channels before
 ``K2``; :func:`variance_shaped_error` is the shared rule, also used by
 :class:`asm.admittance.AdmittanceAdapter`):
