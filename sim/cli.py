@@ -152,7 +152,15 @@ def _experiment_model(name: str) -> Any:
 
 #: reference force models of ``asm insertion --methods`` (asm.registry names; ``nearest_lower``
 #: and ``nearest_upper`` are the nearest demonstration with the other tie rules)
-METHODS_CLI = ("lwr", "nearest", "nearest_lower", "nearest_upper", "interp-gmr", "stored")
+METHODS_CLI = (
+    "lwr",
+    "lwr-registered",
+    "nearest",
+    "nearest_lower",
+    "nearest_upper",
+    "interp-gmr",
+    "stored",
+)
 
 
 def _experiment_method(name: str) -> str:

@@ -46,7 +46,8 @@ def test_case_and_underscores_are_folded(spelling):
 
 def test_one_class_per_canonical_name():
     classes = [model_class(n) for n in MODELS]
-    assert len(set(classes)) == len(classes) == 5
+    assert len(set(classes)) == len(classes) == len(MODELS)
+    assert "lwr-registered" in MODELS  # the registered LWR beside the papers' five
 
 
 def test_params_are_passed_and_checked():

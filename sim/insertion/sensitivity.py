@@ -336,6 +336,7 @@ def plot_sensitivity(table: list[dict], out: str | Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     params = list(dict.fromkeys(r["param"] for r in table))
     cols = min(len(params), 5)
     rows = -(-len(params) // cols)
