@@ -433,6 +433,12 @@ def gl_candidates(environ: dict[str, str] | None = None) -> tuple[str, ...]:
     tuple of str
         ``(MUJOCO_GL,)`` when it is set; else ``("glfw", "egl", "osmesa")`` with a display
         and ``("egl", "osmesa")`` without.
+
+    Examples
+    --------
+    >>> from sim.video import gl_candidates
+    >>> gl_candidates({"MUJOCO_GL": "egl"})
+    ('egl',)
     """
     env = os.environ if environ is None else environ
     given = env.get("MUJOCO_GL", "").strip().lower()

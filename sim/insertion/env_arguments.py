@@ -132,6 +132,12 @@ def check_hole_offset(hole_offset: ArrayLike) -> tuple[float, float]:
     ------
     ValueError
         Naming ``hole_offset``: not two finite numbers, or a component beyond the bound.
+
+    Examples
+    --------
+    >>> from sim.insertion.env_arguments import check_hole_offset
+    >>> check_hole_offset([0.001, 0.0])
+    (0.001, 0.0)
     """
     try:
         v = np.asarray(hole_offset, dtype=np.float64)
@@ -164,6 +170,16 @@ def check_control_rate(default: float, control_rate: float | None) -> tuple[floa
         Hz.
     n_sub : int
         Physics steps per control period.
+
+    Examples
+    --------
+    >>> from sim.insertion.env_arguments import check_control_rate
+    >>> check_control_rate(1000.0, None), check_control_rate(1000.0, 50.0)
+    ((1000.0, 1), (50.0, 20))
+    >>> check_control_rate(1000.0, 300.0)
+    Traceback (most recent call last):
+        ...
+    ValueError: control_rate: expected a divisor of 1000 Hz ...
     """
     rate = default if control_rate is None else check_positive("control_rate", control_rate)
     if not (1.0 / MAX_CONTROL_DT <= rate <= 1.0 / PHYSICS_DT):

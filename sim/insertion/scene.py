@@ -199,12 +199,34 @@ def _mount(spec, body, stiffness: float, damping_ratio: float) -> None:
 
 
 def check_positive(name: str, value: Any) -> float:
-    """Return ``float(value)``, checked positive and finite (ValueError naming ``name``)."""
+    """Return ``float(value)``, checked positive and finite (ValueError naming ``name``).
+
+    Examples
+    --------
+    >>> from sim.insertion.scene import check_positive
+    >>> check_positive("depth", 0.13)
+    0.13
+    >>> check_positive("depth", -1.0)
+    Traceback (most recent call last):
+        ...
+    ValueError: depth: expected a finite number in (0, inf), got ...
+    """
     return check_scalar(value, name)
 
 
 def bounded(name: str, value: Any, lo: float, hi: float, *, low_open: bool = False) -> float:
-    """Return ``float(value)``, checked finite and in ``[lo, hi]`` (``(lo, hi]`` with low_open)."""
+    """Return ``float(value)``, checked finite and in ``[lo, hi]`` (``(lo, hi]`` with low_open).
+
+    Examples
+    --------
+    >>> from sim.insertion.scene import bounded
+    >>> bounded("friction", 0.3, 0.0, 2.0)
+    0.3
+    >>> bounded("friction", 3.0, 0.0, 2.0)
+    Traceback (most recent call last):
+        ...
+    ValueError: friction: expected a finite number in [0, 2], got ...
+    """
     return check_scalar(value, name, low=lo, high=hi, low_open=low_open)
 
 

@@ -67,6 +67,13 @@ class TeacherStyle:
         its aim offset: the aim moves sideways by ``drift`` per metre of insertion, so the
         peg is pressed harder against the wall, and the friction along the bore grows, the
         deeper it goes.
+
+    Examples
+    --------
+    >>> from sim.insertion.scripted_teacher import TeacherStyle
+    >>> style = TeacherStyle()
+    >>> print(style.speed, style.press_force, style.hand_stiffness)
+    0.04 10.0 4000.0
     """
 
     speed: float = 0.04
@@ -112,6 +119,14 @@ def sample_style(
         Hole depth (m), for the position of an optional pause.
     habit_rng : numpy.random.Generator, optional
         The session's habits; default: drawn from ``rng`` too.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.insertion.scripted_teacher import TeacherStyle, sample_style
+    >>> style = sample_style(np.random.default_rng(0), depth=0.13)
+    >>> print(isinstance(style, TeacherStyle), 0.02 < style.speed < 0.06)
+    True True
     """
     h = rng if habit_rng is None else habit_rng
     ang0 = h.uniform(0.0, 2.0 * np.pi)

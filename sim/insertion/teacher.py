@@ -123,6 +123,12 @@ def reactive_speed(
     -------
     float or ndarray
         ``speed * clip(1 - max(fz, 0) / comfort_force, min_fraction, 1)`` (m/s).
+
+    Examples
+    --------
+    >>> from sim.insertion.teacher import reactive_speed
+    >>> [round(reactive_speed(fz, speed=0.04), 4) for fz in (0.0, 7.5, 15.0, 30.0)]
+    [0.04, 0.02, 0.004, 0.004]
     """
     if not comfort_force > 0:
         raise ValueError(f"comfort_force: expected > 0 N, got {comfort_force!r}")
@@ -148,6 +154,13 @@ class ReactiveStyle(TeacherStyle):
         Back-offs allowed after a jam.
     landing_speed : float
         Fraction of the pace left at the bottom it knows (1: no braking, see the module).
+
+    Examples
+    --------
+    >>> from sim.insertion.teacher import ReactiveStyle
+    >>> style = ReactiveStyle()
+    >>> print(style.speed, style.press_force)
+    0.04 10.0
     """
 
     comfort_force: float = COMFORT_FORCE
@@ -184,6 +197,12 @@ def landing_scale(gap: float, landing_speed: float, zone: float = LANDING_ZONE) 
     float
         ``max(sqrt(gap / zone), landing_speed)`` inside the zone, 1 above it: constant
         deceleration to the bottom (Lee 1976's ``d tau / dt = -1/2``), floored.
+
+    Examples
+    --------
+    >>> from sim.insertion.teacher import landing_scale
+    >>> [round(landing_scale(gap, landing_speed=0.25), 3) for gap in (0.01, 0.005, 0.0025, 0.0)]
+    [1.0, 1.0, 0.707, 0.25]
     """
     if landing_speed >= 1.0 or gap >= zone:
         return 1.0
@@ -220,6 +239,14 @@ def sample_reactive_style(
     Returns
     -------
     ReactiveStyle
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.insertion.teacher import ReactiveStyle, sample_reactive_style
+    >>> style = sample_reactive_style(np.random.default_rng(0), depth=0.13)
+    >>> print(isinstance(style, ReactiveStyle), 0.02 < style.speed < 0.06)
+    True True
     """
     if not (math.isfinite(variability) and variability >= 0):
         raise ValueError(f"variability: expected >= 0, got {variability!r}")

@@ -69,6 +69,16 @@ def check_period(name: str, value: float, upper: float, *, allow_zero: bool = Fa
     ------
     ValueError
         Naming ``name``, the value and the admissible range.
+
+    Examples
+    --------
+    >>> from sim.pushing.bounds import check_period
+    >>> check_period("control_dt", 0.001, upper=0.1)
+    0.001
+    >>> check_period("control_dt", 0.0, upper=0.1)
+    Traceback (most recent call last):
+        ...
+    ValueError: control_dt: expected a time in (0, 0.1] s, got 0.0
     """
     try:
         v = float(value)
@@ -110,6 +120,16 @@ def check_real(
     ------
     ValueError
         Naming ``name``, the range and the value (also for a value of the wrong type).
+
+    Examples
+    --------
+    >>> from sim.pushing.bounds import check_real
+    >>> check_real(0.5, "box_mass", 0.1, 50.0, unit="kg")
+    0.5
+    >>> check_real(100.0, "box_mass", 0.1, 50.0, unit="kg")
+    Traceback (most recent call last):
+        ...
+    ValueError: box_mass: expected a finite number in [0.1, 50] ...
     """
     return check_scalar(
         value, name, low=low, high=high, low_open=low_open, high_open=high_open, unit=unit
@@ -117,7 +137,17 @@ def check_real(
 
 
 def check_targets(name: str, values: tuple[float, ...], bound: float, unit: str) -> None:
-    """Raise ValueError naming ``name`` unless every value is finite and ``|v| <= bound``."""
+    """Raise ValueError naming ``name`` unless every value is finite and ``|v| <= bound``.
+
+    Examples
+    --------
+    >>> from sim.pushing.bounds import check_targets
+    >>> check_targets("q_target", (0.1, -0.2, 0.3), bound=10.0, unit="rad")
+    >>> check_targets("q_target", (0.1, float("nan"), 0.3), bound=10.0, unit="rad")
+    Traceback (most recent call last):
+        ...
+    ValueError: q_target: expected finite values with |value| <= ...
+    """
     for v in values:
         if not (-bound <= v <= bound):  # False for NaN
             raise ValueError(

@@ -229,7 +229,16 @@ def duration_ratio(rows: Sequence[dict], robot: str, peg: str) -> float:
 
 
 def stop_counts(rows: Sequence[dict], robot: str, peg: str) -> dict[str, int]:
-    """K4: executions and protective stops per method (``n_<method>``, ``stops_<method>``)."""
+    """K4: executions and protective stops per method (``n_<method>``, ``stops_<method>``).
+
+    Examples
+    --------
+    >>> from sim.reproduce.insertion_measures import stop_counts
+    >>> rows = [{"robot": "ur5", "peg": "round", "method": m, "protective_stop": s}
+    ...         for m, s in (("nearest", True), ("nearest", False), ("lwr", False))]
+    >>> stop_counts(rows, "ur5", "round")
+    {'n_lwr': 1, 'stops_lwr': 0, 'n_nearest': 2, 'stops_nearest': 1}
+    """
     out = {}
     for m in ("lwr", "nearest"):
         rs = _sel(rows, robot, peg, m)
