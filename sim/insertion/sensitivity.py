@@ -1,9 +1,20 @@
 """Sensitivity of the peg-in-hole observations K1-K4 to the as-built physics and the teacher.
 
 :func:`run_insertion_sensitivity` sweeps, one parameter at a time around a base point
-(:data:`BASE`: the stacked-plate fixture, the reactive teacher, the rigid grip -- every
-value at its documented default, :mod:`sim.insertion.plates`, :mod:`sim.insertion.teacher`),
+(:data:`BASE`: the stacked-plate fixture, the reactive teacher, the rigid grip, the paper's
+recording -- every value at its documented default, :mod:`sim.insertion.plates`,
+:mod:`sim.insertion.teacher`, :mod:`sim.insertion.replay`), what the audit of the papers'
+protocol found decisive and the earlier as-built values (:data:`DEFAULT_SWEEP`):
 
+- ``recording``: the paper's per robot (``None``), ``"guided"``, ``"replayed_wrist"`` (the
+  replay read by the wrist sensor: the wrench *source* apart from the replay) and
+  ``"replayed"`` for every robot;
+- ``landing_speed``, ``press_time``: the reactive teacher's speed at the bottom (fraction
+  of its pace) and its dwell there (s), both assumptions;
+- ``plate_material``: the paper's materials or aluminium plates;
+- ``bottom_timeconst``: the bottom's contact time constant (s; larger is softer);
+- ``command_latency_s``: the UR5's command latency (s; :data:`ROBOT_PARAMS`: its points run
+  the UR5 setup only);
 - ``position_tolerance``: the plates' bore offsets (m; ISO 286 H7/g6 dowel play 12 µm,
   swept up to about the 0.15 mm radial clearance of the plastic fit),
 - ``friction_where``: the friction pair's position in its handbook range (0 ... 1),
@@ -36,17 +47,19 @@ sample std over seeds, :data:`SUMMARY_FIELDS`), ``insertion_sensitivity_K1.png``
 drawn and labelled). Run time: see ``models/README.md`` (section "The lab's insertion
 physics").
 
-(The figures below were measured with the guided recording -- the wrist sensor during the
-guiding, the only recording before 2026-12-25; the default is now the paper's per robot,
-:mod:`sim.insertion.replay`.)
-Measured (:data:`DEFAULT_SWEEP`, 5 seeds, ``n_jobs=2`` on a loaded 2-core machine, 50 runs
-in 1272 s; ``run_insertion_sensitivity(seeds=5, n_jobs=2, out=...)``): no point meets K1,
-K3 or K4. K1 = 0.62-0.64 (± 0.03-0.11 over seeds) everywhere; K2 = 0.76-0.80, meeting the
-0.8 criterion by a margin smaller than its spread (± 0.10), and 0.86 at ``variability`` 2;
-K3 = 0.992-0.995 (the nearest forces do not slow the execution); K4 = 0 (UR5 nearest-force
-peaks 41-71 N against the 150 N stop). Fixture tolerance (0-100 µm), friction over the
-handbook range and grip stiffness (rigid, 200, 50 N·m/rad) move no observation by more
-than 0.02 except K2 with the softest grip (0.79 -> 0.76) -- within one seed std.
+Measured 2026-12-25 (:data:`DEFAULT_SWEEP`, the full protocol: 7 library and 6 held-out
+depths, LWR-4 round and UR5 round, 5 seeds per point, ``run_insertion_sensitivity(seeds=5,
+n_jobs=2, out=DIR)``; 125 runs, 3715 s with ``n_jobs=2`` on two cores that ran 2-5 other jobs
+beside it: a full-protocol run took 17 s alone, 41 s median in the study; the command
+latency re-run after it became the UR5's): no point meets K1, K2, K3 or K4. The table with
+every value is in ``models/README.md`` ("The lab's insertion physics"). In short: K1 0.94 ±
+0.14 at the base, 0.55 guided, 0.69 with a teacher that meets the bottom at 0.1 of its pace,
+0.78 with a bottom 100x softer, 0.79-1.13 over the teacher's variability and the grip, and
+within 0.03 of the base over the wrench source, the dwell, the material, the fixture
+tolerance and the friction; K2 0.84-0.94; K3 0.981-1.002; K4 0. The braking teacher is the one
+value that reverses the tracking ranking: at 0.25 and 0.1 of the pace the generalized forces
+are tracked better than the nearest demonstration's (RMSE 0.52 / 0.56 and 0.49 / 0.55 N,
+against 0.86 / 0.75 N at the base).
 """
 
 from __future__ import annotations
