@@ -320,6 +320,13 @@ def record_library(
     Returns
     -------
     asm.data.DemonstrationLibrary
+
+    Examples
+    --------
+    >>> from sim.insertion.demonstrator import record_library
+    >>> library = record_library("lwr4", "round", depths=(0.14, 0.12))  # doctest: +SKIP
+    >>> print(len(library), library.param_names)  # doctest: +SKIP
+    2 ('depth',)
     """
     from asm.data import DemonstrationLibrary
 

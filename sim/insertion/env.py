@@ -200,6 +200,15 @@ class InsertionEnv(InsertionPhysics):
         joint target and the robot's motion with ``servoj``: Universal_Robots_Client_Library
         issue #86, Universal_Robots_ROS2_Driver issue #1311). A latency > 0 runs the NumPy
         per-tick path (the numba kernels have no delay line).
+
+    Examples
+    --------
+    >>> from sim.insertion.env import InsertionEnv
+    >>> env = InsertionEnv("lwr4", "round", depth=0.13)  # doctest: +SKIP
+    >>> obs = env.reset()  # doctest: +SKIP
+    >>> obs = env.step(obs.tcp_pose)  # doctest: +SKIP
+    >>> print(obs.wrench.shape, env.control_dt, env.stop_reason)  # doctest: +SKIP
+    (6,) 0.001 None
     """
 
     def __init__(

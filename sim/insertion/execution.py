@@ -20,6 +20,18 @@ constants can be cached.
 
 Every execution is recorded as a :class:`asm.data.Demonstration` (pose, wrench, the task
 parameters), so it can be fitted and plotted like a demonstration.
+
+Examples
+--------
+>>> from asm import Skill
+>>> from sim.insertion.demonstrator import record_library
+>>> from sim.insertion.env import InsertionEnv
+>>> from sim.insertion.execution import execute
+>>> library = record_library("lwr4", "round", depths=(0.14, 0.12))  # doctest: +SKIP
+>>> skill = Skill.from_library(library, params=[0.13])  # doctest: +SKIP
+>>> result = execute(InsertionEnv("lwr4", "round", depth=0.13), skill)  # doctest: +SKIP
+>>> print(result.success, result.stop_reason)  # doctest: +SKIP
+True None
 """
 
 from __future__ import annotations

@@ -47,6 +47,14 @@ Faults, limits and bounds
   workspace limit): it sets ``stop_reason`` and returns an observation whose ``stop_reason``
   names the violation, and the next step is refused with
   :class:`~sim.faults.SafetyStop`.
+
+Examples
+--------
+>>> from sim.pushing.baxter_env import BaxterPushingEnv
+>>> env = BaxterPushingEnv()  # doctest: +SKIP
+>>> obs = env.reset()  # doctest: +SKIP
+>>> print(type(obs).__name__, env.control_dt)  # doctest: +SKIP
+PushObservation 0.001
 """
 
 from __future__ import annotations

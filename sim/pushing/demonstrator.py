@@ -57,6 +57,13 @@ def make_env(env: str = "planar", **kwargs: Any) -> Any:
         ``"baxter"``: :class:`sim.pushing.baxter_env.BaxterPushingEnv` (MuJoCo).
     **kwargs
         Passed to the environment (``misplacement``, ``seed``, ...).
+
+    Examples
+    --------
+    >>> from sim.pushing.demonstrator import make_env
+    >>> env = make_env("planar", misplacement=0.02)
+    >>> print(type(env).__name__, env.control_dt)
+    PlanarPushingEnv 0.001
     """
     if not isinstance(env, str):
         raise TypeError(f"env: expected 'planar' or 'baxter' (a str), got {env!r}")
