@@ -97,6 +97,15 @@ the bottom even with 2-3x its damping), a virtual mass in the admittance (oscill
 the wall), an integral term along the bore (it winds up while the axial force is friction;
 it did widen the ratio to 0.76 only by making the nearest method overshoot on the bottom),
 and a weaker lateral admittance (ratio 0.77-0.80 with a rising LWR error).
+
+Examples
+--------
+>>> import tempfile
+>>> from sim.insertion.experiment import run_insertion_experiment
+>>> rows = run_insertion_experiment(robots_pegs=[("lwr4", "round")], quick=True,
+...                                 out=tempfile.mkdtemp(), quiet=True)  # doctest: +SKIP
+>>> len(rows), "force_rmse_N" in rows[0]  # doctest: +SKIP
+(2, True)
 """
 
 from __future__ import annotations

@@ -100,6 +100,13 @@ Generalization (§III-G), force RMSE (Fx, Fy) at C, 3 measured executions: plana
 B = 1.2, C = 0.95 rad, see :func:`run_generalization`): interpolated GMR 0.80 N, LWR-RBF
 over the wrist angle 0.67 N, A's model alone 1.78 N, B's alone 2.06 N. Baxter (0.7 / 0.2 /
 0.45 rad): interpolated GMR 1.23 N, LWR-RBF 0.88 N, A alone 1.64 N, B alone 1.63 N.
+
+Examples
+--------
+>>> from sim.pushing.experiment import run_pushing_experiment
+>>> result = run_pushing_experiment(quick=True, out=None, quiet=True)  # doctest: +SKIP
+>>> sorted(result)  # doctest: +SKIP
+['K1', 'mapping', 'paper_gain_rows', 'rows', 'summary']
 """
 
 from __future__ import annotations
