@@ -61,6 +61,7 @@ class RBFEncodingWarning(UserWarning):
 
     Examples
     --------
+    >>> import numpy as np
     >>> import warnings
     >>> from asm import LWRRBFRegressor
     >>> from asm.lwr_rbf import RBFEncodingWarning

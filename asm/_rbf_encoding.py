@@ -58,6 +58,7 @@ def phase_rbf_basis(
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.lwr_rbf import phase_rbf_basis
     >>> centres, widths = phase_rbf_basis(5, alpha_x=np.log(100.0))
     >>> print(np.round(centres, 3), widths.shape)
@@ -98,6 +99,7 @@ def phase_rbf_design(
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.lwr_rbf import phase_rbf_basis, phase_rbf_design
     >>> centres, widths = phase_rbf_basis(5, alpha_x=np.log(100.0))
     >>> G = phase_rbf_design([0.0, 0.5, 1.0], centres, widths, np.log(100.0))
@@ -155,6 +157,7 @@ def encode_profile(
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.lwr_rbf import encode_profile, phase_rbf_basis
     >>> alpha_x = np.log(100.0)
     >>> centres, widths = phase_rbf_basis(10, alpha_x)
@@ -201,6 +204,7 @@ def rbf_profile(
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.lwr_rbf import encode_profile, phase_rbf_basis, rbf_profile
     >>> alpha_x = np.log(100.0)
     >>> centres, widths = phase_rbf_basis(10, alpha_x)

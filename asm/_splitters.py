@@ -227,6 +227,7 @@ def condition_groups(X: ArrayLike, columns: int | list[int] = 0) -> NDArray[Any]
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.model_selection import condition_groups
     >>> X = np.array([[0.1, 0.0], [0.1, 1.0], [0.2, 0.0], [0.2, 1.0]])
     >>> condition_groups(X)
@@ -383,6 +384,7 @@ class HeldOutConditions(BaseCrossValidator):
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.model_selection import HeldOutConditions
     >>> from asm.model_selection import PAPER_EVALUATION_DEPTHS, PAPER_LIBRARY_DEPTHS
     >>> from asm.synthetic import make_insertion_like_library

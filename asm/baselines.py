@@ -64,6 +64,7 @@ def piecewise_linear_profile(s_knots: NDArray[np.float64], y: NDArray[np.float64
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.baselines import piecewise_linear_profile
     >>> p = piecewise_linear_profile(np.array([0.0, 1.0]), np.array([[0.0, 10.0], [2.0, 20.0]]))
     >>> print(p(0.25))
@@ -163,6 +164,7 @@ class NearestDemoRegressor(ProfileRegressorBase):
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.baselines import NearestDemoRegressor, N_GRID_MAX
     >>> from asm.synthetic import make_insertion_like_library
     >>> X, y, depth = make_insertion_like_library(n_samples=50, random_state=0)
@@ -311,6 +313,7 @@ class StoredProfileRegressor(ProfileRegressorBase):
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.baselines import StoredProfileRegressor
     >>> from asm.synthetic import make_insertion_like_library
     >>> X, y, depth = make_insertion_like_library(n_samples=50, random_state=0)

@@ -307,6 +307,7 @@ class ForceCoupling:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.coupling import GAIN_MAX, VARIANCE_SCALINGS, ForceCoupling
     >>> coupling = ForceCoupling(K1=2.0, K2=1.0, channels=[0, 1, 2])
     >>> J = np.eye(6)[:, :3]  # a 3-joint arm whose joints move the tool along x, y, z

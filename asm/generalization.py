@@ -88,6 +88,7 @@ class MovementGeneralizer(BaseEstimator):
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm import MovementGeneralizer
     >>> from asm.synthetic import make_insertion_like_demonstrations
     >>> library = make_insertion_like_demonstrations([0.04, 0.08, 0.12], n_samples=100)

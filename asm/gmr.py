@@ -67,6 +67,7 @@ def check_mixture(
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.gmr import check_mixture
     >>> priors, means, covs = check_mixture([1.0], [[0.0, 1.0]], [np.eye(2)])
     >>> print(priors.dtype, means.shape, covs.shape)
@@ -164,6 +165,7 @@ class GaussianMixtureRegression:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.gmr import GaussianMixtureRegression
     >>> priors = [0.5, 0.5]
     >>> means = [[0.0, 0.0], [1.0, 10.0]]  # (x, y) per component
@@ -312,6 +314,7 @@ class ScalarInputGMR:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.gmr import ScalarInputGMR
     >>> p = ScalarInputGMR([0.5, 0.5], [[0.0, 0.0], [1.0, 10.0]], [np.eye(2) * 0.01] * 2)
     >>> print(np.round(p(0.5), 3), np.round(p.std(0.0), 3))

@@ -154,6 +154,7 @@ class HMMGMRRegressor(ProfileRegressorBase):
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm import HMMGMRRegressor
     >>> from asm.synthetic import make_insertion_like_library
     >>> X, y, _ = make_insertion_like_library([0.1], n_samples=60, noise=0.1, random_state=0)

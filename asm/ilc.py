@@ -123,6 +123,7 @@ class IterativeOffsetLearner:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm import IterativeOffsetLearner
     >>> ilc = IterativeOffsetLearner(n_basis=10, gain=0.5, n_dims=1)
     >>> s = np.linspace(0.0, 1.0, 50)

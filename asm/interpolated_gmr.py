@@ -72,6 +72,7 @@ class InterpolatedProfile:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.gmr import ScalarInputGMR
     >>> from asm.interpolated_gmr import InterpolatedProfile
     >>> low = ScalarInputGMR([1.0], [[0.5, 0.0]], [np.eye(2)])
@@ -165,6 +166,7 @@ class InterpolatedGMRRegressor(ProfileRegressorBase):
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm import InterpolatedGMRRegressor
     >>> from asm.synthetic import make_insertion_like_library
     >>> X, y, _ = make_insertion_like_library([0.06, 0.12], n_samples=60, random_state=0)

@@ -79,6 +79,7 @@ def tricube(d: ArrayLike) -> NDArray[np.float64]:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.kernels import tricube
     >>> print(np.round(tricube([0.0, 0.5, 1.0, 2.0]), 3))
     [1.   0.67 0.   0.  ]
@@ -113,6 +114,7 @@ def scaled_distance(query: ArrayLike, supports: ArrayLike, scale: ArrayLike) -> 
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.kernels import scaled_distance
     >>> np.round(scaled_distance([0.1], [[0.04], [0.12]], [0.02]), 6)
     array([3., 1.])
@@ -154,6 +156,7 @@ def auto_bandwidth(supports: NDArray[np.float64], factor: float = 1.5) -> NDArra
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.kernels import auto_bandwidth
     >>> auto_bandwidth(np.array([[0.04], [0.08], [0.16]]))
     array([0.12])
@@ -236,6 +239,7 @@ def resolve_bandwidth(bandwidth: Any, supports: NDArray[np.float64]) -> NDArray[
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.kernels import resolve_bandwidth
     >>> supports = np.array([[0.04], [0.08], [0.16]])
     >>> print(resolve_bandwidth("auto", supports), resolve_bandwidth(0.05, supports))
@@ -303,6 +307,7 @@ def lwr_weights(
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.kernels import lwr_weights
     >>> supports = np.array([[0.04], [0.08], [0.12], [0.16]])
     >>> w = lwr_weights(np.array([0.1]), supports, np.array([0.1]))

@@ -182,6 +182,7 @@ class LWRRBFRegressor(ProfileRegressorBase):
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm import LWRRBFRegressor
     >>> from asm.lwr_rbf import GAP_RIDGE_MAX, N_BASIS_MAX
     >>> from asm.synthetic import insertion_like_wrench, make_insertion_like_library

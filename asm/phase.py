@@ -120,6 +120,7 @@ class CanonicalSystem:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.phase import CanonicalSystem
     >>> cs = CanonicalSystem(alpha_s=1.0)
     >>> print(np.round(cs.phase([0.0, 1.0, 2.0], tau=2.0), 3))

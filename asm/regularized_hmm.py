@@ -51,6 +51,7 @@ class RegularizedGaussianHMM(GaussianHMM):
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.regularized_hmm import RegularizedGaussianHMM
     >>> rng = np.random.default_rng(0)
     >>> Z = np.concatenate([rng.normal(0.0, 1.0, (50, 1)), rng.normal(5.0, 1.0, (50, 1))])
@@ -247,6 +248,7 @@ def fit_hmm(
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.regularized_hmm import fit_hmm
     >>> s = np.linspace(0.0, 1.0, 40)
     >>> Z = np.column_stack([s, np.where(s < 0.5, 0.0, 1.0)])  # one recording, a step at s = 0.5
@@ -294,6 +296,7 @@ def init_time_ordered(
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.regularized_hmm import RegularizedGaussianHMM, init_time_ordered
     >>> s = np.linspace(0.0, 1.0, 40)
     >>> Z = np.column_stack([s, 2.0 * s])
@@ -343,6 +346,7 @@ def to_type(covs: NDArray[np.float64], covariance_type: str) -> NDArray[np.float
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.regularized_hmm import to_type
     >>> covs = np.array([np.diag([1.0, 2.0])])
     >>> print(to_type(covs, "diag"), to_type(covs, "full").shape)
@@ -367,6 +371,7 @@ def build_hmm(
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.regularized_hmm import build_hmm
     >>> hmm = build_hmm(np.array([1.0, 0.0]), np.array([[0.9, 0.1], [0.0, 1.0]]),
     ...                 np.array([[0.0], [1.0]]), np.array([np.eye(1), np.eye(1)]), "full")

@@ -73,6 +73,7 @@ class Skill:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm import Skill
     >>> from asm.synthetic import make_insertion_like_demonstrations
     >>> library = make_insertion_like_demonstrations(n_samples=100)
@@ -300,6 +301,7 @@ class GridStd:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.skill import GridStd
     >>> sigma = GridStd(np.array([[1.0, 2.0], [3.0, 4.0]]))
     >>> print(sigma(0.5), sigma(np.array([0.0, 1.0])).shape)

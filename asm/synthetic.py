@@ -48,6 +48,7 @@ def minimum_jerk(s: ArrayLike) -> NDArray[np.float64]:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.synthetic import minimum_jerk
     >>> print(np.round(minimum_jerk([0.0, 0.25, 0.5, 1.0]), 4))
     [0.     0.1035 0.5    1.    ]
@@ -73,6 +74,7 @@ def insertion_like_wrench(depth: float, s: ArrayLike) -> NDArray[np.float64]:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.synthetic import insertion_like_wrench
     >>> w = insertion_like_wrench(0.1, [0.0, 0.5, 1.0])
     >>> print(w.shape, np.round(w[:, 2], 2))
@@ -157,6 +159,7 @@ def make_insertion_like_library(
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.synthetic import make_insertion_like_library
     >>> X, y, depth = make_insertion_like_library(n_samples=50, random_state=0)
     >>> print(X.shape, y.shape, np.unique(depth).size)
@@ -196,6 +199,7 @@ def insertion_pose(depth: float, s: ArrayLike) -> NDArray[np.float64]:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.synthetic import insertion_pose
     >>> pose = insertion_pose(0.1, [0.0, 1.0])
     >>> print(pose.shape, np.round(pose[:, 2], 3))

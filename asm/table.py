@@ -134,6 +134,7 @@ def split_table(X: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.table import split_table
     >>> params, s = split_table(np.array([[0.1, 0.0], [0.1, 1.0]]))
     >>> print(params.shape, s)
@@ -167,6 +168,7 @@ def recording_bounds(X: NDArray[np.float64], *, min_length: int = 2) -> list[tup
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.table import recording_bounds
     >>> X = np.array([[0.1, 0.0], [0.1, 1.0], [0.2, 0.0], [0.2, 1.0]])
     >>> recording_bounds(X)
@@ -216,6 +218,7 @@ def stack_table(
 
     Examples
     --------
+    >>> import numpy as np
     >>> from asm.table import stack_table
     >>> z = np.zeros((2, 6))
     >>> X, y = stack_table([[0.1], [0.2]], [[0.0, 1.0]] * 2, [z, z + 1])

@@ -129,6 +129,7 @@ def transform_wrench(
 
     Examples
     --------
+    >>> import numpy as np
     >>> transform_wrench([0, 0, -10, 0, 0, 0], np.eye(3), [0.1, 0, 0]).tolist()
     [0.0, 0.0, -10.0, 0.0, 1.0, 0.0]
     """
