@@ -107,6 +107,12 @@ def depth_grey(depth: float, depths: ArrayLike) -> str:
     -------
     str
         A matplotlib grey level, ``"0.75"`` (shallowest) to ``"0.15"`` (deepest).
+
+    Examples
+    --------
+    >>> from sim.insertion.figure_style import depth_grey
+    >>> depth_grey(0.04, [0.04, 0.10, 0.16]), depth_grey(0.16, [0.04, 0.10, 0.16])
+    ('0.750', '0.150')
     """
     d = np.asarray(depths, dtype=np.float64)
     lo, hi = float(d.min()), float(d.max())
@@ -169,6 +175,14 @@ def measured_line(
 
 
 def channel_rmse(measured: NDArray[np.float64], reference: NDArray[np.float64]) -> NDArray:
-    """RMSE per channel (columns) of the raw measured signal against its reference."""
+    """RMSE per channel (columns) of the raw measured signal against its reference.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.insertion.figure_style import channel_rmse
+    >>> np.round(channel_rmse(np.array([[1.0, 0.0], [3.0, 0.0]]), np.zeros((2, 2))), 3)
+    array([2.236, 0.   ])
+    """
     d = np.asarray(reference, dtype=np.float64) - np.asarray(measured, dtype=np.float64)
     return np.sqrt(np.mean(d**2, axis=0))

@@ -242,6 +242,17 @@ def add_hole(
     -------
     mujoco.MjsBody
         The fixture body.
+
+    Examples
+    --------
+    >>> import mujoco
+    >>> from sim.insertion.holes import HoleSpec, add_hole, configure_contacts
+    >>> spec = mujoco.MjSpec()
+    >>> configure_contacts(spec)
+    >>> body = add_hole(spec, HoleSpec("round", 0.03, 0.06, 0.3e-3, 0.3))
+    >>> model = spec.compile()
+    >>> print(body.name, model.ngeom > 30, model.opt.impratio)
+    hole True 10.0
     """
     pos = np.asarray(pos, dtype=np.float64)
     if pos.shape != (3,) or not np.all(np.isfinite(pos)):
@@ -356,6 +367,13 @@ def peg_rig_spec(
         Round peg as a capsule (exact against boxes) instead of a cylinder.
     z_damping : float, default=5.0
         Viscous damping of the axial slide (N·s/m); large values give a slow, steady slide.
+
+    Examples
+    --------
+    >>> from sim.insertion.holes import HoleSpec, peg_rig_spec
+    >>> model = peg_rig_spec(HoleSpec("square", 0.03, 0.06, 0.3e-3, 0.3)).compile()
+    >>> print(model.nbody > 2, round(model.opt.timestep, 4))
+    True 0.001
     """
     s = peg_size if peg_size is not None else hole.peg_size
     spec = mujoco.MjSpec()

@@ -74,6 +74,13 @@ class PlateLayout:
         Height of each plate's bottom face, m (the last one is ``-depth``).
     offsets : ndarray of shape (n, 2)
         Lateral offset of each plate's bore axis (world x, y) from plate 0's, m.
+
+    Examples
+    --------
+    >>> from sim.insertion.plate_stack import PlateLayout, plate_layout
+    >>> layout = plate_layout(0.06, fixture_seed=1)
+    >>> print(isinstance(layout, PlateLayout), layout.offsets.shape)
+    True (3, 2)
     """
 
     tops: NDArray[np.float64]
@@ -118,6 +125,14 @@ def plate_layout(
     Returns
     -------
     PlateLayout
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.insertion.plate_stack import plate_layout
+    >>> layout = plate_layout(0.13, fixture_seed=0)  # 6 plates of 20 mm and a 10 mm top plate
+    >>> print(len(layout.tops), np.round(layout.bottoms[-1], 3))
+    7 -0.13
     """
     if not (math.isfinite(depth) and 0.02 - 1e-12 <= depth <= 0.25):
         raise ValueError(f"depth: expected 0.02 ... 0.25 m, got {depth!r}")

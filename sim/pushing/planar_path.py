@@ -71,6 +71,13 @@ def default_push_path(
         ``ee_poses`` the end-effector poses ``(x, y, phi)`` of ``q``, ``box_start`` the
         nominal box pose, ``box_goal`` where the box would end flush against the face;
         unpacks as ``t, q = path``.
+
+    Examples
+    --------
+    >>> from sim.pushing.planar_path import default_push_path
+    >>> path = default_push_path()
+    >>> print(path.q.shape, path.t[-1], path.final_wrist_angle)
+    (4001, 3) 4.0 0.7
     """
     arm = arm or PlanarArm()
     final_wrist_angle = check_real(
@@ -158,6 +165,12 @@ def tangent_final_wrist_angle(arm: PlanarArm | None = None) -> float:
 
     :func:`default_push_path` with this angle pushes the box along the nominal arc, to
     :func:`nominal_box_target` (about 1.46 rad for the default arm).
+
+    Examples
+    --------
+    >>> from sim.pushing.planar_path import tangent_final_wrist_angle
+    >>> round(tangent_final_wrist_angle(), 3)
+    1.457
     """
     arm = arm or PlanarArm()
     return float(arm.ik(_push_ee_path(np.array([1.0])))[0, 2])
@@ -168,5 +181,12 @@ def nominal_box_target() -> NDArray[np.float64]:
 
     Reached when the face follows the path tangent (:func:`tangent_final_wrist_angle`);
     the default taught push (wrist 0.7 rad) is oblique and ends elsewhere.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.pushing.planar_path import nominal_box_target
+    >>> np.round(nominal_box_target(), 3)  # x, y (m), yaw (rad)
+    array([ 0.658, -0.117,  1.4  ])
     """
     return _box_centre_path(np.array(_STRAIGHT + _RADIUS * abs(_TURN)))

@@ -104,6 +104,13 @@ class AsBuilt:
         Box-table Coulomb friction.
     box : BatteryLayout, default=BatteryLayout()
         The 20 cells in the box (centred AA cells).
+
+    Examples
+    --------
+    >>> from sim.pushing.series_elastic import AsBuilt, joint_stiffness, resolve_physics
+    >>> params = AsBuilt()
+    >>> print(params.rated_deflection, resolve_physics("as_built") == params, resolve_physics(None))
+    0.1 True None
     """
 
     rated_deflection: float = 0.1
@@ -152,6 +159,12 @@ def resolve_physics(physics: Any) -> AsBuilt | None:
     Parameters
     ----------
     physics : None, "default", "as_built" or AsBuilt
+
+    Examples
+    --------
+    >>> from sim.pushing.series_elastic import AsBuilt, resolve_physics
+    >>> resolve_physics(AsBuilt(rated_deflection=0.05)).rated_deflection
+    0.05
     """
     if physics is None or (isinstance(physics, str) and physics == "default"):
         return None
@@ -165,7 +178,14 @@ def resolve_physics(physics: Any) -> AsBuilt | None:
 
 
 def joint_stiffness(params: AsBuilt) -> NDArray[np.float64]:
-    """Spring stiffness of the seven joints (N·m/rad): ``effort limit / rated_deflection``."""
+    """Spring stiffness of the seven joints (N·m/rad): ``effort limit / rated_deflection``.
+
+    Examples
+    --------
+    >>> from sim.pushing.series_elastic import AsBuilt, joint_stiffness
+    >>> joint_stiffness(AsBuilt()).shape
+    (7,)
+    """
     return EFFORT_LIMITS / params.rated_deflection
 
 
