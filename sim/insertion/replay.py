@@ -92,6 +92,14 @@ def resolve_recording(recording: str | None, robot: str) -> str:
     ------
     ValueError
         Naming ``recording`` for any other value.
+
+    Examples
+    --------
+    >>> from sim.insertion.replay import resolve_recording
+    >>> resolve_recording(None, "lwr4"), resolve_recording(None, "ur5")  # the paper's
+    ('replayed', 'guided')
+    >>> resolve_recording("guided", "lwr4")
+    'guided'
     """
     if recording is None:
         return PAPER_RECORDING.get(robot, "guided")

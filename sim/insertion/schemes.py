@@ -107,6 +107,12 @@ class ExecutionScheme(Protocol):
     ----------
     name : str
         Label stored in :attr:`ExecutionResult.scheme`.
+
+    Examples
+    --------
+    >>> from sim.insertion.schemes import ExecutionScheme, make_scheme
+    >>> isinstance(make_scheme("joint_coupling"), ExecutionScheme)
+    True
     """
 
     name: str
@@ -187,6 +193,12 @@ def observation_field(obs: Any, name: str) -> Any:
     -------
     object
         ``obs[name]`` for a dict, else ``getattr(obs, name)``.
+
+    Examples
+    --------
+    >>> from sim.insertion.schemes import observation_field
+    >>> observation_field({"t": 0.5}, "t")
+    0.5
     """
     return obs[name] if isinstance(obs, dict) else getattr(obs, name)
 
@@ -214,6 +226,15 @@ def dmp_start_pose(dmp: Any) -> NDArray[np.float64]:
 
     Read from ``start_`` (:class:`asm.dmp.CartesianDMP`) or, for other movements, ``y0_``,
     ``start`` or ``y0``; ValueError when none holds 7 numbers.
+
+    Examples
+    --------
+    >>> from asm.dmp import CartesianDMP
+    >>> from asm.synthetic import make_insertion_trajectories
+    >>> from sim.insertion.schemes import dmp_start_pose
+    >>> (t, pose), = make_insertion_trajectories([0.1], n_samples=50)
+    >>> dmp_start_pose(CartesianDMP(n_basis=10).fit(t, pose)).shape
+    (7,)
     """
     for name in ("start_", "y0_", "start", "y0"):
         v = getattr(dmp, name, None)
@@ -317,6 +338,14 @@ class CartesianAdmittance:
     Kramberger et al. 2016, §III-C, eqs. 14-15: the force/torque error, rotated into the
     tool frame, drives admittance offsets of the DMP's pose; phase stopping and the learned
     feed-forward term complete the adaptation.
+
+    Examples
+    --------
+    >>> from asm import AdmittanceAdapter
+    >>> from sim.insertion.schemes import CartesianAdmittance, ExecutionScheme
+    >>> scheme = CartesianAdmittance(adapter=AdmittanceAdapter(stiffness=1000.0))
+    >>> print(scheme.name, isinstance(scheme, ExecutionScheme))
+    cartesian_admittance True
     """
 
     name = "cartesian_admittance"
@@ -391,6 +420,14 @@ class JointCoupling:
     ----------
     Girgin and Ugur, eqs. 5-6: ``zeta = K1 J^T K2 (F - F_des)`` is added to the DMP's
     transformation system (its acceleration).
+
+    Examples
+    --------
+    >>> from asm import ForceCoupling
+    >>> from sim.insertion.schemes import ExecutionScheme, JointCoupling
+    >>> scheme = JointCoupling(coupling=ForceCoupling(K1=2.0))
+    >>> print(scheme.name, isinstance(scheme, ExecutionScheme))
+    joint_coupling True
     """
 
     name = "joint_coupling"

@@ -78,6 +78,12 @@ def rest_posture() -> NDArray[np.float64]:
     ndarray of shape (7,)
         Joint angles (rad); ``right_w2`` is NaN: no preference, so that turning the gripper
         about its vertical axis is done by ``right_w2`` alone.
+
+    Examples
+    --------
+    >>> from sim.pushing.baxter_scene import rest_posture
+    >>> rest_posture()
+    array([ 0.45, -0.45,  0.  ,  1.7 ,  0.  ,  0.6 ,   nan])
     """
     return _rest().copy()
 
@@ -87,6 +93,13 @@ def default_safety_limits() -> SafetyLimits:
 
     150 N, 30 N·m at the end effector, the joint limits widened by 0.02 rad, Baxter's joint
     speed limits, and a workspace box above the table for the end-effector site.
+
+    Examples
+    --------
+    >>> from sim.pushing.baxter_scene import default_safety_limits
+    >>> limits = default_safety_limits()
+    >>> print(type(limits).__name__, limits.max_force)
+    SafetyLimits 150.0
     """
     margin = 0.02
     return SafetyLimits(
@@ -138,6 +151,14 @@ def box_outline(pose: NDArray[np.float64], side: float | None = None) -> NDArray
     -------
     ndarray of shape (5, 2)
         The corners (m), the first repeated at the end.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.pushing.baxter_scene import box_outline
+    >>> np.round(box_outline(np.array([0.0, 0.0, 0.0]), side=0.2), 3)[:2]  # closed: 5 corners
+    array([[-0.1, -0.1],
+           [ 0.1, -0.1]])
     """
     c, s = math.cos(pose[2]), math.sin(pose[2])
     h = BOX_HALF_EXTENTS[0] if side is None else 0.5 * side

@@ -31,6 +31,16 @@ class PlanarWristSensor:
     ----------
     wf : list of 3 floats
         The latest reading ``[Fx, Fy, Mz]`` (N, N·m).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.pushing.planar_sensor import PlanarWristSensor
+    >>> sensor = PlanarWristSensor(noise=0.0, tau=0.005, dt=0.001, rng=np.random.default_rng(0))
+    >>> for _ in range(100):  # 0.1 s of a 5 N push along x
+    ...     reading = sensor.update(5.0, 0.0, 0.0)
+    >>> [round(v, 3) for v in reading]
+    [5.0, 0.0, 0.0]
     """
 
     def __init__(self, noise: float, tau: float, dt: float, rng: np.random.Generator) -> None:

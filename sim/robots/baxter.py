@@ -120,6 +120,17 @@ class BaxterKinematics:
         be the model's first seven degrees of freedom.
     site : str, default="right_ee"
         The end-effector site.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.pushing.baxter_scene import rest_posture
+    >>> from sim.robots.baxter import BaxterKinematics
+    >>> kin = BaxterKinematics()
+    >>> q = np.nan_to_num(rest_posture())  # right_w2 (no preference, NaN) at 0
+    >>> pose = kin.fk(q)  # [x, y, z, qw, qx, qy, qz] of the end effector
+    >>> print(pose.shape, round(float(np.linalg.norm(pose[3:])), 6))
+    (7,) 1.0
     """
 
     def __init__(self, model: mujoco.MjModel | None = None, site: str = "right_ee") -> None:
@@ -196,6 +207,13 @@ def dls_ik(model: mujoco.MjModel | None = None, site: str = "right_ee") -> DLSIn
     sim.ik.DLSInverseKinematics
         Over the seven joints :data:`JOINT_NAMES`; :meth:`~sim.ik.DLSInverseKinematics.solve_path`
         solves a path of end-effector poses (the pushing demonstrator's taught path).
+
+    Examples
+    --------
+    >>> from sim.robots.baxter import dls_ik
+    >>> ik = dls_ik()
+    >>> print(type(ik).__name__)
+    DLSInverseKinematics
     """
     if model is None:
         model = mujoco.MjModel.from_xml_path(str(model_path("baxter_arm.xml")))
