@@ -17,7 +17,14 @@ __all__ = ["figure", "model_panel", "rank"]
 
 
 def rank(scores: Sequence[float]) -> list[int]:
-    """Rank 1 = best (highest score)."""
+    """Rank 1 = best (highest score).
+
+    Examples
+    --------
+    >>> from sim.scoring_report import rank
+    >>> rank([-0.5, -0.2, -0.9])  # scores: higher is better
+    [2, 1, 3]
+    """
     order = np.argsort(-np.asarray(scores, float), kind="stable")
     ranks = np.empty(len(order), dtype=int)
     ranks[order] = np.arange(1, len(order) + 1)

@@ -165,6 +165,12 @@ def joint_command(
     ------
     ValueError
         Naming ``name`` if the shape is not (n,) or a value is non-finite or beyond ``bound``.
+
+    Examples
+    --------
+    >>> from sim.pushing.bounds import joint_command
+    >>> joint_command([0.0, 0.5], "q_target", 2, 3.0, "rad")
+    array([0. , 0.5])
     """
     a = value
     if type(a) is not np.ndarray or a.dtype != np.float64:
@@ -187,6 +193,12 @@ def joint_targets3(
     ------
     ValueError
         Naming ``name`` for a wrong shape, a non-finite value or one beyond ``bound``.
+
+    Examples
+    --------
+    >>> from sim.pushing.bounds import joint_targets3
+    >>> joint_targets3([0.1, 0.2, 0.3], "q_target", 10.0, "joint angles (rad)")
+    (0.1, 0.2, 0.3)
     """
     if type(value) is np.ndarray and value.dtype == _F64 and value.shape == (3,):
         v0, v1, v2 = value.tolist()  # the control loop's case

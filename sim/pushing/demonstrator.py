@@ -104,6 +104,13 @@ def teach_dmp(
         Push duration (s); the environment's default when omitted.
     n_basis : int, default=50
         Basis functions per joint.
+
+    Examples
+    --------
+    >>> from sim.pushing.demonstrator import make_env, teach_dmp
+    >>> dmp = teach_dmp(make_env("planar"), n_basis=20)
+    >>> print(type(dmp).__name__, dmp.n_basis)
+    DMP 20
     """
     from asm.dmp import DMP
 
@@ -405,6 +412,13 @@ def build_pushing_skill(
         Seconds after the push in each execution.
     env_kwargs : dict, optional
         Extra environment arguments.
+
+    Examples
+    --------
+    >>> from sim.pushing.demonstrator import build_pushing_skill
+    >>> skill = build_pushing_skill("planar", n_demos=2)  # doctest: +SKIP
+    >>> print(type(skill).__name__, skill.channels)  # doctest: +SKIP
+    PushingSkill ('Fx', 'Fy', 'Mz')
     """
     from asm.hmm_gmr import HMMGMRRegressor
     from asm.table import stack_table

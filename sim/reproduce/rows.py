@@ -25,7 +25,15 @@ SPREAD = "spread: sample std over {n} seeds"
 
 
 def seed_stats(values: Sequence[float | None]) -> tuple[float | None, float | None]:
-    """Mean and sample std (ddof=1; 0 for one value) of the finite values, or (None, None)."""
+    """Mean and sample std (ddof=1; 0 for one value) of the finite values, or (None, None).
+
+    Examples
+    --------
+    >>> from sim.reproduce.rows import seed_stats
+    >>> mean, std = seed_stats([0.5, 0.7, None])  # None: a seed that gave no value
+    >>> print(round(mean, 3), round(std, 3), seed_stats([None]))
+    0.6 0.141 (None, None)
+    """
     v = np.array([float(x) for x in values if x is not None and math.isfinite(float(x))])
     if v.size == 0:
         return None, None
