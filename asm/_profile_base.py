@@ -1,9 +1,10 @@
 """The one estimator base of the sensory models (LWR-RBF, HMM-GMR, interpolated GMR, baselines).
 
-Not public. :class:`ProfileRegressorBase` gives all five sensory models of :mod:`asm`
+Not public. :class:`ProfileRegressorBase` gives the five sensory models of :mod:`asm`
 (:class:`~asm.lwr_rbf.LWRRBFRegressor`, :class:`~asm.hmm_gmr.HMMGMRRegressor`,
 :class:`~asm.interpolated_gmr.InterpolatedGMRRegressor`,
 :class:`~asm.baselines.NearestDemoRegressor`, :class:`~asm.baselines.StoredProfileRegressor`)
+and :class:`~asm.registration.RegisteredRegressor` (a base model on registered progress)
 the same:
 
 - **validation** of the estimator table (:mod:`asm.table`): each argument checked alone
