@@ -45,9 +45,7 @@ def _module_name(path: Path, root: Path) -> str:
 
 
 def _modules(root: Path) -> dict[str, Path]:
-    return {
-        _module_name(p, root): p for d in PACKAGES for p in sorted((root / d).rglob("*.py"))
-    }
+    return {_module_name(p, root): p for d in PACKAGES for p in sorted((root / d).rglob("*.py"))}
 
 
 def _lazy_exports(tree: ast.Module) -> dict[str, str]:
