@@ -104,6 +104,13 @@ def check_clock(model: mujoco.MjModel, control_dt: float) -> tuple[float, int]:
     ValueError
         Naming ``model`` (a timestep that is not positive and finite) or ``control_dt`` (not
         a whole multiple of the physics step).
+
+    Examples
+    --------
+    >>> from sim.pushing.baxter_arguments import check_clock
+    >>> from sim.pushing.series_elastic import load_scene
+    >>> check_clock(load_scene(None), 0.001)
+    (0.001, 1)
     """
     try:
         timestep = check_timestep(model)

@@ -45,6 +45,13 @@ class PushObservation:
     saturated : bool
         Whether an actuator saturated during the tick (Baxter: a joint torque at its effort
         limit; planar: the servo at a joint speed limit).
+
+    Examples
+    --------
+    >>> from sim.pushing.planar_env import PlanarPushingEnv
+    >>> obs = PlanarPushingEnv().reset()
+    >>> print(type(obs).__name__, obs.q.shape, obs.box_pose.shape, obs.contact)
+    PushObservation (3,) (3,) False
     """
 
     t: float

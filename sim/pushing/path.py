@@ -54,6 +54,14 @@ class PushPath:
         The wrist joint at the end, ``q[-1, -1]`` (rad).
     metadata : dict
         Geometry of the path (lengths in m, angles in rad).
+
+    Examples
+    --------
+    >>> from sim.pushing.path import PushPath
+    >>> from sim.pushing.planar_path import default_push_path
+    >>> path = default_push_path(final_wrist_angle=0.7)
+    >>> print(isinstance(path, PushPath), path.planar.shape, path.box_goal.shape)
+    True (4001, 3) (3,)
     """
 
     t: NDArray[np.float64]

@@ -190,7 +190,15 @@ def joint_stiffness(params: AsBuilt) -> NDArray[np.float64]:
 
 
 def load_scene(params: AsBuilt | None, scene: str = "baxter_push_scene.xml") -> mujoco.MjModel:
-    """Return the pushing scene: as shipped (``params`` None) or :func:`as_built_model`."""
+    """Return the pushing scene: as shipped (``params`` None) or :func:`as_built_model`.
+
+    Examples
+    --------
+    >>> from sim.pushing.series_elastic import AsBuilt, load_scene
+    >>> stiff, elastic = load_scene(None), load_scene(AsBuilt())
+    >>> print(stiff.ngeom, elastic.ngeom)  # the as-built box holds its 20 battery cells
+    22 42
+    """
     if params is None:
         return mujoco.MjModel.from_xml_path(str(model_path(scene)))
     return as_built_model(params, scene)
@@ -210,6 +218,13 @@ def as_built_model(params: AsBuilt, scene: str = "baxter_push_scene.xml") -> muj
     mujoco.MjModel
         Servo ``kp`` = the spring stiffness, ``kv`` scaled to keep the damping ratio; the
         finger block reaching :data:`TIP_DEPTH`; the battery box; the table friction.
+
+    Examples
+    --------
+    >>> from sim.pushing.series_elastic import AsBuilt, as_built_model
+    >>> model = as_built_model(AsBuilt(rated_deflection=0.05))
+    >>> print(type(model).__name__, model.opt.timestep)
+    MjModel 0.001
     """
     spec = mujoco.MjSpec.from_file(str(model_path(scene)))
     k = joint_stiffness(params)
