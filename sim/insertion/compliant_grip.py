@@ -40,6 +40,17 @@ def add_compliant_grip(spec: mujoco.MjSpec, stiffness: float, damping_ratio: flo
         Rotational stiffness about each hinge, N·m/rad.
     damping_ratio : float, default=0.7
         Damping ratio of each hinge with the peg's inertia about the pivot.
+
+    Examples
+    --------
+    >>> import mujoco
+    >>> from sim.insertion.compliant_grip import add_compliant_grip
+    >>> from sim.models import model_path
+    >>> spec = mujoco.MjSpec.from_file(str(model_path("lwr4.xml")))
+    >>> add_compliant_grip(spec, stiffness=200.0)
+    >>> model = spec.compile()
+    >>> print(model.njnt)  # 7 arm joints + the grip's two hinges
+    9
     """
     if not (math.isfinite(stiffness) and stiffness > 0):
         raise ValueError(f"grip_stiffness: expected a positive number (N m/rad), got {stiffness!r}")

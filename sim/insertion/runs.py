@@ -54,6 +54,13 @@ def default_adapter(robot: str) -> AdmittanceAdapter:
     integral removes it (sliding-phase error of the LWR-4 at 13 cm 0.64 -> 0.28 N). Not
     along the bore: there, while sliding, the axial force is friction, which no offset
     along the axis can change, and an integrator would only wind up.
+
+    Examples
+    --------
+    >>> from sim.insertion.runs import default_adapter
+    >>> lwr, ur5 = default_adapter("lwr4"), default_adapter("ur5")
+    >>> print(lwr.time_constant()[0], ur5.time_constant()[0])  # s: slower at the UR5's 50 Hz
+    0.2 0.5
     """
     ki = (LATERAL_INTEGRAL_GAIN, LATERAL_INTEGRAL_GAIN, 0.0)
     if robot == "ur5":

@@ -300,6 +300,16 @@ def force_rmse_score(estimator: Any, X: ArrayLike, y: ArrayLike) -> float:
     -------
     float
         Negated RMS force error (N).
+
+    Examples
+    --------
+    >>> from asm import NearestDemoRegressor
+    >>> from asm.synthetic import make_insertion_like_library
+    >>> from sim.insertion.scoring import force_rmse_score
+    >>> X, y, _ = make_insertion_like_library([0.04, 0.08], n_samples=30, random_state=0)
+    >>> model = NearestDemoRegressor().fit(X, y)
+    >>> round(force_rmse_score(model, X, y), 6) + 0.0  # perfect on its own data
+    0.0
     """
     d = np.asarray(estimator.predict(X))[:, :3] - np.asarray(y)[:, :3]
     return -float(np.sqrt(np.mean(np.sum(d * d, axis=1))))

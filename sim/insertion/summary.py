@@ -89,6 +89,16 @@ def prediction_rmse(profile, demo) -> float:
 
     ``profile`` is a method's reference ``p(s)``; ``demo`` a held-out demonstration, compared
     at its own progress values ``s = t / T``.
+
+    Examples
+    --------
+    >>> from asm import NearestDemoRegressor
+    >>> from asm.synthetic import make_insertion_like_demonstrations
+    >>> from sim.insertion.summary import prediction_rmse
+    >>> library = make_insertion_like_demonstrations([0.04, 0.08], n_samples=50)
+    >>> model = NearestDemoRegressor().fit(*library.to_table()[:2])
+    >>> round(prediction_rmse(model.profile([0.08]), library[1]), 6)
+    0.0
     """
     pred = np.asarray(profile(np.asarray(demo.progress)))
     d = pred[:, :3] - np.asarray(demo.wrench)[:, :3]

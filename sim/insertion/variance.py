@@ -58,6 +58,15 @@ class VarianceAwareAdmittance(CartesianAdmittance):
     std : callable
         ``sigma(s)`` -> ndarray of shape (6,): the predicted standard deviation of the
         tool-frame wrench (N, N·m) at progress ``s`` (e.g. :func:`asm.skill.wrench_std`).
+
+    Examples
+    --------
+    >>> from asm import AdmittanceAdapter
+    >>> from sim.insertion.variance import VarianceAwareAdmittance
+    >>> adapter = AdmittanceAdapter(variance_scaling="inverse")
+    >>> scheme = VarianceAwareAdmittance(adapter, std=lambda s: [1.0] * 6)  # sigma(s): 1 N, 1 N m
+    >>> scheme.name
+    'cartesian_admittance'
     """
 
     name = "cartesian_admittance"
@@ -80,6 +89,13 @@ def variant_adapter(robot: str, variant: str, std: Callable[[Any], Any]) -> Admi
     Returns
     -------
     AdmittanceAdapter
+
+    Examples
+    --------
+    >>> from sim.insertion.variance import variant_adapter
+    >>> adapter = variant_adapter("lwr4", "inverse", std=lambda s: [1.0] * 6)
+    >>> print(adapter.variance_scaling)
+    inverse
     """
     from sim.insertion.runs import default_adapter
 

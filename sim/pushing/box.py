@@ -194,6 +194,16 @@ def add_batteries(spec: mujoco.MjSpec, layout: BatteryLayout, body: str = "box")
     layout : BatteryLayout
     body : str, default="box"
         Name of the box body, whose geom ``box_geom`` is the outer box.
+
+    Examples
+    --------
+    >>> import mujoco
+    >>> from sim.models import model_path
+    >>> from sim.pushing.box import BatteryLayout, add_batteries
+    >>> spec = mujoco.MjSpec.from_file(str(model_path("baxter_push_scene.xml")))
+    >>> add_batteries(spec, BatteryLayout())
+    >>> print(spec.compile().ngeom)
+    42
     """
     b = spec.body(body)
     if b is None:

@@ -216,6 +216,12 @@ def with_physics(env_kwargs: dict[str, Any] | None, physics: Any) -> dict[str, A
 
     ``physics`` is :class:`~sim.pushing.baxter_env.BaxterPushingEnv`'s option (None: the
     scene as shipped; ``"as_built"``: :mod:`sim.pushing.series_elastic`).
+
+    Examples
+    --------
+    >>> from sim.pushing.experiment import with_physics
+    >>> with_physics({"seed": 1}, "as_built"), with_physics(None, None)
+    ({'seed': 1, 'physics': 'as_built'}, {})
     """
     kw = dict(env_kwargs or {})
     if physics is not None:
