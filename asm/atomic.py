@@ -65,11 +65,13 @@ def atomic_write(
     --------
     >>> import tempfile, pathlib
     >>> from asm.atomic import atomic_write
-    >>> path = pathlib.Path(tempfile.mkdtemp()) / "notes.txt"
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> path = pathlib.Path(tmp.name) / "notes.txt"
     >>> with atomic_write(path) as f:
     ...     _ = f.write("written whole")
     >>> path.read_text()
     'written whole'
+    >>> tmp.cleanup()
     """
     if mode not in ("w", "wb"):
         raise ValueError(f"mode: expected 'w' or 'wb', got {mode!r}")
@@ -110,8 +112,10 @@ def write_text(path: str | os.PathLike[str], text: str, *, encoding: str = "utf-
     --------
     >>> import tempfile, pathlib
     >>> from asm.atomic import write_text
-    >>> write_text(pathlib.Path(tempfile.mkdtemp()) / "t.txt", "hello").read_text()
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> write_text(pathlib.Path(tmp.name) / "t.txt", "hello").read_text()
     'hello'
+    >>> tmp.cleanup()
     """
     with atomic_write(path, "w", encoding=encoding) as fh:
         fh.write(text)
@@ -125,8 +129,10 @@ def write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     --------
     >>> import tempfile, pathlib
     >>> from asm.atomic import write_bytes
-    >>> write_bytes(pathlib.Path(tempfile.mkdtemp()) / "b.bin", b"ab").stat().st_size
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> write_bytes(pathlib.Path(tmp.name) / "b.bin", b"ab").stat().st_size
     2
+    >>> tmp.cleanup()
     """
     with atomic_write(path, "wb") as fh:
         fh.write(data)
@@ -153,8 +159,10 @@ def save_figure(fig: Any, path: str | os.PathLike[str], **savefig: Any) -> Path:
     >>> import matplotlib.pyplot as plt
     >>> from asm.atomic import save_figure
     >>> fig, ax = plt.subplots()
-    >>> save_figure(fig, pathlib.Path(tempfile.mkdtemp()) / "f.png").name
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> save_figure(fig, pathlib.Path(tmp.name) / "f.png").name
     'f.png'
+    >>> tmp.cleanup()
     """
     fmt = Path(path).suffix.lstrip(".") or None
     with atomic_write(path, "wb") as fh:

@@ -171,13 +171,15 @@ def save(obj: Any, path: str | os.PathLike, *, max_bytes: int = MAX_ARCHIVE_BYTE
     >>> from asm.synthetic import make_insertion_like_library
     >>> X, y, _ = make_insertion_like_library(n_samples=30, random_state=0)
     >>> model = asm.NearestDemoRegressor().fit(X, y)
-    >>> path = pathlib.Path(tempfile.mkdtemp()) / "model.npz"
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> path = pathlib.Path(tmp.name) / "model.npz"
     >>> asm.save(model, path)
     >>> again = asm.load(path)
     >>> print(type(again).__name__, bool((again.predict(X) == model.predict(X)).all()))
     NearestDemoRegressor True
     >>> print(SCHEMA_VERSION, MAX_ARCHIVE_BYTES)
     1 536870912
+    >>> tmp.cleanup()
     """
     max_bytes = check_max_bytes(max_bytes)
     if not hasattr(obj, "_get_state"):
@@ -267,12 +269,14 @@ def load(path: str | os.PathLike, *, max_bytes: int = MAX_ARCHIVE_BYTES) -> Any:
     --------
     >>> import tempfile, pathlib
     >>> import asm
-    >>> path = pathlib.Path(tempfile.mkdtemp()) / "not_asm.npz"
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> path = pathlib.Path(tmp.name) / "not_asm.npz"
     >>> _ = path.write_bytes(b"just some bytes")
     >>> asm.load(path)
     Traceback (most recent call last):
         ...
     asm._file_checks.FileFormatError: '...not_asm.npz' is damaged or not ...
+    >>> tmp.cleanup()
     """
     arrays, doc = read_archive(path, max_bytes=max_bytes)
     try:
