@@ -231,5 +231,13 @@ def bounded(name: str, value: Any, lo: float, hi: float, *, low_open: bool = Fal
 
 
 def check_timestep(model: mujoco.MjModel, expected: float = PHYSICS_DT) -> float:
-    """Check the insertion scene's physics step (:func:`sim.faults.check_timestep`, 1 ms)."""
+    """Check the insertion scene's physics step (:func:`sim.faults.check_timestep`, 1 ms).
+
+    Examples
+    --------
+    >>> from sim.insertion.scene import check_timestep
+    >>> from sim.pushing.series_elastic import load_scene
+    >>> check_timestep(load_scene(None))
+    0.001
+    """
     return _check_timestep(model, expected)

@@ -218,6 +218,15 @@ def duration_ratio(rows: Sequence[dict], robot: str, peg: str) -> float:
     phase-stopping gain, over the held-out depths at which both executions finished (a
     stopped run has no duration); NaN if there is none.
     Kramberger et al. 2016, Figs. 8, 10: phase stopping slows the nearest-force execution.
+
+    Examples
+    --------
+    >>> from sim.reproduce.insertion_measures import duration_ratio
+    >>> rows = [{"robot": "lwr4", "peg": "round", "method": m, "depth_cm": d, "duration_s": s,
+    ...          "protective_stop": False} for m, d, s in
+    ...         (("lwr", 13, 4.0), ("nearest", 13, 5.0), ("lwr", 9, 3.0), ("nearest", 9, 3.6))]
+    >>> round(duration_ratio(rows, "lwr4", "round"), 3)  # (5 + 3.6) / (4 + 3)
+    1.229
     """
     lwr = {r["depth_cm"]: r for r in _sel(rows, robot, peg, "lwr") if _done(r)}
     nea = {r["depth_cm"]: r for r in _sel(rows, robot, peg, "nearest") if _done(r)}

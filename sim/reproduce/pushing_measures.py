@@ -86,6 +86,16 @@ def slip_time(
         End of the push (s), the DMP's duration ``tau``.
     gap_s, lateral_m : float
         Thresholds of (a) and (b).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.reproduce.pushing_measures import slip_time
+    >>> t = np.linspace(0.0, 2.0, 201)
+    >>> gripper = np.zeros((201, 3))  # the face at the origin, heading along x
+    >>> box = np.column_stack([np.full(201, 0.05), np.where(t > 1.0, 0.06, 0.0), np.zeros(201)])
+    >>> round(slip_time(t, box, gripper, np.ones(201, bool), push_end=2.0), 2)  # 6 cm off at 1 s
+    1.01
     """
     t = np.asarray(t, float)
     n = t.size
