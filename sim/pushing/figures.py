@@ -21,7 +21,14 @@ __all__ = ["gain_label", "plot_gain_sweep", "write_figures", "write_videos"]
 
 
 def gain_label(K2: Any) -> str:
-    """Return ``I``, ``k I`` or ``diag(a, b, c)`` for a plot label."""
+    """Return ``I``, ``k I`` or ``diag(a, b, c)`` for a plot label.
+
+    Examples
+    --------
+    >>> from sim.pushing.figures import gain_label
+    >>> gain_label(1.0), gain_label(2.0), gain_label([1.0, 0.0, 0.5])
+    ('I', '2 I', 'diag(1, 0, 0.5)')
+    """
     a = np.asarray(K2, dtype=np.float64)
     if a.ndim == 0:
         return "I" if float(a) == 1.0 else f"{float(a):g} I"

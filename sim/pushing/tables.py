@@ -85,7 +85,19 @@ def summarize(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def write_table(rows: list[dict[str, Any]], path: Path) -> None:
-    """Write ``rows`` to ``path`` with suffixes ``.csv`` and ``.md``, each whole (none if empty)."""
+    """Write ``rows`` to ``path`` with suffixes ``.csv`` and ``.md``, each whole (none if empty).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from sim.pushing.tables import write_table
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> rows = [{"condition": "default", "final_error_m": 0.004}]
+    >>> write_table(rows, pathlib.Path(tmp.name) / "runs")
+    >>> sorted(p.name for p in pathlib.Path(tmp.name).iterdir())
+    ['runs.csv', 'runs.md']
+    >>> tmp.cleanup()
+    """
     if not rows:
         return
     from asm.atomic import atomic_write, write_text

@@ -93,7 +93,21 @@ def format_table(rows: list[ObservationRow]) -> str:
 
 
 def write_table(rows: list[ObservationRow], out: str | Path, header: str = "") -> None:
-    """Write ``reproduce.json`` and ``reproduce.md`` (``header`` above the table) to ``out``."""
+    """Write ``reproduce.json`` and ``reproduce.md`` (``header`` above the table) to ``out``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from sim.reproduce.criteria import ObservationRow
+    >>> from sim.reproduce.table import write_table
+    >>> row = ObservationRow("K2", "Kramberger 2016", "Fig. 5", "better predicted forces",
+    ...                      "RMSE ratio", 0.7, 0.1, "<= 0.8", True)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> write_table([row], tmp.name, header="# Reproduction")
+    >>> sorted(p.name for p in pathlib.Path(tmp.name).iterdir())
+    ['reproduce.json', 'reproduce.md']
+    >>> tmp.cleanup()
+    """
     o = Path(out)
     o.mkdir(parents=True, exist_ok=True)
     from asm.atomic import write_text
