@@ -118,6 +118,18 @@ def k1_terms(
         ``k1_num_N`` (RMS measured - generalized), ``k1_den_N`` (RMS nearest - generalized)
         over the samples; ``k1_num_uniform_N``, ``k1_den_uniform_N`` on
         :data:`UNIFORM_GRID` even phases over the executed range of ``s``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.insertion.landing import k1_terms
+    >>> s = np.linspace(0.0, 1.0, 101)
+    >>> generalized = lambda s: np.outer(s, [0, 0, -10.0, 0, 0, 0])  # -10 N at the bottom
+    >>> nearest = lambda s: np.outer(s, [0, 0, -12.0, 0, 0, 0])
+    >>> measured = generalized(s) + [0, 0, -1.0, 0, 0, 0]  # 1 N more than expected throughout
+    >>> terms = k1_terms(s, measured, generalized, nearest)
+    >>> round(terms["k1_num_N"], 3), round(terms["k1_num_N"] / terms["k1_den_N"], 3)
+    (1.0, 0.864)
     """
     s = np.asarray(progress, dtype=np.float64).reshape(-1)
     m = np.asarray(measured, dtype=np.float64)
