@@ -37,6 +37,14 @@ def insertion_motion(n_samples: int = 1000, duration: float = 3.0):
         Time stamps (s).
     pose : ndarray of shape (T, 7)
         ``[x, y, z, qw, qx, qy, qz]`` (m, unit quaternion).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sim.demos.dmp_demo import insertion_motion
+    >>> t, pose = insertion_motion(n_samples=100)
+    >>> print(t.shape, pose.shape, np.round(pose[-1, :3] - pose[0, :3], 3) + 0.0)
+    (100,) (100, 7) [ 0.15  0.2  -0.11]
     """
     t = np.linspace(0.0, duration, n_samples)
     s = t / duration
