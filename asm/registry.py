@@ -14,9 +14,10 @@ error that lists the valid ones. The classes are imported only when a model is b
 models with (:func:`make_preset`): one preset per model, named as the model (queries outside
 the library answered, the mixtures seeded with Girgin and Ugur's 10 states), and named
 variants ``"<model>:<variant>"`` where an experiment deliberately differs. A model added to
-:data:`MODELS` (one line) is in ``asm cv --model``, in both experiments' closed-loop model
-selections and in the notebooks; without a preset of its own :func:`make_preset` builds it
-with its class defaults. The insertion experiment's reference force models are the methods
+:data:`MODELS` (one line) is in ``asm cv --model`` and the notebooks, and can be named in
+both experiments' closed-loop model selections (their ``models=``; the defaults there are
+fixed lists); without a preset of its own :func:`make_preset` builds it with its class
+defaults. The insertion experiment's reference force models are the methods
 listed in :mod:`sim.insertion.methods`, each one of these presets.
 
 Examples
