@@ -82,12 +82,15 @@ def _phase_value(x: float, name: str = "x") -> float:
 
 def _real_array(a: ArrayLike, name: str, what: str) -> NDArray[np.float64]:
     """Return ``a`` as a float64 array, or raise ValueError naming ``name`` (no NaN check)."""
-    if isinstance(a, str | bytes) or a is None or np.iscomplexobj(a):
+    if isinstance(a, str | bytes) or a is None:
         raise ValueError(f"{name}: expected {what}, got {a!r}")
     try:
-        return np.asarray(a, dtype=np.float64)
+        complex_input = np.iscomplexobj(a)  # converts a ragged list too: it raises here
+        if not complex_input:
+            return np.asarray(a, dtype=np.float64)
     except (TypeError, ValueError, OverflowError) as exc:
         raise ValueError(f"{name}: expected {what}, got {a!r}") from exc
+    raise ValueError(f"{name}: expected {what}, got {a!r}")
 
 
 class CanonicalSystem:

@@ -1147,22 +1147,25 @@ numba_only = pytest.mark.skipif(
 @numba_only
 def test_four_workers_compiling_at_once_leave_a_consistent_cache(tmp_path):
     root = _package_copy(tmp_path)
-    cache = root / "asm" / "__pycache__"
+    # the kernels cache outside the package (asm.numba_cache): here in a folder of the test
+    env = {"NUMBA_CACHE_DIR": str(tmp_path / "numba_cache")}
     quaternion_file = root / "asm" / "quaternion.py"
     # 1. a fresh cache, four workers at once
-    want = _assert_all_agree(_workers(root, 4), root)
+    want = _assert_all_agree(_workers(root, 4, **env), root)
+    (cache,) = {p.parent for p in (tmp_path / "numba_cache").rglob("_control_kernels.deps")}
     _assert_consistent(cache, quaternion_file)
+    assert not list((root / "asm").rglob("*.nbi"))  # nothing of numba's in the package
     # 2. a later worker loads it: the same bits and nothing written
     before = _snapshot_cache(cache)
-    assert _assert_all_agree(_workers(root, 1), root) == want
+    assert _assert_all_agree(_workers(root, 1, **env), root) == want
     assert _snapshot_cache(cache) == before
     # 3. the quaternion helpers change (numba would not notice): four workers at once drop
     #    the stale kernels once, under the lock, and agree
     quaternion_file.write_text(quaternion_file.read_text() + "\n# changed\n")
-    assert _assert_all_agree(_workers(root, 4), root) == want
+    assert _assert_all_agree(_workers(root, 4, **env), root) == want
     _assert_consistent(cache, quaternion_file)
     before = _snapshot_cache(cache)
-    assert _assert_all_agree(_workers(root, 1), root) == want
+    assert _assert_all_agree(_workers(root, 1, **env), root) == want
     assert _snapshot_cache(cache) == before
 
 
