@@ -9,18 +9,22 @@ evaluation depths (:func:`sim.insertion.runs.run_one`, the experiment's own exec
 result is the duration relative to ideal (and the K3 ratio nearest / generalized) as a curve
 over the gain, mean and std over seeds, with a figure.
 
-(The figures below were measured with the guided recording -- the wrist sensor during the
-guiding, the only recording before 2026-12-25; the default is now the paper's per robot,
-:mod:`sim.insertion.replay`.)
-Measured 2026-12-17 on the plain bore (``sweep_phase_gain(seeds=5, n_jobs=1, out=...,
-physics="bore")``, LWR-4 round peg,
-library 16-4 cm, held out at 13, 9, 5 cm; 255 s): ratio nearest / generalized 1.000, 1.001,
-1.003, 1.011, 1.030 ± 0.018, 1.087 ± 0.051 at ``alpha_s`` = 0, 0.01, 0.03, 0.1, 0.3, 1 (1/N²);
-durations relative to ideal at 1/N²: 1.14 ± 0.07 (generalized), 1.24 ± 0.12 (nearest).
-On the lab physics (the default; ``sweep_phase_gain(seeds=5, n_jobs=2, out=...)``, 110 s on
-2 cores): ratio 1.000, 0.981 ± 0.005, 0.968 ± 0.006, 0.946 ± 0.013, 0.891 ± 0.047, 0.754 ±
-0.058 at the same gains; durations at 1/N²: 1.73 ± 0.16 (generalized), 1.30 ± 0.06 (nearest)
--- the generalized forces are the ones that hold the phase back, more so the larger the gain.
+Measured 2026-12-25 on the defaults (lab physics, the paper's recording;
+``sweep_phase_gain(seeds=5, n_jobs=2, out=...)``, 43 s on 2 cores): ratio nearest /
+generalized 1.000, 0.997, 0.995 ± 0.004, 0.988, 0.968 ± 0.020, 0.928 ± 0.046 at ``alpha_s`` =
+0, 0.01, 0.03, 0.1, 0.3, 1 (1/N²); durations at 1/N²: 1.31 ± 0.07 (generalized), 1.22 ± 0.10
+(nearest).
+
+Measured earlier with the guided recording (the wrist sensor during the guiding, the only
+recording before 2026-12-25), 2026-12-17, on the plain bore (``sweep_phase_gain(seeds=5,
+n_jobs=1, out=..., physics="bore")``, LWR-4 round peg, library 16-4 cm, held out at 13, 9, 5
+cm; 255 s): ratio nearest / generalized 1.000, 1.001, 1.003, 1.011, 1.030 ± 0.018, 1.087 ±
+0.051 at ``alpha_s`` = 0, 0.01, 0.03, 0.1, 0.3, 1 (1/N²); durations relative to ideal at
+1/N²: 1.14 ± 0.07 (generalized), 1.24 ± 0.12 (nearest). On the lab physics (the default;
+``sweep_phase_gain(seeds=5, n_jobs=2, out=...)``, 110 s on 2 cores): ratio 1.000, 0.981 ±
+0.005, 0.968 ± 0.006, 0.946 ± 0.013, 0.891 ± 0.047, 0.754 ± 0.058 at the same gains;
+durations at 1/N²: 1.73 ± 0.16 (generalized), 1.30 ± 0.06 (nearest) -- the generalized
+forces are the ones that hold the phase back, more so the larger the gain.
 """
 
 from __future__ import annotations
