@@ -295,6 +295,13 @@ def check_timestep(model: Any, expected: float | None = None) -> float:
     ------
     SimulationFault
         Naming ``model.opt.timestep``, its value and what was expected.
+
+    Examples
+    --------
+    >>> from sim.faults import check_timestep
+    >>> from sim.pushing.series_elastic import load_scene
+    >>> check_timestep(load_scene(None), expected=0.001)
+    0.001
     """
     ts = float(model.opt.timestep)
     ok = math.isfinite(ts) and ts > 0 and (expected is None or ts == expected)
