@@ -42,6 +42,7 @@ from sim.cli_run import (
     workers_log_like_this_process,
 )
 from sim.cli_sensitivity import add_sensitivity
+from sim.cli_split import add_split
 from sim.cli_stop import exit_code, stop_on_signals, stop_workers
 
 # --------------------------------------------------------------------------- subcommands
@@ -373,6 +374,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_cv(sub, lambda p: common(p, out=False), _cmd_cv)
     add_import_bag(sub)
     add_import(sub)
+    add_split(sub)
     add_reproduce(sub, _cmd_reproduce, common)
     add_sensitivity(sub, _cmd_sensitivity, common)
     return parser

@@ -34,7 +34,7 @@ from typing import Any
 from sim.cli_options import CLIError
 from sim.cli_output import report_library
 
-__all__ = ["FORMATS", "add_import"]
+__all__ = ["FORMATS", "add_import", "check_output"]
 
 FORMATS = ("csv", "lerobot", "robomimic", "mat")
 
@@ -144,7 +144,7 @@ def _message(exc: BaseException, source: str) -> str:
     return " ".join(message.split("\n"))
 
 
-def _check_output(text: str) -> Path:
+def check_output(text: str) -> Path:
     """Return the ``--out`` file: a ``.npz`` name in a folder where a file can be created."""
     out = Path(text)
     if out.suffix != ".npz":
@@ -356,7 +356,7 @@ def _table_or(params: Any, table: Any, key: Any) -> Any:
 
 
 def _cmd_import(args: argparse.Namespace) -> int:
-    out = _check_output(args.out)
+    out = check_output(args.out)
     src = args.source
     if not Path(src).exists():
         raise CLIError(f"FILE_OR_FOLDER: no such file or folder {src!r}")

@@ -190,6 +190,7 @@ SCHEMAS: dict[str, dict[str, Any]] = {
     ),
     "import": _document({"rows": _rows(_RECORDING, extra=_NUM)}, ["rows"]),
     "import-bag": _document({"rows": _rows(_RECORDING, extra=_NUM)}, ["rows"]),
+    "split": _document({"rows": _rows(_RECORDING, extra=_NUM)}, ["rows"]),
     "insertion": _document(
         {
             "rows": _rows(_INSERTION_ROW, extra={"type": ["number", "null"]}),

@@ -28,6 +28,7 @@ SHARED = {
     "dmp-demo": {"--out", "--json", "--quiet"},
     "import-bag": {"--out", "--json", "--quiet"},
     "import": {"--out", "--json", "--quiet"},
+    "split": {"--out", "--json", "--quiet"},
 }
 ALL = {"--out", "--json", "--quiet", "--jobs", "--seed", "--dask-scheduler"}
 
