@@ -19,8 +19,9 @@ from sim.robots.baxter import (
     yaw_down_quat,
 )
 
-# The numbers of /work/shared/ROBOTS.md, typed in again here on purpose (independent of
-# sim.robots.baxter): joint origins xyz, rpy of torso->mount, s0, s1, e0, e1, w0, w1, w2, hand.
+# The numbers of Rethink Robotics' baxter_arm.urdf (models/README_baxter.md), typed in again
+# here on purpose (independent of sim.robots.baxter): joint origins xyz, rpy of torso->mount,
+# s0, s1, e0, e1, w0, w1, w2, hand.
 PI = np.pi
 ORIGINS = [
     ((0.024645, -0.219645, 0.118588), (0, 0, -PI / 4)),

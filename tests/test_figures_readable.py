@@ -57,7 +57,10 @@ UNITLESS = (
     "position in",
 )
 #: what counts as a unit inside the brackets
-UNIT_TOKENS = {"N", "N²", "m", "cm", "mm", "µm", "s", "ms", "rad", "mrad", "deg", "°", "%", "Hz", "kg"}
+UNIT_TOKENS = {
+    *("N", "N²", "m", "cm", "mm", "µm", "s", "ms"),
+    *("rad", "mrad", "deg", "°", "%", "Hz", "kg"),
+}
 _GROUP = re.compile(r"[(\[]([^()\[\]]*(?:\([^()]*\))?[^()\[\]]*)[)\]]")
 _TEMP = re.compile(r"^\.(?P<name>.+)\.[^.]+\.tmp$")  # asm.atomic's temporary file
 

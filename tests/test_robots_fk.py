@@ -1,5 +1,5 @@
 """Forward kinematics of the robot models against the published kinematic parameters
-(``shared/ROBOTS.md``), and a stability check of each insertion scene."""
+(the robots' sources in ``models/README_*.md``), and a stability check of each insertion scene."""
 
 import mujoco
 import numpy as np

@@ -4,7 +4,8 @@ Not public. A subclass builds its ``observation_space`` and ``action_space``, ow
 :mod:`sim` environment (``self.sim``) and implements ``_start`` (the reset), ``_advance``
 (one action over the sub-ticks, letting :class:`sim.faults.SafetyStop` and
 :class:`sim.faults.SimulationFault` through), ``_observation``, ``_progress``,
-``_success``, ``_wrench`` and ``_camera``.
+``_success``, ``_wrench``, ``_time`` (the simulated time, s) and ``_camera``; it may override
+``_extra_info`` (more entries of ``info``, default none).
 """
 
 from __future__ import annotations
