@@ -22,9 +22,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from sim.insertion.experiment import EVAL_DEPTHS, FIG_DEPTH, LIBRARY_DEPTHS, ROBOTS_PEGS
+from sim.reproduce.insertion_measures import mean_force_rmse
 
 __all__ = ["FIGURES", "compare_recordings", "rmse_table", "side_by_side"]
 
@@ -115,14 +114,7 @@ def rmse_table(rows_by_recording: dict[str, list[dict]]) -> list[dict]:
         for robot, peg in setups:
             entry: dict[str, Any] = {"robot": robot, "peg": peg, "recording": mode}
             for method in ("lwr", "nearest"):
-                vals = [
-                    float(r["force_rmse_N"])
-                    for r in rows
-                    if (r["robot"], r["peg"], r["method"]) == (robot, peg, method)
-                    and "force_rmse_N" in r
-                ]
-                vals = [v for v in vals if math.isfinite(v)]
-                entry[f"rmse_{method}_N"] = float(np.mean(vals)) if vals else math.nan
+                entry[f"rmse_{method}_N"] = mean_force_rmse(rows, robot, peg, method)
             den = entry["rmse_nearest_N"]
             entry["lwr_over_nearest"] = entry["rmse_lwr_N"] / den if den > 0 else math.nan
             table.append(entry)

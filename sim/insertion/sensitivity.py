@@ -217,10 +217,7 @@ def _one_point(
         row["K2"] = im.prediction_ratio(rows, *lwr) if lwr else nan
         row["K3"] = im.duration_ratio(rows, *lwr) if lwr else nan
         for method in ("lwr", "nearest"):
-            sel = [r for r in rows if lwr and (r["robot"], r["peg"], r["method"]) == (*lwr, method)]
-            vals = [float(r["force_rmse_N"]) for r in sel if "force_rmse_N" in r]
-            vals = [v for v in vals if math.isfinite(v)]
-            row[f"rmse_{method}_N"] = float(np.mean(vals)) if vals else nan
+            row[f"rmse_{method}_N"] = im.mean_force_rmse(rows, *lwr, method) if lwr else nan
         ur5 = next((rp for rp in setups if rp[0] == "ur5"), None)
         if ur5 is not None:
             c = im.stop_counts(rows, *ur5)

@@ -21,6 +21,7 @@ __all__ = [
     "duration_ratio",
     "ilc_last_over_first",
     "insertion_seed",
+    "mean_force_rmse",
     "precondition_demos",
     "prediction_ratio",
     "read_ilc_rows",
@@ -78,6 +79,24 @@ def tracking_over_gap(rows: Sequence[dict], robot: str, peg: str, part: str = ""
 def _finite_mean(rows: Sequence[dict], key: str) -> float:
     vals = [float(r[key]) for r in rows if r.get(key) is not None and math.isfinite(float(r[key]))]
     return float(np.mean(vals)) if vals else math.nan
+
+
+def mean_force_rmse(rows: Sequence[dict], robot: str, peg: str, method: str) -> float:
+    """Return the mean force-tracking RMSE (N) of a setup's executions with ``method``.
+
+    Executions without a finite ``force_rmse_N`` are left out; NaN if none is left.
+
+    Examples
+    --------
+    >>> rows = [
+    ...     {"robot": "lwr4", "peg": "round", "method": "lwr", "force_rmse_N": 1.0},
+    ...     {"robot": "lwr4", "peg": "round", "method": "lwr", "force_rmse_N": float("nan")},
+    ...     {"robot": "lwr4", "peg": "round", "method": "lwr", "force_rmse_N": 2.0},
+    ... ]
+    >>> mean_force_rmse(rows, "lwr4", "round", "lwr")
+    1.5
+    """
+    return _finite_mean(_sel(rows, robot, peg, method), "force_rmse_N")
 
 
 def split_details(rows: Sequence[dict], robot: str, peg: str) -> dict[str, Any]:
