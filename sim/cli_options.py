@@ -12,6 +12,7 @@ import argparse
 import json
 import math
 import re
+import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -254,8 +255,81 @@ class Parser(argparse.ArgumentParser):
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         kwargs.setdefault("allow_abbrev", False)
         kwargs.setdefault("formatter_class", DefaultsFormatter)
+        #: the flags of the options that take one value (``--K2``, ``-o``), as added
+        self._value_flags: set[str] = set()
         super().__init__(*args, **kwargs)
-        self._negative_number_matcher = _NEGATIVE_NUMBERS
+
+    def add_argument(self, *args: Any, **kwargs: Any) -> argparse.Action:
+        """Add an option as :meth:`argparse.ArgumentParser.add_argument` does, noting its flags.
+
+        Returns
+        -------
+        argparse.Action
+            The option, as argparse returns it.
+        """
+        action = super().add_argument(*args, **kwargs)
+        self._note(action)
+        return action
+
+    def add_argument_group(self, *args: Any, **kwargs: Any) -> Any:
+        """Add a group of options; the options added to it are noted like the parser's own."""
+        return self._noting(super().add_argument_group(*args, **kwargs))
+
+    def add_mutually_exclusive_group(self, **kwargs: Any) -> Any:
+        """Add a group of exclusive options, noted like the parser's own."""
+        return self._noting(super().add_mutually_exclusive_group(**kwargs))
+
+    def _note(self, action: argparse.Action) -> None:
+        if action.option_strings and action.nargs in (None, "?", 1):
+            self._value_flags.update(action.option_strings)
+
+    def _noting(self, group: Any) -> Any:
+        add = group.add_argument
+
+        def add_argument(*args: Any, **kwargs: Any) -> argparse.Action:
+            action = add(*args, **kwargs)
+            self._note(action)
+            return action
+
+        group.add_argument = add_argument
+        return group
+
+    def parse_known_args(  # type: ignore[override]
+        self, args: Sequence[str] | None = None, namespace: argparse.Namespace | None = None
+    ) -> tuple[argparse.Namespace, list[str]]:
+        """Parse as argparse does, a value that starts with a minus sign being a value.
+
+        ``--K2 -1,0,0`` is read as ``--K2=-1,0,0``: argparse alone takes ``-1`` and ``-0.5``
+        for values but ``-1,0,0`` or ``-2e-3`` for an unknown flag. A flag that takes no
+        value (``--quick -1,0``) is left as it is, and so is everything after ``--``.
+
+        Parameters
+        ----------
+        args : sequence of str, optional
+            The arguments (default ``sys.argv[1:]``).
+        namespace : argparse.Namespace, optional
+            The namespace to fill (default a new one).
+
+        Returns
+        -------
+        argparse.Namespace
+            The parsed options.
+        list of str
+            The arguments no option took.
+        """
+        argv = list(sys.argv[1:] if args is None else args)
+        return super().parse_known_args(self._values_joined(argv), namespace)
+
+    def _values_joined(self, argv: list[str]) -> list[str]:
+        joined: list[str] = []
+        for i, arg in enumerate(argv):
+            if arg == "--":
+                return joined + argv[i:]
+            if joined and joined[-1] in self._value_flags and _NEGATIVE_NUMBERS.match(arg):
+                joined[-1] = f"{joined[-1]}={arg}"
+            else:
+                joined.append(arg)
+        return joined
 
     def error(self, message: str):  # type: ignore[override]
         """Print one line ``PROG: error: --FLAG: message`` on stderr and exit with code 2."""

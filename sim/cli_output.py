@@ -13,6 +13,7 @@ import argparse
 import contextlib
 import json
 import sys
+import traceback
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -136,16 +137,34 @@ def results_in(out: Path, args: argparse.Namespace) -> Iterator[None]:
         raise
 
 
-def close_progress_bars() -> None:
-    """Close any tqdm bar left open by a failed run, so the error starts its own line."""
-    tqdm = sys.modules.get("tqdm")
-    for bar in list(getattr(getattr(tqdm, "tqdm", None), "_instances", ()) or ()):
-        bar.close()
+def close_progress_bars(exc: BaseException) -> None:
+    """Close the tqdm bars a failed run left open, so that its error starts its own line.
+
+    A bar that a loop was iterating is closed by tqdm as the error leaves the loop; one
+    that a function of the run still holds (``bar = tqdm(total=n)``) stays open, and would
+    be drawn again below the error, as long as the error's traceback keeps that function's
+    variables. Those variables are released here (:func:`traceback.clear_frames`, for the
+    error and the errors it was raised from or during), which closes the bar.
+
+    Parameters
+    ----------
+    exc : BaseException
+        The failure or interruption being reported.
+    """
+    seen: set[int] = set()
+    pending: list[BaseException | None] = [exc]
+    while pending:
+        e = pending.pop()
+        if e is None or id(e) in seen:
+            continue
+        seen.add(id(e))
+        traceback.clear_frames(e.__traceback__)
+        pending += [e.__cause__, e.__context__]
 
 
 def report_interrupt(command: str, exc: KeyboardInterrupt) -> None:
     """Say that the run was interrupted (or terminated), and name the incomplete files."""
-    close_progress_bars()
+    close_progress_bars(exc)
     sys.stdout.flush()
     how = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
     print(f"\nasm {command}: {how}", file=sys.stderr)
@@ -161,7 +180,7 @@ def report_interrupt(command: str, exc: KeyboardInterrupt) -> None:
 
 def report_failure(command: str, failure: RunFailed) -> None:
     """Print a failed run's error on its own line, and name the incomplete result files."""
-    close_progress_bars()
+    close_progress_bars(failure)
     sys.stdout.flush()
     print(file=sys.stderr)  # a progress bar may still hold the current line
     print(f"asm {command}: error: {failure.exc}", file=sys.stderr)

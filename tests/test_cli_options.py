@@ -148,13 +148,18 @@ def test_good_options_reach_the_experiments(calls, capsys, tmp_path):
 def test_a_failing_run_reports_on_its_own_line_and_names_partial_results(
     monkeypatch, capsys, tmp_path
 ):
+    import weakref
+
     from tqdm import tqdm
 
     from sim.pushing import experiment as pushing
 
+    bars = []
+
     def failing(**kwargs):
-        bar = tqdm(range(3), desc="Table I")
-        next(iter(bar))  # a bar is on screen, mid-line
+        bar = tqdm(total=3, desc="Table I", mininterval=0)
+        bar.update(1)  # a bar is on screen, mid-line, held by this function
+        bars.append(weakref.ref(bar))
         (kwargs["out"] / "pushing_runs.csv").write_text("condition\n")
         raise ValueError("K2: expected size 3")
 
@@ -164,6 +169,8 @@ def test_a_failing_run_reports_on_its_own_line_and_names_partial_results(
     err = capsys.readouterr().err
     lines = err.splitlines()
     assert "asm pushing: error: K2: expected size 3" in lines  # a line of its own
+    assert bars[0]() is None  # released (and so closed) by the report, not later below it
+    assert err.rindex("Table I") < err.index("asm pushing: error")
     (note,) = [line for line in lines if "note:" in line]
     assert "pushing_runs.csv" in note and "incomplete" in note
     assert "old_table.csv" not in note  # untouched by the failed run
@@ -183,6 +190,48 @@ def test_negative_lists_parse_as_values_not_flags():
     assert args.library_depths == [-0.1, 0.2]  # refused later, by name, as a depth
     with pytest.raises(Exception, match="non-negative"):
         gain_list("-1")
+
+
+@pytest.mark.parametrize(
+    ("argv", "key", "value"),
+    [
+        (["insertion", "--library-depths", "-2e-3,1"], "library_depths", [-0.002, 1.0]),
+        (["insertion", "--library-depths", "-.5"], "library_depths", [-0.5]),
+        (["insertion", "--library-depths=-1,2"], "library_depths", [-1.0, 2.0]),
+        # an option of a mutually exclusive group, and a short flag
+        (
+            ["import-bag", "b", "--wrench-topic", "w", "-o", "x", "--pose-topic", "-1"],
+            "pose_topic",
+            "-1",
+        ),
+        (["import-bag", "b", "--wrench-topic", "w", "-o", "-1,2"], "output", "-1,2"),
+    ],
+)
+def test_a_value_that_starts_with_a_minus_sign_is_the_options_value(argv, key, value):
+    args, extra = cli.build_parser().parse_known_args(argv)
+    assert getattr(args, key) == value and extra == []
+
+
+def test_a_negative_list_after_a_flag_without_value_is_a_stray_argument(capsys):
+    parser = cli.build_parser()
+    args, extra = parser.parse_known_args(["pushing", "--quick", "-1,0"])
+    assert args.quick and extra == ["-1,0"]
+    assert cli.main(["pushing", "--quick", "-1,0"]) == 2
+    err = capsys.readouterr().err
+    assert "unrecognized arguments: -1,0" in err
+    _, extra = parser.parse_known_args(["pushing", "--", "--K2", "-1,0"])
+    assert extra[-2:] == ["--K2", "-1,0"]  # after "--" nothing is joined
+
+
+def test_the_parser_and_the_failure_report_use_no_private_name_of_argparse_or_tqdm():
+    from pathlib import Path
+
+    import sim
+
+    root = Path(sim.__file__).parent
+    for name in ("cli_options.py", "cli_output.py"):
+        text = (root / name).read_text()
+        assert "_negative_number_matcher" not in text and "_instances" not in text, name
 
 
 @pytest.mark.parametrize(("alias", "canonical"), [("gmr", "interp-gmr"), ("HMM", "hmm-gmr")])
