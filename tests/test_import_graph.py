@@ -22,19 +22,9 @@ PACKAGES = ("asm", "sim")
 
 #: Edges of the cycles another change removes; each entry names the change. The test fails
 #: when an edge listed here is no longer in the graph or on a cycle, so the list cannot go
-#: stale.
-_PRE = (
-    "to be removed by the owner of asm.preprocessing: Demonstration.trim/split/to_frame and "
-    "DemonstrationLibrary.from_log/wrench_frame call asm.preprocessing, which imports asm.data"
-)
-ALLOWED: dict[tuple[str, str], str] = {
-    ("asm.data._recording", "asm.preprocessing"): _PRE,
-    ("asm.data._recording", "asm.preprocessing._frames"): _PRE,
-    ("asm.data._recording", "asm.preprocessing._trials"): _PRE,
-    ("asm.data._library", "asm.preprocessing"): _PRE,
-    ("asm.data._library", "asm.preprocessing._frames"): _PRE,
-    ("asm.data._library", "asm.preprocessing._trials"): _PRE,
-}
+#: stale. Empty: asm.preprocessing knows the recordings through asm._recording_types, so
+#: asm.data -> asm.preprocessing is the one direction between the two.
+ALLOWED: dict[tuple[str, str], str] = {}
 
 
 def _module_name(path: Path, root: Path) -> str:

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from asm._recording_types import LibraryBase, register_library
 from asm.data import _state
 from asm.data._library_files import (
     library_from_csv,
@@ -30,7 +31,8 @@ from asm.table import stack_table
 __all__ = ["DemonstrationLibrary"]
 
 
-class DemonstrationLibrary(_state.Persistent):
+@register_library
+class DemonstrationLibrary(_state.Persistent, LibraryBase):
     """An ordered, read-only collection of recordings of one kind and one set of channels.
 
     Behaves like a sequence: ``len(lib)``, ``iter(lib)``, ``lib[i]`` (a
@@ -283,6 +285,8 @@ class DemonstrationLibrary(_state.Persistent):
     to_csv = library_to_csv
 
     # ---------------------------------------------------------------- trials and frames
+    # (asm.preprocessing, which builds this class through asm._recording_types, is imported
+    # when a step is first called)
     @classmethod
     def from_log(
         cls, logs: Any, *, param_names: Sequence[str] | None = None, **kwargs: Any

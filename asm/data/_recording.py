@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from asm import quaternion
+from asm._recording_types import RecordingBase
 from asm.data import _bags, _csv, _state
 from asm.data._kinematics import derived_accelerations, derived_velocities
 from asm.data._plotting import plot_demos
@@ -38,7 +39,7 @@ from asm.table import stack_table
 __all__ = ["Demonstration"]
 
 
-class Demonstration(_state.Persistent):
+class Demonstration(_state.Persistent, RecordingBase):
     """One recording: time stamps, motion, wrench and the task parameters of the run.
 
     Parameters
@@ -360,6 +361,8 @@ class Demonstration(_state.Persistent):
     from_csv = classmethod(demonstration_from_csv)
 
     # ---------------------------------------------------------------- trials and frames
+    # (asm.preprocessing, which knows this class as asm._recording_types.RecordingBase, is
+    # imported when a step is first called: reading a recording loads no scipy.signal)
     def trim(
         self, start: float | None = None, stop: float | None = None, *, rezero: bool = True
     ) -> Demonstration:

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from asm.data import Demonstration
-from asm.preprocessing._common import Demo, _history, _need_wrench, _over_library
+from asm.preprocessing._common import _history, _need_wrench, _over_library
+
+if TYPE_CHECKING:
+    from asm.data import Demonstration
+    from asm.preprocessing._common import Demo
 
 # moment names of Girgin and Ugur (Tx, Ty, Tz) and of this package (Mx, My, Mz) are interchangeable
 _ALIASES = {"Tx": "Mx", "Ty": "My", "Tz": "Mz", "Mx": "Tx", "My": "Ty", "Mz": "Tz"}

@@ -3,20 +3,25 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from asm.data import Demonstration, DemonstrationLibrary
+from asm._recording_types import LibraryBase, RecordingBase
 
-Demo = Demonstration | DemonstrationLibrary
+if TYPE_CHECKING:
+    from typing import TypeAlias
+
+    from asm.data import Demonstration, DemonstrationLibrary
+
+    Demo: TypeAlias = Demonstration | DemonstrationLibrary
 
 
 def _over_library(demo: Any, func: Callable[[Demonstration], Demonstration]) -> Any:
-    if isinstance(demo, DemonstrationLibrary):
+    if isinstance(demo, LibraryBase):
         return demo.map(func)
-    if not isinstance(demo, Demonstration):
+    if not isinstance(demo, RecordingBase):
         raise ValueError(
             f"demo: expected a Demonstration or DemonstrationLibrary, got {type(demo).__name__}"
         )

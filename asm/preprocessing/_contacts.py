@@ -39,16 +39,20 @@ contact: ``contact_intervals(t, F, on=2.0)[0, 0]`` is the onset sample).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import signal
 
 from asm._checks import check_scalar
-from asm.data import Demonstration
+from asm._recording_types import RecordingBase
 from asm.preprocessing._channels import _resolve_channels
 from asm.preprocessing._common import _need_wrench
 from asm.preprocessing._filters import UNIFORM_RTOL, _butter_sos
+
+if TYPE_CHECKING:
+    from asm.data import Demonstration
 
 __all__ = [
     "DEFAULT_CUTOFF_HZ",
@@ -241,7 +245,7 @@ def detect_contacts(
     >>> print(np.round(detect_contacts(demo, on=5.0), 2))
     [[0.51 1.52]]
     """
-    if not isinstance(demo, Demonstration):
+    if not isinstance(demo, RecordingBase):
         raise ValueError(f"demo: expected a Demonstration, got {type(demo).__name__}")
     w = _need_wrench(demo, "detect_contacts")
     cols = _resolve_channels(demo, channels, "channels")

@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage, signal
 
 from asm._checks import check_scalar
-from asm.data import Demonstration, DemonstrationLibrary
-from asm.preprocessing._common import Demo, _history, _need_wrench, _over_library
+from asm._recording_types import LibraryBase, RecordingBase
+from asm.preprocessing._common import _history, _need_wrench, _over_library
+
+if TYPE_CHECKING:
+    from asm.data import Demonstration, DemonstrationLibrary
+    from asm.preprocessing._common import Demo
 
 #: Largest relative spread ``(max(dt) - min(dt)) / mean(dt)`` of the sampling intervals
 #: accepted as uniform sampling by :func:`lowpass`.
@@ -199,7 +203,7 @@ def moving_average(
     [1.5 1.  2.  1.5]
     """
     w = check_scalar(window_s, "window_s", high=MAX_WINDOW_S, unit="s")
-    if isinstance(x, (Demonstration, DemonstrationLibrary)):
+    if isinstance(x, (RecordingBase, LibraryBase)):
         if t is not None or dt is not None:
             raise ValueError("t, dt: only for arrays; a recording carries its time stamps")
 

@@ -40,15 +40,19 @@ table) holds, and refuses a library that mixes frames.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
-from asm.data import Demonstration, DemonstrationLibrary
+from asm._recording_types import LibraryBase, RecordingBase
 from asm.preprocessing._channels import _resolve_channels
-from asm.preprocessing._common import Demo, _history, _need_wrench, _over_library
+from asm.preprocessing._common import _history, _need_wrench, _over_library
+
+if TYPE_CHECKING:
+    from asm.data import Demonstration
+    from asm.preprocessing._common import Demo
 
 __all__ = ["WRENCH_FRAMES", "to_frame", "transform_wrench", "wrench_frame"]
 
@@ -188,7 +192,7 @@ def wrench_frame(demo: Demo) -> str:
     >>> wrench_frame(demo)
     'sensor'
     """
-    if isinstance(demo, DemonstrationLibrary):
+    if isinstance(demo, LibraryBase):
         frames = [wrench_frame(d) for d in demo]
         if len(set(frames)) > 1:
             listing = ", ".join(f"demos[{i}]: {f}" for i, f in enumerate(frames))
@@ -197,7 +201,7 @@ def wrench_frame(demo: Demo) -> str:
                 f"({listing}); convert them with to_frame first"
             )
         return frames[0]
-    if not isinstance(demo, Demonstration):
+    if not isinstance(demo, RecordingBase):
         raise ValueError(
             f"demo: expected a Demonstration or DemonstrationLibrary, got {type(demo).__name__}"
         )

@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from asm._checks import check_scalar
-from asm.data import Demonstration
+from asm._recording_types import RecordingBase
 from asm.preprocessing._common import (
-    Demo,
     _history,
     _interp_rows,
     _need_wrench,
     _over_library,
 )
 from asm.preprocessing._filters import MAX_WINDOW_S, _moving_average
+
+if TYPE_CHECKING:
+    from asm.data import Demonstration
+    from asm.preprocessing._common import Demo
 
 
 def subtract_reference(
@@ -72,7 +77,7 @@ def subtract_reference(
     w = check_scalar(window_s, "window_s", high=MAX_WINDOW_S, unit="s")
     if align not in ("progress", "time"):
         raise ValueError(f"align: expected 'progress' or 'time', got {align!r}")
-    if not isinstance(reference, Demonstration):
+    if not isinstance(reference, RecordingBase):
         raise ValueError(f"reference: expected a Demonstration, got {type(reference).__name__}")
     ref_w = _need_wrench(reference, "subtract_reference (reference)")
     ref_sm = _moving_average(ref_w, np.asarray(reference.t), w)

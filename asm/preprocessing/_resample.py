@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from asm._checks import check_scalar
-from asm.data import Demonstration
-from asm.preprocessing._common import Demo, _history, _interp_rows, _over_library
+from asm.preprocessing._common import _history, _interp_rows, _over_library
 from asm.quaternion import slerp
+
+if TYPE_CHECKING:
+    from asm.data import Demonstration
+    from asm.preprocessing._common import Demo
 
 #: Most samples one resampled recording may have (about 1.2 GB for a Cartesian recording
 #: with a wrench; 2.8 h at 1 kHz).

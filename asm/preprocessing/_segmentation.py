@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from asm._checks import check_scalar
-from asm.data import Demonstration
 from asm.preprocessing._channels import _resolve_channels
-from asm.preprocessing._common import Demo, _history, _need_wrench, _over_library
+from asm.preprocessing._common import _history, _need_wrench, _over_library
+
+if TYPE_CHECKING:
+    from asm.data import Demonstration
+    from asm.preprocessing._common import Demo
 
 
 def segment_contact(

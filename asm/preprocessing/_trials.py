@@ -17,13 +17,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from asm._checks import check_scalar
-from asm.data import Demonstration, DemonstrationLibrary
+from asm._recording_types import RecordingBase, new_library
 from asm.preprocessing._channels import _resolve_channels
 from asm.preprocessing._common import _history, _need_wrench
 from asm.preprocessing._contacts import (
@@ -33,6 +33,9 @@ from asm.preprocessing._contacts import (
     DEFAULT_MIN_GAP_S,
     detect_contacts,
 )
+
+if TYPE_CHECKING:
+    from asm.data import Demonstration, DemonstrationLibrary
 
 __all__ = [
     "library_from_log",
@@ -119,7 +122,7 @@ def trim(
     >>> print(np.round(part.t[[0, -1]], 2), len(part.t))
     [0. 1.] 101
     """
-    if not isinstance(demo, Demonstration):
+    if not isinstance(demo, RecordingBase):
         raise ValueError(f"demo: expected a Demonstration, got {type(demo).__name__}")
     lo = float(demo.t[0]) if start is None else _finite(start, "start")
     hi = float(demo.t[-1]) if stop is None else _finite(stop, "stop")
@@ -338,7 +341,7 @@ def split_trials(
     >>> [round(trial.duration, 2) for trial in trials]
     [1.0, 1.48]
     """
-    if not isinstance(demo, Demonstration):
+    if not isinstance(demo, RecordingBase):
         raise ValueError(f"demo: expected a Demonstration, got {type(demo).__name__}")
     given = [
         n
@@ -411,7 +414,7 @@ def library_from_log(
     >>> print(len(library), library.param_names)
     2 ('depth',)
     """
-    if isinstance(logs, Demonstration):
+    if isinstance(logs, RecordingBase):
         logs = [logs]
     if isinstance(logs, str | bytes) or not isinstance(logs, Sequence) or not logs:
         raise ValueError(
@@ -425,4 +428,4 @@ def library_from_log(
             if len(logs) == 1:
                 raise
             raise ValueError(f"logs[{i}]: {exc}") from exc
-    return DemonstrationLibrary(trials, param_names)
+    return new_library(trials, param_names)
