@@ -34,6 +34,7 @@ from sim.cli_parsers import (
     recording_mode,
 )
 from sim.cli_reproduce import add_reproduce
+from sim.cli_robot import add_robot, resolve_robots, robots_manifest
 from sim.cli_run import (
     Run,
     mujoco_log_restored,
@@ -180,14 +181,20 @@ def _registry_method(row: dict) -> dict:
     return {**row, "method": "interp-gmr"} if row.get("method") == "gmr" else row
 
 
-def _robots_pegs(robots: Sequence[str] | None, pegs: Sequence[str] | None) -> tuple | None:
-    """Resolve ``--robot`` / ``--peg`` to (robot, peg) conditions (None: the experiment's)."""
+def _robots_pegs(robots: Sequence[Any] | None, pegs: Sequence[str] | None) -> tuple | None:
+    """Resolve ``--robot`` / ``--peg`` to (robot, peg) conditions (None: the experiment's).
+
+    ``robots`` are shipped names or descriptions (:func:`sim.cli_robot.resolve_robots`);
+    a description's default peg is the round one.
+    """
     if not robots:
         if pegs:
             raise CLIError("--peg: give --robot as well")
         return None
     if not pegs:
-        return tuple((r, p) for r in robots for p in _DEFAULT_PEGS[r])
+        return tuple(
+            (r, p) for r in robots for p in (_DEFAULT_PEGS[r] if isinstance(r, str) else ("round",))
+        )
     if len(pegs) == 1:
         pegs = list(pegs) * len(robots)
     if len(pegs) != len(robots):
@@ -232,9 +239,11 @@ def _insertion_kwargs(args: argparse.Namespace, insertion: Any) -> dict[str, Any
     }
     kwargs["physics"] = args.physics
     kwargs["recording"] = recording_mode(args.recording)
-    conditions = _robots_pegs(args.robot, args.peg)
+    conditions = _robots_pegs(resolve_robots(args.robot, args), args.peg)
     if conditions is not None:
         kwargs["robots_pegs"] = conditions
+    shipped = tuple(r for r, _ in insertion.ROBOTS_PEGS)
+    args.manifest_robots = robots_manifest([r for r, _ in conditions] if conditions else shipped)
     if args.library_depths:
         kwargs["library_depths"] = tuple(args.library_depths)
     if args.eval_depths:
@@ -375,6 +384,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_import_bag(sub)
     add_import(sub)
     add_split(sub)
+    add_robot(sub)
     add_reproduce(sub, _cmd_reproduce, common)
     add_sensitivity(sub, _cmd_sensitivity, common)
     return parser

@@ -191,6 +191,19 @@ SCHEMAS: dict[str, dict[str, Any]] = {
     "import": _document({"rows": _rows(_RECORDING, extra=_NUM)}, ["rows"]),
     "import-bag": _document({"rows": _rows(_RECORDING, extra=_NUM)}, ["rows"]),
     "split": _document({"rows": _rows(_RECORDING, extra=_NUM)}, ["rows"]),
+    # asm robot check: one report per arm (sim.cli_robot.check_report; nested gains, lists)
+    "robot": _document(
+        {
+            "robot": {
+                "type": "array",
+                "items": {
+                    "type": "object",
+                    "required": ["name", "joint_names", "drive", "admittance", "cartesian"],
+                },
+            }
+        },
+        ["robot"],
+    ),
     "insertion": _document(
         {
             "rows": _rows(_INSERTION_ROW, extra={"type": ["number", "null"]}),

@@ -23,6 +23,7 @@ from sim.cli_options import (
     positive_int,
     scheme_list,
 )
+from sim.cli_robot import add_robot_file_options, robot_list
 
 __all__ = [
     "MODELS",
@@ -155,10 +156,12 @@ def add_insertion(sub: Any, func: Callable) -> None:
     ins.add_argument(
         "--robot",
         action="append",
-        type=choice_list(("lwr4", "ur5")),
-        help="robot(s), comma-separated or repeated, e.g. lwr4,ur5 (default: lwr4 with round "
-        "and square pegs, ur5 with the round wooden peg)",
+        type=robot_list,
+        help="robot(s), comma-separated or repeated: shipped names or MJCF files, e.g. "
+        "lwr4,ur5 or lwr4,my_arm.xml (a file needs --tool; default: lwr4 with round and "
+        "square pegs, ur5 with the round wooden peg; a file's arm: the round peg)",
     )
+    add_robot_file_options(ins)
     ins.add_argument(
         "--peg",
         action="append",

@@ -309,6 +309,9 @@ class Run:
             "out": str(self.out),
             "files": written,
         }
+        robots = getattr(self.args, "manifest_robots", None)
+        if robots:  # the robots' descriptions and derived gains (sim.cli_robot)
+            manifest["robots"] = robots
         from asm.atomic import write_text
 
         write_text(self.out / MANIFEST, json.dumps(manifest, indent=1) + "\n")

@@ -4,6 +4,7 @@
 ``--dask-scheduler``) on every command that runs simulations in parallel; ``--seed`` on every
 command that draws random numbers. ``dmp-demo`` is deterministic and runs in one process, so
 it has neither ``--seed`` nor ``--jobs`` (and says so in one line when given one).
+``asm robot check`` reads a file and prints: ``--json`` and ``--quiet`` only, on the verb.
 """
 
 from __future__ import annotations
@@ -29,6 +30,9 @@ SHARED = {
     "import-bag": {"--out", "--json", "--quiet"},
     "import": {"--out", "--json", "--quiet"},
     "split": {"--out", "--json", "--quiet"},
+    # a group of verbs: ``asm robot check`` writes no file and runs nothing in parallel; its
+    # --json and --quiet are the verb's (tests/test_robot_description.py)
+    "robot": set(),
 }
 ALL = {"--out", "--json", "--quiet", "--jobs", "--seed", "--dask-scheduler"}
 

@@ -43,7 +43,7 @@ def test_the_schemas_are_valid_json_schemas():
     assert set(SCHEMAS) == set(sub.choices)
     assert set(SCHEMAS) == {
         "cv", "demo", "dmp-demo", "import", "import-bag", "insertion", "pushing", "reproduce",
-        "sensitivity", "split",
+        "robot", "sensitivity", "split",
     }  # fmt: skip
 
 

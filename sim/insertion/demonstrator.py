@@ -143,7 +143,7 @@ def _env_and_mode(
         robot, peg, depth, seed = task
         resolve_recording(recording, robot)
         env = make_env(robot, peg, depth, seed, opts, **env_kwargs)
-    return env, resolve_recording(recording, env.robot)
+    return env, resolve_recording(recording, env.desc)
 
 
 def _start_rule(segment_at_first_contact: bool | None, hand_cls: type) -> tuple[bool, bool]:

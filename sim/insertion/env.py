@@ -92,7 +92,7 @@ from sim.insertion.scene import (
     check_choice,
     check_flag,
 )
-from sim.robots.arms import get_robot
+from sim.robots.arms import RobotDescription, get_robot
 from sim.wrench import WrenchSensor
 
 _add_reduce = np.add.reduce  # ndarray.sum without the Python-level wrapper
@@ -120,7 +120,9 @@ class InsertionEnv(InsertionPhysics):
 
     Parameters
     ----------
-    robot : {"lwr4", "ur5"}, default="lwr4"
+    robot : {"lwr4", "ur5"} or RobotDescription, default="lwr4"
+        A shipped arm's name, or a description (:meth:`RobotDescription.from_mjcf` for an
+        arm file of your own), taken by value.
     peg : {"round", "square"}, default="round"
     depth : float, default=0.13
         Hole depth (m).
@@ -134,8 +136,9 @@ class InsertionEnv(InsertionPhysics):
     control_rate : float, optional
         Control rate (Hz, must divide 1000): default 1000 for the LWR 4 (FRI), 50 for the
         UR5 (ROS driver).
-    max_force, max_torque : float, default=150.0, 20.0
-        Protective-stop thresholds on the filtered wrench magnitude (N, N·m).
+    max_force, max_torque : float, optional
+        Protective-stop thresholds on the filtered wrench magnitude (N, N·m); default the
+        description's (150 N and 20 N·m for the shipped arms).
     material : {"plastic", "wood"}, optional
         Friction (and default clearance) of peg and hole; default per robot.
     friction : float, optional
@@ -213,15 +216,15 @@ class InsertionEnv(InsertionPhysics):
 
     def __init__(
         self,
-        robot: str = "lwr4",
+        robot: str | RobotDescription = "lwr4",
         peg: str = "round",
         depth: float = 0.13,
         clearance: float | None = None,
         seed: int = 0,
         peg_diameter: float = 0.03,
         control_rate: float | None = None,
-        max_force: float = 150.0,
-        max_torque: float = 20.0,
+        max_force: float | None = None,
+        max_torque: float | None = None,
         *,
         material: str | None = None,
         friction: float | None = None,
@@ -239,9 +242,14 @@ class InsertionEnv(InsertionPhysics):
         hole_offset: ArrayLike = (0.0, 0.0),
         command_latency_s: float = 0.0,
     ) -> None:
-        if not isinstance(robot, str):
-            raise TypeError(f"robot: expected a robot name (str), 'lwr4' or 'ur5', got {robot!r}")
+        if not isinstance(robot, (str, RobotDescription)):
+            raise TypeError(
+                "robot: expected a robot name ('lwr4' or 'ur5') or a RobotDescription, "
+                f"got {robot!r}"
+            )
         desc = get_robot(robot)
+        max_force = desc.protective_force if max_force is None else max_force
+        max_torque = desc.protective_torque if max_torque is None else max_torque
         self.robot = desc.name
         self.desc = desc
         self.peg = check_choice("peg", peg, ("round", "square"))
@@ -269,7 +277,7 @@ class InsertionEnv(InsertionPhysics):
             )
         self.fixture_stiffness = fixture_stiffness
         model, self.hole = build_insertion_model(
-            desc.name,
+            desc,
             peg,
             self.depth,
             self.clearance,

@@ -140,6 +140,7 @@ from sim.insertion.summary import (
     summarize,
     write_table,
 )
+from sim.robots.arms import robot_name
 
 __all__ = [
     "EVAL_DEPTHS",
@@ -315,14 +316,15 @@ def _run(cfg: ExperimentConfig, sensory_model, n_jobs, out_dir, quiet, figures, 
     t_start = time.perf_counter()
     # 1. libraries (demonstrations) per condition, 2. models, 3. executions
     libraries = {}
+    robots = robots_by_name(cfg.robots_pegs)
     for robot, peg in cfg.robots_pegs:
-        libraries[(robot, peg)] = _record_library(
+        libraries[(robot_name(robot), peg)] = _record_library(
             robot, peg, cfg.library_depths, cfg.seed, n_jobs, cfg.physics, cfg.recording
         )
     fitted = {
         rp: _fit_models(lib, cfg.methods, sensory_model, cfg) for rp, lib in libraries.items()
     }
-    all_tasks = _tasks(cfg, fitted, heldout)
+    all_tasks = _tasks(cfg, fitted, heldout, robots)
     results = run_parallel(dispatch, all_tasks, n_jobs, quiet, "insertions")
     exec_results, ilc_results, heldout_demos = _by_kind(all_tasks, results)
     rows, ilc_rows = _tables(fitted, exec_results, ilc_results, heldout_demos)
@@ -340,7 +342,7 @@ def _run(cfg: ExperimentConfig, sensory_model, n_jobs, out_dir, quiet, figures, 
             figs.write_all(out_dir, cfg, libraries, fitted, exec_results, ilc_results)
         if video:
             for (robot, peg), (movement, models) in fitted.items():
-                path = video_run(robot, peg, cfg, movement, models["lwr"], out_dir)
+                path = video_run(robots[robot], peg, cfg, movement, models["lwr"], out_dir)
                 if not quiet:
                     print(f"video: {path}")
     if not quiet:
@@ -389,7 +391,9 @@ def _checked(cfg: ExperimentConfig, sensory_model: Any, quick: bool) -> Experime
     return cfg
 
 
-def _tasks(cfg: ExperimentConfig, fitted: dict, heldout: bool) -> list[tuple[str, tuple]]:
+def _tasks(
+    cfg: ExperimentConfig, fitted: dict, heldout: bool, robots: dict
+) -> list[tuple[str, tuple]]:
     """All runs of the experiment as ``(kind, arguments)``, in the order of the tables.
 
     ``"exec"``: one execution per condition, scheme, evaluation depth and method;
@@ -398,19 +402,42 @@ def _tasks(cfg: ExperimentConfig, fitted: dict, heldout: bool) -> list[tuple[str
     yardstick of the offline prediction error of each method's force profile.
     """
     tasks = []
-    for (robot, peg), (movement, models) in fitted.items():
+    for (name, peg), (movement, models) in fitted.items():
+        robot = robots[name]  # the description itself goes to the worker, never its name
         for sc in cfg.schemes:
             for h in cfg.eval_depths:
                 for m in cfg.methods:
                     tasks.append(("exec", (robot, peg, h, m, sc, movement, models[m], cfg)))
     if cfg.ilc_repetitions > 0:
-        for (robot, peg), (movement, models) in fitted.items():
-            tasks.append(("ilc", (robot, peg, cfg.ilc_depth, movement, models["lwr"], cfg)))
+        for (name, peg), (movement, models) in fitted.items():
+            args = (robots[name], peg, cfg.ilc_depth, movement, models["lwr"], cfg)
+            tasks.append(("ilc", args))
     if heldout:
-        for robot, peg in fitted:
+        for name, peg in fitted:
             for k, h in enumerate(cfg.eval_depths):
-                tasks.append(("heldout", (robot, peg, h, cfg.seed, k, cfg.physics, cfg.recording)))
+                args = (robots[name], peg, h, cfg.seed, k, cfg.physics, cfg.recording)
+                tasks.append(("heldout", args))
     return tasks
+
+
+def robots_by_name(robots_pegs) -> dict:
+    """Map each robot's name to the robot (name or description) of a run's conditions.
+
+    Raises
+    ------
+    ValueError
+        If two different descriptions share a name (the tables key the rows by name).
+    """
+    out: dict = {}
+    for robot, _peg in robots_pegs:
+        name = robot_name(robot)
+        if name in out and out[name] is not robot and not isinstance(robot, str):
+            raise ValueError(
+                f"robots_pegs: two different robots are named {name!r}; give one another name "
+                "(RobotDescription.from_mjcf(..., name=...))"
+            )
+        out.setdefault(name, robot)
+    return out
 
 
 def _by_kind(tasks: list[tuple[str, tuple]], results: list) -> tuple[list, list, dict]:
@@ -418,7 +445,7 @@ def _by_kind(tasks: list[tuple[str, tuple]], results: list) -> tuple[list, list,
     exec_results = [r for kind, r in zip(tasks, results, strict=True) if kind[0] == "exec"]
     ilc_results = [r for kind, r in zip(tasks, results, strict=True) if kind[0] == "ilc"]
     heldout_demos = {
-        (t[0], t[1], t[2]): r
+        (robot_name(t[0]), t[1], t[2]): r
         for (kind, t), r in zip(tasks, results, strict=True)
         if kind == "heldout"
     }

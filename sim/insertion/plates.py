@@ -383,7 +383,7 @@ class PhysicsInsertionEnv(InsertionEnv):
             self.plate_material = None
         self.plate_layout, self.plate_friction = layout, mu
         model, self.hole = build_insertion_model(
-            self.robot,
+            self.desc,
             peg,
             self.depth,
             self.clearance,

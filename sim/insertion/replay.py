@@ -50,6 +50,7 @@ import numpy as np
 
 from sim.faults import SafetyStop
 from sim.insertion.joint_torque_wrench import JointTorqueWrench
+from sim.robots.arms import ROBOTS, RobotDescription
 
 __all__ = [
     "PAPER_RECORDING",
@@ -72,21 +73,21 @@ WRENCH_SOURCES = {
 }
 #: Kramberger et al. 2016, §III-A, §IV: the LWR-4 replays and estimates from its joint
 #: torques; the UR5 is guided in teach mode with its wrist F/T sensor (ATI Gamma SI-130-10)
-PAPER_RECORDING = {"lwr4": "replayed", "ur5": "guided"}
+PAPER_RECORDING = {name: desc.recording for name, desc in ROBOTS.items()}
 #: ramp lag kv / kp of the stiffest-lagging joint servo per robot (s): models/lwr4.xml
 #: 400 / 30000, models/ur5.xml 400 / 20000
-SERVO_LAG = {"lwr4": 400.0 / 30000.0, "ur5": 400.0 / 20000.0}
+SERVO_LAG = {name: desc.servo_lag for name, desc in ROBOTS.items()}
 
 
-def resolve_recording(recording: str | None, robot: str) -> str:
+def resolve_recording(recording: str | None, robot: str | RobotDescription) -> str:
     """Return the recording mode of a robot: ``recording``, or the paper's for ``None``.
 
     Parameters
     ----------
     recording : {"replayed", "replayed_wrist", "guided"} or None
         ``None``: :data:`PAPER_RECORDING` (replayed for the LWR-4, guided for the UR5).
-    robot : str
-        The robot's name (``"lwr4"`` or ``"ur5"``).
+    robot : str or RobotDescription
+        The robot (a name: the shipped arm's; another name: guided).
 
     Raises
     ------
@@ -102,7 +103,9 @@ def resolve_recording(recording: str | None, robot: str) -> str:
     'guided'
     """
     if recording is None:
-        return PAPER_RECORDING.get(robot, "guided")
+        if isinstance(robot, str):
+            return PAPER_RECORDING.get(robot, "guided")
+        return robot.recording
     if not isinstance(recording, str) or recording not in RECORDINGS:
         raise ValueError(
             f"recording: expected one of {RECORDINGS} or None (the paper's per robot), "

@@ -17,6 +17,8 @@ from asm.ilc import IterativeOffsetLearner
 from sim.insertion.config import ExperimentConfig
 from sim.insertion.execution import ExecutionResult, execute
 from sim.insertion.schemes import CartesianAdmittance, ExecutionScheme, JointCoupling
+from sim.robots.arms import robot_name
+from sim.robots.gains import LATERAL_INTEGRAL_GAIN, admittance_gains
 from sim.study import run_parallel, seed_list  # the shared study machinery, re-exported
 
 __all__ = [
@@ -31,21 +33,16 @@ __all__ = [
     "video_run",
 ]
 
-#: integral gain of the admittance law across the bore (world x, y), m/(N·s)
-LATERAL_INTEGRAL_GAIN = 1e-3
 
+def default_adapter(robot) -> AdmittanceAdapter:
+    """Return the admittance law a robot runs with: the gains of its description.
 
-def default_adapter(robot: str) -> AdmittanceAdapter:
-    """Return the admittance law used for a robot (gains chosen for its control rate).
-
-    LWR-4 at 1 kHz: spring 3000 N/m, damper 600 N·s/m (time constant 0.2 s); rotation
-    100 N·m/rad, 20 N·m·s/rad (0.2 s) -- stiff in rotation because a tilt of about
-    clearance / engagement (0.15 mm / 0.1 m = 1.5 mrad) wedges the peg in a 0.3 mm fit.
-    UR5 at 50 Hz: the discrete loop against a contact stiffness ``k_c`` is stable only for a
-    damper above ``dt k_c / 2`` (about 1000 N·s/m at 20 ms and 1e5 N/m), so 3000 N/m and
-    1500 N·s/m (0.5 s), rotation 100 N·m/rad and 40 N·m·s/rad -- the UR5 adapts more
-    slowly, as in the paper. Both were chosen on the 13 cm and 5 cm queries against the
-    environment's 15 Hz force/torque filter (a lagging filter calls for more damping).
+    The gains follow one rule from the robot's control rate (:mod:`sim.robots.gains`:
+    a time constant of at least 0.2 s and a damper above the sampled loop's stability bound
+    against the contact), with the description's overrides (the UR5's rotational damper).
+    LWR-4 at 1 kHz: spring 3000 N/m, damper 600 N·s/m (0.2 s); rotation 100 N·m/rad,
+    20 N·m·s/rad. UR5 at 50 Hz: 3000 N/m and 1500 N·s/m (0.5 s), rotation 100 N·m/rad and
+    40 N·m·s/rad -- the UR5 adapts more slowly, as in the paper.
 
     Both add an integral term in the lateral directions (world x, y: across the bore),
     ``LATERAL_INTEGRAL_GAIN`` = 1e-3 m/(N·s): against the bore's wall the spring alone leaves
@@ -55,6 +52,10 @@ def default_adapter(robot: str) -> AdmittanceAdapter:
     along the bore: there, while sliding, the axial force is friction, which no offset
     along the axis can change, and an integrator would only wind up.
 
+    Parameters
+    ----------
+    robot : str or sim.robots.arms.RobotDescription
+
     Examples
     --------
     >>> from sim.insertion.runs import default_adapter
@@ -62,17 +63,13 @@ def default_adapter(robot: str) -> AdmittanceAdapter:
     >>> print(lwr.time_constant()[0], ur5.time_constant()[0])  # s: slower at the UR5's 50 Hz
     0.2 0.5
     """
-    ki = (LATERAL_INTEGRAL_GAIN, LATERAL_INTEGRAL_GAIN, 0.0)
-    if robot == "ur5":
-        return AdmittanceAdapter(
-            stiffness=3000.0,
-            damping=1500.0,
-            rot_stiffness=100.0,
-            rot_damping=40.0,
-            integral_gain=ki,
-        )
+    g = admittance_gains(robot)
     return AdmittanceAdapter(
-        stiffness=3000.0, damping=600.0, rot_stiffness=100.0, rot_damping=20.0, integral_gain=ki
+        stiffness=g["stiffness"],
+        damping=g["damping"],
+        rot_stiffness=g["rot_stiffness"],
+        rot_damping=g["rot_damping"],
+        integral_gain=g["integral_gain"],
     )
 
 
@@ -120,7 +117,7 @@ def run_one(
         scheme=_scheme(scheme, robot, cfg, adapter, feedforward),
         alpha_s=cfg.alpha_s,
     )
-    res.info.update({"robot": robot, "peg": peg, "depth": depth, "method": method})
+    res.info.update({"robot": robot_name(robot), "peg": peg, "depth": depth, "method": method})
     return res
 
 
@@ -159,7 +156,8 @@ def video_run(robot, peg, cfg: ExperimentConfig, movement, model, out_dir: Path)
         adapter=default_adapter(robot),
         record=False,
     )
-    return insertion_video(env, out_dir / f"insertion_{robot}_{peg}_{100 * depth:.0f}cm.mp4")
+    name = robot_name(robot)
+    return insertion_video(env, out_dir / f"insertion_{name}_{peg}_{100 * depth:.0f}cm.mp4")
 
 
 def dispatch(kind: str, task: tuple):

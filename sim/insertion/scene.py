@@ -23,8 +23,7 @@ from sim.faults import check_timestep as _check_timestep
 from sim.insertion.compliant_grip import add_compliant_grip
 from sim.insertion.holes import HoleSpec, add_hole, configure_contacts
 from sim.insertion.plate_stack import PlateLayout, add_plate_hole
-from sim.models import model_path
-from sim.robots.arms import get_robot
+from sim.robots.arms import RobotDescription, get_robot
 
 __all__ = [
     "FIXTURE_STIFFNESS",
@@ -59,7 +58,7 @@ MAX_FIXTURE_STIFFNESS = 1.0e6
 
 
 def build_insertion_model(
-    robot: str,
+    robot: str | RobotDescription,
     peg: str,
     depth: float,
     clearance: float,
@@ -80,7 +79,7 @@ def build_insertion_model(
 
     Parameters
     ----------
-    robot : {"lwr4", "ur5"}
+    robot : {"lwr4", "ur5"} or RobotDescription
     peg : {"round", "square"}
     depth, clearance, peg_diameter : float
         Hole depth, diametral clearance and peg diameter / side (m).
@@ -109,7 +108,7 @@ def build_insertion_model(
     hole : HoleSpec
     """
     desc = get_robot(robot)
-    spec = mujoco.MjSpec.from_file(str(model_path(desc.model_file)))
+    spec = desc.build_spec()
     configure_contacts(spec)
     _shape_peg(spec, peg, peg_diameter, friction)
     hole = HoleSpec(

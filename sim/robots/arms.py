@@ -10,8 +10,9 @@ force/torque sensor (site ``ft_sensor``, sensors ``ft_force`` / ``ft_torque``) h
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from functools import cache
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -26,18 +27,25 @@ __all__ = [
     "get_robot",
     "home_configuration",
     "preinsertion_configuration",
+    "robot_name",
 ]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RobotDescription:
-    """Static description of one robot.
+    """Static description of one robot: data, passed by value (it pickles whole).
+
+    The shipped arms (:data:`ROBOTS`) are descriptions like any user's; an arm somebody
+    else wrote comes in through :meth:`from_mjcf`. Every part of :mod:`sim.insertion` takes
+    the description itself (or a shipped arm's name): nothing is looked up by name in a
+    worker process.
 
     Attributes
     ----------
     name : str
+        The robot's name in tables and file names.
     model_file : str
-        File in ``models/``.
+        File in ``models/`` (shipped arms), or the absolute path of a user's MJCF file.
     joint_names : tuple of str
         Joint (and actuator) names in kinematic order.
     lower, upper : ndarray of shape (n,)
@@ -58,6 +66,28 @@ class RobotDescription:
         (its ROS driver in the paper).
     peg_length : float
         Flange to peg tip (m).
+    material : str
+        The peg's material (:mod:`sim.insertion.materials`).
+    tool : str or None
+        The site or body of a user's file that asm attaches its tool to; ``None`` for the
+        shipped files, which carry the tool themselves.
+    tool_kind : {"site", "body"}
+    home_q : tuple of float or None
+        The home pose (rad); ``None``: the file's keyframe ``home``.
+    drive : {"position", "servo"}
+        The file's own position actuators, or asm's joint servo (arms with torque motors).
+    servo_kp, servo_kv : tuple of float or None
+        The joint servo's gains (N·m/rad, N·m·s/rad) of a user's arm.
+    protective_force, protective_torque : float
+        The protective stop's force (N) and torque (N·m) at the wrist sensor.
+    recording : {"replayed", "guided", ...}
+        How the paper's demonstrations of this robot are recorded (Kramberger et al. 2016,
+        §III-A: the LWR-4's by replay on its stiff control, the UR5's while guided).
+    servo_lag : float
+        kv / kp of the stiffest-lagging joint servo (s), the replay's ramp lag.
+    admittance : dict or None
+        Admittance gains that override the rule of :mod:`sim.robots.gains` (keys of
+        :class:`asm.admittance.AdmittanceAdapter`), with the reason under ``"reason"``.
 
     Examples
     --------
@@ -80,6 +110,17 @@ class RobotDescription:
     peg_length: float
     material: str = "plastic"
     extra: dict = field(default_factory=dict)
+    tool: str | None = None
+    tool_kind: str = "site"
+    home_q: tuple[float, ...] | None = None
+    drive: str = "position"
+    servo_kp: tuple[float, ...] | None = None
+    servo_kv: tuple[float, ...] | None = None
+    protective_force: float = 150.0
+    protective_torque: float = 20.0
+    recording: str = "guided"
+    servo_lag: float = 0.0
+    admittance: dict | None = None
 
     @property
     def n_joints(self) -> int:
@@ -88,8 +129,119 @@ class RobotDescription:
 
     @property
     def home(self) -> NDArray[np.float64]:
-        """The ``home`` keyframe's joint positions (rad), shape (n,)."""
-        return home_configuration(self.name)
+        """The home pose's joint positions (rad), shape (n,)."""
+        if self.home_q is not None:
+            return np.array(self.home_q, dtype=np.float64)
+        return home_configuration(self)
+
+    @property
+    def model_path(self) -> Path:
+        """Absolute path of the robot file."""
+        p = Path(self.model_file)
+        return p if p.is_absolute() else model_path(self.model_file)
+
+    @property
+    def key(self) -> tuple:
+        """A hashable identity of the built model (the file, tool, joints and drive)."""
+        return (
+            str(self.model_path),
+            self.tool,
+            self.joint_names,
+            self.drive,
+            self.servo_kp,
+            self.servo_kv,
+        )
+
+    def build_spec(self) -> mujoco.MjSpec:
+        """Return a fresh :class:`mujoco.MjSpec` of the arm with asm's tool (peg, sensor, tcp)."""
+        if self.tool is None:
+            return mujoco.MjSpec.from_file(str(self.model_path))
+        from sim.robots.mjcf_arm import build_arm_spec
+
+        return build_arm_spec(self)
+
+    def summary(self) -> dict[str, Any]:
+        """Return what the description holds, as JSON-ready values (for a run's manifest)."""
+        out: dict[str, Any] = {
+            "name": self.name,
+            "model_file": str(self.model_file),
+            "joint_names": list(self.joint_names),
+            "tool": self.tool,
+            "drive": self.drive,
+            "control_rate_Hz": self.control_rate,
+            "home_rad": [round(float(v), 6) for v in self.home],
+            "hole_entry_m": [float(v) for v in self.hole_entry],
+        }
+        kp, kv = self.servo_kp, self.servo_kv
+        if kp is None:  # a shipped file's own servos
+            m = _kin_model(self)
+            n = self.n_joints
+            kp = m.actuator_gainprm[:n, 0] * m.actuator_gear[:n, 0] ** 2
+            kv = -m.actuator_biasprm[:n, 2] * m.actuator_gear[:n, 0] ** 2
+        out["servo_kp_Nm_per_rad"] = [float(v) for v in kp]
+        out["servo_kv_Nms_per_rad"] = [float(v) for v in kv]
+        return out
+
+    @classmethod
+    def from_mjcf(
+        cls,
+        path: str | Path,
+        *,
+        tool: str,
+        joints: Any = None,
+        home: Any = None,
+        control_rate: float = 1000.0,
+        **overrides: Any,
+    ) -> RobotDescription:
+        """Describe an arm somebody else wrote, from its MJCF file (never edited).
+
+        Parameters
+        ----------
+        path : str or Path
+            The arm's MJCF file; meshes and assets resolve relative to it.
+        tool : str
+            The site or body at the flange whose z axis points out of it (Menagerie's
+            ``attachment_site``); asm's tool (sensor, peg, tcp) is attached there.
+        joints : sequence of str, optional
+            The arm's hinge joints, base to tool; default: the hinge chain to ``tool``.
+        home : str or array-like of shape (n,), optional
+            A keyframe name (default ``"home"``) or joint angles (rad): the seed of the
+            pre-insertion IK, with the tool roughly pointing down.
+        control_rate : float, default=1000.0
+            The control rate (Hz), a divisor of the 1 kHz physics rate.
+        **overrides
+            ``name`` (default: the file's stem), ``max_speed`` (rad/s, default
+            :data:`sim.robots.mjcf_arm.DEFAULT_MAX_SPEED`), ``max_torque`` (N·m; default
+            the file's force ranges), ``hole_entry`` (m; default below the tool at the home
+            pose), ``drive`` (``"servo"`` to replace the file's position actuators by
+            asm's servo), ``servo_kp``/``servo_kv``, ``protective_force``,
+            ``protective_torque``, ``material``, ``recording``, ``admittance``.
+
+        Returns
+        -------
+        RobotDescription
+
+        Raises
+        ------
+        FileNotFoundError, ValueError, TypeError
+            Naming what is missing: the file, the tool frame, a chain of at least six hinge
+            joints, a home pose inside the limits, a pose the IK reaches above the hole,
+            torque limits, or an unknown override.
+
+        Examples
+        --------
+        >>> from sim.robots.arms import RobotDescription
+        >>> arm = RobotDescription.from_mjcf("panda.xml", tool="attachment_site")  # doctest: +SKIP
+        >>> print(arm.name, arm.n_joints, arm.drive)  # doctest: +SKIP
+        panda 7 position
+        """
+        from sim.robots.mjcf_from_file import describe_from_mjcf
+
+        return describe_from_mjcf(cls, path, tool, joints, home, control_rate, overrides)
+
+    def with_(self, **changes: Any) -> RobotDescription:
+        """Return a copy with some fields changed (:func:`dataclasses.replace`)."""
+        return replace(self, **changes)
 
 
 _DEG = np.pi / 180.0
@@ -108,6 +260,8 @@ ROBOTS: dict[str, RobotDescription] = {
         control_rate=1000.0,
         peg_length=0.25,
         material="plastic",
+        recording="replayed",
+        servo_lag=400.0 / 30000.0,
     ),
     "ur5": RobotDescription(
         name="ur5",
@@ -129,6 +283,13 @@ ROBOTS: dict[str, RobotDescription] = {
         control_rate=50.0,
         peg_length=0.255,
         material="wood",
+        recording="guided",
+        servo_lag=400.0 / 20000.0,
+        admittance={
+            "rot_damping": 40.0,
+            "reason": "chosen on the 13 cm and 5 cm queries against the 15 Hz F/T filter (the "
+            "rule's rotational damper, the translational time constant 0.5 s, gives 50)",
+        },
     ),
 }
 
@@ -146,13 +307,28 @@ def get_robot(robot: str | RobotDescription) -> RobotDescription:
     if isinstance(robot, RobotDescription):
         return robot
     if not isinstance(robot, str) or robot not in ROBOTS:
-        raise ValueError(f"robot: expected one of {sorted(ROBOTS)}, got {robot!r}")
+        raise ValueError(
+            f"robot: expected one of {sorted(ROBOTS)} or a RobotDescription "
+            f"(RobotDescription.from_mjcf for an arm file), got {robot!r}"
+        )
     return ROBOTS[robot]
 
 
-@cache
-def _kin_model(name: str) -> mujoco.MjModel:
-    return mujoco.MjModel.from_xml_path(str(model_path(get_robot(name).model_file)))
+def robot_name(robot: str | RobotDescription) -> str:
+    """Return the name of a robot given by name or description (the ``robot`` column of tables)."""
+    return get_robot(robot).name
+
+
+_KIN_MODELS: dict[tuple, mujoco.MjModel] = {}
+
+
+def _kin_model(robot: str | RobotDescription) -> mujoco.MjModel:
+    """Return the robot's compiled model (arm and tool, no scene), built once per process."""
+    desc = get_robot(robot)
+    model = _KIN_MODELS.get(desc.key)
+    if model is None:
+        model = _KIN_MODELS[desc.key] = desc.build_spec().compile()
+    return model
 
 
 def home_configuration(robot: str | RobotDescription) -> NDArray[np.float64]:
@@ -178,7 +354,9 @@ def home_configuration(robot: str | RobotDescription) -> NDArray[np.float64]:
     array([ 0.    , -1.6   , -1.6   , -1.5   ,  1.5708, -1.5708])
     """
     desc = get_robot(robot)
-    m = _kin_model(desc.name)
+    if desc.home_q is not None:
+        return np.array(desc.home_q, dtype=np.float64)
+    m = _kin_model(desc)
     try:
         key = m.key("home")
     except KeyError:
@@ -225,7 +403,7 @@ def forward_kinematics(
         raise TypeError(f"q: expected {desc.n_joints} joint angles (rad), got {q!r}") from exc
     if q.shape != (desc.n_joints,) or not np.all(np.isfinite(q)):
         raise ValueError(f"q: expected {desc.n_joints} finite joint angles (rad), got {q!r}")
-    m = _kin_model(desc.name)
+    m = _kin_model(desc)
     d = mujoco.MjData(m)
     for name, v in zip(desc.joint_names, q, strict=True):
         d.joint(name).qpos[0] = v
@@ -271,7 +449,7 @@ def preinsertion_configuration(
     entry = desc.hole_entry if hole_entry is None else np.asarray(hole_entry, dtype=np.float64)
     if entry.shape != (3,) or not np.all(np.isfinite(entry)):
         raise ValueError(f"hole_entry: expected 3 finite coordinates (m), got {hole_entry!r}")
-    m = _kin_model(desc.name)
+    m = _kin_model(desc)
     qidx = [int(m.joint(n).qposadr[0]) for n in desc.joint_names]
     didx = [int(m.joint(n).dofadr[0]) for n in desc.joint_names]
     ik = DLSInverseKinematics(m, "tcp", didx, qidx, damping=1e-3)
