@@ -88,7 +88,7 @@ def _public_modules() -> list[str]:
     for p in sorted((ROOT / "asm").glob("*.py")):
         if not p.name.startswith("_"):
             names.append(f"asm.{p.stem}")
-    names += ["asm.dmp", "asm.data", "asm.preprocessing"]
+    names += ["asm.dmp", "asm.data", "asm.preprocessing", "asm.registration"]
     return names
 
 
@@ -126,22 +126,7 @@ def public_names_without_examples() -> list[str]:
 
 #: Names still without Examples, each with the reason; the list may only shrink: a name
 #: given Examples must be removed from it (the test below fails until it is).
-PENDING: dict[str, str] = {
-    f"asm.registration.{name}": (
-        "asm/registration.py is at 599 of its 600 lines: its Examples need the module split "
-        "by concept first (a code change for its owner)"
-    )
-    for name in (
-        "EVENTS",
-        "WARPS",
-        "RegisteredRegressor",
-        "RegistrationWarning",
-        "detect_position_landing",
-        "landmark_register",
-        "landmark_warp",
-        "library_event_phases",
-    )
-}
+PENDING: dict[str, str] = {}
 
 
 def test_every_public_name_of_asm_has_examples():

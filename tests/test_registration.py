@@ -87,7 +87,7 @@ def test_the_landing_phases_of_a_library_of_recordings():
         s = d.progress  # tool z = 0.3 - depth m(s): within 1 mm of the end where this holds
         assert e == s[np.flatnonzero(d.params["depth"] * (1 - minimum_jerk(s)) <= 1e-3)[0]]
     assert np.isnan(library_event_phases(lib)).all()  # its Fz falls to the end: no landing
-    with pytest.raises(ValueError, match=r"^by: expected 'force' or 'position'"):
+    with pytest.raises(ValueError, match=r"^by: expected one of \('force', 'onset', 'release'"):
         library_event_phases(lib, by="time")
 
 

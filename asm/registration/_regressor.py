@@ -1,37 +1,14 @@
-r"""Alignment on events: landmark registration of a library's recordings over progress.
-
-A sensory model indexed by progress ``s = t / tau`` blends what its recordings do at the
-same ``s``. When an event moves in ``s`` with the task parameters -- the peg landing on the
-bottom of the hole falls at ``s = 0.916`` at 12 cm and ``0.937`` at 14 cm in the insertion
-audit -- the generalized profile holds two half steps, a ramp no real landing produces.
-
-Landmark registration (Ramsay and Silverman, *Functional Data Analysis*, 2nd ed., Springer
-2005, ch. 7 "Registration", §7.3) removes that phase variation: each recording ``i`` gets a
-monotone warp ``u = w_i(s)`` that maps its event phases ``e_i1 < ... < e_iK`` onto the mean
-event phases ``m_1 < ... < m_K`` of the library, with ``w_i(0) = 0`` and ``w_i(1) = 1``;
-here the warp is piecewise linear through the knots ``(0, 0), (e_ik, m_k), (1, 1)``
-(:func:`landmark_warp`). The registered recordings share their events at ``u = m_k``, so a
-model fitted over ``u`` keeps each event's shape (a step stays a step).
+r"""The registered regressor: a sensory model fitted on event-registered progress.
 
 :class:`RegisteredRegressor` wraps any sensory model of :mod:`asm` (by default
-:class:`asm.lwr_rbf.LWRRBFRegressor`): it detects the event(s) in every training recording,
-fits the base model on the registered table ``[params, u]``, and learns *where* the events
-fall as a function of the task parameters (a small regression of ``e_ik`` over the
-recordings' parameters, :data:`WARPS`). A query at new parameters ``h`` first predicts the
-event phases ``e(h)``, then answers ``p(s) = p_base(w_h(s))`` with ``w_h`` the warp through
-``(e_k(h), m_k)``.
-
-The landing detector (:func:`detect_force_rise`) uses the **axial force rise**, not the
-position: the estimator table holds progress and the wrench only (no pose), and the force
-rise is the feature the sensory model must reproduce. In the LWR-4's replayed recordings
-(wrench estimated from joint torques, low-pass filtered) the force rises about 40 ms after
-the tool first comes within 1 mm of its final position (17 ms after 0.1 mm), so a position
-landmark would align the recordings' poses but leave the force steps apart.
-:func:`detect_position_landing` (the first sample within a tolerance of the final position
-along an axis, default the tool ``z``) is offered for recordings that hold a pose
-(:func:`library_event_phases`).
-
-Dynamic time warping is not offered: no well-kept DTW library is a dependency of asm.
+:class:`asm.lwr_rbf.LWRRBFRegressor`): it finds the event phases of every training
+recording (the detectors of :mod:`asm.registration._events`, or the landmarks of a
+reference recording located in each one by DTW, :mod:`asm.registration._dtw`), fits the
+base model on the registered table ``[params, u]`` (the landmark warp of
+:mod:`asm.registration._landmarks`), and learns *where* the events fall as a function of
+the task parameters (a small regression of ``e_ik`` over the recordings' parameters,
+:data:`WARPS`). A query at new parameters ``h`` first predicts the event phases ``e(h)``,
+then answers ``p(s) = p_base(w_h(s))`` with ``w_h`` the warp through ``(e_k(h), m_k)``.
 """
 
 from __future__ import annotations
@@ -58,21 +35,18 @@ from asm._profile_base import (
 )
 from asm.kernels import lwr_weights, resolve_bandwidth
 from asm.persistence import nest_state, require_array, resolve_class, unnest_state
+from asm.registration._events import (
+    EVENTS,
+    _fraction,
+    _min_rise,
+    detect_contact_onset,
+    detect_contact_release,
+    detect_force_rise,
+)
+from asm.registration._landmarks import landmark_warp
 
-__all__ = [
-    "EVENTS",
-    "WARPS",
-    "RegisteredRegressor",
-    "RegistrationWarning",
-    "detect_force_rise",
-    "detect_position_landing",
-    "landmark_register",
-    "landmark_warp",
-    "library_event_phases",
-]
+__all__ = ["WARPS", "RegisteredRegressor", "RegistrationWarning"]
 
-#: Built-in event detectors of :class:`RegisteredRegressor` (``event=``).
-EVENTS = ("force_rise",)
 #: How the event phases are generalized over the task parameters (``warp=``): ``"lwr"`` the
 #: tricube locally linear regression of :func:`asm.kernels.lwr_weights` (the LWR of
 #: Kramberger et al. 2016, eq. 6, over the recordings' event phases; the nearest recording
@@ -86,187 +60,24 @@ _EDGE = 1e-6
 
 
 class RegistrationWarning(UserWarning):
-    """An event was not found in a recording, which then enters the model unregistered."""
-
-
-# ----------------------------------------------------------------------------- detectors
-def detect_force_rise(
-    s: ArrayLike, force: ArrayLike, *, fraction: float = 0.5, min_rise: float = 1.0
-) -> float:
-    """Phase of the force's last rise to the level it ends at (the landing), or NaN.
-
-    The landing is the force's rise from the bore to the press on the bottom that ends the
-    recording. With the base the smallest value of ``force`` and the end value the median of
-    its last ``max(1, T // 50)`` samples, the event is the **last upward crossing** of the
-    level ``base + fraction (end - base)``, located between the two samples that bracket it
-    by linear interpolation (exact for a force that is piecewise linear between samples; for
-    a step between two samples it lies between them). Taking the last crossing, not the
-    first nor the largest peak, ignores the spikes of the entry and of a jam in the bore
-    that fall back below the level (seen in the square peg's recordings at 4 and 8 cm,
-    whose largest force is not the landing).
-
-    Parameters
-    ----------
-    s : array-like of shape (T,)
-        Progress of the samples, non-decreasing, in ``[0, 1]``.
-    force : array-like of shape (T,)
-        The force along the axis of the motion (N), oriented so that the landing raises it
-        (e.g. the tool ``Fz`` of the insertion; pass ``-F`` for the opposite sign).
-    fraction : float, default=0.5
-        Level of the crossing between base (0) and end value (1), in ``(0, 1)``.
-    min_rise : float, default=1.0
-        Smallest rise ``end - base`` that counts as a landing (the units of ``force``, N):
-        a force that only wanders with its noise has none.
-
-    Returns
-    -------
-    float
-        The event's phase in ``(0, 1)``; NaN when the force ends less than ``min_rise`` above
-        its base, or the crossing lies at ``s = 0`` or ``s = 1``.
+    """An event was not found in a recording, which then enters the model unregistered.
 
     Examples
     --------
-    >>> s = np.linspace(0, 1, 11)
-    >>> round(detect_force_rise(s, np.where(s >= 0.65, 3.0, 0.0)), 9)  # a step: mid-sample
-    0.65
-    >>> bool(np.isnan(detect_force_rise(s, 1.0 - s)))  # it ends at its lowest
-    True
+    >>> import warnings
+    >>> import numpy as np
+    >>> from asm.registration import RegisteredRegressor, RegistrationWarning
+    >>> s = np.linspace(0.0, 1.0, 51)
+    >>> X = np.column_stack([np.repeat([1.0, 2.0], 51), np.tile(s, 2)])
+    >>> y = np.concatenate([np.where(s > 0.8, 3.0, 0.0), 1.0 - s])  # the second never lands
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     reg = RegisteredRegressor(channel=0).fit(X, y[:, None])
+    >>> caught[0].category is RegistrationWarning, reg.detected_.tolist()
+    (True, [True, False])
     """
-    s, f = _series(s, "s"), _series(force, "force")
-    if f.shape != s.shape:
-        raise ValueError(f"force: expected {s.shape[0]} samples to match s, got {f.shape[0]}")
-    frac = _fraction(fraction)
-    end = float(np.median(f[-max(1, f.shape[0] // 50) :]))
-    base = float(f.min())
-    if not (isinstance(min_rise, numbers.Real) and 0 <= min_rise < np.inf):
-        raise ValueError(f"min_rise: expected a force >= 0 in the units of y, got {min_rise!r}")
-    if not (end > base and end - base >= min_rise):
-        return float("nan")
-    level = base + frac * (end - base)
-    below = np.flatnonzero(f < level)
-    if below.size == 0 or below[-1] == f.shape[0] - 1:
-        return float("nan")
-    j = int(below[-1])
-    f0, f1 = float(f[j]), float(f[j + 1])
-    e = float(s[j]) + (level - f0) / (f1 - f0) * float(s[j + 1] - s[j])
-    return e if 0.0 < e < 1.0 else float("nan")
 
 
-def detect_position_landing(s: ArrayLike, position: ArrayLike, *, tolerance: float = 1e-3) -> float:
-    """Phase of the first sample within ``tolerance`` of the final position, or NaN.
-
-    Parameters
-    ----------
-    s : array-like of shape (T,)
-        Progress of the samples in ``[0, 1]``.
-    position : array-like of shape (T,)
-        Position along the axis of the motion (m), e.g. the tool ``z``.
-    tolerance : float, default=1e-3
-        Distance to the final position that counts as arrived (m), positive.
-
-    Returns
-    -------
-    float
-        ``s`` of that sample; NaN if it is the first or the last sample.
-    """
-    s, z = _series(s, "s"), _series(position, "position")
-    if z.shape != s.shape:
-        raise ValueError(f"position: expected {s.shape[0]} samples to match s, got {z.shape[0]}")
-    if not (isinstance(tolerance, numbers.Real) and 0 < float(tolerance) < np.inf):
-        raise ValueError(f"tolerance: expected a positive distance in m, got {tolerance!r}")
-    e = float(s[np.flatnonzero(np.abs(z - z[-1]) <= float(tolerance))[0]])
-    return e if 0.0 < e < 1.0 else float("nan")
-
-
-def library_event_phases(
-    library: Any, *, by: str = "force", channel: int = 2, axis: int = 2, **detector: Any
-) -> NDArray[np.float64]:
-    """Landing phase of every recording of a :class:`asm.data.DemonstrationLibrary`.
-
-    Parameters
-    ----------
-    library : DemonstrationLibrary
-        Recordings with a wrench (``by="force"``) or positions (``by="position"``).
-    by : {"force", "position"}, default="force"
-        :func:`detect_force_rise` on wrench channel ``channel`` (default 2, the tool
-        ``Fz``) or :func:`detect_position_landing` on position axis ``axis`` (default 2,
-        ``z``).
-    channel, axis : int, default=2
-    **detector
-        Passed to the detector (``fraction``, ``min_rise``; ``tolerance``).
-
-    Returns
-    -------
-    ndarray of shape (n_demos,)
-        Phases in ``(0, 1)``, NaN where no landing was found.
-    """
-    if by not in ("force", "position"):
-        raise ValueError(f"by: expected 'force' or 'position', got {by!r}")
-    find = detect_force_rise if by == "force" else detect_position_landing
-    col = [d.wrench[:, channel] if by == "force" else d.positions[:, axis] for d in library]
-    return np.array([find(d.progress, x, **detector) for d, x in zip(library, col, strict=True)])
-
-
-# ----------------------------------------------------------------------------- the warp
-def landmark_warp(s: ArrayLike, events: ArrayLike, targets: ArrayLike) -> NDArray[np.float64]:
-    """Monotone piecewise-linear warp of progress mapping event phases onto target phases.
-
-    ``u = w(s)`` is linear between the knots ``(0, 0), (events[k], targets[k]), (1, 1)``
-    (Ramsay and Silverman 2005, ch. 7, landmark registration).
-
-    Parameters
-    ----------
-    s : array-like of shape (T,)
-        Progress in ``[0, 1]``.
-    events, targets : array-like of shape (K,)
-        Strictly increasing phases in ``(0, 1)``: where the events fall in this recording,
-        and where they are to fall (``K = 0``: the identity).
-
-    Returns
-    -------
-    ndarray of shape (T,)
-        Registered progress ``u`` in ``[0, 1]``.
-    """
-    e, m = _knots(events, "events"), _knots(targets, "targets")
-    if e.shape != m.shape:
-        raise ValueError(f"targets: expected {e.shape[0]} phases to match events, got {m.shape[0]}")
-    sv = progress_array(np.asarray(s, dtype=np.float64))
-    return np.interp(sv, np.r_[0.0, e, 1.0], np.r_[0.0, m, 1.0])
-
-
-def landmark_register(
-    progress: list[ArrayLike], events: ArrayLike, targets: ArrayLike | None = None
-) -> tuple[list[NDArray[np.float64]], NDArray[np.float64]]:
-    """Register recordings on their events: each one's progress warped onto common phases.
-
-    Parameters
-    ----------
-    progress : list of array-like of shape (T_i,)
-        Progress of each recording.
-    events : array-like of shape (n_recordings, K)
-        Event phases of each recording (rows strictly increasing in ``(0, 1)``).
-    targets : array-like of shape (K,), optional
-        Phases to map the events onto; default their mean over the recordings (the
-        structural mean of Ramsay and Silverman 2005, §7.3).
-
-    Returns
-    -------
-    u : list of ndarray of shape (T_i,)
-        Registered progress of each recording.
-    targets : ndarray of shape (K,)
-    """
-    E = np.asarray(events, dtype=np.float64)
-    if E.ndim == 1:
-        E = E[:, None]
-    if E.ndim != 2 or E.shape[0] != len(progress):
-        raise ValueError(
-            f"events: expected shape ({len(progress)}, K), one row per recording, got {E.shape}"
-        )
-    m = E.mean(axis=0) if targets is None else np.asarray(targets, dtype=np.float64)
-    return [landmark_warp(p, e, m) for p, e in zip(progress, E, strict=True)], m
-
-
-# ----------------------------------------------------------------------------- estimator
 class RegisteredRegressor(ProfileRegressorBase):
     """A sensory model fitted on event-registered progress, with the warp learned over params.
 
@@ -275,10 +86,19 @@ class RegisteredRegressor(ProfileRegressorBase):
     base : estimator or None, default=None
         The sensory model fitted on the registered table ``[params, u]`` (any model of
         :mod:`asm.registry`; cloned); ``None``: ``LWRRBFRegressor()``.
-    event : "force_rise" or callable, default="force_rise"
-        The event detector, run on each training recording: ``"force_rise"``
-        (:func:`detect_force_rise` on channel ``channel`` of ``y`` times ``sign``), or a
-        callable ``event(s, y) -> phases`` (``s`` of shape ``(T,)``, ``y`` of shape
+    event : str, tuple of str or callable, default="force_rise"
+        The events the recordings are registered on, found in each training recording:
+        ``"force_rise"`` the landing (:func:`~asm.registration.detect_force_rise` on channel
+        ``channel`` of ``y`` times ``sign``); ``"onset"``, ``"release"`` the contact's start
+        and end (:func:`~asm.registration.detect_contact_onset`,
+        :func:`~asm.registration.detect_contact_release` on the magnitude of the first three
+        channels of ``y``, the forces, or of all when fewer); a tuple of these names, in the
+        order they happen (e.g. ``("onset", "release")``); ``"dtw"`` landmarks without a
+        detector (the extra ``dtw``): the ``dtw_landmarks`` steepest rises or falls of the
+        force magnitude of a reference recording (the one whose task parameters lie nearest
+        their mean), located in every recording by DTW of its force magnitude
+        (:func:`~asm.registration.dtw_warp`);
+        or a callable ``event(s, y) -> phases`` (``s`` of shape ``(T,)``, ``y`` of shape
         ``(T, n_outputs)``) returning ``K`` strictly increasing phases in ``(0, 1)`` (or NaN
         where not found); a callable cannot be saved with :func:`asm.save`.
     channel : int, default=2
@@ -295,6 +115,12 @@ class RegisteredRegressor(ProfileRegressorBase):
     warp_bandwidth : "auto", float or array-like, default="auto"
         Kernel radius of ``warp="lwr"`` and ``"latest"`` per task parameter (as LWR-RBF's
         ``bandwidth``).
+    dtw_landmarks : int, default=1
+        With ``event="dtw"``: how many of the reference's steepest slopes are landmarks (at
+        least 0.05 of progress apart).
+    dtw_window : float or None, default=None
+        With ``event="dtw"``: the Sakoe-Chiba band of :func:`~asm.registration.dtw_warp`
+        (a fraction of progress), ``None`` for none.
 
     Attributes
     ----------
@@ -335,6 +161,26 @@ class RegisteredRegressor(ProfileRegressorBase):
     ----------
     .. [1] J. O. Ramsay and B. W. Silverman, *Functional Data Analysis*, 2nd ed., Springer,
            2005, ch. 7 "Registration" (landmark registration, §7.3).
+
+    Examples
+    --------
+    Five recordings whose force steps up by 2 N at a phase that moves with the task
+    parameter (0.7025 at ``h = 1`` to 0.9025 at ``h = 5``); at ``h = 2.5`` the model
+    predicts the landing at the interpolated 0.7775 (``warp="lwr"``), and its profile rises
+    there, within one sample (0.005):
+
+    >>> import numpy as np
+    >>> from asm.registration import RegisteredRegressor, detect_force_rise
+    >>> from asm.table import stack_table
+    >>> s = np.linspace(0.0, 1.0, 201)
+    >>> h = [1.0, 2.0, 3.0, 4.0, 5.0]
+    >>> y = [np.where(s >= 0.6525 + 0.05 * v, 2.0, 0.0)[:, None] for v in h]
+    >>> X, Y = stack_table([[v] for v in h], [s] * 5, y)
+    >>> reg = RegisteredRegressor(channel=0, warp="lwr").fit(X, Y)
+    >>> reg.target_phases_.round(4), reg.predict_events([2.5]).round(4)
+    (array([0.8025]), array([0.7775]))
+    >>> round(detect_force_rise(s, reg.profile([2.5])(s)[:, 0]), 3)
+    0.777
     """
 
     def __init__(
@@ -347,6 +193,8 @@ class RegisteredRegressor(ProfileRegressorBase):
         min_rise: float = 1.0,
         warp: str = "latest",
         warp_bandwidth: Any = "auto",
+        dtw_landmarks: int = 1,
+        dtw_window: float | None = None,
     ) -> None:
         self.base = base
         self.event = event
@@ -356,6 +204,8 @@ class RegisteredRegressor(ProfileRegressorBase):
         self.min_rise = min_rise
         self.warp = warp
         self.warp_bandwidth = warp_bandwidth
+        self.dtw_landmarks = dtw_landmarks
+        self.dtw_window = dtw_window
 
     def _check_hyper(self) -> None:
         if self.base is not None and not (
@@ -365,16 +215,22 @@ class RegisteredRegressor(ProfileRegressorBase):
                 f"base: expected a sensory model with fit and profile (e.g. "
                 f"LWRRBFRegressor()) or None, got {self.base!r}"
             )
-        if not (callable(self.event) or (isinstance(self.event, str) and self.event in EVENTS)):
-            raise ValueError(
-                f"event: expected one of {EVENTS} or a callable event(s, y), got {self.event!r}"
-            )
+        self._event_names()
         if not isinstance(self.channel, numbers.Integral) or isinstance(self.channel, bool):
             raise ValueError(f"channel: expected a column index of y (int), got {self.channel!r}")
         if isinstance(self.sign, bool) or self.sign not in (1, -1):
             raise ValueError(f"sign: expected 1 or -1, got {self.sign!r}")
         _fraction(self.fraction)
-        detect_force_rise([0.0, 1.0], [0.0, 0.0], min_rise=self.min_rise)  # checks min_rise
+        _min_rise(self.min_rise)
+        k = self.dtw_landmarks
+        if isinstance(k, bool) or not isinstance(k, numbers.Integral) or not 1 <= k <= 20:
+            raise ValueError(f"dtw_landmarks: expected an int in [1, 20], got {k!r}")
+        from asm.registration._dtw import _window  # the one check of the band
+
+        try:
+            _window(self.dtw_window)
+        except ValueError as exc:
+            raise ValueError(f"dtw_{exc}") from None
         if not (isinstance(self.warp, str) and self.warp in WARPS):
             raise ValueError(f"warp: expected one of {WARPS}, got {self.warp!r}")
 
@@ -396,12 +252,16 @@ class RegisteredRegressor(ProfileRegressorBase):
         """
         self._check_hyper()
         Xa, ya, bounds = self._validate_fit_table(X, y)
-        if self.event == "force_rise" and not -ya.shape[1] <= self.channel < ya.shape[1]:
+        names = self._event_names()
+        if "force_rise" in names and not -ya.shape[1] <= self.channel < ya.shape[1]:
             raise ValueError(
                 f"channel: expected a column index of y's {ya.shape[1]} channel(s), got "
                 f"{self.channel!r}"
             )
-        found = [self._detect(Xa[a:b, -1], ya[a:b]) for a, b in bounds]
+        if names == ("dtw",):
+            found = self._dtw_events(Xa, ya, bounds)
+        else:
+            found = [self._detect(Xa[a:b, -1], ya[a:b], names) for a, b in bounds]
         k = {e.shape[0] for e in found}
         if len(k) != 1:
             raise ValueError(f"event: expected the same number of events per recording, got {k}")
@@ -429,11 +289,53 @@ class RegisteredRegressor(ProfileRegressorBase):
         self._fit_warp()
         return self
 
-    def _detect(self, s: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.float64]:
+    def _event_names(self) -> tuple[str, ...]:
+        """Check ``event``; return its built-in events in order (``()`` for a callable)."""
+        ev = self.event
+        if callable(ev):
+            return ()
+        names = (ev,) if isinstance(ev, str) else tuple(ev) if isinstance(ev, list | tuple) else ()
+        if (
+            not names
+            or not all(isinstance(n, str) and n in EVENTS for n in names)
+            or ("dtw" in names and len(names) > 1)
+        ):
+            raise ValueError(
+                f"event: expected one of {EVENTS}, a tuple of {EVENTS[:-1]} in the order they "
+                f"happen, or a callable event(s, y), got {ev!r}"
+            )
+        return names
+
+    def _detect(
+        self, s: NDArray[np.float64], y: NDArray[np.float64], names: tuple[str, ...]
+    ) -> NDArray[np.float64]:
         if callable(self.event):
             return np.asarray(self.event(s, y), dtype=np.float64).reshape(-1)
-        f = float(self.sign) * y[:, int(self.channel)]
-        return np.array([detect_force_rise(s, f, fraction=self.fraction, min_rise=self.min_rise)])
+        kw = {"fraction": self.fraction, "min_rise": self.min_rise}
+        forces = y[:, :3]
+        find = {
+            "force_rise": lambda: detect_force_rise(s, float(self.sign) * y[:, self.channel], **kw),
+            "onset": lambda: detect_contact_onset(s, forces, **kw),
+            "release": lambda: detect_contact_release(s, forces, **kw),
+        }
+        return np.array([find[n]() for n in names], dtype=np.float64)
+
+    def _dtw_events(self, X: NDArray, y: NDArray, bounds: list) -> list[NDArray[np.float64]]:
+        """Find the reference's landmarks, and where DTW places them in every recording."""
+        from asm.registration._dtw import dtw_phases, reference_landmarks
+
+        P = np.array([X[a, :-1] for a, _ in bounds]).reshape(len(bounds), -1)
+        r = int(np.argmin(np.linalg.norm(P - P.mean(axis=0), axis=1))) if P.size else 0
+        ref = (X[bounds[r][0] : bounds[r][1], -1], y[bounds[r][0] : bounds[r][1], :3])
+        marks = reference_landmarks(*ref, int(self.dtw_landmarks))
+        if marks.size == 0:
+            return [np.full(1, np.nan) for _ in bounds]
+        return [
+            marks.copy()
+            if i == r
+            else dtw_phases(X[a:b, -1], y[a:b, :3], *ref, marks, window=self.dtw_window)
+            for i, (a, b) in enumerate(bounds)
+        ]
 
     def _fit_warp(self) -> None:
         """Fit the regression of the event phases over the task parameters (:data:`WARPS`)."""
@@ -574,26 +476,3 @@ def _warped(inner: Callable[[Any], Any], events: NDArray[np.float64], est: Any) 
         return inner(np.interp(progress_array(s), xk, yk))
 
     return p
-
-
-def _series(a: ArrayLike, name: str) -> NDArray[np.float64]:
-    try:
-        v = np.asarray(a, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected real numbers, got {type(a).__name__}") from exc
-    if v.ndim != 1 or v.shape[0] < 2 or not np.all(np.isfinite(v)):
-        raise ValueError(f"{name}: expected a finite 1-D array of at least 2 samples")
-    return v
-
-
-def _knots(a: ArrayLike, name: str) -> NDArray[np.float64]:
-    v = np.asarray(a, dtype=np.float64).reshape(-1)
-    if not (np.all((v > 0) & (v < 1)) and np.all(np.diff(v) > 0)):
-        raise ValueError(f"{name}: expected strictly increasing phases in (0, 1), got {v}")
-    return v
-
-
-def _fraction(v: Any) -> float:
-    if isinstance(v, bool) or not isinstance(v, numbers.Real) or not 0 < float(v) < 1:
-        raise ValueError(f"fraction: expected a number in (0, 1), got {v!r}")
-    return float(v)
