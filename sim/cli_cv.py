@@ -38,6 +38,7 @@ from sim.cli_cv_execution import (
     pushing_execution_rows,
 )
 from sim.cli_options import CLIError, check_settings, make_model, model_list, noise
+from sim.cli_robot import add_robot_file_options, robot_list
 
 __all__ = [
     "CV_HELP",
@@ -485,8 +486,13 @@ def add_cv(sub: Any, common: Any, func: Any) -> None:
         "--task pushing: per held-out wrist angle)",
     )
     cv.add_argument(
-        "--robot", choices=["lwr4", "ur5"], default="lwr4", help="with --score execution"
+        "--robot",
+        type=_one_robot,
+        default="lwr4",
+        help="with --score execution: lwr4, ur5 or an MJCF file ending in .xml with --tool "
+        "(default: lwr4)",
     )
+    add_robot_file_options(cv)
     cv.add_argument(
         "--peg", choices=["round", "square"], default="round", help="with --score execution"
     )
@@ -523,3 +529,11 @@ def add_cv(sub: Any, common: Any, func: Any) -> None:
     )
     common(cv)
     cv.set_defaults(func=func)
+
+
+def _one_robot(text: str) -> str:
+    """Option type of ``asm cv --robot``: one shipped name or one ``.xml`` path."""
+    names = robot_list(text)
+    if len(names) != 1:
+        raise argparse.ArgumentTypeError(f"expected one robot, got {text!r}")
+    return names[0]

@@ -76,8 +76,11 @@ def insertion_execution_rows(
     from sim.insertion.scoring import InsertionScorer, execution_cv_rows
 
     log_mujoco_into(None)  # no output folder: MuJoCo's warnings to the console only
+    from sim.cli_robot import resolve_robots
+
+    robot = resolve_robots([args.robot], args)[0]
     scorer = InsertionScorer(
-        robot=args.robot, peg=args.peg, scheme=args.scheme, library=library, seed=args.seed
+        robot=robot, peg=args.peg, scheme=args.scheme, library=library, seed=args.seed
     )
     tasks = _tasks(args, models, scorer, X, y, groups, cv)
     quiet = bool(args.quiet or args.json)

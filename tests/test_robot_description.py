@@ -251,3 +251,14 @@ def test_the_shipped_arms_are_descriptions_like_any_users():
         clone = pickle.loads(pickle.dumps(desc))
         assert clone.name == name and clone.recording == desc.recording
         np.testing.assert_array_equal(clone.home, desc.home)
+
+
+def test_the_gymnasium_insertion_takes_a_description(arm7):
+    from sim.gym.insertion import PegInHoleEnv
+
+    desc = RobotDescription.from_mjcf(arm7, tool="flange", home="ready")
+    env = PegInHoleEnv(robot=desc, depth_range=(0.04, 0.06))
+    obs, info = env.reset(seed=0)
+    obs2, reward, terminated, truncated, info = env.step(np.zeros(env.action_space.shape))
+    assert env.sim.robot == desc.name and obs2.shape == obs.shape and np.isfinite(reward)
+    assert not terminated

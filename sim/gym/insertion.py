@@ -96,7 +96,7 @@ class PegInHoleEnv(AsmGymEnv):
 
     Parameters
     ----------
-    robot : {"lwr4", "ur5"}, default="lwr4"
+    robot : {"lwr4", "ur5"} or RobotDescription, default="lwr4"
     peg : {"round", "square"}, default="round"
     depth_range : (float, float), default=(0.04, 0.16)
         Hole depths drawn uniformly per episode (m); equal bounds fix the depth.

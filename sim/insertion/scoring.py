@@ -80,6 +80,11 @@ _LIBRARIES = _LRUCache(LIBRARY_CACHE_SIZE)  # (robot, peg, depths, seed) -> reco
 _HELD_OUT = _LRUCache(HELD_OUT_CACHE_SIZE)  # (robot, peg, depth, seed, k) -> demonstration
 
 
+def _robot_key(robot) -> Any:
+    """A shipped arm's name, or a description's :attr:`~RobotDescription.key` (its model)."""
+    return robot if isinstance(robot, str) else robot.key
+
+
 def method_model(name: str) -> Any:
     """Build a sensory model by registry name with the experiments' settings.
 
@@ -113,7 +118,7 @@ class InsertionScorer(ExecutionScorer):
 
     Parameters
     ----------
-    robot : {"lwr4", "ur5"}, default="lwr4"
+    robot : {"lwr4", "ur5"} or RobotDescription, default="lwr4"
     peg : {"round", "square"}, default="round"
     scheme : {"cartesian_admittance", "joint_coupling"}, default="cartesian_admittance"
     metric : str, callable or sequence of str, default="force_rmse"
@@ -173,7 +178,7 @@ class InsertionScorer(ExecutionScorer):
         change what the next scorer gets.
         """
         if self.library is None:
-            key = (self.robot, self.peg, self.library_depths, self.seed)
+            key = (_robot_key(self.robot), self.peg, self.library_depths, self.seed)
             if key in _LIBRARIES:
                 self.library = _LIBRARIES.get(key)
             else:
@@ -214,7 +219,7 @@ class InsertionScorer(ExecutionScorer):
         X, y, _ = self.recorded_library().to_table()
         parts = [(X, y)]
         for k, h in enumerate(held_out):
-            key = (self.robot, self.peg, float(h), self.seed, k)
+            key = (_robot_key(self.robot), self.peg, float(h), self.seed, k)
             if key in _HELD_OUT:
                 demo = _HELD_OUT.get(key)
             else:
