@@ -258,7 +258,7 @@ def test_the_gymnasium_insertion_takes_a_description(arm7):
 
     desc = RobotDescription.from_mjcf(arm7, tool="flange", home="ready")
     env = PegInHoleEnv(robot=desc, depth_range=(0.04, 0.06))
-    obs, info = env.reset(seed=0)
-    obs2, reward, terminated, truncated, info = env.step(np.zeros(env.action_space.shape))
+    obs, _ = env.reset(seed=0)
+    obs2, reward, terminated, _, _ = env.step(np.zeros(env.action_space.shape))
     assert env.sim.robot == desc.name and obs2.shape == obs.shape and np.isfinite(reward)
     assert not terminated

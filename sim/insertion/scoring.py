@@ -81,7 +81,7 @@ _HELD_OUT = _LRUCache(HELD_OUT_CACHE_SIZE)  # (robot, peg, depth, seed, k) -> de
 
 
 def _robot_key(robot) -> Any:
-    """A shipped arm's name, or a description's :attr:`~RobotDescription.key` (its model)."""
+    """Return a shipped arm's name, or a description's model key (its :attr:`key`)."""
     return robot if isinstance(robot, str) else robot.key
 
 
