@@ -4,7 +4,10 @@
 takes time (``t``, ``time``), joint (``q<i>``, ``dq<i>``, ``ddq<i>``) or pose
 (``x .. qz``, ``dx .. dwz``) columns by these names and wrench channels by theirs
 (:func:`demo_from_columns`), after renaming (``columns=``, :func:`column_map`) and unit
-conversion (``units=``, :func:`convert_units`).
+conversion (``units=``, :func:`convert_units`). A pose may give its orientation as
+``roll, pitch, yaw`` (rad, or the unit ``units=`` names; extrinsic x-y-z as in ROS, see
+:mod:`asm.data._orientation`) instead of ``qw, qx, qy, qz``: it is converted to the
+quaternion.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from asm.data._orientation import RPY_CONVENTION, rpy_to_quaternion
 from asm.data._units import check_unit, factor
 from asm.data._validation import CART_POSE, DEFAULT_CHANNELS
 
@@ -40,6 +44,8 @@ _WRENCH_CSV = {n.lower(): n for n in (*DEFAULT_CHANNELS, "Tx", "Ty", "Tz")}
 RESERVED = frozenset({"t", "time", *(n.lower() for n in (*CART_POSE, *CART_VEL, *CART_ACC))})
 #: names of the joint columns (angles, velocities, accelerations), lower case
 JOINT_COLUMN = re.compile(r"(dd|d)?q\d+")
+#: an orientation the reader converts to the quaternion when ``qw .. qz`` are absent
+RPY_COLUMNS = ("roll", "pitch", "yaw")
 
 
 def csv_columns(demo: Demonstration) -> list[str]:
@@ -110,10 +116,7 @@ def _motion_columns(
         if aj:
             accelerations = data[:, aj]
     elif kind == "cartesian":
-        missing = [n for n in CART_POSE if n not in lower]
-        if missing:
-            raise ValueError(f"cartesian recording lacks pose column(s) {missing}")
-        motion = data[:, [cols.take(n) for n in CART_POSE]]
+        motion = _pose_columns(cols, data)
         for names, slot in ((CART_VEL, "v"), (CART_ACC, "a")):
             present = [n for n in names if n in lower]
             if present and len(present) != len(names):
@@ -127,6 +130,26 @@ def _motion_columns(
     else:
         raise ValueError(f"kind: expected 'joint' or 'cartesian', got {kind!r}")
     return motion, velocities, accelerations
+
+
+def _pose_columns(cols: _Columns, data: NDArray) -> NDArray:
+    """``[x, y, z, qw, qx, qy, qz]`` from those columns, or from ``x, y, z, roll, pitch, yaw``."""
+    lower = cols.lower
+    missing = [n for n in CART_POSE if n not in lower]
+    if missing and all(n in lower for n in CART_POSE[:3]) and all(n in lower for n in RPY_COLUMNS):
+        if any(n in lower for n in CART_POSE[3:]):
+            raise ValueError(
+                f"cartesian recording has roll, pitch, yaw and only some of the quaternion "
+                f"columns {[n for n in CART_POSE[3:] if n in lower]}; give one orientation"
+            )
+        pos = data[:, [cols.take(n) for n in CART_POSE[:3]]]
+        return np.hstack([pos, rpy_to_quaternion(data[:, [cols.take(n) for n in RPY_COLUMNS]])])
+    if missing:
+        raise ValueError(
+            f"cartesian recording lacks pose column(s) {missing} (or give the orientation as "
+            f"roll, pitch, yaw in rad: {RPY_CONVENTION})"
+        )
+    return data[:, [cols.take(n) for n in CART_POSE]]
 
 
 def demo_from_columns(
@@ -276,6 +299,7 @@ def _column_quantity(name: str) -> str | bool | None:
         **dict.fromkeys(("t", "time"), "time"),
         **dict.fromkeys(("x", "y", "z"), "length"),
         **dict.fromkeys(("qw", "qx", "qy", "qz"), None),
+        **dict.fromkeys(RPY_COLUMNS, "angle"),
         **dict.fromkeys(("dx", "dy", "dz"), "velocity"),
         **dict.fromkeys(("wx", "wy", "wz"), "angular velocity"),
         **dict.fromkeys(("ddx", "ddy", "ddz"), "acceleration"),

@@ -85,8 +85,10 @@ def library_from_lerobot(
     time : str or None, default="timestamp"
         Feature holding the time stamps (s, from the start of the episode); ``None``
         uses ``frame_index / fps``.
-    quaternion : {"wxyz", "xyzw"}, default="wxyz"
-        Order of the quaternion in the pose feature; ``"xyzw"`` is reordered.
+    quaternion : {"wxyz", "xyzw", "rpy"}, default="wxyz"
+        Order of the quaternion in the pose feature; ``"xyzw"`` is reordered; ``"rpy"``:
+        the pose is ``[x, y, z, roll, pitch, yaw]`` (rad, or ``units["angle"]``; extrinsic
+        x-y-z as in ROS, ``R = Rz(yaw) Ry(pitch) Rx(roll)``), converted to the quaternion.
     units : dict of str to str, optional
         Units the dataset holds, by quantity: ``time``, ``length``, ``angle``,
         ``force``, ``torque`` (e.g. ``{"length": "mm", "torque": "N·mm"}``), converted
@@ -190,8 +192,10 @@ def library_from_robomimic(
         Sample rate (Hz); default the file's ``env_args`` ``env_kwargs.control_freq``.
     time : str, optional
         A dataset of time stamps instead of a rate (s, or ``units["time"]``).
-    quaternion : {"wxyz", "xyzw"}, default="wxyz"
-        Order of the quaternion in the pose.
+    quaternion : {"wxyz", "xyzw", "rpy"}, default="wxyz"
+        Order of the quaternion in the pose; ``"rpy"``: the pose is ``[x, y, z, roll,
+        pitch, yaw]`` (rad, or ``units["angle"]``; extrinsic x-y-z as in ROS, ``R =
+        Rz(yaw) Ry(pitch) Rx(roll)``), converted to the unit quaternion.
     units : dict of str to str, optional
         Units the file holds, by quantity (``time``, ``length``, ``angle``, ``force``,
         ``torque``), converted to SI; never guessed.

@@ -12,6 +12,9 @@ and what was expected when it is not:
 - time stamps strictly increasing (the first sample that is not is named);
 - a pose has 7 columns ``[x, y, z, qw, qx, qy, qz]`` (``quaternion="xyzw"`` reads
   ``[x, y, z, qx, qy, qz, qw]``, robosuite's order, and reorders it), with unit quaternions;
+  or, with ``quaternion="rpy"``, 6 columns ``[x, y, z, roll, pitch, yaw]`` (rad, or
+  ``units["angle"]``; extrinsic x-y-z as in ROS, :mod:`asm.data._orientation`), converted
+  to the quaternion;
 - a wrench of 6 columns is ``[Fx, Fy, Fz, Mx, My, Mz]``, of 3 columns ``[Fx, Fy, Fz]``;
   other widths need ``channel_names`` and take no unit conversion.
 
@@ -29,6 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from asm.data._orientation import RPY_CONVENTION, rpy_to_quaternion
 from asm.data._units import quantity_units
 from asm.data._validation import DEFAULT_CHANNELS, QUATERNION_NORM_TOL
 from asm.persistence import FileFormatError
@@ -97,11 +101,15 @@ def check_roles(wrench: Any, pose: Any, joints: Any) -> dict[str, list[str] | No
 
 
 def check_quaternion_order(order: Any) -> str:
-    """Return ``"wxyz"`` or ``"xyzw"``; anything else is a ``ValueError`` naming ``quaternion``."""
-    if order not in ("wxyz", "xyzw"):
+    """Return ``"wxyz"``, ``"xyzw"`` or ``"rpy"``; anything else is a ``ValueError``.
+
+    ``"rpy"``: the pose holds roll, pitch, yaw instead of a quaternion (extrinsic x-y-z, as
+    in ROS; :mod:`asm.data._orientation`). The message names ``quaternion``.
+    """
+    if not isinstance(order, str) or order not in ("wxyz", "xyzw", "rpy"):
         raise ValueError(
-            f"quaternion: expected 'wxyz' (asm's order) or 'xyzw' (robosuite's, ROS's), "
-            f"got {order!r}"
+            f"quaternion: expected 'wxyz' (asm's order), 'xyzw' (robosuite's, ROS's) or 'rpy' "
+            f"(roll, pitch, yaw: {RPY_CONVENTION}), got {order!r}"
         )
     return order
 
@@ -213,10 +221,11 @@ def assemble(
     time_key : str
         What ``t`` came from (a key, or ``"rate 20 Hz"``), for the messages.
     wrench, pose, joints : (str, ndarray) or None
-        The keys (joined with ``+``) and the arrays, ``(T, c)``, ``(T, 7)``, ``(T, n)``;
-        at most one of ``pose`` and ``joints``.
-    quaternion : {"wxyz", "xyzw"}, default="wxyz"
-        Order of the pose's quaternion components in the file.
+        The keys (joined with ``+``) and the arrays, ``(T, c)``, ``(T, 7)`` (``(T, 6)``
+        with ``quaternion="rpy"``), ``(T, n)``; at most one of ``pose`` and ``joints``.
+    quaternion : {"wxyz", "xyzw", "rpy"}, default="wxyz"
+        Order of the pose's quaternion components in the file; ``"rpy"``: roll, pitch, yaw
+        instead (rad, or ``units["angle"]``; extrinsic x-y-z as in ROS).
     units : dict of str to str, optional
         Units the file holds, by quantity (``time``, ``length``, ``angle``, ``force``,
         ``torque``), converted to SI.
@@ -278,6 +287,9 @@ def _pose_motion(
 ) -> NDArray[np.float64]:
     """Check a pose array and return it as asm's ``[x, y, z, qw, qx, qy, qz]`` in metres.
 
+    A pose of roll, pitch, yaw (``quaternion="rpy"``) is converted by
+    :func:`asm.data._orientation.rpy_to_quaternion` after its angles are converted to rad.
+
     Parameters
     ----------
     source : str
@@ -286,8 +298,8 @@ def _pose_motion(
         The key(s) and the ``(T, 7)`` array.
     T : int
         The number of samples (time stamps).
-    quaternion : {"wxyz", "xyzw"}
-        Order of the quaternion components in the file.
+    quaternion : {"wxyz", "xyzw", "rpy"}
+        Order of the quaternion components in the file, or roll, pitch, yaw.
     f : dict of str to float
         Factors to SI by quantity (:func:`asm.data._units.quantity_units`).
 
@@ -299,6 +311,14 @@ def _pose_motion(
     """
     key, arr = pose
     what = f"pose {key!r}"
+    if quaternion == "rpy":
+        layout = f"[x, y, z, roll, pitch, yaw] (roll, pitch, yaw: {RPY_CONVENTION})"
+        _rows(source, what, arr, T, 6, layout)
+        _finite(source, what, arr)
+        motion = np.empty((T, 7))
+        motion[:, :3] = arr[:, :3] * f.get("length", 1.0)
+        motion[:, 3:] = rpy_to_quaternion(arr[:, 3:] * f.get("angle", 1.0))
+        return motion
     layout = "[x, y, z, qw, qx, qy, qz]" if quaternion == "wxyz" else "[x, y, z, qx, qy, qz, qw]"
     _rows(source, what, arr, T, 7, layout)
     _finite(source, what, arr)

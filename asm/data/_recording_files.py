@@ -126,8 +126,10 @@ def demonstration_from_mat(
     param_units, metadata
         As in :class:`~asm.data.Demonstration`; the metadata also records ``source="mat"`` (and
         ``sample_rate_hz`` with ``rate``).
-    quaternion : {"wxyz", "xyzw"}, default="wxyz"
-        Order of the quaternion in the pose.
+    quaternion : {"wxyz", "xyzw", "rpy"}, default="wxyz"
+        Order of the quaternion in the pose; ``"rpy"``: the pose is ``[x, y, z, roll,
+        pitch, yaw]`` (rad, or ``units["angle"]``; extrinsic x-y-z as in ROS, ``R =
+        Rz(yaw) Ry(pitch) Rx(roll)``), converted to the unit quaternion.
     units : dict of str to str, optional
         Units the file holds, by quantity (``time``, ``length``, ``angle``, ``force``,
         ``torque``), converted to SI; never guessed.
@@ -193,7 +195,11 @@ def demonstration_from_csv(
     """Read one recording from a CSV file with a header row naming the columns.
 
     The accepted columns and the comment line are those of the module notes (CSV columns);
-    any other column raises unless listed in ``ignore``: nothing is dropped silently.
+    any other column raises unless listed in ``ignore``: nothing is dropped silently. A
+    Cartesian recording may give its orientation as ``roll, pitch, yaw`` (rad, or as
+    ``units`` says) instead of ``qw, qx, qy, qz``: extrinsic x-y-z, as in ROS and URDF
+    (``R = Rz(yaw) Ry(pitch) Rx(roll)``, scipy's ``Rotation.from_euler("xyz", ...)``),
+    converted to the unit quaternion.
 
     Parameters
     ----------

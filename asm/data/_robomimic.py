@@ -19,8 +19,9 @@ robosuite writes quaternions as ``(x, y, z, w)``: pass ``quaternion="xyzw"``.
 Only h5py is used (the ``hdf5`` extra). Only the datasets asked for are read, and their
 declared size (shape times item size) is bounded by ``max_bytes`` before reading.
 A dataset with a string attribute ``units`` (or ``unit``) that holds one quantity (joint
-angles, time stamps, a 3-column position, force or torque) must declare the unit the
-caller says the file holds (``units=``, default SI): a disagreement is a unit mismatch.
+angles, time stamps, a 3-column position, the 3 columns of roll, pitch, yaw after it, force
+or torque) must declare the unit the caller says the file holds (``units=``, default SI): a
+disagreement is a unit mismatch.
 """
 
 from __future__ import annotations
@@ -384,6 +385,8 @@ def _read_demo(
                 q = "angle"
             elif role == "pose" and offset == 0 and width == 3:
                 q = "length"
+            elif role == "pose" and offset == 3 and width == 3:  # roll, pitch, yaw
+                q = "angle"
             elif role == "wrench" and width == 3 and offset in (0, 3):
                 q = "force" if offset == 0 else "torque"
             if q is not None:
