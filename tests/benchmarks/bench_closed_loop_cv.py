@@ -25,13 +25,17 @@ from sim.insertion.experiment import EVAL_DEPTHS, LIBRARY_DEPTHS
 from sim.insertion.scoring import InsertionScorer, method_model
 
 MODELS = ("lwr", "nearest", "interp-gmr")
+#: the smoke run's split (``run_all.py --quick``): 3 recorded depths, 1 held out, 3 insertions
+QUICK_LIBRARY, QUICK_EVAL = (0.16, 0.10, 0.04), (0.13,)
 
 
-def closed_loop_cv(n_jobs: int) -> tuple[float, dict[str, float]]:
+def closed_loop_cv(
+    n_jobs: int, library: tuple = LIBRARY_DEPTHS, held_out: tuple = EVAL_DEPTHS
+) -> tuple[float, dict[str, float]]:
     """Return the wall time (s) of the closed-loop CV and each model's score (-RMSE, N)."""
-    scorer = InsertionScorer(n_jobs=n_jobs)
-    X, y, _ = scorer.table(held_out=EVAL_DEPTHS)  # cached after the first call
-    cv = HeldOutConditions(LIBRARY_DEPTHS, EVAL_DEPTHS)
+    scorer = InsertionScorer(n_jobs=n_jobs, library_depths=library)
+    X, y, _ = scorer.table(held_out=held_out)  # cached after the first call
+    cv = HeldOutConditions(library, held_out)
     t0 = time.perf_counter()
     scores = {
         m: float(cross_val_score(method_model(m), X, y, cv=cv, scoring=scorer)[0]) for m in MODELS
@@ -40,14 +44,17 @@ def closed_loop_cv(n_jobs: int) -> tuple[float, dict[str, float]]:
 
 
 def run(quick: bool = False) -> list[dict]:
-    InsertionScorer().table(held_out=EVAL_DEPTHS)  # records the library and held-out demos
-    ours, scores = closed_loop_cv(2)
-    peer = None if quick else closed_loop_cv(1)[0]
+    library, held_out = (QUICK_LIBRARY, QUICK_EVAL) if quick else (LIBRARY_DEPTHS, EVAL_DEPTHS)
+    # records the library and held-out demos
+    InsertionScorer(library_depths=library).table(held_out=held_out)
+    ours, scores = closed_loop_cv(2, library, held_out)
+    peer = closed_loop_cv(1, library, held_out)[0]
     rmse = ", ".join(f"{m} {-s:.3f} N" for m, s in scores.items())
+    n = len(MODELS) * len(held_out)
     return [
         row(
-            f"closed-loop CV, LWR-4 round peg: 3 models x 6 held-out depths "
-            f"(18 insertions; force RMSE {rmse}), n_jobs=2 (peer: n_jobs=1)",
+            f"closed-loop CV, LWR-4 round peg: {len(MODELS)} models x {len(held_out)} held-out "
+            f"depths ({n} insertions; force RMSE {rmse}), n_jobs=2 (peer: n_jobs=1)",
             ours,
             peer,
             "s (wall)",
@@ -55,7 +62,7 @@ def run(quick: bool = False) -> list[dict]:
         ),
         row(
             "closed-loop CV: wall time per insertion (n_jobs=2)",
-            ours / (len(MODELS) * len(EVAL_DEPTHS)),
+            ours / n,
             None,
             "s / insertion (wall)",
             "orientation",

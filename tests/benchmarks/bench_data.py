@@ -45,7 +45,7 @@ def _cartesian(T: int, seed: int = 0) -> Demonstration:
 
 
 def run(quick: bool = False) -> list[dict]:
-    repeat = 5 if quick else 25
+    repeat = 2 if quick else 25  # quick: a smoke run (run_all.py --quick)
     rows = []
     T = 10_000  # 10 s at 1 kHz
     d = _cartesian(T)
@@ -80,10 +80,9 @@ def run(quick: bool = False) -> list[dict]:
     # reading a recording from CSV vs numpy's parser on the same file
     with tempfile.TemporaryDirectory() as tmp:
         path = d.to_csv(Path(tmp) / "rec.csv")
-        ours = _median_time(lambda: Demonstration.from_csv(path), max(3, repeat // 5))
-        peer = _median_time(
-            lambda: np.loadtxt(path, delimiter=",", skiprows=2), max(3, repeat // 5)
-        )
+        few = max(1 if quick else 3, repeat // 5)
+        ours = _median_time(lambda: Demonstration.from_csv(path), few)
+        peer = _median_time(lambda: np.loadtxt(path, delimiter=",", skiprows=2), few)
     rows.append(_row("from_csv 10k rows x 14 columns", ours, peer, "<= 2x np.loadtxt"))
     return rows
 

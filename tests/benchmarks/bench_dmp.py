@@ -80,8 +80,8 @@ class _ConstantCoupling:
 
 
 def run(quick: bool = False) -> list[dict]:
-    repeat = 7 if quick else 31
-    steps = 200 if quick else 1000
+    repeat = 2 if quick else 31  # quick: a smoke run (run_all.py --quick)
+    steps = 100 if quick else 1000
     rows = []
 
     # --- CartesianDMP.fit, 1000 samples, 50 basis functions
@@ -93,7 +93,7 @@ def run(quick: bool = False) -> list[dict]:
         def peer_fit():
             PeerCartesianDMP(execution_time=1.0, dt=t[1] - t[0], n_weights_per_dim=50).imitate(t, Y)
 
-        peer = _median(peer_fit, max(3, repeat // 3))
+        peer = _median(peer_fit, max(1 if quick else 3, repeat // 3))
     rows.append(_row("CartesianDMP.fit (1000 samples, 50 basis)", ours, peer, "ms", 1e3, "<= 5 ms"))
 
     # --- one closed-loop step, 7-D DMP with coupling term
@@ -167,7 +167,7 @@ def run(quick: bool = False) -> list[dict]:
     if PeerDMP is not None:
         pdmp = PeerDMP(n_dims=7, execution_time=1.0, dt=1e-3, n_weights_per_dim=50)
         pdmp.imitate(tj, Yj)
-        peer = _median(pdmp.open_loop, max(3, repeat // 3))
+        peer = _median(pdmp.open_loop, max(1 if quick else 3, repeat // 3))
     rows.append(_row("DMP open-loop rollout, 1000 steps, 7-D", ours, peer, "ms", 1e3, "<= 3 ms"))
     rows.extend(_other_fast_paths(repeat, steps))
     return rows

@@ -164,7 +164,7 @@ def run(quick: bool = False) -> list[dict]:
     if not old:
         print("bench_env_tick_history: set ASM_BENCH_OLD_TREE to compare", file=sys.stderr)
         return []
-    med = compare(old, rounds=2 if quick else 5, repeat=2 if quick else 3)
+    med = compare(old, rounds=2 if quick else 5, repeat=1 if quick else 3)
     rows = []
     for label, m in med.items():
         for key, what in (("whole", "whole tick"), ("own", "tick without mj_step")):
@@ -185,6 +185,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--old", required=False, help="checkout of the older commit")
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="smoke run: 2 rounds of 1 replay")
     ap.add_argument("--poses", help="reuse (or create) this .npz of command sequences")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -193,6 +194,8 @@ def main(argv: list[str] | None = None) -> None:
         return
     if not args.old:
         ap.error("--old: the checkout of the older commit is required")
+    if args.quick:
+        args.rounds, args.repeat = 2, 1
     med = compare(args.old, args.rounds, args.repeat, args.poses)
     print(
         f"{'configuration':22s} {'old whole':>10s} {'new whole':>10s} {'ratio':>6s}   "

@@ -64,7 +64,7 @@ def run(quick: bool = False) -> list[dict]:
     X, y = _data()
     Z = np.column_stack([X[:, -1], y])
     lengths = [1000, 1000, 1000]
-    repeat = 3 if quick else 7
+    repeat = 1 if quick else 7  # quick: a smoke run (run_all.py --quick)
 
     # ---- fit: ours vs hmmlearn's plain GaussianHMM
     with warnings.catch_warnings():
@@ -108,7 +108,7 @@ def run(quick: bool = False) -> list[dict]:
         if h is not None:
             peer_iters.append(h.monitor_.iter)
 
-    t_plain_same = median_time(plain_counted, 1, max(2, repeat // 2))
+    t_plain_same = median_time(plain_counted, 1, max(1 if quick else 2, repeat // 2))
     it_peer = int(np.median(peer_iters)) if peer_iters else n_it
     rows.append(
         {

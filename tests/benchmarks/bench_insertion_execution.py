@@ -96,7 +96,7 @@ def _replay(env, commands):
 def run(quick: bool = False) -> list[dict]:
     from sim.insertion.env import InsertionEnv
 
-    repeat = 2 if quick else 5
+    repeat = 1 if quick else 5  # quick: a smoke run (run_all.py --quick)
     skill = _skill()
     env = InsertionEnv("lwr4", "round", depth=DEPTH)  # numba kernels when installed
     env_np = InsertionEnv("lwr4", "round", depth=DEPTH, compiled=False)

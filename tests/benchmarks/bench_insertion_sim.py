@@ -109,7 +109,7 @@ def _replay(env: InsertionEnv, poses: np.ndarray, split: bool = False):
 
 
 def run(quick: bool = False) -> list[dict]:
-    repeat = 2 if quick else 5
+    repeat = 1 if quick else 5  # quick: a smoke run (run_all.py --quick)
     env = InsertionEnv("lwr4", "round", DEPTH)  # numba kernels when installed
     env_nocull = InsertionEnv("lwr4", "round", DEPTH, contact_culling=False)
     env_np = InsertionEnv("lwr4", "round", DEPTH, compiled=False)

@@ -35,7 +35,7 @@ _SCALE = {"µs": 1e6, "ms": 1e3}
 
 
 def run(quick: bool = False) -> list[dict]:
-    repeat = 5 if quick else 15
+    repeat = 2 if quick else 15  # quick: a smoke run (run_all.py --quick)
     X, y, _ = make_insertion_like_library(n_samples=200)
     model = LWRRBFRegressor(n_basis=50).fit(X, y)
     h = 0.11

@@ -69,7 +69,7 @@ def _dmp_coupled(
 def run(quick: bool = False) -> list[dict]:
     from asm.dmp import DMP
 
-    repeat = 2 if quick else 5
+    repeat = 1 if quick else 5  # quick: a smoke run (run_all.py --quick)
     # no random parts, so that every repetition runs the same physics
     env = BaxterPushingEnv(control_dt=DT, wrench_noise=0.0, placement_noise=0.0, yaw_noise=0.0)
     t, q = env.default_push_path()

@@ -52,7 +52,7 @@ def run(quick: bool = False) -> list[dict]:
     from sim.pushing.demonstrator import build_pushing_skill
 
     skill = build_pushing_skill("planar", duration=1.0 if quick else 4.0)
-    repeats = 3 if quick else 7
+    repeats = 1 if quick else 7  # quick: a smoke run (run_all.py --quick)
     ours = _loop_rate(skill, repeats)
     peer = _bare_rate(repeats, 1000 if quick else 4000)
     return [

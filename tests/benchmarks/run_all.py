@@ -3,12 +3,18 @@
 Usage::
 
     python tests/benchmarks/run_all.py            # full repetitions
-    python tests/benchmarks/run_all.py --quick    # fewer repetitions (smoke run)
+    python tests/benchmarks/run_all.py --quick    # smoke run: 1-2 repetitions, small sizes
     python tests/benchmarks/run_all.py --out BENCHMARKS.md
+    python tests/benchmarks/run_all.py --quick --json rows.json   # the rows as JSON too
 
 Each ``bench_*.py`` exposes ``run(quick: bool = False) -> list[dict]`` with the keys
 ``benchmark, ours, peer, unit, ratio, goal``. Times are medians over repeated runs on this
 machine, measured side by side with the peer in the same process.
+
+``--quick`` is a smoke run (``tests/test_benchmarks_smoke.py`` runs it in CI): every
+benchmark with one or two repetitions and, where a size sets the time (the closed-loop CV's
+split), a small one; its figures say that the benchmarks run, not how fast. A row's name is
+the same in both modes up to the sizes it states, and its goal is the same.
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import importlib.util
+import json
 import os
 import platform
 import sys
@@ -80,9 +87,10 @@ def to_markdown(rows: list[dict]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="fewer repetitions")
+    parser.add_argument("--quick", action="store_true", help="smoke run: 1-2 repetitions")
     parser.add_argument("--only", nargs="*", help="substrings of bench file names to run")
     parser.add_argument("--out", help="also write the Markdown table to this file")
+    parser.add_argument("--json", help="also write the rows and the failures to this JSON file")
     args = parser.parse_args(argv)
     rows, errors = collect(args.quick, args.only)
     stamp = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d")
@@ -92,6 +100,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"FAILED {e}", file=sys.stderr)
     if args.out:
         Path(args.out).write_text(text)
+    if args.json:
+        Path(args.json).write_text(json.dumps({"rows": rows, "errors": errors}, indent=1))
     return 1 if errors else 0
 
 
