@@ -86,9 +86,7 @@ def library_from_lerobot(
         Feature holding the time stamps (s, from the start of the episode); ``None``
         uses ``frame_index / fps``.
     quaternion : {"wxyz", "xyzw", "rpy"}, default="wxyz"
-        Order of the quaternion in the pose feature; ``"xyzw"`` is reordered; ``"rpy"``:
-        the pose is ``[x, y, z, roll, pitch, yaw]`` (rad, or ``units["angle"]``; extrinsic
-        x-y-z as in ROS, ``R = Rz(yaw) Ry(pitch) Rx(roll)``), converted to the quaternion.
+        Quaternion order (``"xyzw"`` is reordered), or ``"rpy"``: roll, pitch, yaw (from_mat).
     units : dict of str to str, optional
         Units the dataset holds, by quantity: ``time``, ``length``, ``angle``,
         ``force``, ``torque`` (e.g. ``{"length": "mm", "torque": "N·mm"}``), converted
@@ -193,9 +191,8 @@ def library_from_robomimic(
     time : str, optional
         A dataset of time stamps instead of a rate (s, or ``units["time"]``).
     quaternion : {"wxyz", "xyzw", "rpy"}, default="wxyz"
-        Order of the quaternion in the pose; ``"rpy"``: the pose is ``[x, y, z, roll,
-        pitch, yaw]`` (rad, or ``units["angle"]``; extrinsic x-y-z as in ROS, ``R =
-        Rz(yaw) Ry(pitch) Rx(roll)``), converted to the unit quaternion.
+        Order of the quaternion in the pose, or ``"rpy"``: ``[x, y, z, roll, pitch, yaw]``
+        (rad or ``units["angle"]``; extrinsic x-y-z, as in ROS: see ``from_mat``).
     units : dict of str to str, optional
         Units the file holds, by quantity (``time``, ``length``, ``angle``, ``force``,
         ``torque``), converted to SI; never guessed.

@@ -195,11 +195,9 @@ def demonstration_from_csv(
     """Read one recording from a CSV file with a header row naming the columns.
 
     The accepted columns and the comment line are those of the module notes (CSV columns);
-    any other column raises unless listed in ``ignore``: nothing is dropped silently. A
-    Cartesian recording may give its orientation as ``roll, pitch, yaw`` (rad, or as
-    ``units`` says) instead of ``qw, qx, qy, qz``: extrinsic x-y-z, as in ROS and URDF
-    (``R = Rz(yaw) Ry(pitch) Rx(roll)``, scipy's ``Rotation.from_euler("xyz", ...)``),
-    converted to the unit quaternion.
+    any other column raises unless listed in ``ignore``: nothing is dropped silently. Columns
+    ``roll, pitch, yaw`` (rad, or as ``units`` says; extrinsic x-y-z as in ROS, ``R = Rz(yaw)
+    Ry(pitch) Rx(roll)``) may stand for ``qw, qx, qy, qz``: converted to the quaternion.
 
     Parameters
     ----------
