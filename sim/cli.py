@@ -34,7 +34,8 @@ from sim.cli_parsers import (
     recording_mode,
 )
 from sim.cli_reproduce import add_reproduce
-from sim.cli_robot import add_robot, resolve_robots, robots_manifest
+from sim.cli_robot import add_robot, robots_manifest
+from sim.cli_robot_options import resolve_robots
 from sim.cli_run import (
     Run,
     mujoco_log_restored,

@@ -38,7 +38,7 @@ from sim.cli_cv_execution import (
     pushing_execution_rows,
 )
 from sim.cli_options import CLIError, check_settings, make_model, model_list, noise
-from sim.cli_robot import add_robot_file_options, robot_list
+from sim.cli_robot_options import add_robot_file_options, robot_list
 
 __all__ = [
     "CV_HELP",

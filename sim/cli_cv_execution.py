@@ -76,7 +76,7 @@ def insertion_execution_rows(
     from sim.insertion.scoring import InsertionScorer, execution_cv_rows
 
     log_mujoco_into(None)  # no output folder: MuJoCo's warnings to the console only
-    from sim.cli_robot import resolve_robots
+    from sim.cli_robot_options import resolve_robots
 
     robot = resolve_robots([args.robot], args)[0]
     scorer = InsertionScorer(

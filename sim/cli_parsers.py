@@ -23,7 +23,7 @@ from sim.cli_options import (
     positive_int,
     scheme_list,
 )
-from sim.cli_robot import add_robot_file_options, robot_list
+from sim.cli_robot_options import add_robot_file_options, robot_list
 
 __all__ = [
     "MODELS",

@@ -1,11 +1,8 @@
-"""Your own robot on the command line: ``--robot PATH.xml --tool NAME`` and ``asm robot check``.
+"""``asm robot check PATH.xml --tool NAME``, and the robots recorded in a run's manifest.
 
-``--robot`` takes a shipped arm's name (``lwr4``, ``ur5``) or the path of an MJCF file
-(anything ending in ``.xml``); a file needs ``--tool`` (the site or body at its flange) and
-takes ``--home`` (a keyframe name) and ``--control-rate`` (Hz). :func:`resolve_robots` turns
-them into descriptions (:meth:`sim.robots.arms.RobotDescription.from_mjcf`), passed by value
-to the experiment's workers. ``asm robot check PATH.xml --tool NAME`` prints what asm found
-in the file and exits non-zero with the reason when the arm cannot be used.
+``asm robot check`` prints what asm found in an arm file (joints, drive, tool frame, home,
+reach over the hole, derived gains, Cartesian stiffness) and exits 1 with the reason when the
+arm cannot be used. The ``--robot``/``--tool`` options are :mod:`sim.cli_robot_options`.
 """
 
 from __future__ import annotations
@@ -15,78 +12,9 @@ import json
 import sys
 from typing import Any
 
-__all__ = [
-    "SHIPPED",
-    "add_robot",
-    "add_robot_file_options",
-    "check_report",
-    "resolve_robots",
-    "robot_list",
-    "robots_manifest",
-]
+from sim.cli_robot_options import SHIPPED, add_robot_file_options, describe_file
 
-#: the shipped arms' names (written out: the parser does not import the simulation)
-SHIPPED = ("lwr4", "ur5")
-
-
-def robot_list(text: str) -> list[str]:
-    """Option type of ``--robot``: comma-separated shipped names or ``.xml`` paths."""
-    names = [v.strip() for v in text.split(",") if v.strip()]
-    bad = [v for v in names if v not in SHIPPED and not v.lower().endswith(".xml")]
-    if not names or bad:
-        raise argparse.ArgumentTypeError(
-            f"invalid choice: {(bad or [text])[0]!r} (choose from {', '.join(SHIPPED)}, or the "
-            "path of an MJCF file ending in .xml with --tool; several comma-separated)"
-        )
-    return names
-
-
-def add_robot_file_options(p: argparse.ArgumentParser) -> None:
-    """Add ``--tool``, ``--home`` and ``--control-rate`` for ``--robot PATH.xml``."""
-    p.add_argument(
-        "--tool",
-        default=None,
-        help="with --robot PATH.xml: the site or body at the arm's flange, its z axis out of "
-        "the flange (e.g. the Menagerie's attachment_site); asm attaches its peg there "
-        "(default: none; needed with a file)",
-    )
-    p.add_argument(
-        "--home",
-        default="home",
-        help="with --robot PATH.xml: the keyframe of the home pose, the tool pointing down "
-        "(default: home)",
-    )
-    p.add_argument(
-        "--control-rate",
-        type=float,
-        default=1000.0,
-        metavar="HZ",
-        help="with --robot PATH.xml: the arm's control rate in Hz, a divisor of 1000 "
-        "(default: 1000)",
-    )
-
-
-def _describe(path: str, args: argparse.Namespace):
-    from sim.robots.arms import RobotDescription
-
-    if not getattr(args, "tool", None):
-        raise ValueError(f"--tool: needed with --robot {path} (the site or body at its flange)")
-    return RobotDescription.from_mjcf(
-        path, tool=args.tool, home=args.home, control_rate=args.control_rate
-    )
-
-
-def resolve_robots(names: list[str] | None, args: argparse.Namespace) -> list | None:
-    """Turn ``--robot`` values into robots: shipped names stay, files become descriptions.
-
-    Raises
-    ------
-    ValueError
-        Naming the option when a file cannot be used (missing tool, unreachable home...).
-    """
-    if not names:
-        return None
-    return [n if n in SHIPPED else _describe(n, args) for n in names]
+__all__ = ["add_robot", "check_report", "robots_manifest"]
 
 
 def robots_manifest(robots) -> list[dict[str, Any]]:
@@ -166,7 +94,7 @@ def _cmd_robot_check(args: argparse.Namespace) -> int:
     from sim.robots.arms import get_robot
 
     try:
-        desc = get_robot(args.path) if args.path in SHIPPED else _describe(args.path, args)
+        desc = get_robot(args.path) if args.path in SHIPPED else describe_file(args.path, args)
         rep = check_report(desc)
     except (ValueError, FileNotFoundError, TypeError) as exc:
         print(f"asm robot check: {args.path} cannot be used: {exc}", file=sys.stderr)

@@ -237,7 +237,8 @@ class RobotDescription:
         """
         from sim.robots.mjcf_from_file import describe_from_mjcf
 
-        return describe_from_mjcf(cls, path, tool, joints, home, control_rate, overrides)
+        desc, hole = describe_from_mjcf(cls, path, tool, joints, home, control_rate, overrides)
+        return _place_hole(desc, hole)
 
     def with_(self, **changes: Any) -> RobotDescription:
         """Return a copy with some fields changed (:func:`dataclasses.replace`)."""
@@ -317,6 +318,27 @@ def get_robot(robot: str | RobotDescription) -> RobotDescription:
 def robot_name(robot: str | RobotDescription) -> str:
     """Return the name of a robot given by name or description (the ``robot`` column of tables)."""
     return get_robot(robot).name
+
+
+#: the peg tip's height above the entry plane at the pre-insertion pose (m), as in the env
+_START_HEIGHT = 0.005
+
+
+def _place_hole(desc: RobotDescription, entry: NDArray[np.float64] | None) -> RobotDescription:
+    """Put the hole below the tool at the home pose (or at ``entry``); check the reach."""
+    if entry is None:
+        tip, _ = forward_kinematics(desc, desc.home, site="tcp")
+        entry = tip - np.array([0.0, 0.0, _START_HEIGHT])
+    desc = desc.with_(hole_entry=np.round(entry, 4))
+    try:
+        preinsertion_configuration(desc)
+    except ValueError as exc:
+        raise ValueError(
+            f"home: from the home pose the IK cannot put the peg tip {_START_HEIGHT * 1e3:.0f} "
+            f"mm above the hole at {desc.hole_entry.tolist()} m, pointing down ({exc}); pass "
+            "home= (a pose with the tool pointing down) or hole_entry="
+        ) from None
+    return desc
 
 
 _KIN_MODELS: dict[tuple, mujoco.MjModel] = {}

@@ -8,7 +8,6 @@ tip above the hole, pointing down, from the home pose.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
@@ -66,7 +65,15 @@ def _servo(cls_fields: dict, info: dict, path: Path, drive: str, ov: dict):
 
 
 def describe_from_mjcf(cls, path, tool, joints, home, control_rate, overrides: dict):
-    """Build and check the description (see :meth:`RobotDescription.from_mjcf`)."""
+    """Build the description (see :meth:`RobotDescription.from_mjcf`) and the asked hole entry.
+
+    Returns
+    -------
+    desc : RobotDescription
+        With ``hole_entry`` still zero: :meth:`RobotDescription.from_mjcf` places the hole
+        (below the tool at the home pose, or at the returned entry) and checks the reach.
+    hole_entry : ndarray of shape (3,) or None
+    """
     unknown = sorted(set(overrides) - set(OVERRIDES))
     if unknown:
         raise TypeError(f"from_mjcf: unknown override {unknown[0]!r}; expected one of {OVERRIDES}")
@@ -118,30 +125,9 @@ def describe_from_mjcf(cls, path, tool, joints, home, control_rate, overrides: d
     for key in ("protective_force", "protective_torque", "material", "recording", "admittance"):
         if key in overrides:
             fields[key] = overrides[key]
-    desc = cls(**fields)
-    return _with_hole(desc, overrides.get("hole_entry"))
-
-
-def _with_hole(desc, hole_entry):
-    """Put the hole below the tool at the home pose (or where asked), and check the reach."""
-    from sim.robots.arms import forward_kinematics, preinsertion_configuration
-
-    if hole_entry is None:
-        tip, _ = forward_kinematics(desc, desc.home, site="tcp")
-        entry = tip - np.array([0.0, 0.0, _START_HEIGHT])
-    else:
-        entry = np.asarray(hole_entry, dtype=float)
-        if entry.shape != (3,) or not np.all(np.isfinite(entry)):
-            raise ValueError(f"hole_entry: expected 3 finite coordinates (m), got {hole_entry!r}")
-    desc = desc.with_(hole_entry=np.round(entry, 4))
-    try:
-        preinsertion_configuration(desc)
-    except ValueError as exc:
-        raise ValueError(
-            f"home: from the home pose the IK cannot put the peg tip {_START_HEIGHT * 1e3:.0f} mm "
-            f"above the hole at {desc.hole_entry.tolist()} m, pointing down ({exc}); pass "
-            "home= (a pose with the tool pointing down) or hole_entry="
-        ) from None
-    if not math.isfinite(float(desc.hole_entry[2])):
-        raise ValueError("hole_entry: not finite")
-    return desc
+    hole = overrides.get("hole_entry")
+    if hole is not None:
+        hole = np.asarray(hole, dtype=float)
+        if hole.shape != (3,) or not np.all(np.isfinite(hole)):
+            raise ValueError(f"hole_entry: expected 3 finite coordinates (m), got {hole!r}")
+    return cls(**fields), hole
