@@ -457,9 +457,10 @@ def _add_reader_options(p: argparse.ArgumentParser) -> None:
     """Add the options of one reader or another (quaternion order, selections, limits)."""
     p.add_argument(
         "--quaternion",
-        choices=("wxyz", "xyzw"),
+        choices=("wxyz", "xyzw", "rpy"),
         default="wxyz",
-        help="order of the input's quaternion components",
+        help="order of the input's quaternion components, or 'rpy': a 6-column pose of x, y, "
+        "z, roll, pitch, yaw (extrinsic x-y-z, as in ROS) (default: wxyz)",
     )
     p.add_argument(
         "--channel-names",
