@@ -285,7 +285,9 @@ class InsertionEnv(InsertionPhysics):
             self.friction,
             self.hole_entry_actual,
             fixture_stiffness=fixture_stiffness,
+            **self._fixture_options(),
         )
+        self._tune_model(model)
         sensor = WrenchSensor.from_model(model, PHYSICS_DT, ft_cutoff, ft_filter)
         self.ft_filter = ft_filter
         safety = insertion_safety_limits(
@@ -297,7 +299,7 @@ class InsertionEnv(InsertionPhysics):
             self._n_sub,
             sensor,
             safety,
-            bool(contact_culling and peg == "round"),
+            bool(contact_culling and peg == "round" and self._culling_allowed()),
             entry[2],
         )
         damping = bounded("ik_damping", ik_damping, 0.0, 1.0)
@@ -314,6 +316,18 @@ class InsertionEnv(InsertionPhysics):
         self._rng = np.random.default_rng(self.seed)
         self._q_cmd = q0.copy()
         self._setup_kernels(compiled)
+
+    # ------------------------------------------------ the scene's options (subclasses)
+    def _fixture_options(self) -> dict:
+        """Keyword arguments of the fixture for ``build_insertion_model`` (the plain bore)."""
+        return {}
+
+    def _tune_model(self, model: mujoco.MjModel) -> None:
+        """Change the compiled scene before the physics is set up on it (nothing here)."""
+
+    def _culling_allowed(self) -> bool:
+        """Whether the scene allows the contact culling of a round peg (yes here)."""
+        return True
 
     # ------------------------------------------------------------------ helpers
     def inverse_kinematics(

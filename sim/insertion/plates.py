@@ -38,10 +38,8 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import mujoco
-import numpy as np
 
 from asm.checks import check_scalar
-from sim.ik import DLSInverseKinematics
 from sim.insertion.command_latency import check_latency
 from sim.insertion.compliant_grip import (
     GRIP_STIFFNESS_SWEEP,
@@ -70,11 +68,8 @@ from sim.insertion.plate_stack import (
 from sim.insertion.scene import (
     FIXTURE_STIFFNESS,
     MAX_FIXTURE_STIFFNESS,
-    PHYSICS_DT,
-    build_insertion_model,
     check_choice,
 )
-from sim.wrench import WrenchSensor
 
 __all__ = [
     "BOTTOM_TIMECONST_SWEEP",
@@ -355,9 +350,11 @@ def make_env(
 class PhysicsInsertionEnv(InsertionEnv):
     """:class:`InsertionEnv` with a plate fixture and/or a compliant grip.
 
-    The base class builds the default scene; the model is then rebuilt with the options
-    and the physics, sensor, IK and pre-insertion pose are set up again on it (the
-    limits, control rate and geometry checks are the base class's).
+    The scene is built once, by the base class, with this class's fixture options
+    (:meth:`_fixture_options`: the plates and their friction, the grip), the bottom's
+    contact time constant (:meth:`_tune_model`) and no contact culling with a compliant
+    grip (:meth:`_culling_allowed`); the limits, control rate, geometry checks, sensor, IK
+    and pre-insertion pose (with its reachability check) are the base class's.
     """
 
     def __init__(self, robot, peg, *, physics: PhysicsOptions, **kw: Any) -> None:
@@ -366,9 +363,10 @@ class PhysicsInsertionEnv(InsertionEnv):
         kw.setdefault("hole_offset", physics.hole_offset)
         kw.setdefault("command_latency_s", physics.command_latency_s)
         super().__init__(robot, peg, **kw)
-        entry = self.hole_entry_actual.copy()  # where the fixture is (the offset applied)
-        layout = None
-        mu = None
+
+    def _fixture_options(self) -> dict:
+        physics = self.physics
+        layout = mu = None
         if physics.fixture == "plates":
             layout = plate_layout(
                 self.depth,
@@ -382,41 +380,19 @@ class PhysicsInsertionEnv(InsertionEnv):
         else:
             self.plate_material = None
         self.plate_layout, self.plate_friction = layout, mu
-        model, self.hole = build_insertion_model(
-            self.desc,
-            peg,
-            self.depth,
-            self.clearance,
-            self.peg_diameter,
-            self.friction,
-            entry,
-            fixture_stiffness=self.fixture_stiffness,
-            plates=layout,
-            plate_friction=mu,
-            grip_stiffness=physics.grip_stiffness,
-            grip_damping_ratio=physics.grip_damping_ratio,
-        )
-        if physics.bottom_timeconst != SOLREF[0]:
+        return {
+            "plates": layout,
+            "plate_friction": mu,
+            "grip_stiffness": physics.grip_stiffness,
+            "grip_damping_ratio": physics.grip_damping_ratio,
+        }
+
+    def _tune_model(self, model: mujoco.MjModel) -> None:
+        if self.physics.bottom_timeconst != SOLREF[0]:
             bottom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "hole_bottom")
             if bottom < 0:
                 raise RuntimeError("bottom_timeconst: the scene has no geom 'hole_bottom'")
-            model.geom_solref[bottom, 0] = physics.bottom_timeconst
-        sensor = WrenchSensor.from_model(
-            model, PHYSICS_DT, kw.get("ft_cutoff", 15.0), self.ft_filter
-        )
-        culling = kw.get("contact_culling", True) and peg == "round"
-        culling = culling and physics.grip_stiffness is None
-        names = list(self.desc.joint_names)
-        self._setup_physics(model, names, self._n_sub, sensor, self.safety, culling, entry[2])
-        self._setup_latency(round(self.command_latency_s / PHYSICS_DT))
-        self.ik = DLSInverseKinematics(
-            model, "tcp", self._didx, self._qidx, damping=kw.get("ik_damping", 1e-3)
-        )
-        nominal = self.hole_entry_pose.copy()
-        nominal[2] += self.start_height
-        desc = self.desc
-        q0, _ = self.ik.solve(desc.home, nominal, lower=desc.lower, upper=desc.upper)
-        self.q_preinsertion = q0
-        self._rng = np.random.default_rng(self.seed)
-        self._q_cmd = q0.copy()
-        self._setup_kernels(kw.get("compiled"))
+            model.geom_solref[bottom, 0] = self.physics.bottom_timeconst
+
+    def _culling_allowed(self) -> bool:
+        return self.physics.grip_stiffness is None
