@@ -6,10 +6,12 @@ import math
 
 import numpy as np
 import pytest
+from _recordings import rewrite_archive
 from sklearn.exceptions import NotFittedError
 
 import asm
 from asm.dmp import DMP, CartesianDMP
+from asm.persistence import FileFormatError
 from asm.quaternion import qexp, qmul, rotation_error
 
 T = np.linspace(0.0, 1.5, 751)
@@ -345,16 +347,23 @@ def test_save_load_round_trip(tmp_path, fitted):
 
 def test_load_rejects_corrupted_state(tmp_path, fitted):
     dmp, _ = fitted
-    arrays, meta = dmp._get_state()
-    bad = dict(arrays, weights=arrays["weights"][:10])
-    with pytest.raises(ValueError, match="weights"):
-        DMP._from_state(bad, meta)
-    bad = dict(arrays, tau=np.array(-1.0))
-    with pytest.raises(ValueError, match="tau"):
-        DMP._from_state(bad, meta)
-    bad = dict(arrays, goal=np.array([np.nan, 0, 0]))
-    with pytest.raises(ValueError, match="goal"):
-        DMP._from_state(bad, meta)
+    good = tmp_path / "good.npz"
+    asm.save(dmp, good)
+
+    def corrupted(**arrays):
+        path = tmp_path / "bad.npz"
+        path.write_bytes(good.read_bytes())
+        rewrite_archive(path, None, lambda a: a.update(arrays))
+        return path
+
+    with np.load(good) as z:
+        weights = z["weights"]
+    with pytest.raises(FileFormatError, match="weights"):
+        asm.load(corrupted(weights=weights[:10]))
+    with pytest.raises(FileFormatError, match="tau"):
+        asm.load(corrupted(tau=np.array(-1.0)))
+    with pytest.raises(FileFormatError, match="goal"):
+        asm.load(corrupted(goal=np.array([np.nan, 0, 0])))
 
 
 # ------------------------------------------------------------------ Cartesian

@@ -328,7 +328,7 @@ def test_a_3ms_torque_breach_inside_a_control_period_stops_the_robot(
     obs = env.reset()
     count = _torque_pulse(monkeypatch, env, start=500, n_steps=3, force=400.0)
     with pytest.raises(SafetyStop, match="torque") as info:
-        for _ in range(int(1500 / env._n_sub)):
+        for _ in range(round(1.5 / env.control_dt)):  # 1.5 s
             env.step(obs.tcp_pose)
     assert 0.500 <= info.value.time <= 0.530  # during the pulse, not a tick later
     assert count["k"] < 540

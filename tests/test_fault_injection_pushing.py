@@ -216,7 +216,7 @@ def _poke_baxter(env, what):
     if what == "qvel":
         d.qvel[0] = 1e6
     elif what == "box_speed":
-        d.qvel[env._box_dadr] = 1e4
+        d.joint("box_free").qvel[0] = 1e4
     elif what == "hand_force":
         d.xfrc_applied[env.model.body("right_hand").id, 2] = 1e9
     elif what == "wrist_speed":
@@ -272,12 +272,12 @@ def test_planar_state_pokes_stop_and_latch(planar, what, exc, text):
     _poke_planar(planar, what)
     with pytest.raises(exc, match=text):
         planar.step(obs.q)
-    n = len(planar._rows)
+    n = len(planar.log_array())
     with pytest.raises(exc, match="call reset"):
         planar.step(obs.q)
     with pytest.raises(exc, match="call reset"):
         planar.step_fast(obs.q)
-    assert len(planar._rows) == n
+    assert len(planar.log_array()) == n
     assert planar.reset().stop_reason is None
     assert planar.step(obs.q).stop_reason is None
 

@@ -508,7 +508,7 @@ def test_the_control_ticks_of_one_action_are_bounded():
     assert _base.MAX_ACTION_TICKS == 10_000
     # a 10 kHz inner control loop: 1 s is 10 000 ticks (accepted), 1.5 s is 15 000 (refused)
     env = PlanarPushEnv(action_period=1.0, control_dt=1e-4)
-    assert env._n_sub == 10_000
+    assert round(env.action_period / env.sim.control_dt) == 10_000
     with pytest.raises(ValueError, match=r"15000 control ticks .* MAX_ACTION_TICKS = 10000"):
         PlanarPushEnv(action_period=1.5, control_dt=1e-4)
 
@@ -644,7 +644,7 @@ def test_whole_number_image_sizes_and_numpy_numbers_still_work(cls):
     _, PegInHoleEnv, BaxterPushEnv, PlanarPushEnv, _ = _gym()
     if cls == "planar":
         env = PlanarPushEnv(action_period=np.float64(0.04), max_joint_step=np.float32(0.01))
-        assert env._n_sub == 40
+        assert round(env.action_period / env.sim.control_dt) == 40
         return
     env_cls = PegInHoleEnv if cls == "peg" else BaxterPushEnv
     env = env_cls(width=np.int64(64), height=48.0)

@@ -256,7 +256,7 @@ def test_bad_hyper_parameters_are_rejected_by_fit_and_leave_the_fit(cls, name, v
     with pytest.raises(ValueError, match=name):
         d.fit(t, y)
     assert np.array_equal(d.weights_, weights)
-    assert d._az == good._az and d._nb == good._nb
+    assert d.gains_ == good.gains_ and np.array_equal(d.centers_, good.centers_)
 
 
 def test_validation_does_not_override_sklearns_validate_params():
@@ -426,7 +426,8 @@ def test_admittance_rejects_bad_parameters(kw, name):
 
 
 def _adapter_state(a):
-    return (list(a._x), list(a._v), list(a._i), list(a._total), a.n_saturated_)
+    # the whole state: the spring-damper part is offset_ - integral_
+    return (list(a.offset_), list(a.velocity_), list(a.integral_), a.n_saturated_)
 
 
 def _stepped_adapter(**kw):
@@ -696,7 +697,7 @@ def test_fit_refuses_positions_beyond_the_bound_and_durations_out_of_range(cls):
     with pytest.raises(ValueError, match=r"^t: expected a duration"):
         d.fit(t * 1e7, y)  # 1e7 s, beyond TAU_MAX = 1e6 s
     with pytest.raises(ValueError, match=r"^yd: expected values of magnitude"):
-        d.fit(t, y, yd=np.full((t.size, d._n_forcing or y.shape[1]), 1e300))
+        d.fit(t, y, yd=np.full((t.size, good.weights_.shape[1]), 1e300))
     with pytest.raises(ValueError, match=r"^t: expected an array of time stamps"):
         d.fit([0.0, 10**400], y[:2])
     assert not hasattr(d, "weights_")
@@ -1257,7 +1258,7 @@ def test_force_coupling_error_names_a_bad_row_count(n_rows):
 
 def test_from_vector_refuses_weights_that_loading_would_refuse():
     """Saving must never write what loading refuses: weights beyond WEIGHT_MAX (1e200)."""
-    from asm._checks import WEIGHT_MAX
+    from asm.checks import WEIGHT_MAX
 
     v = JOINT.to_vector()
     v[0] = 1e250

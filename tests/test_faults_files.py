@@ -27,8 +27,7 @@ from _recordings import rewrite_archive
 from asm import persistence
 from asm.atomic import atomic_write
 from asm.baselines import NearestDemoRegressor
-from asm.data import Demonstration, DemonstrationLibrary, _csv
-from asm.data._validation import MAX_METADATA_DEPTH
+from asm.data import MAX_METADATA_DEPTH, Demonstration, DemonstrationLibrary, _csv
 from asm.lwr_rbf import LWRRBFRegressor
 from asm.persistence import MAX_ARCHIVE_BYTES, MAX_JSON_DEPTH, FileFormatError
 from asm.synthetic import make_insertion_like_library

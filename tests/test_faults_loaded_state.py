@@ -23,11 +23,10 @@ import pytest
 from _recordings import rewrite_archive
 
 from asm import persistence
-from asm._checks import MAGNITUDE_MAX, WEIGHT_MAX
 from asm.baselines import NearestDemoRegressor, StoredProfileRegressor
+from asm.checks import MAGNITUDE_MAX, WEIGHT_MAX
 from asm.data import Demonstration, DemonstrationLibrary
-from asm.dmp import DMP, CartesianDMP
-from asm.dmp._validation import VALUE_MAX
+from asm.dmp import DMP, VALUE_MAX, CartesianDMP
 from asm.generalization import MovementGeneralizer
 from asm.hmm_gmr import HMMGMRRegressor
 from asm.ilc import IterativeOffsetLearner

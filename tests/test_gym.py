@@ -86,7 +86,8 @@ def test_insertion_spaces_units_and_bounds():
     assert o.low[2] == pytest.approx(-0.165)  # 16 cm + 5 mm below the entry
     ur5 = gymnasium.make("asm/PegInHoleUR5-v0").unwrapped
     assert ur5.sim.robot == "ur5" and ur5.sim.material == "wood"
-    assert ur5.sim.clearance == pytest.approx(0.0012) and ur5._n_sub == 1  # 50 Hz
+    assert ur5.sim.clearance == pytest.approx(0.0012)
+    assert ur5.action_period == pytest.approx(ur5.sim.control_dt)  # one 50 Hz tick per action
     rot = gymnasium.make("asm/PegInHole-v0", orientation=True).action_space
     np.testing.assert_allclose(rot.high, [0.002] * 3 + [0.01] * 3, rtol=1e-6)
 
@@ -230,7 +231,8 @@ def test_the_taught_push_as_action_source_reaches_the_target(env_id):
     from sim.pushing.planar_path import tangent_final_wrist_angle
 
     env = gymnasium.make(env_id)
-    inner, n_sub = env.unwrapped.sim, env.unwrapped._n_sub
+    inner = env.unwrapped.sim
+    n_sub = round(env.unwrapped.action_period / inner.control_dt)  # control ticks per step
     kw = {"final_wrist_angle": tangent_final_wrist_angle()} if "Planar" in env_id else {}
     _, q = inner.default_push_path(**kw)  # joint path at the 1 ms control period
     plan = q[n_sub::n_sub]  # one joint target per 20 ms step

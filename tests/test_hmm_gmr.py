@@ -6,6 +6,7 @@ import warnings
 import joblib
 import numpy as np
 import pytest
+from _recordings import rewrite_archive
 from gmr import GMM
 from hmmlearn.hmm import GaussianHMM
 from hypothesis import HealthCheck, given, settings
@@ -18,7 +19,7 @@ from sklearn.preprocessing import FunctionTransformer
 
 from asm.gmr import GaussianMixtureRegression
 from asm.hmm_gmr import HMMGMRRegressor
-from asm.persistence import load, save
+from asm.persistence import FileFormatError, load, save
 from asm.table import stack_table
 
 T = 120
@@ -293,22 +294,25 @@ def test_save_load_and_joblib(fitted, tmp_path):
     np.testing.assert_array_equal(joblib.load(buf).predict(S[:, None]), fitted.predict(S[:, None]))
 
 
-def test_load_rejects_corrupt_state(fitted):
-    arrays, meta = fitted._get_state()
-    bad = dict(arrays)
-    covs = bad["covars"].copy()
-    covs[0] = -np.eye(3)
-    bad["covars"] = covs
-    with pytest.raises(ValueError, match="positive definite"):
-        HMMGMRRegressor._from_state(bad, meta)
-    bad = dict(arrays)
-    bad["weights"] = arrays["weights"][:-1]
-    with pytest.raises(ValueError, match="shapes"):
-        HMMGMRRegressor._from_state(bad, meta)
-    bad = dict(arrays)
-    del bad["transmat"]
-    with pytest.raises(ValueError, match="transmat"):
-        HMMGMRRegressor._from_state(bad, meta)
+def test_load_rejects_corrupt_state(fitted, tmp_path):
+    good = tmp_path / "good.npz"
+    save(fitted, good)
+
+    def corrupted(edit):
+        path = tmp_path / "bad.npz"
+        path.write_bytes(good.read_bytes())
+        rewrite_archive(path, None, edit)
+        return path
+
+    def not_positive_definite(a):
+        a["covars"] = np.concatenate([-np.eye(3)[None], a["covars"][1:]])
+
+    with pytest.raises(FileFormatError, match="positive definite"):
+        load(corrupted(not_positive_definite))
+    with pytest.raises(FileFormatError, match="shapes"):
+        load(corrupted(lambda a: a.update(weights=a["weights"][:-1])))
+    with pytest.raises(FileFormatError, match="transmat"):
+        load(corrupted(lambda a: a.pop("transmat")))
 
 
 def test_sklearn_integration():

@@ -6,6 +6,7 @@ import warnings
 import joblib
 import numpy as np
 import pytest
+from _recordings import rewrite_archive
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from sklearn.base import clone
@@ -16,7 +17,7 @@ from sklearn.preprocessing import FunctionTransformer
 
 from asm.hmm_gmr import HMMGMRRegressor
 from asm.interpolated_gmr import InterpolatedGMRRegressor
-from asm.persistence import load, save
+from asm.persistence import FileFormatError, load, save
 from asm.table import stack_table
 
 T = 100
@@ -235,10 +236,12 @@ def test_save_load_and_joblib(two, tmp_path):
     joblib.dump(m, buf)
     buf.seek(0)
     np.testing.assert_array_equal(joblib.load(buf).predict(q(0.45)), m.predict(q(0.45)))
-    arrays, meta = m._get_state()
-    bad = {k: v for k, v in arrays.items() if not k.startswith("model1/")}
-    with pytest.raises(ValueError, match="archive lacks"):
-        InterpolatedGMRRegressor._from_state(bad, meta)
+    # a file whose second model's arrays are gone is refused, through asm's own loader
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes((tmp_path / "interp.npz").read_bytes())
+    rewrite_archive(bad, None, lambda a: [a.pop(k) for k in list(a) if k.startswith("model1/")])
+    with pytest.raises(FileFormatError, match="archive lacks"):
+        load(bad)
 
 
 def test_sklearn_integration_leave_one_condition_out():

@@ -16,7 +16,7 @@ from sim.pushing.baxter_env import (
     default_push_path,
     default_safety_limits,
 )
-from sim.robots.baxter import JOINT_LOWER, JOINT_UPPER, SPEED_LIMITS
+from sim.robots.baxter import JOINT_LOWER, JOINT_UPPER, SPEED_LIMITS, BaxterKinematics
 
 G = 9.81
 EXACT = {"wrench_noise": 0.0, "placement_noise": 0.0, "yaw_noise": 0.0}  # no random parts
@@ -30,9 +30,9 @@ def env():
 def _park_box(env, x=0.95, y=0.1):
     """Move the box away from the gripper (at rest on the table)."""
     d = env.data
-    a = env._box_qadr
-    d.qpos[a : a + 7] = (x, y, TABLE_TOP + BOX_HALF_EXTENTS[2], 1, 0, 0, 0)
-    d.qvel[env._box_dadr : env._box_dadr + 6] = 0
+    box = d.joint("box_free")  # MuJoCo's named access
+    box.qpos[:] = (x, y, TABLE_TOP + BOX_HALF_EXTENTS[2], 1, 0, 0, 0)
+    box.qvel[:] = 0
     mujoco.mj_forward(env.model, d)
 
 
@@ -73,7 +73,7 @@ def test_box_at_rest_stays_still_and_sliding_needs_mu_m_g(env):
     v_des, k, ki = 0.05, 500.0, 2e4
     forces, integral = [], 0.0
     for i in range(1200):
-        e = v_des - d.qvel[env._box_dadr + 1]
+        e = v_des - d.joint("box_free").qvel[1]
         integral += e * env.control_dt
         f = k * e + ki * integral
         d.xfrc_applied[bid, :3] = (0.0, f, 0.0)
@@ -83,10 +83,10 @@ def test_box_at_rest_stays_still_and_sliding_needs_mu_m_g(env):
     d.xfrc_applied[bid] = 0
     expected = MU_BOX_TABLE * BOX_MASS * G
     assert np.mean(forces) == pytest.approx(expected, rel=0.03)
-    assert d.qvel[env._box_dadr + 1] == pytest.approx(v_des, rel=0.05)
+    assert d.joint("box_free").qvel[1] == pytest.approx(v_des, rel=0.05)
     # it slid flat: no tipping, yaw kept
     assert abs(env.box_pose[2]) < 1e-3
-    assert d.qpos[env._box_qadr + 2] == pytest.approx(TABLE_TOP + BOX_HALF_EXTENTS[2], abs=2e-4)
+    assert d.joint("box_free").qpos[2] == pytest.approx(TABLE_TOP + BOX_HALF_EXTENTS[2], abs=2e-4)
 
 
 def test_servo_is_stable_under_random_joint_targets():
@@ -145,7 +145,8 @@ def test_observation_fields_and_interface(env):
     np.testing.assert_allclose(poses[:, :3], targets, atol=1e-5)
     np.testing.assert_allclose(np.abs(poses[:, 3:] @ obs.ee_pose[3:]), 1.0, atol=1e-6)
     # the Jacobian is the one of BaxterKinematics at the same joints
-    np.testing.assert_allclose(obs.jacobian, env._kin.jacobian(obs.q), atol=1e-12)
+    kin = BaxterKinematics(env.model)
+    np.testing.assert_allclose(obs.jacobian, kin.jacobian(obs.q), atol=1e-12)
     obs = env.step(env.q_home)
     assert obs.t == pytest.approx(env.control_dt)
     rec = env.recording(params={"wrist_angle": 0.45}, note="x")
@@ -207,7 +208,7 @@ def test_known_external_force_is_recovered(source, compensation):
     F = np.array([6.0, -12.0, 4.0])
     M = np.array([0.3, -0.2, 0.4])
     for _ in range(600):
-        p, c = d.site_xpos[env._ee], d.xipos[hand]
+        p, c = d.site("right_ee").xpos, d.xipos[hand]
         d.xfrc_applied[hand, :3] = F
         d.xfrc_applied[hand, 3:] = M + np.cross(p - c, F)  # pure force F at the ee site
         obs = env.step(env.q_home)
