@@ -116,3 +116,19 @@ def test_default_physics_options_change_nothing():
         np.testing.assert_array_equal(np.asarray(same.motion), np.asarray(plain.motion))
     with pytest.raises(ValueError, match="teacher"):
         demonstrate("lwr4", "round", 0.04, physics={"teacher": "nobody"})
+
+
+def test_the_recorder_segments_with_the_shared_contact_detector():
+    """The recording starts where asm.preprocessing.contact_intervals finds the contact."""
+    from asm.preprocessing import contact_intervals
+    from sim.insertion.demonstrator import first_contact_tick
+
+    forces = np.zeros((200, 3))
+    forces[37:, 2] = -3.0  # the peg meets the bore at tick 37, 3 N > 2 N
+    forces[120:, 0] = 1.0
+    assert first_contact_tick(forces, 0.001, 2.0) == 37
+    assert first_contact_tick(np.zeros((50, 3)), 0.001, 2.0) is None
+    t = 0.001 * np.arange(200)
+    assert contact_intervals(t, forces, on=2.0, cutoff_hz=None, min_contact_s=0.0)[0, 0] == 37
+    with pytest.raises(ValueError, match="contact_threshold"):
+        demonstrate("lwr4", "round", 0.08, seed=0, contact_threshold=0.0)

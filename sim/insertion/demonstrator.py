@@ -7,7 +7,8 @@ of :mod:`sim.insertion.teacher` (the lab's) -- and :func:`demonstrate` records o
 :func:`record_library` a library over depths.
 
 The recording starts when the peg engages the bore -- the first filtered contact force above
-``contact_threshold`` (2 N) -- so the approach is segmented away, as in the paper. (The peg's
+``contact_threshold`` (2 N), found by :func:`asm.preprocessing.contact_intervals` (the detector
+that cuts trials out of logs) -- so the approach is segmented away, as in the paper. (The peg's
 rounded nose grazes the chamfer first with a fraction of a newton, 5-10 mm and about 0.2 s
 before the cylindrical part meets the bore's wall; segmenting at that graze put the wall
 impact at a different progress in every demonstration, and the generalized profiles blurred
@@ -25,11 +26,12 @@ robot takes either mode. The replay's recording is segmented at the guided one's
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
 
+from asm.checks import check_scalar
+from asm.preprocessing import contact_intervals
 from sim.insertion.env import InsertionEnv
 from sim.insertion.plates import PhysicsOptions, make_env
 from sim.insertion.replay import WRENCH_SOURCES, replay, resolve_recording
@@ -119,6 +121,7 @@ def demonstrate(
         ``"replay_max_error_m"`` / ``"replay_max_error_rad"`` (the replay's servo error).
     """
     opts = PhysicsOptions.coerce(physics)
+    contact_threshold = check_scalar(contact_threshold, "contact_threshold", unit="N")
     env, mode = _env_and_mode(env, (robot, peg, depth, seed), opts, recording, env_kwargs)
     habit = None if habit_seed is None else np.random.default_rng(habit_seed)
     hand_cls, st = _teacher(opts, style, np.random.default_rng(seed), env.depth, habit)
@@ -158,6 +161,35 @@ def _start_rule(segment_at_first_contact: bool | None, hand_cls: type) -> tuple[
     return bool(segment_at_first_contact), False
 
 
+def first_contact_tick(forces: np.ndarray, dt: float, threshold: float) -> int | None:
+    """Return the first tick whose force magnitude exceeds ``threshold`` (N), or None.
+
+    The recorder's segmentation "according to the contact between the peg and the base
+    object" (Kramberger et al. 2016, §III-A) is the contact detector of
+    :func:`asm.preprocessing.contact_intervals` -- the one ``Demonstration.split`` and
+    ``DemonstrationLibrary.from_log`` cut trials with -- on the force the wrist sensor
+    read at each tick, already low-passed by the sensor's filter: so without a second
+    filter, and with no minimum duration (the first tick above the threshold starts the
+    recording).
+
+    Parameters
+    ----------
+    forces : ndarray of shape (n_ticks, 3)
+        The filtered force at each control tick (N).
+    dt : float
+        The control period (s).
+    threshold : float
+        The onset threshold (N, positive).
+    """
+    if forces.shape[0] < 2:
+        return None
+    t = dt * np.arange(forces.shape[0])
+    found = contact_intervals(
+        t, forces, on=threshold, off=threshold, cutoff_hz=None, min_contact_s=0.0, min_gap_s=0.0
+    )
+    return int(found[0, 0]) if found.shape[0] else None
+
+
 def _guide(
     env: InsertionEnv,
     hand_cls: type,
@@ -174,14 +206,13 @@ def _guide(
     at_contact, at_entry = starts
     obs = env.reset()
     hand = hand_cls(st, env, obs, env.depth)
-    start_tick = None
+    start_tick = None  # a structural start (first MuJoCo contact, entry plane), if asked for
+    forces = []  # the filtered force the sensor reads at each tick (N, world frame)
     tick = 0
     while True:
-        fx, fy, fz = obs.wrench_world[:3].tolist()
+        forces.append(obs.wrench_world[:3].copy())
         if start_tick is None and (
-            (at_contact and env.in_contact)
-            or (at_entry and obs.insertion_depth > 0.0)
-            or math.sqrt(fx * fx + fy * fy + fz * fz) > contact_threshold
+            (at_contact and env.in_contact) or (at_entry and obs.insertion_depth > 0.0)
         ):
             start_tick = tick
         if hand.update(obs):
@@ -193,8 +224,9 @@ def _guide(
             )
         obs = env.step(hand.command())
         tick += 1
-    if start_tick is None:
-        start_tick = 0
+    onset = first_contact_tick(np.asarray(forces), env.control_dt, contact_threshold)
+    ticks = [k for k in (start_tick, onset) if k is not None]
+    start_tick = min(ticks) if ticks else 0
     return max(start_tick - 1, 0)  # keep the last sample before the contact
 
 
