@@ -76,8 +76,10 @@ def log_mujoco_into(folder: Path | None) -> None:
     ``MUJOCO_LOG.TXT`` in the current working directory by default; a command writes it
     into its own output folder instead, or, without one (``None``: ``asm cv``), only to
     the console. Worker processes (``--jobs``) started after this call do the same
-    (:func:`workers_log_like_this_process`). The settings before the first call are put
-    back by :func:`mujoco_log_restored`.
+    (:func:`workers_log_like_this_process`), and so do the workers of a Dask cluster while
+    joblib's active backend is Dask (``--dask-scheduler``; :mod:`sim.cli_dask_log`). The
+    settings before the first call are put back by :func:`mujoco_log_restored`, the Dask
+    workers' too.
     """
     try:
         import mujoco
@@ -93,6 +95,42 @@ def log_mujoco_into(folder: Path | None) -> None:
         cfg.logfile, cfg.logto_file = str(Path(folder).resolve() / MUJOCO_LOG), True
     cfg.set()
     os.environ[_LOG_ENV] = "" if folder is None else cfg.logfile  # for the workers to come
+    _log_dask_workers(None if folder is None else cfg.logfile)
+
+
+#: the Dask client (and its scheduler's address) whose workers log where this process does
+_DASK_LOGGING: list[tuple[Any, str]] = []
+
+
+def _log_dask_workers(logfile: str | None) -> None:
+    """While joblib's backend is Dask, its workers log into ``logfile`` too (None: console)."""
+    from joblib.parallel import get_active_backend
+
+    backend = get_active_backend()[0]
+    client = getattr(backend, "client", None)
+    if type(backend).__name__ != "DaskDistributedBackend" or client is None:
+        return
+    from sim import cli_dask_log
+
+    cli_dask_log.register(client, logfile)
+    if not _DASK_LOGGING:
+        _DASK_LOGGING.append((client, client.scheduler.address))
+
+
+def _dask_workers_restored() -> None:
+    """Unregister the Dask workers' log plugin (their former settings come back)."""
+    if not _DASK_LOGGING:
+        return
+    client, address = _DASK_LOGGING.pop()
+    from sim import cli_dask_log
+
+    try:
+        cli_dask_log.forget(client, address)
+    except Exception as exc:  # the cluster may be gone; the command is done anyway
+        print(
+            f"asm: note: MuJoCo's log settings of the Dask workers not put back: {exc}",
+            file=sys.stderr,
+        )
 
 
 #: environment variable through which worker processes learn where MuJoCo's log goes
@@ -115,9 +153,10 @@ def _worker_log(token: int = 0) -> None:
 def workers_log_like_this_process() -> Iterator[None]:
     """Start joblib's worker processes (loky) with :func:`_worker_log` as initializer.
 
-    Only while joblib's active backend is loky, its default (a Dask cluster or a backend the
-    caller chose is left alone); the workers read the folder from the environment they
-    inherit, so the run's folder may be chosen after this block is entered.
+    Only while joblib's active backend is loky, its default (the workers of a Dask cluster
+    get the folder from :func:`log_mujoco_into` through :mod:`sim.cli_dask_log`; another
+    backend the caller chose is left alone); the workers read the folder from the environment
+    they inherit, so the run's folder may be chosen after this block is entered.
     """
     from joblib import parallel_config
     from joblib.parallel import get_active_backend
@@ -137,6 +176,7 @@ def mujoco_log_restored() -> Iterator[None]:
         yield
     finally:
         os.environ.pop(_LOG_ENV, None)
+        _dask_workers_restored()
         if _MUJOCO_LOG_BEFORE and "mujoco" in sys.modules:
             import mujoco
 

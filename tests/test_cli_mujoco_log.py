@@ -72,3 +72,43 @@ def test_the_log_is_ignored_by_git():
 
     lines = (Path(__file__).resolve().parents[1] / ".gitignore").read_text().splitlines()
     assert "MUJOCO_LOG.TXT" in lines
+
+
+def _logging_of_this_worker() -> tuple[str, bool]:
+    cfg = mujoco.MjLogConfig.get()
+    return cfg.logfile, bool(cfg.logto_file)
+
+
+def test_dask_workers_log_into_the_run_folder_and_are_put_back(tmp_path, monkeypatch):
+    """``--dask-scheduler``: the cluster's workers log into the run's folder, not their own.
+
+    A ``LocalCluster``'s worker processes run in the folder the command was started in, where
+    MuJoCo's default put ``MUJOCO_LOG.TXT`` before ``sim.cli_dask_log``; after the command
+    they log as before it (a second command's warnings do not reach the first's folder).
+    """
+    distributed = pytest.importorskip("distributed")
+    from joblib import Parallel, delayed
+
+    from sim.insertion import experiment as insertion
+
+    def fake(**kwargs):
+        assert Parallel(n_jobs=-1)(delayed(_warn_in_a_worker)(k) for k in range(4)) == [0, 1, 2, 3]
+        return []
+
+    monkeypatch.setattr(insertion, "run_insertion_experiment", fake)
+    here = tmp_path / "cwd"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    with cluster, distributed.Client(cluster, set_as_default=False) as probe:
+        before = probe.run(_logging_of_this_worker)
+        for out in (tmp_path / "out", tmp_path / "out2"):
+            argv = ["insertion", "--out", str(out), "--jobs", "-1", "--quiet"]
+            assert cli.main([*argv, "--dask-scheduler", cluster.scheduler_address]) == 0
+            assert (out / "MUJOCO_LOG.TXT").read_text().count("in QPOS") == 4
+            manifest = json.loads((out / "manifest.json").read_text())
+            assert "MUJOCO_LOG.TXT" in manifest["files"]
+            assert probe.run(_logging_of_this_worker) == before
+    assert not (here / "MUJOCO_LOG.TXT").exists()
