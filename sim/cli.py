@@ -35,7 +35,7 @@ from sim.cli_parsers import (
 )
 from sim.cli_reproduce import add_reproduce
 from sim.cli_robot import add_robot, robots_manifest
-from sim.cli_robot_options import resolve_robots
+from sim.cli_robot_options import SHIPPED, resolve_robots
 from sim.cli_run import (
     Run,
     mujoco_log_restored,
@@ -70,7 +70,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
     run = Run(args)
     with results_in(run.out, args):
-        small = {"depths": (0.16, 0.12, 0.08), "n_states": 4} if args.quick else {}
+        small = {"library_depths": (0.16, 0.12, 0.08), "n_states": 4} if args.quick else {}
         tables: dict = {}
         rows = pipeline.run(
             run.out,
@@ -295,6 +295,7 @@ def _pushing_kwargs(args: argparse.Namespace) -> dict[str, Any]:
         raise CLIError("--gain-offset: only used when K1 is calibrated (without --K1)")
     if args.physics != "default" and args.env != "baxter":
         raise CLIError("--physics: 'as_built' applies to --env baxter")
+    robot = _pushing_robot(args)
     kwargs: dict[str, Any] = {
         "env": args.env,
         "runs": args.runs,
@@ -315,7 +316,28 @@ def _pushing_kwargs(args: argparse.Namespace) -> dict[str, Any]:
         kwargs["env_kwargs"] = {"wrench_source": args.wrench_source}
     if args.gain_offset is not None:
         kwargs["gain_offset"] = args.gain_offset
+    if robot is not None:
+        kwargs["robot"] = robot
+        args.manifest_robots = [robot.summary()]
     return kwargs
+
+
+def _pushing_robot(args: argparse.Namespace) -> Any:
+    """Return the arm of ``asm pushing --env mujoco --robot PATH.xml --tool NAME`` (or None)."""
+    if args.env != "mujoco":
+        if args.robot:
+            raise CLIError("--robot: applies to --env mujoco (an arm file of your own)")
+        return None
+    files = [r for r in args.robot or [] if r.lower().endswith(".xml")]
+    if not args.robot or len(args.robot) != 1 or len(files) != 1:
+        raise CLIError(
+            "--robot: --env mujoco needs one arm file, --robot PATH.xml --tool NAME (the "
+            f"shipped {', '.join(SHIPPED)} carry the insertion's peg), got {args.robot}"
+        )
+    try:
+        return resolve_robots(files, args)[0]
+    except (ValueError, FileNotFoundError, TypeError) as exc:
+        raise CLIError(f"--robot: {exc}") from None
 
 
 def _cmd_pushing(args: argparse.Namespace) -> int:

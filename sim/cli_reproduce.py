@@ -83,7 +83,7 @@ def run_command(args: argparse.Namespace, run: Any) -> tuple[list[dict], str]:
         n_jobs=args.jobs,
         quick=args.quick,
         out=run.out,
-        progress=not (args.quiet or args.json),
+        quiet=bool(args.quiet or args.json),
         physics=args.physics,
         recording=recording_mode(args.recording),
     )

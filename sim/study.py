@@ -5,7 +5,9 @@
 - :func:`markdown_table`, :func:`write_table`: rows as Markdown, and as CSV plus Markdown
   files written whole;
 - :func:`write_study`: a study's tables and its figure into one folder;
-- :func:`save_figure`: a pyplot figure laid out tightly, saved whole, closed.
+- :func:`save_figure`: a pyplot figure laid out tightly, saved whole, closed;
+- :func:`renamed`: a keyword renamed to the house's spelling, the old one still taken with a
+  ``FutureWarning``.
 
 The experiments (:mod:`sim.insertion`, :mod:`sim.pushing`, ...) import these from here and
 not from one another: each experiment is a room of its own (``tests/test_rooms.py``).
@@ -22,6 +24,7 @@ import numpy as np
 
 __all__ = [
     "markdown_table",
+    "renamed",
     "run_parallel",
     "save_figure",
     "seed_list",
@@ -56,6 +59,45 @@ def seed_list(seeds: int | Sequence[int]) -> list[int]:
     if not out:
         raise ValueError("seeds: expected at least one seed")
     return out
+
+
+def renamed(old_value: Any, new_value: Any, old: str, new: str, new_default: Any = None) -> Any:
+    """Return the value of a renamed keyword: the new one, or the old one with a warning.
+
+    Parameters
+    ----------
+    old_value, new_value
+        What the caller passed under the old name (``None``: not passed) and the new one.
+    old, new : str
+        The two names.
+    new_default
+        The new keyword's default object (compared by identity: not passed).
+
+    Raises
+    ------
+    TypeError
+        If both names were passed.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     renamed((0.13,), None, "depths", "eval_depths")
+    (0.13,)
+    >>> print(caught[0].category.__name__, caught[0].message)
+    FutureWarning depths= is renamed eval_depths= (the name every experiment uses)
+    """
+    if old_value is None:
+        return new_value
+    if new_value is not new_default:
+        raise TypeError(f"{new}: given twice, as {new}= and as its old name {old}=")
+    import warnings
+
+    warnings.warn(
+        f"{old}= is renamed {new}= (the name every experiment uses)", FutureWarning, stacklevel=3
+    )
+    return old_value
 
 
 def _progress(results, total: int, desc: str):

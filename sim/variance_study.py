@@ -203,8 +203,8 @@ def plot_variance(summary: list[dict[str, Any]], path: Path | None = None) -> An
 
 def run_variance_comparison(
     seeds: int | Sequence[int] = 5,
-    n_jobs: int = 2,
-    out: str | Path | None = "variance_out",
+    n_jobs: int = 1,
+    out: str | Path | None = None,
     *,
     insertion_depths: Sequence[float] = (0.13, 0.09),
     library_depths: Sequence[float] = (0.16, 0.12, 0.08),
@@ -217,9 +217,9 @@ def run_variance_comparison(
     ----------
     seeds : int or sequence of int, default=5
         Seeds (libraries / skills), see the two run functions.
-    n_jobs : int, default=2
+    n_jobs : int, default=1
         joblib workers.
-    out : path or None, default="variance_out"
+    out : path or None, default=None
         Folder of the tables and the figure (nothing written when None).
     insertion_depths, library_depths : sequence of float
         Held-out and library depths of the insertion (m).
@@ -241,7 +241,7 @@ def run_variance_comparison(
         from sim.insertion.variance import run_insertion_variance
 
         rows += run_insertion_variance(
-            seeds, library_depths=library_depths, depths=insertion_depths, n_jobs=n_jobs
+            seeds, library_depths=library_depths, eval_depths=insertion_depths, n_jobs=n_jobs
         )
     if "pushing" in experiments:
         from sim.pushing.variance import run_pushing_variance

@@ -84,7 +84,7 @@ def test_insertion_compares_two_schemes_side_by_side(tmp_path, capsys):
 def test_demo_pipeline_small(tmp_path):
     from sim.demos import pipeline
 
-    rows = pipeline.run(tmp_path, quiet=True, depths=(0.16, 0.12, 0.08), n_states=4)
+    rows = pipeline.run(tmp_path, quiet=True, library_depths=(0.16, 0.12, 0.08), n_states=4)
     by = {r["method"]: r for r in rows}
     assert set(by) == {"lwr", "nearest"}
     assert by["lwr"]["success"]

@@ -74,12 +74,14 @@ def run(
     quiet: bool = False,
     seed: int = 0,
     n_jobs: int = 1,
-    depths: tuple[float, ...] | None = None,
+    library_depths: tuple[float, ...] | None = None,
     query_depth: float = QUERY_DEPTH,
     n_states: int = 10,
     video: bool = False,
-    heldout_depths: tuple[float, ...] | None = None,
+    eval_depths: tuple[float, ...] | None = None,
     tables: dict | None = None,
+    depths: tuple[float, ...] | None = None,
+    heldout_depths: tuple[float, ...] | None = None,
 ) -> list[dict]:
     """Run the pipeline and return the execution table (one row per method).
 
@@ -93,7 +95,7 @@ def run(
         Seed of the demonstrator's variability and the estimators.
     n_jobs : int, default=1
         joblib workers for recording the library.
-    depths : tuple of float, optional
+    library_depths : tuple of float, optional
         Library hole depths in metres; default the paper's seven.
     query_depth : float, default=0.13
         Held-out depth at which the generalized skill is executed (m).
@@ -102,14 +104,16 @@ def run(
     video : bool, default=False
         Also write ``demo_execution.mp4`` of the generalized execution (needs the ``video``
         extra and offscreen rendering, e.g. ``MUJOCO_GL=egl``).
-    heldout_depths : tuple of float, optional
-        Depths (m) of the extra demonstrations saved with the library in ``library.npz``
-        (not fitted by the pipeline); default the paper's evaluation depths when ``depths``
-        is the default, none otherwise.
+    eval_depths : tuple of float, optional
+        Held-out depths (m): the extra demonstrations saved with the library in
+        ``library.npz`` (not fitted by the pipeline); default the paper's evaluation depths
+        when ``library_depths`` is the default, none otherwise.
     tables : dict, optional
         If given, receives the cross-validation table under ``"cv"`` (the rows of
         ``demo_cv.csv``: per model the mean held-out RMSE over the interior depths and the
         RMSE per depth, N and N·m).
+    depths, heldout_depths : tuple of float, optional
+        The former names of ``library_depths`` and ``eval_depths`` (``FutureWarning``).
 
     Returns
     -------
@@ -118,7 +122,10 @@ def run(
         ideal duration, depth reached (cm), success and protective stop.
     """
     from asm.model_selection import PAPER_EVALUATION_DEPTHS, PAPER_LIBRARY_DEPTHS
+    from sim.study import renamed
 
+    depths = renamed(depths, library_depths, "depths", "library_depths")
+    heldout_depths = renamed(heldout_depths, eval_depths, "heldout_depths", "eval_depths")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if heldout_depths is None:

@@ -302,20 +302,23 @@ class InsertionEnv(InsertionPhysics):
             bool(contact_culling and peg == "round" and self._culling_allowed()),
             entry[2],
         )
-        damping = bounded("ik_damping", ik_damping, 0.0, 1.0)
+        self._setup_latency(delay_steps)
+        self._setup_preinsertion(model, bounded("ik_damping", ik_damping, 0.0, 1.0))
+        self._rng = np.random.default_rng(self.seed)
+        self._setup_kernels(compiled)
+
+    def _setup_preinsertion(self, model: mujoco.MjModel, damping: float) -> None:
+        """Build the IK and solve the nominal pre-insertion pose from the home pose."""
+        desc = self.desc
         self.ik = DLSInverseKinematics(model, "tcp", self._didx, self._qidx, damping=damping)
         self._ik_iters = 1 if self._n_sub == 1 else 3
-        self._setup_latency(delay_steps)
-        # nominal pre-insertion configuration, from the robot file's "home" keyframe
         nominal = self.hole_entry_pose.copy()
         nominal[2] += self.start_height
         q0, res = self.ik.solve(desc.home, nominal, lower=desc.lower, upper=desc.upper)
         if res > 1e-8:
             raise ValueError(f"hole_entry: pre-insertion pose unreachable (IK residual {res:.3g})")
         self.q_preinsertion = q0
-        self._rng = np.random.default_rng(self.seed)
         self._q_cmd = q0.copy()
-        self._setup_kernels(compiled)
 
     # ------------------------------------------------ the scene's options (subclasses)
     def _fixture_options(self) -> dict:

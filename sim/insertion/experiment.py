@@ -208,7 +208,7 @@ def run_insertion_experiment(
     methods: Sequence[str] = ("lwr", "nearest"),
     scheme: str | Sequence[str] = "cartesian_admittance",
     sensory_model: Any = None,
-    n_jobs: int = 2,
+    n_jobs: int = 1,
     out: str | Path | None = None,
     quick: bool = False,
     quiet: bool = False,
@@ -239,7 +239,7 @@ def run_insertion_experiment(
         give side-by-side rows.
     sensory_model : estimator, optional
         Replaces the ``"lwr"`` method's estimator (any sensory model with ``fit``, ``profile``).
-    n_jobs : int, default=2
+    n_jobs : int, default=1
         joblib workers.
     out : path, optional
         Output folder: ``insertion_{results,summary,ilc}.csv/.md`` and the figures.

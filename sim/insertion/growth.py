@@ -302,8 +302,8 @@ def plot_growth(summary: list[dict[str, Any]], path: Path | None = None) -> Any:
 
 def run_growth(
     seeds: int | Sequence[int] = 5,
-    n_jobs: int = 2,
-    out: str | Path | None = "growth_out",
+    n_jobs: int = 1,
+    out: str | Path | None = None,
     **kwargs: Any,
 ) -> dict[str, Any]:
     """Measure the learning curve over seeds; write the tables and the figure.
@@ -312,9 +312,9 @@ def run_growth(
     ----------
     seeds : int or sequence of int, default=5
         Number of seeds (0, 1, ...) or the seeds (one curve each, :func:`growth_curve`).
-    n_jobs : int, default=2
+    n_jobs : int, default=1
         joblib workers (one task per seed).
-    out : path or None, default="growth_out"
+    out : path or None, default=None
         Folder of ``growth_curve.csv/.md`` (every point), ``growth_summary.csv/.md`` (per
         step, :func:`summarize_growth`) and ``growth.png``; nothing written when None.
     **kwargs

@@ -145,7 +145,7 @@ def sweep_phase_gain(
     library_depths: Sequence[float] = (0.16, 0.14, 0.12, 0.10, 0.08, 0.06, 0.04),
     eval_depths: Sequence[float] = (0.13, 0.09, 0.05),
     seeds: int | Sequence[int] = 5,
-    n_jobs: int = 2,
+    n_jobs: int = 1,
     out: str | Path | None = None,
     physics: Any = "lab",
     recording: str | None = None,
@@ -162,7 +162,7 @@ def sweep_phase_gain(
         Depths of the library and of the executions (m).
     seeds : int or sequence of int, default=5
         Teacher seeds (0, 1, ... for an int).
-    n_jobs : int, default=2
+    n_jobs : int, default=1
         joblib processes over the executions.
     out : path, optional
         Folder for ``phase_gain_runs.csv``, ``phase_gain.csv`` and ``phase_gain.png``.

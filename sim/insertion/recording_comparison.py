@@ -129,7 +129,7 @@ def compare_recordings(
     library_depths: Sequence[float] = LIBRARY_DEPTHS,
     eval_depths: Sequence[float] = EVAL_DEPTHS,
     fig_depth: float = FIG_DEPTH,
-    n_jobs: int = 2,
+    n_jobs: int = 1,
     quiet: bool = True,
     recordings: tuple[str, str] = ("replayed", "guided"),
 ) -> dict[str, list[dict]]:
@@ -144,7 +144,7 @@ def compare_recordings(
         The experiment's seed (the same for both recordings).
     robots_pegs, library_depths, eval_depths, fig_depth
         As :func:`sim.insertion.experiment.run_insertion_experiment` (m).
-    n_jobs : int, default=2
+    n_jobs : int, default=1
         joblib workers of each experiment.
     quiet : bool, default=True
         No progress bars.

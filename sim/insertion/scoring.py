@@ -453,7 +453,7 @@ def closed_loop_model_selection(
     library_depths: Sequence[float] = LIBRARY_DEPTHS,
     eval_depths: Sequence[float] = EVAL_DEPTHS,
     bandwidths: Sequence[float] = (0.015, 0.02, 0.03, 0.045, 0.06, 0.09),
-    n_jobs: int = 2,
+    n_jobs: int = 1,
     out: Any = None,
 ) -> dict[str, Any]:
     """Rank sensory models offline and in closed loop; search the LWR bandwidth both ways.
@@ -477,7 +477,7 @@ def closed_loop_model_selection(
         Depths (m) of the library and of the closed-loop evaluation.
     bandwidths : sequence of float
         LWR bandwidths (m) searched.
-    n_jobs : int, default=2
+    n_jobs : int, default=1
         Executions in parallel.
     out : path, optional
         Folder for ``closed_loop_models.csv/.md``, ``closed_loop_bandwidth.csv/.md`` and

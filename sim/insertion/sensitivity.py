@@ -419,7 +419,7 @@ def _checked_sweep(
 def run_insertion_sensitivity(
     params: Mapping[str, Sequence[Any]] | None = None,
     seeds: int = 5,
-    n_jobs: int = 2,
+    n_jobs: int = 1,
     out: str | Path | None = None,
     *,
     base: PhysicsOptions = BASE,
@@ -438,7 +438,7 @@ def run_insertion_sensitivity(
         of ``recording`` below) -> values; default :data:`DEFAULT_SWEEP`.
     seeds : int, default=5
         Seeds per point (0 ... seeds - 1), at least 1.
-    n_jobs : int, default=2
+    n_jobs : int, default=1
         joblib processes over (point, seed).
     out : path, optional
         Output folder for the tables and figures.

@@ -30,6 +30,7 @@ from sim.insertion.schemes import CartesianAdmittance
 
 __all__ = [
     "DEADBAND_K",
+    "EVAL_DEPTHS",
     "VARIANTS",
     "VarianceAwareAdmittance",
     "run_insertion_variance",
@@ -211,15 +212,20 @@ def _seed_runs(
     ]
 
 
+#: held-out depths of :func:`run_insertion_variance` (m)
+EVAL_DEPTHS = (0.13, 0.09)
+
+
 def run_insertion_variance(
     seeds: int | Sequence[int] = 5,
     *,
     robot: str = "lwr4",
     peg: str = "round",
     library_depths: Sequence[float] = (0.16, 0.12, 0.08),
-    depths: Sequence[float] = (0.13, 0.09),
+    eval_depths: Sequence[float] = EVAL_DEPTHS,
     variants: Sequence[str] = VARIANTS,
-    n_jobs: int = 2,
+    n_jobs: int = 1,
+    depths: Sequence[float] | None = None,
 ) -> list[dict[str, Any]]:
     """Execute the generalized skill with each gain variant, one library per seed.
 
@@ -232,11 +238,13 @@ def run_insertion_variance(
     robot, peg : str, default="lwr4", "round"
     library_depths : sequence of float, default=(0.16, 0.12, 0.08)
         Library depths (m).
-    depths : sequence of float, default=(0.13, 0.09)
+    eval_depths : sequence of float, default=(0.13, 0.09)
         Held-out execution depths (m).
     variants : sequence of str, default=VARIANTS
-    n_jobs : int, default=2
+    n_jobs : int, default=1
         joblib workers (one task per seed).
+    depths : sequence of float, optional
+        The former name of ``eval_depths`` (``FutureWarning``).
 
     Returns
     -------
@@ -244,11 +252,13 @@ def run_insertion_variance(
         One row per (seed, depth, variant), see :func:`variant_run`.
     """
     from sim.insertion.runs import run_parallel, seed_list
+    from sim.study import renamed
 
+    eval_depths = renamed(depths, eval_depths, "depths", "eval_depths", EVAL_DEPTHS)
     seeds = seed_list(seeds)
     for v in variants:
         if v not in VARIANTS:
             raise ValueError(f"variants: expected values from {VARIANTS}, got {v!r}")
-    tasks = [(robot, peg, s, library_depths, depths, tuple(variants)) for s in seeds]
+    tasks = [(robot, peg, s, library_depths, eval_depths, tuple(variants)) for s in seeds]
     out = run_parallel(_seed_runs, tasks, n_jobs, True, "variance")
     return [row for rows in out for row in rows]

@@ -92,9 +92,10 @@ def run_reproduce(
     n_jobs: int = 1,
     quick: bool = False,
     out: str | Path | None = None,
-    progress: bool = True,
+    quiet: bool = False,
     physics: str = "lab",
     recording: str | None = None,
+    progress: bool | None = None,
 ) -> list[ObservationRow]:
     """Run the default experiments over ``seeds`` seeds and evaluate the ten observations.
 
@@ -118,8 +119,9 @@ def run_reproduce(
     out : path, optional
         Folder for ``reproduce.json``, ``reproduce.md``, ``reproduce_insertion.png`` and
         ``reproduce_pushing.png``.
-    progress : bool, default=True
-        Print one line per stage to stderr (the table itself is not printed).
+    quiet : bool, default=False
+        Print nothing; otherwise one line per stage to stderr (the table itself is not
+        printed).
     physics : {"lab", "bore"}, default="lab"
         The insertion physics (:data:`sim.insertion.plates.PRESETS`): the stacked-plate hole
         and the reactive teacher, or the plain bore with the scripted teacher.
@@ -128,6 +130,8 @@ def run_reproduce(
         (:func:`sim.insertion.demonstrator.demonstrate`): ``None`` the paper's per robot
         (Kramberger et al. 2016, §III-A: replayed for the LWR-4, guided with the wrist
         sensor for the UR5).
+    progress : bool, optional
+        The former spelling, ``progress = not quiet`` (``FutureWarning``).
 
     Notes
     -----
@@ -141,6 +145,16 @@ def run_reproduce(
         K1-K5, G1-G5 in that order; the insertion rows' ``details["recording"]`` holds the
         requested mode (``"paper"`` for ``None``) and the mode of each robot's library.
     """
+    if progress is not None:
+        import warnings
+
+        warnings.warn(
+            "progress= is renamed quiet= (quiet = not progress), the name every experiment uses",
+            FutureWarning,
+            stacklevel=2,
+        )
+        quiet = not progress
+    progress = not quiet
     _check(seeds, n_jobs)
     modes = _recording_modes(recording)  # names a bad ``recording`` before any run
     t0 = time.perf_counter()
