@@ -13,7 +13,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sim.pushing.observation import PushObservation
-from sim.robots.baxter import JOINT_NAMES
 
 __all__ = ["BaxterEpisodeLog", "PushObservation"]
 
@@ -22,10 +21,11 @@ class BaxterEpisodeLog:
     """Histories and recording of a Baxter pushing episode (a base class of the env).
 
     The environment provides ``_log`` (a list of
-    :class:`sim.pushing.baxter_env.PushObservation`) and its settings.
+    :class:`sim.pushing.baxter_env.PushObservation`), ``joint_names`` and its settings.
     """
 
     _log: list[PushObservation]
+    joint_names: tuple[str, ...]
 
     def history(self) -> NDArray[np.float64]:
         """Return time and wrench since the last reset, shape (T, 7) (the reset's row first).
@@ -83,7 +83,7 @@ class BaxterEpisodeLog:
             raise ValueError("recording: fewer than 2 samples since reset")
         box_path = self.box_path
         meta = {
-            "environment": "BaxterPushingEnv",
+            "environment": type(self).__name__,
             "box_path": box_path.tolist(),
             "box_start_pose": self.box_start_pose.tolist(),
             "box_final_pose": box_path[-1].tolist(),
@@ -94,7 +94,7 @@ class BaxterEpisodeLog:
             "compensation": self.compensation,
             "misplacement": self.misplacement,
             "seed": self.seed,
-            "joint_names": list(JOINT_NAMES),
+            "joint_names": list(self.joint_names),
             "control_dt": self.control_dt,
         }
         meta.update(metadata)

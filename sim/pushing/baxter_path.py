@@ -41,18 +41,21 @@ NOMINAL_WRIST_ANGLE = 0.45
 
 
 def _planar_path(
-    n: int, yaw_offset: float
+    n: int, yaw_offset: float, start: NDArray[np.float64] = _EE_START
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Arc of the end effector, its gripper yaw and the push directions (progress ``n``)."""
+    """Arc of the end effector, its gripper yaw and the push directions (progress ``n``).
+
+    ``start`` is the end effector's start in the table plane (m; Baxter's by default).
+    """
     s = min_jerk(np.linspace(0.0, 1.0, n))
     ell = _PUSH_LENGTH * s
     heading = _HEADING0 + _TURN * s
     radius = _PUSH_LENGTH / _TURN
-    x = _EE_START[0] + radius * (np.sin(heading) - np.sin(_HEADING0))
-    y = _EE_START[1] - radius * (np.cos(heading) - np.cos(_HEADING0))
+    x = start[0] + radius * (np.sin(heading) - np.sin(_HEADING0))
+    y = start[1] - radius * (np.cos(heading) - np.cos(_HEADING0))
     if abs(_TURN) < 1e-9:  # straight push (not used by default)
-        x = _EE_START[0] + ell * np.cos(_HEADING0)
-        y = _EE_START[1] + ell * np.sin(_HEADING0)
+        x = start[0] + ell * np.cos(_HEADING0)
+        y = start[1] + ell * np.sin(_HEADING0)
     # the gripper's x axis is the push direction rotated by +pi/2, so that its y axis (the
     # pushing face's normal: with the tool pointing down, hand y = yaw - pi/2) is the push
     # direction;

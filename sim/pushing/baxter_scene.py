@@ -114,23 +114,24 @@ def default_safety_limits() -> SafetyLimits:
     )
 
 
-def limit_vectors(s: SafetyLimits) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Lower and upper bounds (17,) of ``[q (7), |qd| (7), end-effector position (3)]``.
+def limit_vectors(s: SafetyLimits, n: int = 7) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Lower and upper bounds (2 n + 3,) of ``[q (n), |qd| (n), end-effector position (3)]``.
 
     Infinite where ``s`` sets no limit; one vector comparison screens a state against them.
+    ``n`` is the arm's number of joints (Baxter's 7 by default).
     """
-    inf7 = np.full(7, np.inf)
+    infn = np.full(n, np.inf)
     lo = np.concatenate(
         [
-            inf7 * -1 if s.joint_lower is None else s.joint_lower,
-            -inf7,
+            infn * -1 if s.joint_lower is None else s.joint_lower,
+            -infn,
             np.full(3, -np.inf) if s.workspace_lower is None else s.workspace_lower,
         ]
     )
     hi = np.concatenate(
         [
-            inf7 if s.joint_upper is None else s.joint_upper,
-            inf7 if s.max_joint_speed is None else s.max_joint_speed,
+            infn if s.joint_upper is None else s.joint_upper,
+            infn if s.max_joint_speed is None else s.max_joint_speed,
             np.full(3, np.inf) if s.workspace_upper is None else s.workspace_upper,
         ]
     )

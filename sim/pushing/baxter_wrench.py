@@ -35,7 +35,7 @@ class BaxterWrenchSensor:
     Parameters
     ----------
     model, data : mujoco.MjModel, mujoco.MjData
-        The scene (the arm's joints are its first seven dofs).
+        The scene (the arm's joints are its first ``n_joints`` dofs).
     source : {"joint_torque", "wrist_sensor"}
     compensation : {"gravity", "dynamics"}
     noise : float
@@ -49,7 +49,13 @@ class BaxterWrenchSensor:
         Noise source (shared with the environment's other random draws).
     tool_mass : float
         Mass below the wrist sensor (kg), removed from its reading; checked against the
-        model's ``right_hand`` subtree.
+        model's tool body subtree.
+    n_joints : int, default=7
+        The arm's joints (the first dofs of the model).
+    names : tuple of 5 str, optional
+        The sensor site, the end-effector site, the tool body and the force and torque
+        sensors (default: Baxter's ``right_ft_sensor``, ``right_ee``, ``right_hand``,
+        ``right_wrist_force``, ``right_wrist_torque``).
 
     References
     ----------
@@ -75,8 +81,19 @@ class BaxterWrenchSensor:
         control_dt: float,
         rng: np.random.Generator,
         tool_mass: float,
+        *,
+        n_joints: int = 7,
+        names: tuple[str, str, str, str, str] = (
+            "right_ft_sensor",
+            "right_ee",
+            "right_hand",
+            "right_wrist_force",
+            "right_wrist_torque",
+        ),
     ) -> None:
         self.model, self.data = model, data
+        self._n = int(n_joints)
+        sensor_site, tcp_site, tool_body, force_sensor, torque_sensor = names
         self.source, self.compensation = source, compensation
         self.rng = rng
         self._filtering = tau > 0
@@ -92,11 +109,11 @@ class BaxterWrenchSensor:
             model,
             dt=control_dt,
             cutoff=cutoff,
-            sensor_site="right_ft_sensor",
-            tcp_site="right_ee",
-            tool_body="right_hand",
-            force_sensor="right_wrist_force",
-            torque_sensor="right_wrist_torque",
+            sensor_site=sensor_site,
+            tcp_site=tcp_site,
+            tool_body=tool_body,
+            force_sensor=force_sensor,
+            torque_sensor=torque_sensor,
         )
         if abs(self._ft.tool_mass - tool_mass) > 1e-9:
             raise ValueError(
@@ -106,7 +123,7 @@ class BaxterWrenchSensor:
         self._ft_xmat = data.site_xmat[self._ft.site_id]
         self._noisy = noise > 0
         self._noise_scale = noise * np.array([1.0, 1.0, 1.0, 0.02, 0.02, 0.02])
-        self._ee = model.site("right_ee").id
+        self._ee = model.site(tcp_site).id
         self._jac = np.zeros((6, model.nv))
         self._jjt = np.zeros((6, 6))
         self._eye6 = 1e-9 * np.eye(6)
@@ -114,10 +131,10 @@ class BaxterWrenchSensor:
         self.wrench = np.zeros(6)
 
     def jacobian(self) -> NDArray[np.float64]:
-        """World-frame Jacobian (6, 7) ``[linear; angular]`` of the end-effector site (fresh)."""
+        """World-frame Jacobian (6, n) ``[linear; angular]`` of the end-effector site (fresh)."""
         jac = self._jac
         mujoco.mj_jacSite(self.model, self.data, jac[:3], jac[3:], self._ee)
-        return jac[:, :7].copy()
+        return jac[:, : self._n].copy()
 
     def estimate(
         self, J: NDArray[np.float64] | None = None, noise: bool = True
@@ -126,19 +143,20 @@ class BaxterWrenchSensor:
 
         Parameters
         ----------
-        J : ndarray of shape (6, 7), optional
+        J : ndarray of shape (6, n), optional
             End-effector Jacobian at the state that step started from, if known.
         noise : bool, default=True
             Add the sensor noise (draws from ``rng``).
         """
         m, d = self.model, self.data
         if self.source == "joint_torque":
-            tau_meas = d.qfrc_actuator[:7]
+            n = self._n
+            tau_meas = d.qfrc_actuator[:n]
             if self.compensation == "gravity":
-                tau_ext = d.qfrc_gravcomp[:7] - tau_meas
+                tau_ext = d.qfrc_gravcomp[:n] - tau_meas
             else:
                 mujoco.mj_fullM(m, d, self._M)
-                tau_model = self._M[:7] @ d.qacc + d.qfrc_bias[:7] - d.qfrc_passive[:7]
+                tau_model = self._M[:n] @ d.qacc + d.qfrc_bias[:n] - d.qfrc_passive[:n]
                 tau_ext = tau_model - tau_meas
             if J is None:
                 J = self.jacobian()
