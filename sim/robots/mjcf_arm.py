@@ -27,6 +27,7 @@ Meshes and other assets resolve relative to the file (MuJoCo's own rule).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -278,13 +279,17 @@ def describe_mjcf(path: str | Path, tool: str, joints=None, home=None) -> dict[s
     }
 
 
-def _add_tool(spec: mujoco.MjSpec, tool: str, kind: str) -> None:
-    """Attach asm's tool (sensor site, housing, peg, tcp) at the tool frame."""
+def _tool_parent(spec: mujoco.MjSpec, tool: str, kind: str) -> tuple[Any, list, list]:
+    """Return the body holding the tool frame and the frame's position and quaternion in it."""
     if kind == "site":
         site = spec.site(tool)
-        parent, pos, quat = site.parent, list(site.pos), list(site.quat)
-    else:
-        parent, pos, quat = spec.body(tool), [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]
+        return site.parent, list(site.pos), list(site.quat)
+    return spec.body(tool), [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]
+
+
+def _add_tool(spec: mujoco.MjSpec, tool: str, kind: str) -> None:
+    """Attach asm's tool (sensor site, housing, peg, tcp) at the tool frame."""
+    parent, pos, quat = _tool_parent(spec, tool, kind)
     body = parent.add_body(name="tool", pos=pos, quat=quat)
     body.add_site(name="ft_sensor", quat=[0.0, 0.0, 1.0, 0.0], size=[0.01, 0.0, 0.0])
     body.add_geom(
@@ -356,22 +361,29 @@ def servo_gains(
     return mii * w * w, 2.0 * w * mii
 
 
-def build_arm_spec(desc) -> mujoco.MjSpec:
+def build_arm_spec(desc, attach_tool: Callable[..., None] | None = None) -> mujoco.MjSpec:
     """Build the arm asm simulates from the description's file, in memory.
 
     Parameters
     ----------
     desc : sim.robots.arms.RobotDescription
         A description from :meth:`~sim.robots.arms.RobotDescription.from_mjcf`.
+    attach_tool : callable, optional
+        ``attach_tool(spec, parent, pos, quat)`` attaches another tool than asm's peg (the
+        pushing experiment's gripper block, :mod:`sim.pushing.mujoco_scene`) to the tool
+        frame: ``parent`` is the :class:`mujoco.MjsBody` holding the frame, ``pos`` (m) and
+        ``quat`` (w, x, y, z) the frame in it. It checks its own names. Default: asm's
+        insertion tool (sensor, peg, tcp).
 
     Returns
     -------
     mujoco.MjSpec
-        Compiles to the arm with asm's tool, position servos named after the joints, in
+        Compiles to the arm with the tool, position servos named after the joints, in
         the joints' order, gravity compensation and the insertion scene's step.
     """
     spec = load_spec(desc.model_path)
-    _check_free_names(spec)
+    if attach_tool is None:
+        _check_free_names(spec)
     spec.option.timestep = _PHYSICS_DT
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
@@ -388,7 +400,10 @@ def build_arm_spec(desc) -> mujoco.MjSpec:
         b = stack.pop()
         b.gravcomp = 1.0
         stack.extend(b.bodies)
-    _add_tool(spec, desc.tool, desc.tool_kind)
+    if attach_tool is None:
+        _add_tool(spec, desc.tool, desc.tool_kind)
+    else:
+        attach_tool(spec, *_tool_parent(spec, desc.tool, desc.tool_kind))
     kp, kv = np.asarray(desc.servo_kp, float), np.asarray(desc.servo_kv, float)
     for i, jname in enumerate(desc.joint_names):
         act = spec.add_actuator(name=jname, target=jname, trntype=mujoco.mjtTrn.mjTRN_JOINT)
