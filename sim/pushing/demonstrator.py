@@ -52,11 +52,13 @@ def make_env(env: str = "planar", **kwargs: Any) -> Any:
 
     Parameters
     ----------
-    env : {"planar", "baxter"}
+    env : {"planar", "baxter", "mujoco"}
         ``"planar"``: :class:`sim.pushing.planar_env.PlanarPushingEnv` (pymunk);
-        ``"baxter"``: :class:`sim.pushing.baxter_env.BaxterPushingEnv` (MuJoCo).
+        ``"baxter"``: :class:`sim.pushing.baxter_env.BaxterPushingEnv` (MuJoCo);
+        ``"mujoco"``: :class:`sim.pushing.mujoco_env.MujocoPushingEnv`, an arm of your own
+        (MuJoCo; ``robot=`` its :class:`~sim.robots.arms.RobotDescription`).
     **kwargs
-        Passed to the environment (``misplacement``, ``seed``, ...).
+        Passed to the environment (``misplacement``, ``seed``, ``robot``, ...).
 
     Examples
     --------
@@ -66,7 +68,7 @@ def make_env(env: str = "planar", **kwargs: Any) -> Any:
     PlanarPushingEnv 0.001
     """
     if not isinstance(env, str):
-        raise TypeError(f"env: expected 'planar' or 'baxter' (a str), got {env!r}")
+        raise TypeError(f"env: expected 'planar', 'baxter' or 'mujoco' (a str), got {env!r}")
     if env == "planar":
         from sim.pushing.planar_env import PlanarPushingEnv
 
@@ -75,7 +77,13 @@ def make_env(env: str = "planar", **kwargs: Any) -> Any:
         from sim.pushing.baxter_env import BaxterPushingEnv
 
         return BaxterPushingEnv(**kwargs)
-    raise ValueError(f"env: expected 'planar' or 'baxter', got {env!r}")
+    if env == "mujoco":
+        from sim.pushing.mujoco_env import MujocoPushingEnv
+
+        if "robot" not in kwargs:
+            raise ValueError("robot: env='mujoco' needs robot= (a RobotDescription of the arm)")
+        return MujocoPushingEnv(**kwargs)
+    raise ValueError(f"env: expected 'planar', 'baxter' or 'mujoco', got {env!r}")
 
 
 def _push_path(env: Any, final_wrist_angle: float, duration: float | None):

@@ -137,6 +137,7 @@ __all__ = [
     "summarize",
     "sweep_gain",
     "with_physics",
+    "with_robot",
 ]
 
 MISPLACEMENT = 0.05
@@ -378,12 +379,13 @@ def run_pushing_experiment(
     gain_offset: float = MISPLACEMENT,
     video: bool = False,
     physics: Any = None,
+    robot: Any = None,
 ) -> dict[str, Any]:
     """Run the whole pushing experiment and write tables and figures to ``out``.
 
     Parameters
     ----------
-    env : {"planar", "baxter"}
+    env : {"planar", "baxter", "mujoco"}
     runs : int, default=3
         Runs per condition.
     K1, K2 : float or array
@@ -405,20 +407,20 @@ def run_pushing_experiment(
     quick : bool, default=False
         Short configuration (1 run per condition, no generalization) for tests.
     generalization : bool, default=True
-        Run §III-G.
     K1_sweep : sequence of float, optional
         Also run :func:`sweep_gain` over these gains.
     quiet : bool, default=False
-        No progress bars or prints.
     video : bool, default=False
         Also write ``pushing_misplaced.mp4`` and ``pushing_default.mp4`` to ``out``: the first
         run of each condition without and with force coupling side by side, seen from above
         (:func:`sim.video.push_video`; needs the ``video`` extra, no OpenGL).
     physics : None, "as_built" or AsBuilt, optional
         Baxter only: every environment's scene variant (:mod:`sim.pushing.series_elastic`).
+    robot : RobotDescription, optional
+        With ``env="mujoco"`` (needed there): the arm of :mod:`sim.pushing.mujoco_env`.
     """
     _check_experiment(env, runs, video, out, physics)
-    env_kwargs = with_physics(env_kwargs, physics)
+    env_kwargs = with_robot(with_physics(env_kwargs, physics), env, robot)
     t0 = time.perf_counter()
     runs, generalization = (1, False) if quick else (runs, generalization)
     skill = build_pushing_skill(env, seed=seed, env_kwargs=env_kwargs)
@@ -560,13 +562,33 @@ def _table_one(
     return K1, paper_rows, rows, results
 
 
+def with_robot(env_kwargs: dict[str, Any], env: str, robot: Any) -> dict[str, Any]:
+    """Return ``env_kwargs`` (a new dict) with ``robot`` added for ``env="mujoco"``.
+
+    Raises
+    ------
+    ValueError
+        ``robot`` given for another environment, or ``env="mujoco"`` without a robot.
+    """
+    kw = dict(env_kwargs)
+    if robot is not None:
+        if env != "mujoco":
+            raise ValueError(f"robot: applies to env='mujoco', got env={env!r}")
+        if "robot" in kw and kw["robot"] is not robot:
+            raise ValueError("robot: given both as a keyword and in env_kwargs")
+        kw["robot"] = robot
+    if env == "mujoco" and kw.get("robot") is None:
+        raise ValueError("robot: env='mujoco' needs robot= (RobotDescription.from_mjcf(...))")
+    return kw
+
+
 def _check_experiment(env: str, runs: int, video: bool, out: Any, physics: Any = None) -> None:
     """Raise ValueError naming the first invalid argument of :func:`run_pushing_experiment`."""
     if physics is not None and env != "baxter":
         raise ValueError(f"physics: applies to env='baxter', got env={env!r}")
     if video and out is None:
         raise ValueError("video: needs an output folder (out)")
-    if env not in ("planar", "baxter"):
-        raise ValueError(f"env: expected 'planar' or 'baxter', got {env!r}")
+    if env not in ("planar", "baxter", "mujoco"):
+        raise ValueError(f"env: expected 'planar', 'baxter' or 'mujoco', got {env!r}")
     if int(runs) != runs or runs < 1:
         raise ValueError(f"runs: expected a positive integer, got {runs!r}")

@@ -16,7 +16,12 @@ from sim.pushing.demonstrator import PushingSkill, build_pushing_skill
 __all__ = ["GENERALIZATION_WRISTS", "run_generalization"]
 
 #: final wrist angles (A, B, C) of the generalization experiment per environment (rad)
-GENERALIZATION_WRISTS = {"planar": (0.7, 1.2, 0.95), "baxter": (0.7, 0.2, 0.45)}
+#: (``"mujoco"``, an arm of your own: Baxter's, in Baxter's units, :mod:`sim.pushing.mujoco_path`)
+GENERALIZATION_WRISTS = {
+    "planar": (0.7, 1.2, 0.95),
+    "baxter": (0.7, 0.2, 0.45),
+    "mujoco": (0.7, 0.2, 0.45),
+}
 
 
 def run_generalization(
