@@ -328,11 +328,12 @@ def _pushing_robot(args: argparse.Namespace) -> Any:
         if args.robot:
             raise CLIError("--robot: applies to --env mujoco (an arm file of your own)")
         return None
-    files = [r for r in args.robot or [] if r.lower().endswith(".xml")]
-    if not args.robot or len(args.robot) != 1 or len(files) != 1:
+    names = [n for v in args.robot or [] for n in ([v] if isinstance(v, str) else v)]
+    files = [n for n in names if n.lower().endswith(".xml")]
+    if len(names) != 1 or len(files) != 1:
         raise CLIError(
             "--robot: --env mujoco needs one arm file, --robot PATH.xml --tool NAME (the "
-            f"shipped {', '.join(SHIPPED)} carry the insertion's peg), got {args.robot}"
+            f"shipped {', '.join(SHIPPED)} carry the insertion's peg), got {names}"
         )
     try:
         return resolve_robots(files, args)[0]

@@ -247,7 +247,19 @@ def add_pushing(sub: Any, func: Callable) -> None:
         "wrist-angle generalization A/B -> C, and an optional sweep over the gain K1.",
     )
     push.add_argument(
-        "--env", choices=["planar", "baxter"], default="planar", help="pymunk or MuJoCo Baxter"
+        "--env",
+        choices=["planar", "baxter", "mujoco"],
+        default="planar",
+        help="pymunk, MuJoCo Baxter, or MuJoCo with an arm of your own (--robot PATH.xml)",
+    )
+    push.add_argument(
+        "--robot",
+        action="append",
+        type=robot_list,
+        metavar="PATH.xml",
+        help="with --env mujoco: the MJCF file of a 6- or 7-joint arm (with --tool; asm "
+        "attaches a closed-gripper block there instead of the peg and puts the table below "
+        "its home pose; default: none, needed with --env mujoco)",
     )
     push.add_argument("--runs", type=count, default=3, help="executions per condition")
     push.add_argument(
@@ -316,5 +328,6 @@ def add_pushing(sub: Any, func: Callable) -> None:
         help="also write pushing_misplaced.mp4 and pushing_default.mp4: without and with "
         "force coupling side by side, seen from above (needs the 'video' extra)",
     )
+    add_robot_file_options(push)
     common(push)
     push.set_defaults(func=func)
