@@ -297,6 +297,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-trace", action="store_true", help="RSS only (no tracemalloc)")
     ap.add_argument("--out", type=Path, default=Path("soak_execution_memory.png"))
     args = ap.parse_args(argv)
+    if args.every < 1 or args.n <= WARM_UP or WARM_UP % args.every:
+        ap.error(
+            f"--n must exceed the warm-up ({WARM_UP} executions) and --every must divide it "
+            f"(got --n {args.n} --every {args.every}): growth is measured from execution {WARM_UP}"
+        )
     rec = run_soak(args.n, args.every, trace=not args.no_trace)
     mib = 2.0**20
     print(
