@@ -1,7 +1,7 @@
 """One run of an ``asm`` command: its output folder, its ``manifest.json``, its report.
 
-Every command that writes files (``demo``, ``dmp-demo``, ``insertion``, ``pushing``) writes
-``manifest.json`` into its output folder when it succeeds::
+Every command that writes an output folder (``demo``, ``dmp-demo``, ``insertion``, ``pushing``,
+``reproduce``, ``sensitivity``) writes ``manifest.json`` into it when it succeeds::
 
     {"manifest_version": 1, "command": "demo", "argv": ["demo", "--out", "asm_output"],
      "command_line": "asm demo --out asm_output", "asm_version": "0.1.0", "seed": 0,
