@@ -13,6 +13,7 @@ from __future__ import annotations
 import hashlib
 import json
 
+import mujoco
 import numpy as np
 import pytest
 from _foreign_arms import write_arm
@@ -43,10 +44,15 @@ def test_scene_puts_the_table_below_the_home_pose_and_the_block_at_the_tool(arms
     env = MujocoPushingEnv(desc, **EXACT)
     m, d = env.model, env.data
     assert env.n_joints == n and env.stop_reason is None
-    # the home pose's end effector lies along +x from the base, the push height above it
-    home = env.fk(desc.home)
-    assert abs(home[1]) < 1e-9 and home[0] > 0.3
-    assert home[2] - env.scene.table_top == pytest.approx(EE_HEIGHT)
+    # the tool frame at the home pose lies along +x from the base; the table's top is the
+    # push height below the end effector there (9.5 cm below the tool frame, pointing down)
+    at_home = mujoco.MjData(m)
+    at_home.qpos[:n] = desc.home
+    mujoco.mj_kinematics(m, at_home)
+    tool = at_home.site("flange").xpos
+    assert abs(tool[1]) < 1e-9 and tool[0] > 0.3
+    assert tool[2] - 0.095 - env.scene.table_top == pytest.approx(EE_HEIGHT)
+    assert env.fk(env.q_home)[2] - env.scene.table_top == pytest.approx(EE_HEIGHT, abs=1e-4)
     top = m.geom("push_table_top")
     assert d.geom_xpos[top.id][2] + top.size[2] == pytest.approx(env.scene.table_top)
     assert m.body_subtreemass[m.body("box").id] == pytest.approx(BOX_MASS)
@@ -147,3 +153,15 @@ def test_bad_arguments_are_named(arms):
 
     with pytest.raises(ValueError, match="insertion tool"):
         MujocoPushingEnv(get_robot("lwr4"))
+
+
+def test_a_file_using_a_name_of_the_scene_is_refused(arms, tmp_path):
+    _, path, _ = arms[7]
+    spec = mujoco.MjSpec.from_file(str(path))
+    spec.worldbody.add_body(name="box", pos=[2.0, 0.0, 0.0])
+    (tmp_path / "meshes").symlink_to(path.parent / "meshes")
+    clash = tmp_path / "arm.xml"
+    clash.write_text(spec.to_xml())
+    desc = RobotDescription.from_mjcf(clash, tool="flange", home="ready")
+    with pytest.raises(ValueError, match="a body named 'box'"):
+        MujocoPushingEnv(desc)

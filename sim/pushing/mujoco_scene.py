@@ -16,8 +16,9 @@ edited), the scene of Girgin and Ugur's push (§III-A) for a
   site ``push_ee`` on the tool axis 9.5 cm out of the flange (4 cm above the finger tips);
   the block pushes with its side, the face whose outward normal is the tool's +y axis;
 - **the table** below the home pose: its top :data:`~sim.pushing.baxter_scene.EE_HEIGHT`
-  (5 cm) below the end-effector site at the home pose, so the finger tips pass 1 cm above it
-  (Baxter's documented push height), and **the 5 kg box** and the target marker of
+  (5 cm) below the end-effector site at the home pose (with the tool pointing straight down:
+  :data:`EE_DEPTH` below the tool frame), so the finger tips pass 1 cm above it (Baxter's
+  documented push height), and **the 5 kg box** and the target marker of
   ``baxter_push_scene.xml`` (the same sizes, masses, friction and contact parameters);
 - **the taught push** starts :data:`START_BEHIND` behind and :data:`START_RIGHT` to the right
   of the home pose's end effector, so that the 25 cm arc curving left stays around it.
@@ -38,6 +39,7 @@ from sim.pushing.baxter_scene import BOX_HALF_EXTENTS, BOX_MASS, EE_HEIGHT, MU_B
 
 __all__ = [
     "PUSH_TOOL_NAMES",
+    "SCENE_NAMES",
     "START_BEHIND",
     "START_RIGHT",
     "PushScene",
@@ -155,15 +157,43 @@ def _turn_arm(spec: mujoco.MjSpec, yaw: float) -> None:
 
 
 def _home_ee(spec: mujoco.MjSpec, desc) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Return the end-effector site and the first joint's anchor at the home pose (m)."""
+    """Return the end effector at the home pose, the tool pointing down, and the base (m).
+
+    The end effector: :data:`EE_DEPTH` below the tool frame (where the site is when the
+    tool points straight down, whatever the home pose's tilt); the base: the first joint's
+    anchor.
+    """
     m = spec.compile()
     d = mujoco.MjData(m)
     d.qpos[: desc.n_joints] = desc.home
     mujoco.mj_kinematics(m, d)
-    mujoco.mj_comPos(m, d)
-    mujoco.mj_forward(m, d)
-    ee = d.site("push_ee").xpos.copy()
+    ee = d.xpos[m.body("push_tool").id] - np.array([0.0, 0.0, EE_DEPTH])
     return ee, d.xanchor[m.joint(desc.joint_names[0]).id].copy()
+
+
+#: the names the table, box and target add (the box's are those the env looks up)
+SCENE_NAMES = {
+    "body": ("push_table", "box", "target"),
+    "geom": ("push_floor", "push_table_top", "box_geom", "push_target_marker"),
+    "joint": ("box_free",),
+    "light": ("push_light",),
+}
+
+
+def _check_scene_names(spec: mujoco.MjSpec) -> None:
+    have = {
+        "body": {b.name for b in spec.bodies},
+        "geom": {g.name for g in spec.geoms},
+        "joint": {j.name for j in spec.joints},
+        "light": {x.name for x in spec.lights},
+    }
+    for kind, names in SCENE_NAMES.items():
+        clash = sorted(set(names) & have[kind])
+        if clash:
+            raise ValueError(
+                f"robot: the file already has a {kind} named {clash[0]!r}, a name of asm's "
+                "pushing scene; rename it in a copy of the file"
+            )
 
 
 def _add_table_and_box(spec: mujoco.MjSpec, centre: NDArray[np.float64], top: float) -> None:
@@ -225,6 +255,7 @@ def _build(desc) -> tuple[mujoco.MjModel, PushScene]:
     yaw = -math.atan2(ee[1] - base[1], ee[0] - base[0])
     _turn_arm(spec, yaw)
     ee, _ = _home_ee(spec, desc)
+    _check_scene_names(spec)
     top = float(ee[2] - EE_HEIGHT)
     if top < 0.05:
         raise ValueError(
