@@ -18,6 +18,39 @@ base. Wrenches ``[Fx, Fy, Fz, Mx, My, Mz]`` in the world frame, moments about th
 end-effector site ``push_ee``, exerted by the environment on the end effector; Jacobians
 world-frame ``[linear; angular]`` (6, n) at that site.
 
+Measured (2026-12-25, 2 shared cores, 3 runs per condition, seeds 100-102; final box position
+error to the target, cm, mean ± std) on two MuJoCo Menagerie files (``franka_emika_panda/
+panda_nohand.xml`` and ``universal_robots_ur5e/ur5e.xml``, tool ``attachment_site``, their
+home keyframes, the files' own position servos; their meshes were placeholders: every body
+has an explicit inertial and only the pushing block collides), with ``asm pushing --env mujoco
+--robot FILE --tool attachment_site --jobs 2`` (Girgin and Ugur's ``J^T``, K1 calibrated) and
+``... --mapping damped_pinv --K2 1,0,0 --K1 K`` (Fx alone, K = 3x the calibrated gain, the
+setting closest to the paper on Baxter):
+
+=====================  ==================  ==================  ===============  ===============
+condition              Panda J^T, K1 3.44  UR5e J^T, K1 5.95   Panda pinv 2.16  UR5e pinv 2.21
+=====================  ==================  ==================  ===============  ===============
+Default-No-Force       0.84 ± 0.09         0.71 ± 0.08         0.84 ± 0.09      0.71 ± 0.08
+Default-With-Force     0.50 ± 0.15         0.60 ± 0.15         0.95 ± 0.08      1.05 ± 0.08
+Misplaced-No-Force     6.40 ± 1.25         6.26 ± 1.39         6.40 ± 1.25      6.26 ± 1.39
+Misplaced-With-Force   14.78 ± 0.42 (3/3   13.26 ± 0.60 (2/3   1.98 ± 1.02      2.64 ± 0.72
+                       slipped)            slipped)            (-69 %)          (-58 %)
+=====================  ==================  ==================  ===============  ===============
+
+As on Baxter, ``J^T`` turns the table-plane force error into vertical motion and tilt on these
+arms and loses the misplaced box; the damped pseudo-inverse on Fx alone brings it within
+2-3 cm (at the calibrated gain, K1 0.72 / 0.74: 2.89 ± 1.72 / 3.47 ± 1.31 cm, -55 % /
+-45 %). Generalization to the wrist angle C (force RMSE): interpolated GMR 1.31 / 1.15 N,
+LWR-RBF 1.27 / 1.12 N, A alone 2.04 / 1.89 N, B alone 1.36 / 1.29 N (Panda / UR5e).
+
+Baxter's own arm file through this environment (``RobotDescription.from_mjcf(model_path(
+"baxter_arm.xml"), tool="right_hand", home=<push_rest, right_w2 = 0>)``: this env's block,
+table and turned arm, not the shipped scene) gives the shipped
+:class:`~sim.pushing.baxter_env.BaxterPushingEnv`'s picture: ``J^T`` at the calibrated K1
+0.63 default 0.49 / 0.74, misplaced 6.64 / 6.96 cm without / with coupling (shipped: 0.31 /
+0.50, 6.04 / 10.06 with protective stops); the damped pseudo-inverse on Fx at K1 1.73 (3x
+calibrated) default 0.46, misplaced 3.42 ± 0.76 cm (shipped, K1 1.84: 0.30, 3.15 ± 1.16).
+
 Examples
 --------
 >>> from sim.pushing.mujoco_env import MujocoPushingEnv
