@@ -202,7 +202,8 @@ def _cmd_import_bag(args: argparse.Namespace) -> int:
     params = _params_per_bag(args)
     library = _read_bags(args, params)
     _write_whole(library, output, args.output)
-    message = f"wrote {output} ({len(library)} recordings from {len(args.bags)} bags)"
+    n, m = len(library), len(args.bags)
+    message = f"wrote {output} ({n} recording{'s' * (n != 1)} from {m} bag{'s' * (m != 1)})"
     report_library(args, Path(output), library, message)
     return 0
 

@@ -85,7 +85,7 @@ def test_import_bag_takes_out_like_every_command(tmp_path, capsys, flag):
     bag, out = _bag(tmp_path), tmp_path / "lib.npz"
     argv = ["import-bag", str(bag), flag, str(out), "--wrench-topic", "/wrench"]
     assert cli.main([*argv, "--param", "depth=0.1"]) == 0
-    assert out.exists() and "1 recordings" in capsys.readouterr().out
+    assert out.exists() and "1 recording from 1 bag)" in capsys.readouterr().out
 
 
 def test_import_bag_json_is_one_valid_document(tmp_path, capsys):
