@@ -289,8 +289,8 @@ def _pushing_kwargs(args: argparse.Namespace) -> dict[str, Any]:
             f"--K2: expected one gain or three (one per kept channel Fx,Fy,Mz), got "
             f"{len(args.K2)}: {','.join(f'{v:g}' for v in args.K2)}"
         )
-    if args.wrench_source is not None and args.env != "baxter":
-        raise CLIError("--wrench-source: only for --env baxter")
+    if args.wrench_source is not None and args.env not in ("baxter", "mujoco"):
+        raise CLIError("--wrench-source: only for --env baxter or mujoco")
     if args.gain_offset is not None and args.K1 is not None:
         raise CLIError("--gain-offset: only used when K1 is calibrated (without --K1)")
     if args.physics != "default" and args.env != "baxter":

@@ -311,7 +311,7 @@ def add_pushing(sub: Any, func: Callable) -> None:
         "--wrench-source",
         choices=["joint_torque", "wrist_sensor"],
         default=None,
-        help="--env baxter only: F from the joint torques (default) or a wrist F/T sensor",
+        help="--env baxter or mujoco: F from the joint torques (default) or a wrist F/T sensor",
     )
     push.add_argument("--quick", action="store_true", help="short configuration (for smoke tests)")
     push.add_argument(

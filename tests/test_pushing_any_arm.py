@@ -72,6 +72,32 @@ def test_scene_puts_the_table_below_the_home_pose_and_the_block_at_the_tool(arms
 
 
 @pytest.mark.parametrize("n", [7, 6])
+@pytest.mark.parametrize(
+    ("source", "compensation"),
+    [("joint_torque", "gravity"), ("joint_torque", "dynamics"), ("wrist_sensor", "gravity")],
+)
+def test_known_external_force_is_recovered(arms, n, source, compensation):
+    """As on Baxter: a force and moment held on the block read back from either source."""
+    env = MujocoPushingEnv(
+        arms[n][0], wrench_source=source, compensation=compensation, sensor_tau=0.0, **EXACT
+    )
+    obs = env.reset()
+    np.testing.assert_allclose(obs.wrench, 0.0, atol=1e-6)
+    m, d = env.model, env.data
+    hand = m.body("push_tool").id
+    F = np.array([6.0, -12.0, 4.0])
+    M = np.array([0.3, -0.2, 0.4])
+    for _ in range(600):
+        p, c = d.site("push_ee").xpos, d.xipos[hand]
+        d.xfrc_applied[hand, :3] = F
+        d.xfrc_applied[hand, 3:] = M + np.cross(p - c, F)  # pure force F at the ee site
+        obs = env.step(env.q_home)
+    d.xfrc_applied[hand] = 0
+    np.testing.assert_allclose(obs.wrench[:3], F, atol=0.02)
+    np.testing.assert_allclose(obs.wrench[3:], M, atol=0.005)
+
+
+@pytest.mark.parametrize("n", [7, 6])
 def test_taught_push_moves_the_box_to_the_target(arms, n):
     """As Baxter's test: the box follows the taught arc to the target, pushed against the path."""
     env = MujocoPushingEnv(arms[n][0])
