@@ -17,13 +17,13 @@ def fake_rows(monkeypatch):
     """run_reproduce replaced by a recorder returning two hand-made rows (one red, one green)."""
     calls = []
 
-    def fake(*, seeds, n_jobs, quick, out, progress, physics, recording):
+    def fake(*, seeds, n_jobs, quick, out, quiet, physics, recording):
         calls.append(
             {
                 "seeds": seeds,
                 "n_jobs": n_jobs,
                 "quick": quick,
-                "progress": progress,
+                "quiet": quiet,
                 "physics": physics,
                 "recording": recording,
             }
@@ -57,7 +57,7 @@ def test_reproduce_prints_the_table(tmp_path, capsys, fake_rows):
             "seeds": 3,
             "n_jobs": 2,
             "quick": False,
-            "progress": True,
+            "quiet": False,
             "physics": "lab",
             "recording": None,  # --recording paper: the paper's per robot
         }
@@ -73,7 +73,7 @@ def test_reproduce_json_is_one_valid_document(tmp_path, capsys, fake_rows):
     assert [r["id"] for r in rows] == ["K1", "G5"]
     assert rows[0]["reproduced"] is False and rows[0]["value"] == 0.9
     assert rows[1]["spread"] is None  # a non-finite spread is null, never a string
-    assert fake_rows[0]["progress"] is False and fake_rows[0]["quick"] is True
+    assert fake_rows[0]["quiet"] is True and fake_rows[0]["quick"] is True
 
 
 def test_reproduce_physics_option_reaches_the_run(tmp_path, fake_rows):
