@@ -13,11 +13,13 @@ from __future__ import annotations
 import hashlib
 import json
 
+import jsonschema
 import mujoco
 import numpy as np
 import pytest
 from _foreign_arms import write_arm
 
+from sim.cli_json import SCHEMAS
 from sim.pushing import experiment as P
 from sim.pushing.baxter_scene import BOX_MASS, EE_HEIGHT
 from sim.pushing.demonstrator import build_pushing_skill, make_env
@@ -156,6 +158,7 @@ def test_pushing_command_line_with_an_arm_file(arms, tmp_path, capsys):
     code = main([*argv, "--home", "ready", "--quick", "--jobs", "2", "--json", "--out", str(out)])
     assert code == 0
     doc = json.loads(capsys.readouterr().out)
+    jsonschema.validate(doc, SCHEMAS["pushing"])
     assert [r["condition"] for r in doc["tables"]["rows"]] == [c for c, *_ in CONDITIONS]
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["robots"][0]["joint_names"] == list(desc.joint_names)
