@@ -68,6 +68,7 @@ def test_cv_on_a_saved_library_with_hyper_parameters(tmp_path, capsys):
     assert main(["cv", str(path), "--set", "no_such_param=1"]) == 2
 
 
+@pytest.mark.slow
 def test_insertion_compares_two_schemes_side_by_side(tmp_path, capsys):
     args = ["insertion", "--quick", "--json", "--out", str(tmp_path)]
     assert main([*args, "--scheme", "cartesian_admittance,joint_coupling"]) == 0

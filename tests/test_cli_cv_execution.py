@@ -83,6 +83,7 @@ def test_failed_executions_are_named_and_kept_out_of_the_mean():
     assert mean["stop_reason"] == "mean of 2 successful of 5; 3 failed"
 
 
+@pytest.mark.slow
 def test_two_jobs_execute_the_same(library_file, capsys):
     argv = ["cv", str(library_file), "--score", "execution", "--model", "lwr", "--json"]
     rows = []

@@ -19,6 +19,7 @@ def _doc(capsys, argv):
     return doc["tables"]["rows"]
 
 
+@pytest.mark.slow
 def test_offline_and_executed_pushing_cv(capsys):
     from sim.pushing.model_selection import offline_force_rmse, selection_model, selection_scorer
 
@@ -59,6 +60,7 @@ def test_pushing_cv_refuses_what_does_not_fit(capsys, extra, message):
     assert message in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_executed_pushing_cv_on_two_jobs_is_the_same(capsys):
     argv = [*ARGS, "--model", "lwr", "--score", "execution"]
     one = _doc(capsys, argv)

@@ -57,6 +57,7 @@ def test_cv(capsys):
     assert doc["files"] == []  # cv writes nothing
 
 
+@pytest.mark.slow
 def test_demo(tmp_path, capsys):
     doc = _document(["demo", "--quick", "--out", str(tmp_path)], capsys)
     _numbers_are_numbers(doc)
@@ -79,6 +80,7 @@ def test_dmp_demo(tmp_path, capsys):
     assert all(r["phase_stopped_duration_s"] > r["duration_s"] for r in rows)  # it waited
 
 
+@pytest.mark.slow
 def test_insertion(tmp_path, capsys):
     doc = _document(["insertion", "--quick", "--out", str(tmp_path)], capsys)
     _numbers_are_numbers(doc)

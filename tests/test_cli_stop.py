@@ -91,6 +91,7 @@ def _alive(pid: int) -> bool:
 # ----------------------------------------------------------------- claiming a folder
 
 
+@pytest.mark.slow
 def test_runs_started_at_once_claim_different_folders(tmp_path):
     out = tmp_path / "same"
     procs = [_fake_demo(tmp_path, ["--out", str(out)], FAKE_SLEEP="1.5") for _ in range(4)]

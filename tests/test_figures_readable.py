@@ -290,6 +290,7 @@ def test_the_checks_pass_a_readable_figure():
 # --------------------------------------------------------------------------- the figures
 
 
+@pytest.mark.slow
 def test_insertion_figures(saved, tmp_path):
     from sim.insertion.experiment import run_insertion_experiment
 
@@ -309,6 +310,7 @@ def test_insertion_figures(saved, tmp_path):
     )
 
 
+@pytest.mark.slow
 def test_growth_figure(saved, tmp_path):
     from sim.insertion.growth import run_growth
 
@@ -316,6 +318,7 @@ def test_growth_figure(saved, tmp_path):
     _assert_readable(saved, {"growth.png"})
 
 
+@pytest.mark.slow
 def test_pushing_figures(saved, tmp_path):
     from sim.pushing.experiment import run_pushing_experiment
     from sim.pushing.figures import _fig6
@@ -387,6 +390,7 @@ def test_study_figures(saved, tmp_path):
     _assert_readable(saved, {"variance_comparison.png", "phase_gain.png"})
 
 
+@pytest.mark.slow
 def test_sensitivity_figures(saved, tmp_path):
     """The insertion sensitivity study's four figures, from a made-up table over the default
     sweep (every parameter, its values, 5 seeds)."""

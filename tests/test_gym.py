@@ -325,6 +325,7 @@ def test_reward_errors_name_the_argument():
 
 
 # ---------------------------------------------------------------------------- render
+@pytest.mark.slow
 def test_render_rgb_array_offscreen_without_mujoco_gl():
     # in a fresh interpreter, MUJOCO_GL unset and no screen: the backend is chosen by itself
     r = _run(

@@ -21,6 +21,7 @@ def sweep():
     return sweep_hole_offset("lwr4", "round", offsets=(0.0, 0.002), seeds=(0,), **KW)
 
 
+@pytest.mark.slow
 def test_rows_per_offset_and_seed(sweep):
     assert [(r["offset_mm"], r["seed"]) for r in sweep] == [(0.0, 0), (2.0, 0)]
     for r in sweep:

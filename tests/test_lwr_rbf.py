@@ -264,6 +264,7 @@ def test_paper_protocol_lwr_beats_nearest_by_half():
     assert scores.shape == (1,) and -scores[0] <= 0.5 * rmse_nn
 
 
+@pytest.mark.slow
 def test_leave_one_depth_out_and_grid_search_choose_a_bandwidth():
     X, y, g = make_insertion_like_library(noise=0.05, random_state=4)
     np.testing.assert_array_equal(condition_groups(X), g)

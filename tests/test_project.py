@@ -5,6 +5,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -70,6 +72,7 @@ def test_asm_sources_never_mention_simulator_imports():
             assert not re.search(rf"^\s*(import|from)\s+{mod}\b", src, re.M), (path, mod)
 
 
+@pytest.mark.slow
 def test_readme_example_runs_and_lwr_beats_nearest(capsys):
     text = (ROOT / "README.md").read_text()
     example = re.findall(r"```python\n(.*?)```", text, re.S)[0]

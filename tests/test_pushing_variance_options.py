@@ -6,6 +6,7 @@ import pytest
 from asm.coupling import ForceCoupling
 
 
+@pytest.mark.slow
 def test_constant_variant_is_the_hand_built_coupling():
     from sim.pushing.demonstrator import build_pushing_skill, execute_push, make_env
     from sim.pushing.tables import run_metrics

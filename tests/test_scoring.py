@@ -161,6 +161,7 @@ def test_scorer_pickles_without_its_movement_cache(scorer):
         InsertionScorer(scheme="impedance")
 
 
+@pytest.mark.slow
 def test_closed_loop_model_selection_writes_figure_and_tables(scorer, reference, tmp_path):
     res = closed_loop_model_selection(
         models=("lwr", "nearest"),

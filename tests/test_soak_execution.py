@@ -114,6 +114,7 @@ def _soak_in_a_fresh_process(call: str) -> dict:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+@pytest.mark.slow
 def test_the_soak_detects_the_leaks_its_bounds_are_stated_for():
     """The soak's measures fail the leaks the bounds name (a cheap stand-in execution)."""
     soak = _soak_module()

@@ -215,6 +215,7 @@ def test_sigma_tap_passes_sigma_at_the_last_progress():
     np.testing.assert_allclose(tap.coupling(J3, np.ones(3), fd), 1.0)
 
 
+@pytest.mark.slow
 def test_variance_comparison_small_run(tmp_path):
     from sim.insertion.variance import VARIANTS, variant_adapter
     from sim.variance_study import run_variance_comparison
