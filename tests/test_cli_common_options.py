@@ -64,6 +64,7 @@ def test_a_list_typed_with_spaces_still_gets_the_hint(capsys):
     assert "lists are comma-separated" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_cv_takes_jobs_and_runs_the_same(capsys):
     base = ["cv", "--model", "lwr,nearest", "--json"]
     assert cli.main(base) == 0
