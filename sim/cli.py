@@ -14,8 +14,7 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from asm.registry import canonical_name
-from asm.registry import make_model as registry_make_model
+from asm.registry import canonical_name, make_preset
 from sim.cli_bag import add_import_bag
 from sim.cli_cv import add_cv
 from sim.cli_import import add_import
@@ -142,15 +141,14 @@ def _cmd_cv(args: argparse.Namespace) -> int:
 #: robot -> pegs run by default with ``--robot`` alone (the paper's conditions)
 _DEFAULT_PEGS = {"lwr4": ("round", "square"), "ur5": ("round",)}
 
-#: hyper-parameters of the sensory model the experiments' ``--model`` option builds
-_EXPERIMENT_MODEL_PARAMS: dict[str, dict[str, Any]] = {
-    "hmm-gmr": {"random_state": 0},
-    "interp-gmr": {"random_state": 0, "out_of_range": "clamp"},
-}
-
 
 def _experiment_model(name: str) -> Any:
-    return registry_make_model(name, **_EXPERIMENT_MODEL_PARAMS.get(name, {}))
+    """Build the sensory model of ``--model``: its preset (:data:`asm.registry.PRESETS`).
+
+    The experiments' methods are built from the same table (:mod:`sim.insertion.methods`),
+    so ``--model interp-gmr`` and ``--methods interp-gmr`` build the same estimator.
+    """
+    return make_preset(name)
 
 
 #: reference force models of ``asm insertion --methods`` (asm.registry names; ``nearest_lower``
