@@ -81,7 +81,10 @@ def make_env(env: str = "planar", **kwargs: Any) -> Any:
         from sim.pushing.mujoco_env import MujocoPushingEnv
 
         if "robot" not in kwargs:
-            raise ValueError("robot: env='mujoco' needs robot= (a RobotDescription of the arm)")
+            raise ValueError(
+                "env: expected 'mujoco' with robot= (a RobotDescription of the arm), got "
+                "env='mujoco' without a robot"
+            )
         return MujocoPushingEnv(**kwargs)
     raise ValueError(f"env: expected 'planar', 'baxter' or 'mujoco', got {env!r}")
 
