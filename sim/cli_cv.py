@@ -497,6 +497,15 @@ def add_cv(sub: Any, common: Any, func: Any) -> None:
         "--peg", choices=["round", "square"], default="round", help="with --score execution"
     )
     cv.add_argument(
+        "--physics",
+        choices=["bore", "lab", "lab_aluminium"],
+        default="bore",
+        help="with --score execution: the physics the held-out demonstrations and the "
+        "executions run on, the one LIBRARY was recorded on ('bore', the default: the plain "
+        "bore of asm demo's library; 'lab': asm insertion's stacked plates; "
+        "sim/insertion/plates.py)",
+    )
+    cv.add_argument(
         "--scheme",
         choices=["cartesian_admittance", "joint_coupling"],
         default="cartesian_admittance",

@@ -79,8 +79,14 @@ def insertion_execution_rows(
     from sim.cli_robot_options import resolve_robots
 
     robot = resolve_robots([args.robot], args)[0]
+    physics = getattr(args, "physics", "bore")
     scorer = InsertionScorer(
-        robot=robot, peg=args.peg, scheme=args.scheme, library=library, seed=args.seed
+        robot=robot,
+        peg=args.peg,
+        scheme=args.scheme,
+        library=library,
+        seed=args.seed,
+        physics=None if physics == "bore" else physics,
     )
     tasks = _tasks(args, models, scorer, X, y, groups, cv)
     quiet = bool(args.quiet or args.json)

@@ -99,3 +99,27 @@ def test_two_jobs_execute_the_same(library_file, capsys):
         # amplifies (seen: 1e-4 relative); a successful execution stays within 1 mN
         if a["success"] == 1:
             assert b["rmse_N"] == pytest.approx(a["rmse_N"], abs=1e-3)
+
+
+def test_the_physics_option_reaches_the_scorer_and_its_executions(library_file, monkeypatch):
+    import sim.insertion.scoring as scoring
+    from sim.insertion.plates import LAB, PhysicsInsertionEnv, make_env
+
+    made = []
+    real = scoring.InsertionScorer
+
+    def spy(**kwargs):
+        made.append(real(**kwargs))
+        return made[-1]
+
+    monkeypatch.setattr(scoring, "InsertionScorer", spy)
+    argv = ["cv", str(library_file), "--score", "execution", "--model", "lwr", "--quiet"]
+    assert main([*argv, "--physics", "lab"]) == 0
+    assert made[-1].physics == "lab"
+    cfg = made[-1].executor().cfg  # what every execution is built with (sim.insertion.runs)
+    assert cfg.physics == LAB
+    assert isinstance(make_env("lwr4", "round", 0.12, 0, cfg.physics), PhysicsInsertionEnv)
+    # the default: the plain bore, the physics of asm demo's library
+    made.clear()
+    assert main(argv) == 0
+    assert made[-1].physics is None and made[-1].executor().cfg.physics is None

@@ -136,6 +136,10 @@ class InsertionScorer(ExecutionScorer):
         Phase-stopping gain (1/N²), the experiment's.
     n_jobs : int, default=1
         Executions of one fold in parallel (joblib processes).
+    physics : {"lab", "lab_aluminium", "bore"}, PhysicsOptions, dict or None, default=None
+        The physics of the recorded library, the held-out demonstrations and the executions
+        (:data:`sim.insertion.plates.PRESETS`); ``None``: the plain bore, the building
+        blocks' default (``"lab"`` is the insertion experiment's).
 
     Examples
     --------
@@ -159,9 +163,15 @@ class InsertionScorer(ExecutionScorer):
         library_depths: Sequence[float] = LIBRARY_DEPTHS,
         alpha_s: float = ALPHA_S_DEFAULT,
         n_jobs: int = 1,
+        physics: Any = None,
     ) -> None:
         if scheme not in SCHEMES:
             raise ValueError(f"scheme: expected one of {SCHEMES}, got {scheme!r}")
+        from sim.insertion.plates import PhysicsOptions
+
+        opts = PhysicsOptions.coerce(physics)
+        self.physics = physics
+        self._physics = None if opts.is_default else opts
         self.robot, self.peg, self.scheme = robot, peg, scheme
         self.library, self.seed = library, int(seed)
         self.library_depths = tuple(float(d) for d in library_depths)
@@ -179,6 +189,7 @@ class InsertionScorer(ExecutionScorer):
         """
         if self.library is None:
             key = (_robot_key(self.robot), self.peg, self.library_depths, self.seed)
+            key += (repr(self._physics),)
             if key in _LIBRARIES:
                 self.library = _LIBRARIES.get(key)
             else:
@@ -192,6 +203,7 @@ class InsertionScorer(ExecutionScorer):
                         list(self.library_depths),
                         seed=self.seed,
                         n_jobs=max(1, self.n_jobs),
+                        physics=self._physics,
                     ),
                 )
         return self.library
@@ -219,14 +231,14 @@ class InsertionScorer(ExecutionScorer):
         X, y, _ = self.recorded_library().to_table()
         parts = [(X, y)]
         for k, h in enumerate(held_out):
-            key = (_robot_key(self.robot), self.peg, float(h), self.seed, k)
+            key = (_robot_key(self.robot), self.peg, float(h), self.seed, k, repr(self._physics))
             if key in _HELD_OUT:
                 demo = _HELD_OUT.get(key)
             else:
                 from sim.insertion.runs import heldout_demo
 
                 demo = _HELD_OUT.put(
-                    key, heldout_demo(self.robot, self.peg, float(h), self.seed, k)
+                    key, heldout_demo(self.robot, self.peg, float(h), self.seed, k, self._physics)
                 )
             parts.append(demo.to_table(["depth"]))
         X = np.vstack([p[0] for p in parts])
@@ -236,7 +248,7 @@ class InsertionScorer(ExecutionScorer):
     def executor(self) -> InsertionExecutor:
         """Return the picklable executor (holds the library and the movement generalizers)."""
         if self._executor is None:
-            cfg = ExperimentConfig(alpha_s=self.alpha_s, seed=self.seed)
+            cfg = ExperimentConfig(alpha_s=self.alpha_s, seed=self.seed, physics=self._physics)
             self._executor = InsertionExecutor(
                 self.robot, self.peg, self.scheme, self.recorded_library(), cfg
             )
