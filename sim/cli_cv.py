@@ -485,32 +485,7 @@ def add_cv(sub: Any, common: Any, func: Any) -> None:
         "relative to ideal, peak force and success (needs a simulated-teacher LIBRARY; with "
         "--task pushing: per held-out wrist angle)",
     )
-    cv.add_argument(
-        "--robot",
-        type=_one_robot,
-        default="lwr4",
-        help="with --score execution: lwr4, ur5 or an MJCF file ending in .xml with --tool "
-        "(default: lwr4)",
-    )
-    add_robot_file_options(cv)
-    cv.add_argument(
-        "--peg", choices=["round", "square"], default="round", help="with --score execution"
-    )
-    cv.add_argument(
-        "--physics",
-        choices=["bore", "lab", "lab_aluminium"],
-        default="bore",
-        help="with --score execution: the physics the held-out demonstrations and the "
-        "executions run on, the one LIBRARY was recorded on ('bore', the default: the plain "
-        "bore of asm demo's library; 'lab': asm insertion's stacked plates; "
-        "sim/insertion/plates.py)",
-    )
-    cv.add_argument(
-        "--scheme",
-        choices=["cartesian_admittance", "joint_coupling"],
-        default="cartesian_admittance",
-        help="execution scheme with --score execution",
-    )
+    _add_execution_options(cv)
     cv.add_argument(
         "--task",
         choices=["insertion", "pushing"],
@@ -538,6 +513,36 @@ def add_cv(sub: Any, common: Any, func: Any) -> None:
     )
     common(cv)
     cv.set_defaults(func=func)
+
+
+def _add_execution_options(cv: argparse.ArgumentParser) -> None:
+    """Add the options of ``--score execution``: robot, peg, physics, scheme."""
+    cv.add_argument(
+        "--robot",
+        type=_one_robot,
+        default="lwr4",
+        help="with --score execution: lwr4, ur5 or an MJCF file ending in .xml with --tool "
+        "(default: lwr4)",
+    )
+    add_robot_file_options(cv)
+    cv.add_argument(
+        "--peg", choices=["round", "square"], default="round", help="with --score execution"
+    )
+    cv.add_argument(
+        "--physics",
+        choices=["bore", "lab", "lab_aluminium"],
+        default="bore",
+        help="with --score execution: the physics the held-out demonstrations and the "
+        "executions run on, the one LIBRARY was recorded on ('bore', the default: the plain "
+        "bore of asm demo's library; 'lab': asm insertion's stacked plates; "
+        "sim/insertion/plates.py)",
+    )
+    cv.add_argument(
+        "--scheme",
+        choices=["cartesian_admittance", "joint_coupling"],
+        default="cartesian_admittance",
+        help="execution scheme with --score execution",
+    )
 
 
 def _one_robot(text: str) -> str:
