@@ -17,6 +17,9 @@ _EXPORTS: dict[str, str] = {
     "InsertionEnv": "sim.insertion.env",
     "BaxterPushingEnv": "sim.pushing.baxter_env",
     "PlanarPushingEnv": "sim.pushing.planar_env",
+    "MujocoPushingEnv": "sim.pushing.mujoco_env",
+    # robots: a shipped arm or any MJCF arm file (RobotDescription.from_mjcf)
+    "RobotDescription": "sim.robots.arms",
     # faults and limits
     "SimulationFault": "sim.faults",
     "SafetyStop": "sim.faults",
