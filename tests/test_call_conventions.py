@@ -11,9 +11,13 @@ import pytest
 
 from sim.study import renamed
 
-#: the experiment and study functions of sim outside sim.pushing (whose defaults are not
-#: unified yet, ARCHITECTURE.md)
+#: the experiment and study functions of sim
 FUNCTIONS = [
+    "sim.pushing.experiment:run_pushing_experiment",
+    "sim.pushing.experiment:run_conditions",
+    "sim.pushing.sensitivity:run_pushing_sensitivity",
+    "sim.pushing.variance:run_pushing_variance",
+    "sim.pushing.model_selection:pushing_model_selection",
     "sim.insertion.experiment:run_insertion_experiment",
     "sim.insertion.sensitivity:run_insertion_sensitivity",
     "sim.insertion.growth:run_growth",

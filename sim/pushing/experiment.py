@@ -366,7 +366,7 @@ def run_pushing_experiment(
     K1: Any = None,
     K2: Any = 1.0,
     sensory_model: Any = None,
-    out: str | os.PathLike | None = "pushing_output",
+    out: str | os.PathLike | None = None,
     n_jobs: int = 1,
     quick: bool = False,
     *,
@@ -399,8 +399,8 @@ def run_pushing_experiment(
     sensory_model : estimator, optional
         Fitted or unfitted sensory model used for ``F_des`` instead of the default
         HMM-GMR (it is fitted on the demonstrations when unfitted).
-    out : path or None
-        Output folder.
+    out : path or None, default=None
+        Output folder of the tables and figures; nothing written when None.
     n_jobs : int, default=1
         Parallel processes for the Table I executions (joblib); the demonstrations and the
         generalization run sequentially.

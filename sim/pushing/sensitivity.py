@@ -278,7 +278,7 @@ def _check_sweep(params: Mapping[str, Sequence[float]], seeds: int, n_jobs: int)
 def run_pushing_sensitivity(
     params: Mapping[str, Sequence[float]] | None = None,
     seeds: int = 5,
-    n_jobs: int = 2,
+    n_jobs: int = 1,
     out: str | os.PathLike | None = None,
     *,
     base: AsBuilt | None = None,
@@ -295,7 +295,7 @@ def run_pushing_sensitivity(
         :data:`~sim.pushing.series_elastic.AS_BUILT_RANGES`; default :data:`DEFAULT_SWEEP`.
     seeds : int, default=5
         Runs per condition and point (seeds 100, 101, ...).
-    n_jobs : int, default=2
+    n_jobs : int, default=1
         Points computed in parallel processes (joblib).
     out : path, optional
         Folder for the tables and figures (see the module notes).

@@ -186,7 +186,7 @@ def run_pushing_variance(
     *,
     env: str = "planar",
     variants: Sequence[str] = VARIANTS,
-    n_jobs: int = 2,
+    n_jobs: int = 1,
     K1: float | None = None,
     K2: float | Sequence[float] = 1.0,
     mapping: str = "transpose",
@@ -199,7 +199,7 @@ def run_pushing_variance(
         Number of seeds (0, 1, ...) or the seeds.
     env : {"planar", "baxter"}, default="planar"
     variants : sequence of str, default=VARIANTS
-    n_jobs : int, default=2
+    n_jobs : int, default=1
         joblib workers (one task per seed).
     K1 : float, optional
         Coupling gain; default :func:`sim.pushing.experiment.calibrated_gain` of each seed's
