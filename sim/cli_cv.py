@@ -346,7 +346,16 @@ def _pushing_rows(args: argparse.Namespace) -> tuple[list[dict], str]:
         raise CLIError(f"--wrists: leave-one-out needs >= 3 distinct angles, got {wrists}")
     models = [_push_model(n, args.set) for n in args.model]
     check_settings(models, args.set)
-    scorer, X, y, g = selection_scorer(args.env, wrists, seed=args.seed, n_demos=args.demos)
+    robot = None
+    if args.env == "mujoco":
+        from sim.cli_robot_options import resolve_robots
+
+        if args.robot in ("lwr4", "ur5"):
+            raise CLIError("--env mujoco: give --robot PATH.xml and --tool, the arm of your own")
+        robot = resolve_robots([args.robot], args)[0]
+    scorer, X, y, g = selection_scorer(
+        args.env, wrists, seed=args.seed, n_demos=args.demos, robot=robot
+    )
     where = (
         f"{args.env} pushes taught at wrist angles {list(wrists)} rad ({args.demos} "
         f"demonstrations each), seed {args.seed}"
@@ -496,7 +505,11 @@ def add_cv(sub: Any, common: Any, func: Any) -> None:
         "misplaced by 5 cm",
     )
     cv.add_argument(
-        "--env", choices=["planar", "baxter"], default="planar", help="with --task pushing"
+        "--env",
+        choices=["planar", "baxter", "mujoco"],
+        default="planar",
+        help="with --task pushing: the planar arm, Baxter, or 'mujoco' with --robot PATH.xml "
+        "--tool NAME (an arm of your own)",
     )
     cv.add_argument(
         "--wrists",

@@ -94,7 +94,11 @@ DEFAULT_MODELS = ("interp-gmr", "hmm-gmr", "lwr", "nearest")
 #: final wrist angles (rad) of the taught pushes per environment: the generalization
 #: experiment's range (:data:`sim.pushing.generalization.GENERALIZATION_WRISTS`), planar in
 #: five steps
-SELECTION_WRISTS = {"planar": (0.7, 0.825, 0.95, 1.075, 1.2), "baxter": (0.2, 0.45, 0.7)}
+SELECTION_WRISTS = {
+    "planar": (0.7, 0.825, 0.95, 1.075, 1.2),
+    "baxter": (0.2, 0.45, 0.7),
+    "mujoco": (0.2, 0.45, 0.7),  # an arm of your own: Baxter's units (sim.pushing.mujoco_env)
+}
 
 _CLOSED_FIELDS = (
     ("final_pos_error", "final_pos_error_cm", 100.0),
@@ -287,12 +291,13 @@ def selection_scorer(
     misplacement: float = 0.05,
     n_demos: int = 3,
     coupling: Mapping[str, Any] | None = None,
+    robot: Any = None,
 ) -> tuple[PushingScorer, np.ndarray, np.ndarray, np.ndarray]:
     """Return the scorer of one seed and its table ``X = [wrist, s]``, ``y``, ``groups``.
 
     Parameters
     ----------
-    env : {"planar", "baxter"}
+    env : {"planar", "baxter", "mujoco"}
     wrists : sequence of float
         Final wrist angles (rad) of the taught pushes.
     seed : int
@@ -306,6 +311,8 @@ def selection_scorer(
         Demonstrations per wrist angle.
     coupling : mapping, optional
         ``K2`` and ``mapping`` of the :class:`PushingScorer` (K1 calibrated with that mapping).
+    robot : RobotDescription, optional
+        The arm of ``env="mujoco"``.
 
     Returns
     -------
@@ -317,14 +324,22 @@ def selection_scorer(
     from sim.pushing.experiment import calibrated_gain
 
     wrists = tuple(float(w) for w in wrists)
-    base = PushingScorer(env, wrists, seed=seed, n_demos=n_demos)
+    base = PushingScorer(env, wrists, seed=seed, n_demos=n_demos, robot=robot)
     X, y, g = base.table()
     kw = dict(coupling or {})
     if K1 is None:
         mid = base.skills()[wrists[len(wrists) // 2]]
-        K1 = calibrated_gain(mid, env, mapping=kw.get("mapping", "transpose"))
+        arm = None if robot is None else {"robot": robot}
+        K1 = calibrated_gain(mid, env, mapping=kw.get("mapping", "transpose"), env_kwargs=arm)
     scorer = PushingScorer(
-        env, wrists, K1=K1, misplacement=misplacement, seed=seed, n_demos=n_demos, **kw
+        env,
+        wrists,
+        K1=K1,
+        misplacement=misplacement,
+        seed=seed,
+        n_demos=n_demos,
+        robot=robot,
+        **kw,
     )
     return scorer, X, y, g
 

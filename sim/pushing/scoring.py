@@ -116,7 +116,7 @@ class PushingExecutor:
 
     Parameters
     ----------
-    env : {"planar", "baxter"}
+    env : {"planar", "baxter", "mujoco"}
     skills : dict of float to PushingSkill
         The taught push per wrist angle (rad).
     K1 : float
@@ -130,6 +130,8 @@ class PushingExecutor:
     mapping : {"transpose", "damped_pinv"}, default="transpose"
         Girgin and Ugur's ``J^T`` or the damped pseudo-inverse (:class:`asm.coupling.
         ForceCoupling`).
+    robot : RobotDescription, optional
+        The arm of ``env="mujoco"`` (taken by value, pickled to the workers).
     """
 
     def __init__(
@@ -141,10 +143,11 @@ class PushingExecutor:
         misplacement: float,
         seed: int,
         mapping: str = "transpose",
+        robot: Any = None,
     ):
         self.env, self.skills = env, skills
         self.K1, self.K2, self.misplacement, self.seed = K1, K2, misplacement, seed
-        self.mapping = mapping
+        self.mapping, self.robot = mapping, robot
 
     def __call__(self, estimator: Any, params: NDArray[np.float64]) -> dict[str, Any]:
         """Push at wrist angle ``params[0]`` (rad) with ``F_des = estimator.profile(params)``."""
@@ -158,7 +161,8 @@ class PushingExecutor:
                 f"params: no taught push at wrist {w!r} rad; have {sorted(self.skills)}"
             )
         skill = self.skills[key]
-        e = make_env(self.env, misplacement=self.misplacement, seed=self.seed)
+        arm = {} if self.robot is None else {"robot": self.robot}
+        e = make_env(self.env, misplacement=self.misplacement, seed=self.seed, **arm)
         n_rows = 3 if self.env == "planar" else 6
         res = execute_push(
             e,
@@ -175,7 +179,8 @@ class PushingScorer(ExecutionScorer):
 
     Parameters
     ----------
-    env : {"planar", "baxter"}, default="planar"
+    env : {"planar", "baxter", "mujoco"}, default="planar"
+        ``"mujoco"``: an arm of your own, given as ``robot``.
     wrists : sequence of float, default=(0.7, 0.95, 1.2)
         Final wrist angles (rad) with a taught push (the planar generalization angles A, C,
         B of :data:`sim.pushing.generalization.GENERALIZATION_WRISTS`).
@@ -195,6 +200,8 @@ class PushingScorer(ExecutionScorer):
     mapping : {"transpose", "damped_pinv"}, default="transpose"
         Girgin and Ugur's ``J^T``, or the damped pseudo-inverse (on Baxter the departure of
         :mod:`sim.pushing.experiment`).
+    robot : RobotDescription, optional
+        The arm of ``env="mujoco"`` (:meth:`sim.robots.arms.RobotDescription.from_mjcf`).
     """
 
     def __init__(
@@ -209,8 +216,16 @@ class PushingScorer(ExecutionScorer):
         seed: int = 0,
         n_jobs: int = 1,
         mapping: str = "transpose",
+        robot: Any = None,
     ) -> None:
         from asm.coupling import ForceCoupling
+
+        if (env == "mujoco") != (robot is not None):
+            raise ValueError(
+                f"robot: expected a RobotDescription with env='mujoco' and none otherwise, got "
+                f"env={env!r}, robot={robot!r}"
+            )
+        self.robot = robot
 
         self.env, self.wrists = env, tuple(float(w) for w in wrists)
         K2 = float(K2) if np.ndim(K2) == 0 else tuple(float(v) for v in K2)
@@ -242,14 +257,19 @@ class PushingScorer(ExecutionScorer):
 
         out = {}
         for k, w in enumerate(self.wrists):
-            key = (self.env, w, self.n_demos, self.seed + 10 * k)
+            arm = None if self.robot is None else self.robot.key
+            key = (self.env, arm, w, self.n_demos, self.seed + 10 * k)
             if key in _SKILLS:
                 out[w] = _SKILLS.get(key)
             else:
                 out[w] = _SKILLS.put(
                     key,
                     build_pushing_skill(
-                        self.env, final_wrist_angle=w, n_demos=self.n_demos, seed=key[3]
+                        self.env,
+                        final_wrist_angle=w,
+                        n_demos=self.n_demos,
+                        seed=key[4],
+                        env_kwargs=None if self.robot is None else {"robot": self.robot},
                     ),
                 )
         return out
@@ -286,6 +306,7 @@ class PushingScorer(ExecutionScorer):
                 self.misplacement,
                 self.seed + 100,
                 self.mapping,
+                self.robot,
             )
         return self._executor(estimator, params)
 
