@@ -262,3 +262,22 @@ def test_the_gymnasium_insertion_takes_a_description(arm7):
     obs2, reward, terminated, _, _ = env.step(np.zeros(env.action_space.shape))
     assert env.sim.robot == desc.name and obs2.shape == obs.shape and np.isfinite(reward)
     assert not terminated
+
+
+def test_the_gymnasium_push_takes_a_description(arm7):
+    from gymnasium.utils.env_checker import check_env
+
+    from sim.gym.pushing import ArmPushEnv
+
+    desc = RobotDescription.from_mjcf(arm7, tool="flange", home="ready")
+    env = ArmPushEnv(desc, misplacement=0.05)
+    check_env(env, skip_render_check=True)
+    env.reset(seed=0)
+    total = 0.0
+    for _ in range(10):  # hold the taught start: the box does not move, nothing stops
+        _, reward, terminated, _, info = env.step(np.zeros(env.action_space.shape))
+        total += reward
+    assert not terminated and np.isfinite(total) and env.sim.n_joints == 7
+    assert info["distance"] == pytest.approx(
+        np.hypot(*(info["box_pose"] - info["box_target_pose"])[:2])
+    )

@@ -53,6 +53,7 @@ ENV_SPECS: dict[str, tuple[str, int, dict]] = {
 
 _EXPORTS = {
     "PegInHoleEnv": "sim.gym.insertion",
+    "ArmPushEnv": "sim.gym.pushing",
     "BaxterPushEnv": "sim.gym.pushing",
     "PlanarPushEnv": "sim.gym.pushing",
     "ForceProgressReward": "sim.gym.reward",

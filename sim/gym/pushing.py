@@ -65,7 +65,7 @@ from sim.gym._base import (
 )
 from sim.gym.reward import ForceProgressReward, RewardSettings
 
-__all__ = ["BaxterPushEnv", "PlanarPushEnv"]
+__all__ = ["ArmPushEnv", "BaxterPushEnv", "PlanarPushEnv"]
 
 
 class _PushEnv(AsmGymEnv):
@@ -243,6 +243,68 @@ class BaxterPushEnv(_PushEnv):
     def _camera(self) -> tuple[NDArray[np.float64], float, float, float]:
         mid = 0.5 * (self._box[:2] + self.target[:2])
         return np.array([mid[0], mid[1], 0.8]), 1.4, 180.0, -45.0
+
+
+class ArmPushEnv(BaxterPushEnv):
+    """An arm of your own pushing the 5 kg box (:class:`sim.pushing.mujoco_env.MujocoPushingEnv`).
+
+    The same task, observation, action and reward as :class:`BaxterPushEnv`, on any 6- or
+    7-joint MJCF arm: Baxter's closed-gripper block at its tool frame, the table below its
+    home pose. Not registered with Gymnasium (an id cannot name your arm): build it directly
+    and wrap it as any Gymnasium environment.
+
+    Parameters
+    ----------
+    robot : RobotDescription
+        The arm (:meth:`sim.robots.arms.RobotDescription.from_mjcf`), taken by value.
+    misplacement, action_period, max_joint_step, success_tolerance, reward, render_mode,
+    width, height, **env_kwargs
+        As in :class:`BaxterPushEnv` (``env_kwargs`` go to ``MujocoPushingEnv``).
+
+    Examples
+    --------
+    >>> from sim.gym.pushing import ArmPushEnv
+    >>> from sim.robots.arms import RobotDescription
+    >>> arm = RobotDescription.from_mjcf("panda.xml", tool="attachment_site")  # doctest: +SKIP
+    >>> env = ArmPushEnv(arm, misplacement=0.05)  # doctest: +SKIP
+    >>> obs, info = env.reset(seed=0)  # doctest: +SKIP
+    """
+
+    def __init__(
+        self,
+        robot: Any,
+        misplacement: float = 0.0,
+        action_period: float = 0.02,
+        max_joint_step: float = 0.02,
+        success_tolerance: float = 0.02,
+        *,
+        reward: RewardSettings | None = None,
+        render_mode: str | None = None,
+        width: int = 320,
+        height: int = 240,
+        **env_kwargs: Any,
+    ) -> None:
+        from sim.pushing.mujoco_env import MujocoPushingEnv
+
+        keywords = pop_reward_keywords(env_kwargs)
+        inner = MujocoPushingEnv(robot=robot, misplacement=misplacement, **env_kwargs)
+        s = inner.safety
+        self._build(
+            inner,
+            action_period,
+            max_joint_step,
+            success_tolerance,
+            lambda k: reward_from(k, reward, keywords),
+            render_mode,
+            width,
+            height,
+            np.asarray(s.max_joint_speed, dtype=np.float64),
+            float(s.max_torque),
+        )
+
+    def _camera(self) -> tuple[NDArray[np.float64], float, float, float]:
+        mid = 0.5 * (self._box[:2] + self.target[:2])
+        return np.array([mid[0], mid[1], self.sim.scene.table_top + 0.05]), 1.4, 180.0, -45.0
 
 
 class PlanarPushEnv(_PushEnv):
