@@ -3,7 +3,7 @@
 The fault-injection tests poison simulations on purpose, and MuJoCo appends each warning
 (``Nan, Inf or huge value in QPOS ...``) to ``MUJOCO_LOG.TXT`` in the current folder; every
 test process writes it into its session's temporary folder instead (the ``asm`` command
-writes it into the run's output folder, :func:`sim.cli_run.log_mujoco_into`).
+writes it into the run's output folder, :func:`sim.cli.run.log_mujoco_into`).
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ import jsonschema
 import pytest
 
 from sim import cli
-from sim.cli_json import SCHEMAS
+from sim.cli.json_schema import SCHEMAS
 
 #: command -> the shared options it has
 SHARED = {

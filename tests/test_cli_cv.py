@@ -9,7 +9,7 @@ from asm.data import DemonstrationLibrary
 from asm.model_selection import PAPER_EVALUATION_DEPTHS, PAPER_LIBRARY_DEPTHS
 from asm.synthetic import make_insertion_like_library
 from sim.cli import main
-from sim.cli_cv import cli_advice, cv_summary
+from sim.cli.cv import cli_advice, cv_summary
 
 
 def _library(tmp_path, depths) -> str:
@@ -113,7 +113,7 @@ def test_forces_and_torques_are_scored_apart_and_per_channel_on_request(tmp_path
     import jsonschema
 
     from asm.registry import make_model
-    from sim.cli_json import SCHEMAS
+    from sim.cli.json_schema import SCHEMAS
 
     depths = (0.16, 0.14, 0.12, 0.10)
     path = _library(tmp_path, depths)
@@ -154,7 +154,7 @@ def test_the_summary_means_torques_and_mixed_units_by_hand(tmp_path, capsys):
     import jsonschema
 
     from asm.registry import make_model
-    from sim.cli_json import SCHEMAS
+    from sim.cli.json_schema import SCHEMAS
 
     path = _library(tmp_path, (0.16, 0.14, 0.12, 0.10))
     assert main(["cv", path, "--model", "lwr", "--json"]) == 0

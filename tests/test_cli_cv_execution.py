@@ -7,7 +7,7 @@ import jsonschema
 import pytest
 
 from sim.cli import main
-from sim.cli_json import SCHEMAS
+from sim.cli.json_schema import SCHEMAS
 from sim.insertion.demonstrator import record_library
 
 
@@ -57,7 +57,7 @@ def _raw(depth, rmse, success, stop="", error=None):
 
 
 def test_failed_executions_are_named_and_kept_out_of_the_mean():
-    from sim.cli_cv import cv_text, execution_row, execution_summary
+    from sim.cli.cv import cv_text, execution_row, execution_summary
 
     rows = [
         execution_row(_raw(4.0, 25.0, False, "timeout")),

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from sim.cli import main
-from sim.cli_json import SCHEMAS
+from sim.cli.json_schema import SCHEMAS
 
 ARGS = ["cv", "--task", "pushing", "--wrists", "0.7,0.95,1.2", "--demos", "1", "--json"]
 

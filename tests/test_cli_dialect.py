@@ -3,7 +3,7 @@
 import pytest
 
 from sim import cli
-from sim.cli_output import emit
+from sim.cli.output import emit
 
 
 @pytest.fixture

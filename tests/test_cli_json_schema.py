@@ -1,6 +1,6 @@
 """``--json``: stdout is one JSON document, valid against its command's schema, numbers as numbers.
 
-Every command that has a schema (:data:`sim.cli_json.SCHEMAS`) runs in-process with a small
+Every command that has a schema (:data:`sim.cli.json_schema.SCHEMAS`) runs in-process with a small
 configuration; its stdout must parse as JSON as a whole (nothing else printed) and validate.
 """
 
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from sim.cli import main
-from sim.cli_json import SCHEMAS, pushing_summary
+from sim.cli.json_schema import SCHEMAS, pushing_summary
 
 
 def _document(argv, capsys) -> dict:
@@ -129,7 +129,7 @@ def test_pushing_summary_numbers():
 
 
 def test_pushing_generalization_and_sweep_name_their_units():
-    from sim.cli_json import pushing_generalization, pushing_sweep
+    from sim.cli.json_schema import pushing_generalization, pushing_sweep
 
     gen = [{"model": "A", "rmse_Fx": 1.0, "rmse_Fy": 2.0, "rmse_Mz": 0.1, "rmse_force_N": 1.5}]
     assert pushing_generalization(gen) == [

@@ -83,7 +83,7 @@ def test_dask_workers_log_into_the_run_folder_and_are_put_back(tmp_path, monkeyp
     """``--dask-scheduler``: the cluster's workers log into the run's folder, not their own.
 
     A ``LocalCluster``'s worker processes run in the folder the command was started in, where
-    MuJoCo's default put ``MUJOCO_LOG.TXT`` before ``sim.cli_dask_log``; after the command
+    MuJoCo's default put ``MUJOCO_LOG.TXT`` before ``sim.cli.dask_log``; after the command
     they log as before it (a second command's warnings do not reach the first's folder).
     """
     distributed = pytest.importorskip("distributed")

@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 
 from sim import cli
-from sim.cli_options import float_list, gain_list, model_name
+from sim.cli.options import float_list, gain_list, model_name
 
 
 @pytest.fixture
@@ -229,7 +229,7 @@ def test_the_parser_and_the_failure_report_use_no_private_name_of_argparse_or_tq
     import sim
 
     root = Path(sim.__file__).parent
-    for name in ("cli_options.py", "cli_output.py"):
+    for name in ("cli/options.py", "cli/output.py"):
         text = (root / name).read_text()
         assert "_negative_number_matcher" not in text and "_instances" not in text, name
 

@@ -8,7 +8,7 @@ import pytest
 
 import sim.reproduce
 from sim.cli import main
-from sim.cli_json import SCHEMAS
+from sim.cli.json_schema import SCHEMAS
 from sim.reproduce.criteria import ObservationRow
 
 

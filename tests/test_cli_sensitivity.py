@@ -7,7 +7,7 @@ import jsonschema
 import sim.insertion.sensitivity as ins
 import sim.pushing.sensitivity as push
 from sim.cli import main
-from sim.cli_json import SCHEMAS
+from sim.cli.json_schema import SCHEMAS
 
 quiets: list[bool] = []
 

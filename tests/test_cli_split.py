@@ -9,7 +9,7 @@ import pytest
 from asm.data import DemonstrationLibrary
 from asm.preprocessing import split_trials
 from sim.cli import main
-from sim.cli_json import SCHEMAS
+from sim.cli.json_schema import SCHEMAS
 from tests.test_trials import TRIALS, _log
 
 

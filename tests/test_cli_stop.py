@@ -1,8 +1,8 @@
 """Runs that do not trample each other, stop cleanly, and write their files whole.
 
-- two runs started at once into one ``--out`` claim different folders (``sim.cli_run``);
+- two runs started at once into one ``--out`` claim different folders (``sim.cli.run``);
 - SIGTERM unwinds like Ctrl-C: exit 143, joblib's worker processes gone, no manifest, no lock,
-  the files already written named as incomplete (``sim.cli_stop``);
+  the files already written named as incomplete (``sim.cli.stop``);
 - Ctrl-C names the files written so far;
 - a table or a figure whose writing fails leaves the file already there as it was
   (``asm.atomic``).
@@ -23,7 +23,7 @@ from pathlib import Path
 import pytest
 
 from sim.cli import main
-from sim.cli_run import LOCK, MANIFEST, output_dir, release
+from sim.cli.run import LOCK, MANIFEST, output_dir, release
 from sim.demos import pipeline
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -382,7 +382,7 @@ def test_the_resampled_grid_is_bounded(cart, monkeypatch):
 
 @needs_rosbags
 def test_max_rate_is_the_command_line_bound():
-    from sim.cli_bag import _rate
+    from sim.cli.import_bag import _rate
 
     assert _rate(str(rb.MAX_RATE)) == rb.MAX_RATE
     with pytest.raises(Exception, match="expected a rate"):

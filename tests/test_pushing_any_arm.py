@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from _foreign_arms import write_arm
 
-from sim.cli_json import SCHEMAS
+from sim.cli.json_schema import SCHEMAS
 from sim.pushing import experiment as P
 from sim.pushing.baxter_scene import BOX_MASS, EE_HEIGHT
 from sim.pushing.demonstrator import build_pushing_skill, make_env

@@ -10,7 +10,7 @@ import jsonschema
 import pytest
 
 from sim.cli import main
-from sim.cli_json import SCHEMAS
+from sim.cli.json_schema import SCHEMAS
 from sim.pushing.scoring import PushingScorer
 from sim.robots.arms import RobotDescription
 from tests._foreign_arms import write_arm

@@ -799,8 +799,8 @@ def test_mat_v73_files_read_through_h5py(tmp_path):
 
 def _run_import(argv):
     """Parse ``asm import ...`` with the subcommand alone and run it (as sim.cli.main does)."""
-    from sim.cli_import import add_import
-    from sim.cli_options import Parser
+    from sim.cli.import_files import add_import
+    from sim.cli.options import Parser
 
     parser = Parser(prog="asm")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
@@ -863,7 +863,7 @@ def test_cli_import_every_format(tmp_path, capsys):
 
 @needs_pyarrow
 def test_cli_import_errors_are_one_line_naming_the_option(tmp_path):
-    from sim.cli_options import CLIError
+    from sim.cli.options import CLIError
 
     root = write_lerobot_v21(tmp_path / "ds")
     out = tmp_path / "lib.npz"
@@ -902,7 +902,7 @@ def test_cli_import_errors_are_one_line_naming_the_option(tmp_path):
 def test_readers_without_their_extra_name_it(tmp_path, monkeypatch):
     import sys
 
-    from sim.cli_options import CLIError
+    from sim.cli.options import CLIError
 
     for name in ("pyarrow", "pyarrow.parquet", "pyarrow.compute", "h5py"):
         monkeypatch.setitem(sys.modules, name, None)  # import raises ImportError

@@ -202,7 +202,7 @@ def test_replayed_and_guided_share_the_motion_and_the_segmentation():
 
 
 def test_cli_parses_recording_into_the_experiments_argument():
-    from sim.cli_parsers import recording_mode
+    from sim.cli.parsers import recording_mode
 
     assert recording_mode("paper") is None
     assert recording_mode("replayed") == "replayed"

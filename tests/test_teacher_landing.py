@@ -149,7 +149,7 @@ def test_a_braking_teacher_lands_slower_and_dwells_as_told():
 
 
 def test_the_command_line_offers_every_recording():
-    from sim.cli_parsers import RECORDING_CHOICES, recording_mode
+    from sim.cli.parsers import RECORDING_CHOICES, recording_mode
 
     assert RECORDING_CHOICES == ("paper", *RECORDINGS)
     assert recording_mode("replayed_wrist") == "replayed_wrist"

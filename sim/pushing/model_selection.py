@@ -53,7 +53,7 @@ against LWR: nearest +0.33 cm [0.06, 0.61], interp-gmr +0.08 [-0.03, 0.18], hmm-
 [-0.06, 0.23]. By force tracking rho is 0.02 ± 0.53 here.
 
 One seed's folds from the command line: ``asm cv --task pushing --score execution --model
-interp-gmr,hmm-gmr,lwr,nearest --seed 0`` (:mod:`sim.cli_cv`); the ranking over seeds:
+interp-gmr,hmm-gmr,lwr,nearest --seed 0`` (:mod:`sim.cli.cv`); the ranking over seeds:
 ``python -c "from sim.pushing.model_selection import pushing_model_selection as p;
 p(seeds=5, out='pushing_selection')"``.
 """

@@ -27,18 +27,18 @@ from typing import Any
 
 import numpy as np
 
-from sim.cli_cv_execution import (
+from sim.cli.cv_execution import (
     OneSplit as _OneSplit,
 )
-from sim.cli_cv_execution import (
+from sim.cli.cv_execution import (
     cv_text,
     execution_row,
     execution_summary,
     insertion_execution_rows,
     pushing_execution_rows,
 )
-from sim.cli_options import CLIError, check_settings, make_model, model_list, noise
-from sim.cli_robot_options import add_robot_file_options, robot_list
+from sim.cli.options import CLIError, check_settings, make_model, model_list, noise
+from sim.cli.robot_options import add_robot_file_options, robot_list
 
 __all__ = [
     "CV_HELP",
@@ -348,7 +348,7 @@ def _pushing_rows(args: argparse.Namespace) -> tuple[list[dict], str]:
     check_settings(models, args.set)
     robot = None
     if args.env == "mujoco":
-        from sim.cli_robot_options import resolve_robots
+        from sim.cli.robot_options import resolve_robots
 
         if args.robot in ("lwr4", "ur5"):
             raise CLIError("--env mujoco: give --robot PATH.xml and --tool, the arm of your own")

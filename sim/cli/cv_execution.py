@@ -71,12 +71,12 @@ def insertion_execution_rows(
     list of dict
         The rows of :func:`execution_row`.
     """
-    from sim.cli_run import log_mujoco_into
+    from sim.cli.run import log_mujoco_into
     from sim.insertion.runs import run_parallel
     from sim.insertion.scoring import InsertionScorer, execution_cv_rows
 
     log_mujoco_into(None)  # no output folder: MuJoCo's warnings to the console only
-    from sim.cli_robot_options import resolve_robots
+    from sim.cli.robot_options import resolve_robots
 
     robot = resolve_robots([args.robot], args)[0]
     physics = getattr(args, "physics", "bore")

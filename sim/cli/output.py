@@ -1,7 +1,7 @@
 """Output of the ``asm`` command line (:mod:`sim.cli`): results tables and failure reports.
 
 A table is printed once, with the columns that are empty, zero or false in every row left out
-and named below it; ``--json`` prints one document instead (:mod:`sim.cli_json`). A failed
+and named below it; ``--json`` prints one document instead (:mod:`sim.cli.json_schema`). A failed
 execution is reported on its own line (an open tqdm bar is closed first), and the
 result files the failed, interrupted or terminated run had already written or changed are
 named as incomplete.
@@ -18,9 +18,9 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from sim.cli_options import CLIError
-from sim.cli_run import run_files
-from sim.cli_stop import Terminated
+from sim.cli.options import CLIError
+from sim.cli.run import run_files
+from sim.cli.stop import Terminated
 
 __all__ = [
     "RunFailed",
@@ -76,11 +76,11 @@ def finish(
     text : list of (str, list of dict)
         The tables printed without ``--json``, each with its title.
     tables : dict of str to list of dict
-        The tables of the JSON document (:data:`sim.cli_json.SCHEMAS`).
-    run : sim.cli_run.Run, optional
+        The tables of the JSON document (:data:`sim.cli.json_schema.SCHEMAS`).
+    run : sim.cli.run.Run, optional
         The run that wrote files (its manifest is written here).
     """
-    from sim.cli_json import document
+    from sim.cli.json_schema import document
 
     files = run.finish() if run is not None else []
     if args.json:
@@ -123,7 +123,7 @@ def results_in(out: Path, args: argparse.Namespace) -> Iterator[None]:
     """Run a command's executions; on failure or interruption, name the files it wrote.
 
     A failure becomes :class:`RunFailed`; a :class:`KeyboardInterrupt` (Ctrl-C, or SIGTERM as
-    :class:`sim.cli_stop.Terminated`) propagates with the list in its ``written`` attribute.
+    :class:`sim.cli.stop.Terminated`) propagates with the list in its ``written`` attribute.
     Files are written whole (:mod:`asm.atomic`), so a named file is complete in itself; the
     run's results as a set are what is incomplete.
     """
@@ -222,7 +222,7 @@ def report_library(args: argparse.Namespace, path: Path, library: Any, message: 
         The line printed without ``--json`` (``wrote ...``).
     """
     if getattr(args, "json", False):
-        from sim.cli_json import document
+        from sim.cli.json_schema import document
 
         rows = recording_rows(library)
         doc = document(args.command, {"rows": rows}, [path.name], str(path.parent))

@@ -15,16 +15,16 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from asm.registry import canonical_name, make_preset
-from sim.cli_bag import add_import_bag
-from sim.cli_cv import add_cv
-from sim.cli_import import add_import
-from sim.cli_options import (
+from sim.cli.cv import add_cv
+from sim.cli.import_bag import add_import_bag
+from sim.cli.import_files import add_import
+from sim.cli.options import (
     CLIError,
     Parser,
     unrecognized,
 )
-from sim.cli_output import RunFailed, finish, report_failure, report_interrupt, results_in
-from sim.cli_parsers import (
+from sim.cli.output import RunFailed, finish, report_failure, report_interrupt, results_in
+from sim.cli.parsers import (
     add_demo,
     add_dmp_demo,
     add_insertion,
@@ -32,19 +32,19 @@ from sim.cli_parsers import (
     common,
     recording_mode,
 )
-from sim.cli_reproduce import add_reproduce
-from sim.cli_robot import add_robot, robots_manifest
-from sim.cli_robot_options import SHIPPED, resolve_robots
-from sim.cli_run import (
+from sim.cli.reproduce import add_reproduce
+from sim.cli.robot import add_robot, robots_manifest
+from sim.cli.robot_options import SHIPPED, resolve_robots
+from sim.cli.run import (
     Run,
     mujoco_log_restored,
     release_all,
     silenced_stdout,
     workers_log_like_this_process,
 )
-from sim.cli_sensitivity import add_sensitivity
-from sim.cli_split import add_split
-from sim.cli_stop import exit_code, stop_on_signals, stop_workers
+from sim.cli.sensitivity import add_sensitivity
+from sim.cli.split import add_split
+from sim.cli.stop import exit_code, stop_on_signals, stop_workers
 
 # --------------------------------------------------------------------------- subcommands
 
@@ -101,7 +101,7 @@ def _cmd_dmp_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from sim.cli_reproduce import run_command
+    from sim.cli.reproduce import run_command
 
     run = Run(args)
     with results_in(run.out, args):
@@ -113,7 +113,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_sensitivity(args: argparse.Namespace) -> int:
-    from sim.cli_sensitivity import run_command
+    from sim.cli.sensitivity import run_command
 
     run = Run(args)
     with results_in(run.out, args):
@@ -128,7 +128,7 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
 
 
 def _cmd_cv(args: argparse.Namespace) -> int:
-    from sim.cli_cv import cv_summary, cv_text, execution_summary, run_cv
+    from sim.cli.cv import cv_summary, cv_text, execution_summary, run_cv
 
     rows, title = run_cv(args)
     # the insertion's executions succeed or not (a timeout, short of the bottom): apart
@@ -183,7 +183,7 @@ def _registry_method(row: dict) -> dict:
 def _robots_pegs(robots: Sequence[Any] | None, pegs: Sequence[str] | None) -> tuple | None:
     """Resolve ``--robot`` / ``--peg`` to (robot, peg) conditions (None: the experiment's).
 
-    ``robots`` are shipped names or descriptions (:func:`sim.cli_robot.resolve_robots`);
+    ``robots`` are shipped names or descriptions (:func:`sim.cli.robot.resolve_robots`);
     a description's default peg is the round one.
     """
     if not robots:
@@ -341,7 +341,7 @@ def _pushing_robot(args: argparse.Namespace) -> Any:
 
 def _cmd_pushing(args: argparse.Namespace) -> int:
     _check_video(args)
-    from sim.cli_json import pushing_generalization, pushing_summary, pushing_sweep
+    from sim.cli.json_schema import pushing_generalization, pushing_summary, pushing_sweep
     from sim.pushing import experiment as pushing
 
     kwargs = _pushing_kwargs(args)
@@ -431,7 +431,7 @@ def main(argv: list[str] | None = None) -> int:
     int
         Exit code: 0 on success, 2 for a bad option or input (one line on stderr naming the
         option, before anything is executed), 130 when interrupted (Ctrl-C), 143 when
-        terminated (SIGTERM; :mod:`sim.cli_stop`).
+        terminated (SIGTERM; :mod:`sim.cli.stop`).
     """
     parser = build_parser()
     try:
@@ -473,11 +473,7 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into e.g. `head`
         sys.stderr.close()
         return 0
-    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (sim.cli_stop.Terminated)
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (sim.cli.stop.Terminated)
         stop_workers()
         report_interrupt(args.command, exc)
         return exit_code(exc)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

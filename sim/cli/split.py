@@ -16,9 +16,9 @@ from pathlib import Path
 from typing import Any
 
 from asm.preprocessing import DEFAULT_MIN_CONTACT_S, DEFAULT_MIN_GAP_S
-from sim.cli_import import check_output
-from sim.cli_options import CLIError
-from sim.cli_output import report_library
+from sim.cli.import_files import check_output
+from sim.cli.options import CLIError
+from sim.cli.output import report_library
 
 __all__ = ["add_split"]
 
@@ -210,6 +210,6 @@ def add_split(subparsers: Any) -> None:
         "--json",
         action="store_true",
         help="print one JSON document on stdout and nothing else: the file written and one "
-        "row per trial (sim.cli_json.SCHEMAS)",
+        "row per trial (sim.cli.json_schema.SCHEMAS)",
     )
     p.set_defaults(func=_cmd_split)

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from typing import Any
 
 from asm.registry import model_names
-from sim.cli_options import (
+from sim.cli.options import (
     choice_list,
     count,
     distance,
@@ -23,7 +23,7 @@ from sim.cli_options import (
     positive_int,
     scheme_list,
 )
-from sim.cli_robot_options import add_robot_file_options, robot_list
+from sim.cli.robot_options import add_robot_file_options, robot_list
 
 __all__ = [
     "MODELS",
@@ -102,7 +102,7 @@ def common(
         "--json",
         action="store_true",
         help="print one JSON document on stdout and nothing else (numbers as numbers; the "
-        "schema is sim.cli_json.SCHEMAS)",
+        "schema is sim.cli.json_schema.SCHEMAS)",
     )
 
 

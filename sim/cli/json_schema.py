@@ -113,7 +113,7 @@ _MEAN_STD = {
 
 
 def _reproduce_row() -> dict[str, Any]:
-    from sim.cli_reproduce import ROW_SCHEMA
+    from sim.cli.reproduce import ROW_SCHEMA
 
     return ROW_SCHEMA
 
@@ -191,7 +191,7 @@ SCHEMAS: dict[str, dict[str, Any]] = {
     "import": _document({"rows": _rows(_RECORDING, extra=_NUM)}, ["rows"]),
     "import-bag": _document({"rows": _rows(_RECORDING, extra=_NUM)}, ["rows"]),
     "split": _document({"rows": _rows(_RECORDING, extra=_NUM)}, ["rows"]),
-    # asm robot check: one report per arm (sim.cli_robot.check_report; nested gains, lists)
+    # asm robot check: one report per arm (sim.cli.robot.check_report; nested gains, lists)
     "robot": _document(
         {
             "robot": {

@@ -2,13 +2,13 @@
 
 MuJoCo appends its warnings to ``MUJOCO_LOG.TXT`` in the current folder of the process that
 simulates. A command run with ``--dask-scheduler`` simulates on the cluster's workers, which
-joblib's loky initializer (:func:`sim.cli_run.workers_log_like_this_process`) never reaches:
+joblib's loky initializer (:func:`sim.cli.run.workers_log_like_this_process`) never reaches:
 without this module they left ``MUJOCO_LOG.TXT`` in their own current folder (for a
 ``LocalCluster``, the folder the command was started in). :class:`MujocoLogPlugin` is a Dask
 worker plugin that points each worker's MuJoCo log at the run's file; registered by
-:func:`sim.cli_run.log_mujoco_into` while joblib's active backend is Dask, it reaches the
+:func:`sim.cli.run.log_mujoco_into` while joblib's active backend is Dask, it reaches the
 workers running then and those that join later, and unregistering it (at the end of the
-command, :func:`sim.cli_run.mujoco_log_restored`) puts each worker's former settings back.
+command, :func:`sim.cli.run.mujoco_log_restored`) puts each worker's former settings back.
 
 A worker on another machine, where the run's folder does not exist, logs to its console only
 (the Dask worker's log), never into its current folder. This module imports

@@ -38,7 +38,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from sim.cli_options import CLIError
+from sim.cli.options import CLIError
 
 __all__ = [
     "LOCK",
@@ -77,7 +77,7 @@ def log_mujoco_into(folder: Path | None) -> None:
     into its own output folder instead, or, without one (``None``: ``asm cv``), only to
     the console. Worker processes (``--jobs``) started after this call do the same
     (:func:`workers_log_like_this_process`), and so do the workers of a Dask cluster while
-    joblib's active backend is Dask (``--dask-scheduler``; :mod:`sim.cli_dask_log`). The
+    joblib's active backend is Dask (``--dask-scheduler``; :mod:`sim.cli.dask_log`). The
     settings before the first call are put back by :func:`mujoco_log_restored`, the Dask
     workers' too.
     """
@@ -110,7 +110,7 @@ def _log_dask_workers(logfile: str | None) -> None:
     client = getattr(backend, "client", None)
     if type(backend).__name__ != "DaskDistributedBackend" or client is None:
         return
-    from sim import cli_dask_log
+    import sim.cli.dask_log as cli_dask_log
 
     cli_dask_log.register(client, logfile)
     if not _DASK_LOGGING:
@@ -122,7 +122,7 @@ def _dask_workers_restored() -> None:
     if not _DASK_LOGGING:
         return
     client, address = _DASK_LOGGING.pop()
-    from sim import cli_dask_log
+    import sim.cli.dask_log as cli_dask_log
 
     try:
         cli_dask_log.forget(client, address)
@@ -154,7 +154,7 @@ def workers_log_like_this_process() -> Iterator[None]:
     """Start joblib's worker processes (loky) with :func:`_worker_log` as initializer.
 
     Only while joblib's active backend is loky, its default (the workers of a Dask cluster
-    get the folder from :func:`log_mujoco_into` through :mod:`sim.cli_dask_log`; another
+    get the folder from :func:`log_mujoco_into` through :mod:`sim.cli.dask_log`; another
     backend the caller chose is left alone); the workers read the folder from the environment
     they inherit, so the run's folder may be chosen after this block is entered.
     """
@@ -350,7 +350,7 @@ class Run:
             "files": written,
         }
         robots = getattr(self.args, "manifest_robots", None)
-        if robots:  # the robots' descriptions and derived gains (sim.cli_robot)
+        if robots:  # the robots' descriptions and derived gains (sim.cli.robot)
             manifest["robots"] = robots
         from asm.atomic import write_text
 

@@ -11,8 +11,8 @@ import argparse
 from collections.abc import Callable
 from typing import Any
 
-from sim.cli_options import positive_int
-from sim.cli_parsers import add_recording, recording_mode
+from sim.cli.options import positive_int
+from sim.cli.parsers import add_recording, recording_mode
 
 __all__ = ["DEFAULT_SEEDS", "QUICK_SEEDS", "ROW_SCHEMA", "add_reproduce", "run_command", "seeds_of"]
 
@@ -66,7 +66,7 @@ def run_command(args: argparse.Namespace, run: Any) -> tuple[list[dict], str]:
     ----------
     args : argparse.Namespace
         ``seeds``, ``jobs``, ``quick``, ``physics``, ``recording``, ``quiet``, ``json``.
-    run : sim.cli_run.Run
+    run : sim.cli.run.Run
         The run whose folder receives ``reproduce.json``, ``reproduce.md`` and the figures.
 
     Returns

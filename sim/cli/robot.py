@@ -2,7 +2,7 @@
 
 ``asm robot check`` prints what asm found in an arm file (joints, drive, tool frame, home,
 reach over the hole, derived gains, Cartesian stiffness) and exits 1 with the reason when the
-arm cannot be used. The ``--robot``/``--tool`` options are :mod:`sim.cli_robot_options`.
+arm cannot be used. The ``--robot``/``--tool`` options are :mod:`sim.cli.robot_options`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import json
 import sys
 from typing import Any
 
-from sim.cli_robot_options import SHIPPED, add_robot_file_options, describe_file
+from sim.cli.robot_options import SHIPPED, add_robot_file_options, describe_file
 
 __all__ = ["add_robot", "check_report", "robots_manifest"]
 
@@ -101,7 +101,7 @@ def _cmd_robot_check(args: argparse.Namespace) -> int:
         return 1
     out = getattr(args, "stdout", sys.stdout)
     if args.json:
-        from sim.cli_json import document
+        from sim.cli.json_schema import document
 
         doc = document("robot", {"robot": [rep]}, [], None)
         out.write(json.dumps(doc, indent=1, allow_nan=False) + "\n")

@@ -25,8 +25,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from sim.cli_options import CLIError
-from sim.cli_output import report_library
+from sim.cli.options import CLIError
+from sim.cli.output import report_library
 
 __all__ = ["add_import_bag"]
 
@@ -375,6 +375,6 @@ def add_import_bag(sub: Any) -> None:
         "--json",
         action="store_true",
         help="print one JSON document on stdout and nothing else: the file written and one "
-        "row per recording (samples, duration, task parameters; sim.cli_json.SCHEMAS)",
+        "row per recording (samples, duration, task parameters; sim.cli.json_schema.SCHEMAS)",
     )
     p.set_defaults(func=_cmd_import_bag)

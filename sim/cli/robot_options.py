@@ -5,7 +5,7 @@
 takes ``--home`` (a keyframe name) and ``--control-rate`` (Hz). :func:`resolve_robots` turns
 them into descriptions (:meth:`sim.robots.arms.RobotDescription.from_mjcf`), passed by value
 to the experiment's workers. The parsers import this module only; ``asm robot check`` is
-:mod:`sim.cli_robot`.
+:mod:`sim.cli.robot`.
 """
 
 from __future__ import annotations

@@ -16,8 +16,8 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from sim.cli_options import choice_list, positive_int
-from sim.cli_parsers import add_recording, recording_mode
+from sim.cli.options import choice_list, positive_int
+from sim.cli.parsers import add_recording, recording_mode
 
 __all__ = ["add_sensitivity", "run_command"]
 
@@ -43,8 +43,8 @@ def run_command(args: argparse.Namespace, run: Any) -> list[dict]:
     args : argparse.Namespace
         ``experiment`` (list of names), ``seeds``, ``jobs``, ``quick``, ``quiet``, ``json``,
         ``recording`` (the insertion demonstrations' wrench,
-        :func:`sim.cli_parsers.recording_mode`).
-    run : sim.cli_run.Run
+        :func:`sim.cli.parsers.recording_mode`).
+    run : sim.cli.run.Run
         The run whose folder receives the tables and figures (one subfolder per experiment).
 
     Returns
