@@ -110,7 +110,7 @@ def add_demo(sub: Any, func: Callable) -> None:
     """Add the ``demo`` sub-command (runs ``func(args)``)."""
     demo = sub.add_parser(
         "demo",
-        help="the whole pipeline on built-in defaults (about a minute)",
+        help="the whole pipeline on built-in defaults (about 20 s on free cores)",
         description="Record a peg-in-hole library in simulation (KUKA LWR-4, round peg), fit the "
         "sensory models, cross-validate them over held-out depths, execute the generalized skill "
         "at a new depth with adaptation, print a results table and write figures.",

@@ -68,8 +68,9 @@ both conditions (17 cm) because a missing force along the push moves the gripper
 the push, not across it.
 
 Baxter (MuJoCo), Girgin and Ugur's J^T, K1 = 0.69 (calibrated): Default-No-Force 0.31 ± 0.04,
-Default-With-Force 0.50 ± 0.13, Misplaced-No-Force 6.04 ± 1.36, Misplaced-With-Force 10.06
-± 0.89 cm (3/3 protective stops); K1 = 10: default 8.57, misplaced 6.98 cm. Sweep
+Default-With-Force 0.51 ± 0.12 (as ``asm pushing --env baxter`` prints it on 2026-12-25),
+Misplaced-No-Force 6.04 ± 1.36, Misplaced-With-Force 10.06 ± 0.89 cm (3/3 protective
+stops); K1 = 10: default 8.57, misplaced 6.98 cm. Sweep
 (misplaced / default): K1 0.1: 6.3 / 0.34, 0.3: 7.0 / 0.37, 1: 10.8 / 1.3, 3: 5.0 / 3.5,
 10: 7.0 / 8.6. On the 7-DoF arm ``J J^T e`` of a table-plane error has vertical and tilt
 components: the gripper lifts or presses a finger into the box/table (torque stops).
