@@ -152,7 +152,7 @@ def insertion_caches(monkeypatch):
     monkeypatch.setattr(ins_scoring, "_LIBRARIES", libs)
     calls = []
 
-    def record_library(robot, peg, depths, seed=0, n_jobs=1):
+    def record_library(robot, peg, depths, seed=0, n_jobs=1, physics=None):
         calls.append(seed)
         return SimpleNamespace(wrench=np.full((3, 6), float(seed)), demos=[seed])
 
@@ -228,7 +228,7 @@ def skill_caches(monkeypatch):
     monkeypatch.setattr(push_scoring, "_SKILLS", cache)
     calls = []
 
-    def build_pushing_skill(env, final_wrist_angle, n_demos, seed):
+    def build_pushing_skill(env, final_wrist_angle, n_demos, seed, env_kwargs=None):
         calls.append((final_wrist_angle, seed))
         return SimpleNamespace(target=np.array([final_wrist_angle, 0.0, 0.0]), demos=[seed])
 
@@ -245,7 +245,7 @@ def test_the_skill_cache_is_bounded(skill_caches):
         push_scoring.PushingScorer(seed=seed).skills()
         assert len(cache) == min(3 * (seed + 1), 6)
     assert len(calls) == 12
-    assert [k[3] for k in cache.keys()] == [2, 12, 22, 3, 13, 23]  # seeds 2 and 3 kept
+    assert [k[-1] for k in cache.keys()] == [2, 12, 22, 3, 13, 23]  # seeds 2 and 3 kept
     push_scoring.PushingScorer(seed=3).skills()
     assert len(calls) == 12  # hits
 
