@@ -221,10 +221,8 @@ class BaxterPushEnv(_PushEnv):
         height: int = 240,
         **env_kwargs: Any,
     ) -> None:
-        from sim.pushing.baxter_env import BaxterPushingEnv
-
         keywords = pop_reward_keywords(env_kwargs)
-        inner = BaxterPushingEnv(misplacement=misplacement, **env_kwargs)
+        inner = self._inner_env(misplacement, env_kwargs)
         s = inner.safety
         speed = np.asarray(s.max_joint_speed, dtype=np.float64)
         self._build(
@@ -239,6 +237,12 @@ class BaxterPushEnv(_PushEnv):
             speed,
             float(s.max_torque),
         )
+
+    def _inner_env(self, misplacement: float, env_kwargs: dict[str, Any]) -> Any:
+        """Build the simulation the wrapper drives (Baxter's here)."""
+        from sim.pushing.baxter_env import BaxterPushingEnv
+
+        return BaxterPushingEnv(misplacement=misplacement, **env_kwargs)
 
     def _camera(self) -> tuple[NDArray[np.float64], float, float, float]:
         mid = 0.5 * (self._box[:2] + self.target[:2])
@@ -270,37 +274,14 @@ class ArmPushEnv(BaxterPushEnv):
     >>> obs, info = env.reset(seed=0)  # doctest: +SKIP
     """
 
-    def __init__(
-        self,
-        robot: Any,
-        misplacement: float = 0.0,
-        action_period: float = 0.02,
-        max_joint_step: float = 0.02,
-        success_tolerance: float = 0.02,
-        *,
-        reward: RewardSettings | None = None,
-        render_mode: str | None = None,
-        width: int = 320,
-        height: int = 240,
-        **env_kwargs: Any,
-    ) -> None:
+    def __init__(self, robot: Any, *args: Any, **kwargs: Any) -> None:
+        self._robot = robot
+        super().__init__(*args, **kwargs)
+
+    def _inner_env(self, misplacement: float, env_kwargs: dict[str, Any]) -> Any:
         from sim.pushing.mujoco_env import MujocoPushingEnv
 
-        keywords = pop_reward_keywords(env_kwargs)
-        inner = MujocoPushingEnv(robot=robot, misplacement=misplacement, **env_kwargs)
-        s = inner.safety
-        self._build(
-            inner,
-            action_period,
-            max_joint_step,
-            success_tolerance,
-            lambda k: reward_from(k, reward, keywords),
-            render_mode,
-            width,
-            height,
-            np.asarray(s.max_joint_speed, dtype=np.float64),
-            float(s.max_torque),
-        )
+        return MujocoPushingEnv(robot=self._robot, misplacement=misplacement, **env_kwargs)
 
     def _camera(self) -> tuple[NDArray[np.float64], float, float, float]:
         mid = 0.5 * (self._box[:2] + self.target[:2])

@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 
 from sim.faults import SafetyLimits
 from sim.pushing.baxter_scene import BOX_HALF_EXTENTS, BOX_MASS, EE_HEIGHT, MU_BOX_TABLE
+from sim.robots.mjcf_arm import refuse_names
 
 __all__ = [
     "PUSH_TOOL_NAMES",
@@ -75,19 +76,7 @@ def attach_pusher(spec: mujoco.MjSpec, parent, pos: list, quat: list) -> None:
     ValueError
         If the file already uses one of :data:`PUSH_TOOL_NAMES`.
     """
-    have = {
-        "body": {b.name for b in spec.bodies},
-        "site": {s.name for s in spec.sites},
-        "geom": {g.name for g in spec.geoms},
-        "sensor": {s.name for s in spec.sensors},
-    }
-    for kind, names in PUSH_TOOL_NAMES.items():
-        clash = sorted(set(names) & have[kind])
-        if clash:
-            raise ValueError(
-                f"robot: the file already has a {kind} named {clash[0]!r}, a name asm gives to "
-                "its pushing tool; rename it in a copy of the file"
-            )
+    refuse_names(spec, PUSH_TOOL_NAMES, "a name asm gives to its pushing tool")
     body = parent.add_body(name="push_tool", pos=pos, quat=quat)
     body.gravcomp = 1.0  # as Baxter's hand: its weight is carried through the joints' servos
     body.add_site(name="push_ft_sensor", size=[0.01, 0.0, 0.0])
@@ -181,19 +170,7 @@ SCENE_NAMES = {
 
 
 def _check_scene_names(spec: mujoco.MjSpec) -> None:
-    have = {
-        "body": {b.name for b in spec.bodies},
-        "geom": {g.name for g in spec.geoms},
-        "joint": {j.name for j in spec.joints},
-        "light": {x.name for x in spec.lights},
-    }
-    for kind, names in SCENE_NAMES.items():
-        clash = sorted(set(names) & have[kind])
-        if clash:
-            raise ValueError(
-                f"robot: the file already has a {kind} named {clash[0]!r}, a name of asm's "
-                "pushing scene; rename it in a copy of the file"
-            )
+    refuse_names(spec, SCENE_NAMES, "a name of asm's pushing scene")
 
 
 def _add_table_and_box(spec: mujoco.MjSpec, centre: NDArray[np.float64], top: float) -> None:

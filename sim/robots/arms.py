@@ -172,15 +172,22 @@ class RobotDescription:
             "home_rad": [round(float(v), 6) for v in self.home],
             "hole_entry_m": [float(v) for v in self.hole_entry],
         }
-        kp, kv = self.servo_kp, self.servo_kv
-        if kp is None:  # a shipped file's own servos
-            m = _kin_model(self)
-            n = self.n_joints
-            kp = m.actuator_gainprm[:n, 0] * m.actuator_gear[:n, 0] ** 2
-            kv = -m.actuator_biasprm[:n, 2] * m.actuator_gear[:n, 0] ** 2
+        kp, kv = self.joint_servo()
         out["servo_kp_Nm_per_rad"] = [float(v) for v in kp]
         out["servo_kv_Nms_per_rad"] = [float(v) for v in kv]
         return out
+
+    def joint_servo(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Return the joint servo's ``kp`` (N·m/rad) and ``kv`` (N·m·s/rad), shape (n,) each.
+
+        A user's arm: its description's gains; a shipped file: its position actuators'.
+        """
+        if self.servo_kp is not None:
+            return np.array(self.servo_kp), np.array(self.servo_kv)
+        m = _kin_model(self)
+        n = self.n_joints
+        gear2 = m.actuator_gear[:n, 0] ** 2
+        return m.actuator_gainprm[:n, 0] * gear2, -m.actuator_biasprm[:n, 2] * gear2
 
     @classmethod
     def from_mjcf(

@@ -152,7 +152,7 @@ def cartesian_report(robot: str | RobotDescription) -> dict[str, Any]:
     jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
     mujoco.mj_jacSite(m, d, jp, jr, m.site("tcp").id)
     jac = np.vstack([jp, jr])[:, :n]
-    kq = np.array([m.actuator_gainprm[i, 0] * m.actuator_gear[i, 0] ** 2 for i in range(n)])
+    kq = desc.joint_servo()[0]
     compliance = jac @ np.diag(1.0 / kq) @ jac.T
     axis = 1.0 / np.diag(compliance)  # force along one axis, the others free
     full = np.zeros((m.nv, m.nv))

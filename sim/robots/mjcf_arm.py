@@ -44,6 +44,7 @@ __all__ = [
     "build_arm_spec",
     "describe_mjcf",
     "load_spec",
+    "refuse_names",
 ]
 
 #: bandwidth of asm's joint servo (Hz) for arms driven by torque motors (an assumption:
@@ -327,19 +328,42 @@ def _add_tool(spec: mujoco.MjSpec, tool: str, kind: str) -> None:
         )
 
 
-def _check_free_names(spec: mujoco.MjSpec) -> None:
-    have = {
-        "body": {b.name for b in spec.bodies},
-        "site": {s.name for s in spec.sites},
-        "geom": {g.name for g in spec.geoms},
-        "sensor": {s.name for s in spec.sensors},
-    }
-    for kind, names in ASM_TOOL_NAMES.items():
-        clash = sorted(set(names) & have[kind])
+#: the spec's element lists by kind, for :func:`refuse_names`
+_ELEMENTS = {
+    "body": "bodies",
+    "site": "sites",
+    "geom": "geoms",
+    "sensor": "sensors",
+    "joint": "joints",
+    "light": "lights",
+}
+
+
+def refuse_names(spec: mujoco.MjSpec, names: dict[str, tuple[str, ...]], whose: str) -> None:
+    """Refuse a file that already uses a name asm is about to add.
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+        The user's arm, as read.
+    names : dict of str to tuple of str
+        Element kind (``"body"``, ``"site"``, ``"geom"``, ``"sensor"``, ``"joint"``,
+        ``"light"``) to the names asm adds.
+    whose : str
+        What the names are, for the message (e.g. ``"a name asm gives to its tool"``).
+
+    Raises
+    ------
+    ValueError
+        Naming the kind and the first name the file already uses.
+    """
+    for kind, wanted in names.items():
+        have = {e.name for e in getattr(spec, _ELEMENTS[kind])}
+        clash = sorted(set(wanted) & have)
         if clash:
             raise ValueError(
-                f"robot: the file already has a {kind} named {clash[0]!r}, a name asm gives to "
-                "its tool; rename it in a copy of the file"
+                f"robot: the file already has a {kind} named {clash[0]!r}, {whose}; rename it "
+                "in a copy of the file"
             )
 
 
@@ -383,7 +407,7 @@ def build_arm_spec(desc, attach_tool: Callable[..., None] | None = None) -> mujo
     """
     spec = load_spec(desc.model_path)
     if attach_tool is None:
-        _check_free_names(spec)
+        refuse_names(spec, ASM_TOOL_NAMES, "a name asm gives to its tool")
     spec.option.timestep = _PHYSICS_DT
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC

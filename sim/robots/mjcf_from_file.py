@@ -39,8 +39,6 @@ OVERRIDES = (
     "recording",
     "admittance",
 )
-#: the peg tip's height above the entry plane at the pre-insertion pose (m), as in the env
-_START_HEIGHT = 0.005
 
 
 def _per_joint(value: Any, n: int, name: str, unit: str) -> np.ndarray:
@@ -50,7 +48,7 @@ def _per_joint(value: Any, n: int, name: str, unit: str) -> np.ndarray:
     return arr
 
 
-def _servo(cls_fields: dict, info: dict, path: Path, drive: str, ov: dict):
+def _servo(info: dict, path: Path, drive: str, ov: dict):
     n = len(info["joint_names"])
     if "servo_kp" in ov or "servo_kv" in ov:
         kp = _per_joint(ov.get("servo_kp"), n, "servo_kp", "N·m/rad")
@@ -100,7 +98,7 @@ def describe_from_mjcf(cls, path, tool, joints, home, control_rate, overrides: d
             "actfrcrange or limited motor); pass max_torque= (N·m, one per joint)"
         )
     speed = _per_joint(overrides.get("max_speed", DEFAULT_MAX_SPEED), n, "max_speed", "rad/s")
-    kp, kv = _servo({}, info, path, drive, overrides)
+    kp, kv = _servo(info, path, drive, overrides)
     lag = max((v / p for p, v in zip(kp, kv, strict=True) if p > 0), default=0.0)
     fields = {
         "name": str(overrides.get("name", path.stem)),
