@@ -59,12 +59,11 @@ PushObservation 0.001
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sim.faults import PhysicsGuard, SafetyLimits
-from sim.pushing.baxter_arguments import ARG_RANGES, check_baxter_args, check_clock
+from sim.pushing.baxter_arguments import ARG_RANGES
 from sim.pushing.baxter_log import PushObservation
 from sim.pushing.baxter_path import NOMINAL_WRIST_ANGLE, default_push_path
 from sim.pushing.baxter_scene import (
@@ -80,12 +79,6 @@ from sim.pushing.baxter_scene import (
     rest_posture,
 )
 from sim.pushing.baxter_wrench import BaxterWrenchSensor
-from sim.pushing.bounds import (
-    MAX_CONTROL_DT,
-    check_flag,
-    check_period,
-    check_seed,
-)
 from sim.pushing.mujoco_core import MAX_INITIAL_PENETRATION, MujocoPushCore
 from sim.pushing.path import PushPath
 from sim.pushing.series_elastic import AsBuilt, load_scene, resolve_physics
@@ -191,44 +184,15 @@ class BaxterPushingEnv(MujocoPushCore):
         safety: SafetyLimits | None = None,
         physics: str | AsBuilt | None = None,
     ) -> None:
-        (misplacement, box_yaw, wrench_noise, sensor_tau, placement_noise, yaw_noise) = (
-            check_baxter_args(
-                misplacement,
-                box_yaw,
-                wrench_source,
-                compensation,
-                wrench_noise,
-                sensor_tau,
-                placement_noise,
-                yaw_noise,
-            )
-        )
-        seed = check_seed(seed, allow_none=True)
-        with_box = check_flag("with_box", with_box)
-        if safety is not None and not isinstance(safety, SafetyLimits):
-            raise TypeError(f"safety: expected a sim.faults.SafetyLimits or None, got {safety!r}")
-        control_dt = check_period("control_dt", control_dt, MAX_CONTROL_DT)
+        opts = self._checked_options(
+            misplacement, box_yaw, seed, wrench_source, control_dt, compensation, wrench_noise,
+            sensor_tau, placement_noise, yaw_noise, with_box, safety,
+        )  # fmt: skip
         self.physics = resolve_physics(physics)
         built = self.physics is not None
         self._ee_height = self.physics.ee_height if built else EE_HEIGHT
-        self.model = load_scene(self.physics)
+        self._store_options(load_scene(self.physics), opts, default_safety_limits)
         m = self.model
-        self._timestep, self._n_sub = check_clock(m, control_dt)
-        self._opt = m.opt  # its timestep is read before every tick (one attribute read)
-        self.control_dt = control_dt
-        self.misplacement = misplacement
-        self.box_yaw = box_yaw
-        self.seed = seed
-        self.wrench_source = wrench_source
-        self.compensation = compensation
-        self.wrench_noise = wrench_noise
-        self.sensor_tau = sensor_tau
-        self.placement_noise = placement_noise
-        self.yaw_noise = yaw_noise
-        self.with_box = with_box
-        self.safety = default_safety_limits() if safety is None else safety
-        self._rng = np.random.default_rng(seed)
-        self.data = mujoco.MjData(m)
         self._bind_model()
         path = default_push_path(ee_height=self._ee_height)
         self.q_home = path.q[0].copy()

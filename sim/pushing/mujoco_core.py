@@ -16,12 +16,17 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sim.faults import SafetyStop, SimulationFault
+from sim.faults import SafetyLimits, SafetyStop, SimulationFault
+from sim.pushing.baxter_arguments import check_baxter_args, check_clock
 from sim.pushing.baxter_log import BaxterEpisodeLog, PushObservation
 from sim.pushing.baxter_scene import CONTACT_DISTANCE, limit_vectors
 from sim.pushing.bounds import (
+    MAX_CONTROL_DT,
     MAX_JOINT_SPEED_TARGET,
     MAX_JOINT_TARGET,
+    check_flag,
+    check_period,
+    check_seed,
     check_timestep,
     joint_command,
     reseed,
@@ -42,6 +47,72 @@ class MujocoPushCore(BaxterEpisodeLog):
 
     n_joints: int
     wrench_names = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+    #: the settings every MuJoCo pushing env keeps as attributes (:meth:`_store_options`)
+    _OPTIONS = (
+        "control_dt",
+        "misplacement",
+        "box_yaw",
+        "seed",
+        "wrench_source",
+        "compensation",
+        "wrench_noise",
+        "sensor_tau",
+        "placement_noise",
+        "yaw_noise",
+        "with_box",
+    )
+
+    @staticmethod
+    def _checked_options(
+        misplacement, box_yaw, seed, wrench_source, control_dt, compensation, wrench_noise,
+        sensor_tau, placement_noise, yaw_noise, with_box, safety,
+    ) -> dict:  # fmt: skip
+        """Check the shared constructor arguments (before any scene is built); return them."""
+        (misplacement, box_yaw, wrench_noise, sensor_tau, placement_noise, yaw_noise) = (
+            check_baxter_args(
+                misplacement,
+                box_yaw,
+                wrench_source,
+                compensation,
+                wrench_noise,
+                sensor_tau,
+                placement_noise,
+                yaw_noise,
+            )
+        )
+        seed = check_seed(seed, allow_none=True)
+        with_box = check_flag("with_box", with_box)
+        if safety is not None and not isinstance(safety, SafetyLimits):
+            raise TypeError(f"safety: expected a sim.faults.SafetyLimits or None, got {safety!r}")
+        control_dt = check_period("control_dt", control_dt, MAX_CONTROL_DT)
+        return {
+            "control_dt": control_dt,
+            "misplacement": misplacement,
+            "box_yaw": box_yaw,
+            "seed": seed,
+            "wrench_source": wrench_source,
+            "compensation": compensation,
+            "wrench_noise": wrench_noise,
+            "sensor_tau": sensor_tau,
+            "placement_noise": placement_noise,
+            "yaw_noise": yaw_noise,
+            "with_box": with_box,
+            "safety": safety,
+        }
+
+    def _store_options(self, model: mujoco.MjModel, opts: dict, default_safety) -> None:
+        """Keep the model, its clock, the checked settings, the safety limits, rng and data.
+
+        ``default_safety()`` gives the limits when ``opts["safety"]`` is None.
+        """
+        self.model = model
+        self._timestep, self._n_sub = check_clock(model, opts["control_dt"])
+        self._opt = model.opt  # its timestep is read before every tick (one attribute read)
+        for name in self._OPTIONS:
+            setattr(self, name, opts[name])
+        self.safety = default_safety() if opts["safety"] is None else opts["safety"]
+        self._rng = np.random.default_rng(opts["seed"])
+        self.data = mujoco.MjData(model)
 
     def _bind_scene(
         self,

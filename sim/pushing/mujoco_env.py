@@ -63,16 +63,13 @@ Examples
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sim.faults import PhysicsGuard, SafetyLimits
-from sim.pushing.baxter_arguments import check_baxter_args, check_clock
 from sim.pushing.baxter_path import NOMINAL_WRIST_ANGLE
 from sim.pushing.baxter_scene import BOX_HALF_EXTENTS
 from sim.pushing.baxter_wrench import BaxterWrenchSensor
-from sim.pushing.bounds import MAX_CONTROL_DT, check_flag, check_period, check_seed
 from sim.pushing.mujoco_core import MujocoPushCore
 from sim.pushing.mujoco_path import arm_push_path, push_ik, rest_posture
 from sim.pushing.mujoco_scene import push_safety_limits, push_scene
@@ -148,55 +145,27 @@ class MujocoPushingEnv(MujocoPushCore):
         safety: SafetyLimits | None = None,
     ) -> None:
         self.robot = robot = _check_robot(robot)
-        (misplacement, box_yaw, wrench_noise, sensor_tau, placement_noise, yaw_noise) = (
-            check_baxter_args(
-                misplacement,
-                box_yaw,
-                wrench_source,
-                compensation,
-                wrench_noise,
-                sensor_tau,
-                placement_noise,
-                yaw_noise,
-            )
-        )
-        seed = check_seed(seed, allow_none=True)
-        with_box = check_flag("with_box", with_box)
-        if safety is not None and not isinstance(safety, SafetyLimits):
-            raise TypeError(f"safety: expected a sim.faults.SafetyLimits or None, got {safety!r}")
         if control_dt is None:
             control_dt = 1.0 / robot.control_rate
-        control_dt = check_period("control_dt", control_dt, MAX_CONTROL_DT)
+        opts = self._checked_options(
+            misplacement, box_yaw, seed, wrench_source, control_dt, compensation, wrench_noise,
+            sensor_tau, placement_noise, yaw_noise, with_box, safety,
+        )  # fmt: skip
         self.n_joints = robot.n_joints
         self.joint_names = tuple(robot.joint_names)
         self.physics = None
-        self.model, self.scene = push_scene(robot)
+        model, self.scene = push_scene(robot)
+        self._store_options(model, opts, lambda: push_safety_limits(robot, self.scene))
         m = self.model
-        self._timestep, self._n_sub = check_clock(m, control_dt)
-        self._opt = m.opt
-        self.control_dt = control_dt
-        self.misplacement = misplacement
-        self.box_yaw = box_yaw
-        self.seed = seed
-        self.wrench_source = wrench_source
-        self.compensation = compensation
-        self.wrench_noise = wrench_noise
-        self.sensor_tau = sensor_tau
-        self.placement_noise = placement_noise
-        self.yaw_noise = yaw_noise
-        self.with_box = with_box
-        self.safety = push_safety_limits(robot, self.scene) if safety is None else safety
-        self._rng = np.random.default_rng(seed)
-        self.data = mujoco.MjData(m)
         self._ik = push_ik(m, robot)
         self._sensor = BaxterWrenchSensor(
             m,
             self.data,
-            wrench_source,
-            compensation,
-            wrench_noise,
-            sensor_tau,
-            control_dt,
+            self.wrench_source,
+            self.compensation,
+            self.wrench_noise,
+            self.sensor_tau,
+            self.control_dt,
             self._rng,
             self.scene.tool_mass,
             n_joints=self.n_joints,
