@@ -24,6 +24,7 @@ from asm.registration import (
 )
 from asm.registry import make_model
 from asm.table import stack_table
+from tests.test_estimator_checks_lwr import _TABLE_CHECKS
 
 N = 201  # samples per recording: one sample is 0.005 in s
 S = np.linspace(0.0, 1.0, N)
@@ -274,35 +275,8 @@ def test_the_insertion_method_uses_the_lwr_method_as_its_base():
 
 
 # ----------------------------------------------------------------------------- scikit-learn
-#: the checks whose random X is no estimator table (see tests/test_estimator_checks_lwr.py)
-_NOT_A_TABLE = [
-    "check_dict_unchanged",
-    "check_dont_overwrite_parameters",
-    "check_dtype_object",
-    "check_estimators_dtypes",
-    "check_estimators_fit_returns_self",
-    "check_estimators_nan_inf",
-    "check_estimators_overwrite_params",
-    "check_estimators_pickle",
-    "check_f_contiguous_array_estimator",
-    "check_fit2d_predict1d",
-    "check_fit_check_is_fitted",
-    "check_fit_idempotent",
-    "check_fit_score_takes_y",
-    "check_methods_sample_order_invariance",
-    "check_methods_subset_invariance",
-    "check_n_features_in",
-    "check_n_features_in_after_fitting",
-    "check_pipeline_consistency",
-    "check_positive_only_tag_during_fit",
-    "check_readonly_memmap_input",
-    "check_regressor_data_not_an_array",
-    "check_regressor_multioutput",
-    "check_regressors_int",
-    "check_regressors_no_decision_function",
-    "check_regressors_train",
-    "check_supervised_y_2d",
-]
+#: the checks whose random X is no estimator table (the LWR's list, the same reason)
+_NOT_A_TABLE = _TABLE_CHECKS
 
 
 def _expected_failed(estimator):
